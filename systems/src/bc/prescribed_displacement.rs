@@ -1,0 +1,57 @@
+//! `Prescribed Displacement` (Peridigm `DirichletIncrementBC`; spec §8.2, Appendix A.14).
+//!
+//! Each step the increment Δu_k = g(X, t) − g(X, t_prev) is imposed; if it is exactly zero,
+//! g(X, t_prev) is replaced by the current u_k, so a constant value is enforced and drift during
+//! holds is corrected. Nothing happens when t = t_prev, so the value at the initial time is not
+//! imposed: a time-varying g with g(X, t₀) ≠ 0 makes u follow g(t) − g(t₀), as in Peridigm.
+//! Verlet imposes the increment through the velocity v_k = Δu_k/(t − t_prev) (spec §6.2 step 4).
+use bevy_ecs::prelude::*;
+use components::point::{Kinematics, PointData};
+use components::time::SimTime;
+
+use super::{BcKind, BoundaryConditions, value_at};
+
+/// The increment Δu_k of one point (see module docs).
+#[inline]
+pub fn increment(g_now: f64, g_prev: f64, u_now: f64) -> f64 {
+    let du = g_now - g_prev;
+    if du == 0.0 { g_now - u_now } else { du }
+}
+
+/// Verlet step 4: sets the velocity of every prescribed degree of freedom.
+pub fn apply_prescribed_displacement_velocity(
+    time: Res<SimTime>,
+    points: Res<PointData>,
+    bcs: Res<BoundaryConditions>,
+    mut kin: ResMut<Kinematics>,
+) {
+    if time.t == time.t_prev {
+        return;
+    }
+    let span = time.t - time.t_prev;
+    for bc in bcs.of_kind(BcKind::PrescribedDisplacement) {
+        let c = bc.coordinate;
+        for &i in &bc.points {
+            let i = i as usize;
+            let x = points.reference[i];
+            let du = increment(
+                value_at(bc, x, time.t),
+                value_at(bc, x, time.t_prev),
+                kin.displacement[i][c],
+            );
+            kin.velocity[i][c] = du / span;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_increment_enforces_the_value() {
+        // A constant g = 0 pulls a drifted displacement back: Δu = 0 − 1e-3.
+        assert_eq!(increment(0.0, 0.0, 1e-3), -1e-3);
+        assert_eq!(increment(2.0, 1.5, 7.0), 0.5);
+    }
+}

@@ -1,0 +1,114 @@
+//! `Critical Stretch`: a bond breaks for good once its stretch exceeds s_c.
+//!
+//! Silling & Askari 2005, doi:10.1016/j.compstruc.2004.11.026; Peridigm
+//! `src/damage/Peridigm_CriticalStretchDamageModel.cpp`; spec §4.1 (checked there against the
+//! BondBreakingInitialVelocity gold).
+//!
+//! Each evaluation starts from the last accepted damage (d^{NP1} ← d^N) and sets
+//! d_ij ← max(d_ij, [s_ij > s_c]) with s = (|η| − ζ)/ζ: strict `>`, tension only. Point damage is
+//! the unweighted count average D_i = Σ_j d_ij / N_i (0 without bonds), as Peridigm computes it
+//! (spec §4, Appendix A.2).
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily};
+use components::point::{Kinematics, PointData};
+
+use super::{BlockDamageModels, DamageModel, PointDamage};
+use crate::par;
+
+/// Parameters of one `Critical Stretch` model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CriticalStretchParams {
+    /// Critical stretch s_c (> 0).
+    pub critical_stretch: f64,
+}
+
+/// Updates `d_np1` (initialised from `d_n`) of every bond of the points where `params(i)` is
+/// `Some`; bonds of other points keep `d_n`.
+pub fn break_bonds(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    d_n: &[f64],
+    params: impl Fn(usize) -> Option<CriticalStretchParams> + Sync,
+    d_np1: &mut [f64],
+) {
+    par::for_each_family_mut(&bonds.offsets, d_np1, |i, d_i| {
+        let first = bonds.offsets[i];
+        d_i.copy_from_slice(&d_n[first..first + d_i.len()]);
+        let Some(p) = params(i) else { return };
+        for (k, d) in d_i.iter_mut().enumerate() {
+            let b = first + k;
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let s = ((y[j] - y[i]).length() - zeta) / zeta;
+            if s > p.critical_stretch {
+                *d = 1.0;
+            }
+        }
+    });
+}
+
+/// D_i = Σ_j d_ij / N_i, 0 for points without bonds.
+pub fn point_damage(bonds: &BondFamily, d: &[f64], out: &mut [f64]) {
+    par::fill_per_point(out, |i| {
+        let r = bonds.range(i);
+        if r.is_empty() {
+            return 0.0;
+        }
+        let n = r.len() as f64;
+        d[r].iter().sum::<f64>() / n
+    });
+}
+
+/// Model evaluation, damage phase: breaks bonds of `Critical Stretch` blocks and updates the
+/// point damage of every point.
+pub fn compute_damage_critical_stretch(
+    points: Res<PointData>,
+    kin: Res<Kinematics>,
+    bonds: Res<BondFamily>,
+    models: Res<BlockDamageModels>,
+    mut damage: ResMut<BondDamage>,
+    mut point: ResMut<PointDamage>,
+) {
+    let params = |i: usize| match &models.0[points.block[i] as usize] {
+        DamageModel::CriticalStretch(p) => Some(*p),
+        DamageModel::None => None,
+    };
+    let damage = &mut *damage;
+    break_bonds(&bonds, &kin.current, &damage.n, params, &mut damage.np1);
+    point.0.resize(points.len(), 0.0);
+    point_damage(&bonds, &damage.np1, &mut point.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn breaks_only_above_critical_stretch_in_tension() {
+        let x = vec![DVec3::ZERO, DVec3::X, DVec3::X * 2.0];
+        let bonds = BondFamily::from_lists(&[vec![1], vec![0, 2], vec![1]], &x);
+        // Bond 0–1 stretched by exactly s_c (kept: strict >), bond 1–2 compressed a lot.
+        let y = vec![DVec3::ZERO, DVec3::X * 1.5, DVec3::X * 1.6];
+        let p = CriticalStretchParams { critical_stretch: 0.5 };
+        let mut d = vec![0.0; 4];
+        break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
+        assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0]);
+        let y = vec![DVec3::ZERO, DVec3::X * 1.5000001, DVec3::X * 1.6];
+        break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
+        assert_eq!(d, vec![1.0, 1.0, 0.0, 0.0]);
+        let mut pd = vec![0.0; 3];
+        point_damage(&bonds, &d, &mut pd);
+        assert_eq!(pd, vec![1.0, 0.5, 0.0]);
+    }
+
+    #[test]
+    fn damage_never_heals() {
+        let x = vec![DVec3::ZERO, DVec3::X];
+        let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
+        let p = CriticalStretchParams { critical_stretch: 0.01 };
+        let mut d = vec![0.0; 2];
+        break_bonds(&bonds, &x, &[1.0, 0.0], |_| Some(p), &mut d);
+        assert_eq!(d, vec![1.0, 0.0]);
+    }
+}

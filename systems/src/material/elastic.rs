@@ -1,0 +1,261 @@
+//! `Elastic`: the linear peridynamic solid (LPS), an ordinary state-based model.
+//!
+//! Silling, Epton, Weckner, Xu & Askari 2007, "Peridynamic states and constitutive modeling",
+//! doi:10.1007/s10659-007-9125-1; Peridigm `src/materials/elastic.cxx`,
+//! `src/materials/material_utilities.cxx`; spec §3.1 (checked there against the gold of
+//! Compression_2x1x1 bit for bit).
+//!
+//! | symbol | meaning |
+//! |---|---|
+//! | ζ | reference bond length |
+//! | e | extension \|η\| − ζ |
+//! | ω | influence function (`One`: ω = 1) |
+//! | m_i | weighted volume Σ ω ζ² V_j (once, at initialisation, independent of damage) |
+//! | θ_i | dilatation 3/m_i Σ (1−d) ω ζ e V_j |
+//! | t_ij | (1−d)[ω θ (3K/m − α/3) ζ + (1−d) ω α e], α = 15G/m |
+//! | W_i | ½Kθ² + ½α Σ (1−d) ω (e − θζ/3)² V_j (stored elastic energy density) |
+//!
+//! Peridigm: there is no surface correction; `Plane Strain`/`Plane Stress` only change the K
+//! derived from (E, ν) (spec §3.0, Appendix A.10). The arithmetic below keeps Peridigm's
+//! operation order so results agree with its gold files to the last bit where possible.
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily, BondForces};
+use components::point::{Kinematics, PointData};
+
+use super::{BlockMaterials, MaterialModel};
+use crate::par;
+
+/// Derived constants of one `Elastic` block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticParams {
+    /// Bulk modulus K.
+    pub bulk_modulus: f64,
+    /// Shear modulus G.
+    pub shear_modulus: f64,
+}
+
+/// LPS state per point: weighted volume m (constant) and dilatation θ (NP1), zero on points
+/// of other materials.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct LpsState {
+    /// Weighted volume m_i.
+    pub weighted_volume: Vec<f64>,
+    /// Dilatation θ_i of the state being computed.
+    pub dilatation: Vec<f64>,
+}
+
+fn params_of(mats: &BlockMaterials, block: u32) -> Option<&ElasticParams> {
+    match &mats.0[block as usize] {
+        MaterialModel::Elastic(p) => Some(p),
+        _ => None,
+    }
+}
+
+/// m_i = Σ_j ω ζ² V_j for points where `selected(i)`, 0 elsewhere.
+pub fn weighted_volume(
+    bonds: &BondFamily,
+    volume: &[f64],
+    selected: impl Fn(usize) -> bool + Sync,
+    m: &mut [f64],
+) {
+    par::fill_per_point(m, |i| {
+        if !selected(i) {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for b in bonds.range(i) {
+            let zeta = bonds.length[b];
+            sum += 1.0 * zeta * zeta * volume[bonds.neighbors[b] as usize];
+        }
+        sum
+    });
+}
+
+/// θ_i = 3/m_i Σ_j (1−d_ij) ω ζ e V_j for points where `selected(i)` and m_i > 0, else 0.
+pub fn dilatation(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    damage: &[f64],
+    m: &[f64],
+    selected: impl Fn(usize) -> bool + Sync,
+    theta: &mut [f64],
+) {
+    par::fill_per_point(theta, |i| {
+        if !selected(i) || m[i] == 0.0 {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for b in bonds.range(i) {
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let e = (y[j] - y[i]).length() - zeta;
+            sum += (1.0 - damage[b]) * 1.0 * zeta * e * volume[j];
+        }
+        3.0 * sum / m[i]
+    });
+}
+
+/// Scalar force state t_ij of every bond of the points where `params(i)` is `Some`.
+#[expect(clippy::too_many_arguments, reason = "a kernel takes its slices explicitly")]
+pub fn bond_force_states(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    damage: &[f64],
+    m: &[f64],
+    theta: &[f64],
+    params: impl Fn(usize) -> Option<ElasticParams> + Sync,
+    t: &mut [f64],
+) {
+    par::for_each_family_mut(&bonds.offsets, t, |i, t_i| {
+        let Some(p) = params(i) else { return };
+        if m[i] == 0.0 {
+            t_i.fill(0.0);
+            return;
+        }
+        let alpha = 15.0 * p.shear_modulus / m[i];
+        let c_iso = theta[i] * (3.0 * p.bulk_modulus / m[i] - alpha / 3.0);
+        let first = bonds.offsets[i];
+        for (k, t_b) in t_i.iter_mut().enumerate() {
+            let b = first + k;
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let e = (y[j] - y[i]).length() - zeta;
+            let d = damage[b];
+            *t_b = (1.0 - d) * (1.0 * c_iso * zeta + (1.0 - d) * 1.0 * alpha * e);
+        }
+    });
+}
+
+/// W_i = ½Kθ² + ½α Σ (1−d) ω (e − θζ/3)² V_j for `Elastic` points, 0 elsewhere.
+pub fn stored_elastic_energy_density(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    damage: &[f64],
+    m: &[f64],
+    theta: &[f64],
+    params: impl Fn(usize) -> Option<ElasticParams> + Sync,
+    w: &mut [f64],
+) {
+    par::fill_per_point(w, |i| {
+        let Some(p) = params(i) else { return 0.0 };
+        if m[i] == 0.0 {
+            return 0.0;
+        }
+        let alpha = 15.0 * p.shear_modulus / m[i];
+        let mut sum = 0.0;
+        for b in bonds.range(i) {
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let e = (y[j] - y[i]).length() - zeta;
+            let ed = e - theta[i] * zeta / 3.0;
+            sum += (1.0 - damage[b]) * 1.0 * ed * ed * volume[j];
+        }
+        0.5 * p.bulk_modulus * theta[i] * theta[i] + 0.5 * alpha * sum
+    });
+}
+
+/// Initialisation (Peridigm `Material::initialize`): weighted volumes of `Elastic` points.
+pub fn initialize_elastic(
+    points: Res<PointData>,
+    bonds: Res<BondFamily>,
+    mats: Res<BlockMaterials>,
+    mut lps: ResMut<LpsState>,
+) {
+    let n = points.len();
+    lps.weighted_volume.resize(n, 0.0);
+    lps.dilatation.resize(n, 0.0);
+    let selected = |i: usize| params_of(&mats, points.block[i]).is_some();
+    weighted_volume(&bonds, &points.volume, selected, &mut lps.weighted_volume);
+}
+
+/// Model evaluation: dilatation, then the force states of every bond of `Elastic` points.
+pub fn compute_force_elastic(
+    points: Res<PointData>,
+    kin: Res<Kinematics>,
+    bonds: Res<BondFamily>,
+    damage: Res<BondDamage>,
+    mats: Res<BlockMaterials>,
+    mut lps: ResMut<LpsState>,
+    mut forces: ResMut<BondForces>,
+) {
+    let params = |i: usize| params_of(&mats, points.block[i]).copied();
+    let lps = &mut *lps;
+    dilatation(
+        &bonds,
+        &kin.current,
+        &points.volume,
+        &damage.np1,
+        &lps.weighted_volume,
+        |i| params(i).is_some(),
+        &mut lps.dilatation,
+    );
+    bond_force_states(
+        &bonds,
+        &kin.current,
+        &damage.np1,
+        &lps.weighted_volume,
+        &lps.dilatation,
+        params,
+        &mut forces.t,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two points 2 apart with unit volumes, stretched by `u` along x.
+    fn pair(u: f64) -> (BondFamily, Vec<DVec3>, Vec<f64>) {
+        let x = vec![DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0)];
+        let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
+        let y = vec![x[0] - DVec3::X * u / 2.0, x[1] + DVec3::X * u / 2.0];
+        (bonds, y, vec![1.0, 1.0])
+    }
+
+    #[test]
+    fn two_point_dilatation_and_force_match_hand_values() {
+        let (bonds, y, vol) = pair(0.02);
+        let mut m = vec![0.0; 2];
+        weighted_volume(&bonds, &vol, |_| true, &mut m);
+        assert_eq!(m, vec![4.0, 4.0]); // ζ² V = 2² · 1
+        let mut theta = vec![0.0; 2];
+        dilatation(&bonds, &y, &vol, &[0.0, 0.0], &m, |_| true, &mut theta);
+        // θ = 3/m · ζ e V = 3/4 · 2 · 0.02 = 0.03
+        assert!((theta[0] - 0.03).abs() < 1e-15);
+        let p = ElasticParams {
+            bulk_modulus: 3.0,
+            shear_modulus: 2.0,
+        };
+        let mut t = vec![0.0; 2];
+        bond_force_states(&bonds, &y, &[0.0, 0.0], &m, &theta, |_| Some(p), &mut t);
+        // α = 15·2/4 = 7.5; t = θ(3K/m − α/3)ζ + α e = 0.03(2.25 − 2.5)2 + 7.5·0.02 = 0.135
+        assert!((t[0] - 0.135).abs() < 1e-14, "{}", t[0]);
+        let mut f = vec![DVec3::ZERO; 2];
+        super::super::force_density(&bonds, &t, &y, &vol, &mut f);
+        // Point 0 is pulled towards +x by both bond copies: 2 · 0.135.
+        assert!((f[0].x - 0.27).abs() < 1e-14 && (f[1].x + 0.27).abs() < 1e-14);
+    }
+
+    #[test]
+    fn broken_bond_carries_no_force_or_energy() {
+        let (bonds, y, vol) = pair(0.02);
+        let m = vec![4.0, 4.0];
+        let d = [1.0, 1.0];
+        let mut theta = vec![0.0; 2];
+        dilatation(&bonds, &y, &vol, &d, &m, |_| true, &mut theta);
+        assert_eq!(theta, vec![0.0, 0.0]);
+        let p = ElasticParams {
+            bulk_modulus: 3.0,
+            shear_modulus: 2.0,
+        };
+        let mut t = vec![1.0; 2];
+        bond_force_states(&bonds, &y, &d, &m, &theta, |_| Some(p), &mut t);
+        assert_eq!(t, vec![0.0, 0.0]);
+        let mut w = vec![1.0; 2];
+        stored_elastic_energy_density(&bonds, &y, &vol, &d, &m, &theta, |_| Some(p), &mut w);
+        assert_eq!(w, vec![0.0, 0.0]);
+    }
+}

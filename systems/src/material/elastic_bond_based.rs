@@ -1,0 +1,149 @@
+//! `Elastic Bond Based`: the prototype microelastic brittle (PMB) bond-based model.
+//!
+//! Silling 2000, "Reformulation of elasticity theory for discontinuities and long-range
+//! forces", doi:10.1016/S0022-5096(99)00029-0; Silling & Askari 2005,
+//! doi:10.1016/j.compstruc.2004.11.026; Peridigm `src/materials/elastic_bond_based.cxx`;
+//! spec §3.2.
+//!
+//! Micromodulus c = 18K/(πδ⁴) in 3-D and 12K/(πhδ³) for `Plane Strain`/`Plane Stress` with
+//! thickness h; stretch s = (|η| − ζ)/ζ; t_ij = ½(1−d_ij) c s, so an intact pair receives c s
+//! in total from its two bond copies. No influence function.
+//!
+//! Peridigm: only one of `Bulk Modulus` or `Young's Modulus` may be given; ν is forced to 1/4
+//! (3-D, plane strain) or 1/3 (plane stress), so K = 2E/3, 0.8E or 0.75E (spec §3.2, A.11).
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily, BondForces};
+use components::point::{Kinematics, PointData};
+
+use super::{BlockMaterials, MaterialModel, PlaneCondition};
+use crate::par;
+
+/// Derived constants of one `Elastic Bond Based` block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticBondBasedParams {
+    /// Bulk modulus K.
+    pub bulk_modulus: f64,
+    /// Micromodulus c.
+    pub micromodulus: f64,
+}
+
+impl ElasticBondBasedParams {
+    /// Constants from the bulk modulus or Young's modulus (exactly one), the block horizon δ,
+    /// the plane condition and the thickness h (required when planar).
+    ///
+    /// # Errors
+    /// A message naming the deck keyword when the constants are inconsistent.
+    pub fn new(
+        bulk_modulus: Option<f64>,
+        youngs_modulus: Option<f64>,
+        horizon: f64,
+        plane: PlaneCondition,
+        height: Option<f64>,
+    ) -> Result<Self, String> {
+        let k = match (bulk_modulus, youngs_modulus) {
+            (Some(k), None) => k,
+            (None, Some(e)) => match plane {
+                PlaneCondition::None => 2.0 * e / 3.0,
+                PlaneCondition::PlaneStrain => 0.8 * e,
+                PlaneCondition::PlaneStress => 0.75 * e,
+            },
+            _ => {
+                return Err("exactly one of \"Bulk Modulus\" or \"Young's Modulus\" must be \
+                            given (the bond-based model fixes Poisson's ratio)"
+                    .into());
+            }
+        };
+        if !(k.is_finite() && k > 0.0) {
+            return Err(format!("the bulk modulus must be positive, found {k}"));
+        }
+        let c = match plane {
+            PlaneCondition::None => 18.0 * k / (std::f64::consts::PI * horizon.powi(4)),
+            _ => {
+                let h = height.ok_or_else(|| {
+                    "\"Height\" (the thickness) is required with \"Plane Strain\" or \
+                     \"Plane Stress\""
+                        .to_string()
+                })?;
+                if !(h.is_finite() && h > 0.0) {
+                    return Err(format!("\"Height\" must be positive, found {h}"));
+                }
+                12.0 * k / (std::f64::consts::PI * h * horizon.powi(3))
+            }
+        };
+        Ok(ElasticBondBasedParams {
+            bulk_modulus: k,
+            micromodulus: c,
+        })
+    }
+}
+
+/// t_ij = ½ (1−d) c s for every bond of the points where `params(i)` is `Some`.
+pub fn bond_force_states(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    damage: &[f64],
+    params: impl Fn(usize) -> Option<ElasticBondBasedParams> + Sync,
+    t: &mut [f64],
+) {
+    par::for_each_family_mut(&bonds.offsets, t, |i, t_i| {
+        let Some(p) = params(i) else { return };
+        let first = bonds.offsets[i];
+        for (k, t_b) in t_i.iter_mut().enumerate() {
+            let b = first + k;
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let s = ((y[j] - y[i]).length() - zeta) / zeta;
+            *t_b = 0.5 * (1.0 - damage[b]) * p.micromodulus * s;
+        }
+    });
+}
+
+/// Model evaluation: the force states of every bond of `Elastic Bond Based` points.
+pub fn compute_force_elastic_bond_based(
+    points: Res<PointData>,
+    kin: Res<Kinematics>,
+    bonds: Res<BondFamily>,
+    damage: Res<BondDamage>,
+    mats: Res<BlockMaterials>,
+    mut forces: ResMut<BondForces>,
+) {
+    let params = |i: usize| match &mats.0[points.block[i] as usize] {
+        MaterialModel::ElasticBondBased(p) => Some(*p),
+        _ => None,
+    };
+    bond_force_states(&bonds, &kin.current, &damage.np1, params, &mut forces.t);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn micromodulus_matches_spec() {
+        let p = ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::None, None)
+            .unwrap();
+        assert!((p.micromodulus - 18.0 / (std::f64::consts::PI * 16.0)).abs() < 1e-15);
+        let e = 3.0;
+        let ps = ElasticBondBasedParams::new(None, Some(e), 2.0, PlaneCondition::PlaneStress, Some(0.5))
+            .unwrap();
+        // 9E/(π h δ³), spec §3.2
+        assert!((ps.micromodulus - 9.0 * e / (std::f64::consts::PI * 0.5 * 8.0)).abs() < 1e-14);
+        assert!(ElasticBondBasedParams::new(Some(1.0), Some(1.0), 2.0, PlaneCondition::None, None).is_err());
+        assert!(ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::PlaneStrain, None).is_err());
+    }
+
+    #[test]
+    fn pair_force_is_c_times_stretch() {
+        let x = vec![DVec3::ZERO, DVec3::X];
+        let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
+        let y = vec![DVec3::ZERO, DVec3::X * 1.01];
+        let p = ElasticBondBasedParams { bulk_modulus: 1.0, micromodulus: 100.0 };
+        let mut t = vec![0.0; 2];
+        bond_force_states(&bonds, &y, &[0.0, 0.0], |_| Some(p), &mut t);
+        let mut f = vec![DVec3::ZERO; 2];
+        super::super::force_density(&bonds, &t, &y, &[1.0, 1.0], &mut f);
+        // c s V = 100 · 0.01 · 1, equal and opposite.
+        assert!((f[0].x - 1.0).abs() < 1e-12 && (f[0] + f[1]).length() < 1e-15);
+    }
+}

@@ -1,0 +1,80 @@
+//! Parallel loops over points that keep every result independent of the thread count.
+//!
+//! Each point's value is computed by one closure call from data it only reads, so the
+//! floating-point summation order inside a point never depends on how rayon splits the work
+//! (DEVELOPERS.md: gather per point, no atomics on floats).
+use rayon::prelude::*;
+
+/// Points per rayon task; small enough to balance, large enough to amortise the split.
+const GRAIN: usize = 256;
+
+/// Calls `f(i, &mut data[offsets[i]..offsets[i+1]])` for every point `i`, in parallel.
+///
+/// `offsets` is a CSR offset array (`offsets.len() == n + 1`, `offsets[n] == data.len()`).
+/// The slices are split recursively with `split_at_mut`, so nothing is allocated.
+pub fn for_each_family_mut<T: Send, F>(offsets: &[usize], data: &mut [T], f: F)
+where
+    F: Fn(usize, &mut [T]) + Sync,
+{
+    fn recurse<T: Send, F: Fn(usize, &mut [T]) + Sync>(
+        offsets: &[usize],
+        first: usize,
+        data: &mut [T],
+        base: usize,
+        f: &F,
+    ) {
+        let n = offsets.len() - 1;
+        if n <= GRAIN {
+            for k in 0..n {
+                let (lo, hi) = (offsets[k] - base, offsets[k + 1] - base);
+                f(first + k, &mut data[lo..hi]);
+            }
+            return;
+        }
+        let mid = n / 2;
+        let split = offsets[mid] - base;
+        let (left, right) = data.split_at_mut(split);
+        rayon::join(
+            || recurse(&offsets[..=mid], first, left, base, f),
+            || recurse(&offsets[mid..], first + mid, right, offsets[mid], f),
+        );
+    }
+    if offsets.len() < 2 {
+        return;
+    }
+    debug_assert_eq!(offsets[offsets.len() - 1] - offsets[0], data.len());
+    recurse(offsets, 0, data, offsets[0], &f);
+}
+
+/// Calls `out[i] = f(i)` for every point, in parallel.
+pub fn fill_per_point<T: Send, F>(out: &mut [T], f: F)
+where
+    F: Fn(usize) -> T + Sync,
+{
+    out.par_iter_mut()
+        .with_min_len(GRAIN)
+        .enumerate()
+        .for_each(|(i, o)| *o = f(i));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn for_each_family_mut_visits_every_family_once() {
+        let counts: Vec<usize> = (0..1000).map(|i| i % 7).collect();
+        let mut offsets = vec![0];
+        for c in &counts {
+            offsets.push(offsets.last().unwrap() + c);
+        }
+        let mut data = vec![usize::MAX; *offsets.last().unwrap()];
+        for_each_family_mut(&offsets, &mut data, |i, s| {
+            assert_eq!(s.len(), counts[i]);
+            s.fill(i);
+        });
+        for i in 0..counts.len() {
+            assert!(data[offsets[i]..offsets[i + 1]].iter().all(|&v| v == i));
+        }
+    }
+}

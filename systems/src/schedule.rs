@@ -1,0 +1,181 @@
+//! The only place where the order of systems is written.
+//!
+//! [`ModelEvaluation`] mirrors Peridigm's model evaluator (`src/core/Peridigm_ModelEvaluator.cpp`,
+//! `evalModel`; spec §7.1): damage, precompute, synchronise, internal force, contact. The force
+//! phase is split in two here: materials write per-bond force states, then one system gathers
+//! them into force densities (see `material`). [`VerletStep`] follows the numbered steps of spec
+//! §6.2. Parallelism lives inside the kernels (rayon over points), not between systems, so every
+//! schedule runs on the single-threaded executor and every set is chained.
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
+
+use crate::bc::body_force::apply_body_force;
+use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
+use crate::damage::critical_stretch::compute_damage_critical_stretch;
+use crate::material::elastic::{compute_force_elastic, initialize_elastic};
+use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
+use crate::material::assemble_force_density;
+use crate::solver::verlet::{
+    accept_step, apply_numerical_damping, check_finite, drift, half_kick, update_acceleration,
+};
+
+/// Material and damage initialisation (Peridigm `Material::initialize`, `DamageModel::initialize`).
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Initialize;
+
+/// One model evaluation on the current (NP1) positions.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct ModelEvaluation;
+
+/// One velocity-Verlet step n → n+1.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct VerletStep;
+
+/// Phases of [`ModelEvaluation`], in run order (spec §7.1).
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ModelEvaluationSystems {
+    /// `computeDamage` of every block.
+    Damage,
+    /// Material precompute (nothing yet: correspondence models).
+    Precompute,
+    /// Field synchronisation after precompute (nothing in a single process).
+    Synchronize,
+    /// Materials write the force state of every bond of their points.
+    InternalForce,
+    /// Per-point gather of the bond force states into force densities.
+    Assemble,
+    /// Contact forces (not yet implemented).
+    Contact,
+}
+
+/// Phases of [`VerletStep`], in run order (spec §6.2).
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VerletSystems {
+    /// Step 3: v += Δt/2 a.
+    FirstHalfKick,
+    /// Step 4: prescribed displacements through the velocity.
+    KinematicBcs,
+    /// Step 5: body forces b(t).
+    BodyForce,
+    /// Step 6: numerical damping (DLR fork).
+    NumericalDamping,
+    /// Step 7: y = X + u + Δt v, u += Δt v.
+    Drift,
+    /// Step 9: model evaluation.
+    Evaluate,
+    /// Step 10: abort on NaN/Inf.
+    CheckFinite,
+    /// Step 11: a = (f + b)/ρ.
+    Acceleration,
+    /// Step 12: v += Δt/2 a.
+    SecondHalfKick,
+    /// Step 14: state N ← NP1.
+    AcceptStep,
+}
+
+/// Runs [`ModelEvaluation`] as one exclusive system.
+pub fn evaluate_model(world: &mut World) {
+    world.run_schedule(ModelEvaluation);
+}
+
+fn new_schedule(label: impl ScheduleLabel) -> Schedule {
+    let mut schedule = Schedule::new(label);
+    schedule.set_executor(SingleThreadedExecutor::new());
+    schedule.set_build_settings(ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..Default::default()
+    });
+    schedule
+}
+
+/// The initialisation schedule.
+pub fn initialize_schedule() -> Schedule {
+    let mut s = new_schedule(Initialize);
+    s.add_systems(initialize_elastic);
+    s
+}
+
+/// The model-evaluation schedule.
+pub fn model_evaluation_schedule() -> Schedule {
+    use ModelEvaluationSystems as M;
+    let mut s = new_schedule(ModelEvaluation);
+    s.configure_sets(
+        (
+            M::Damage,
+            M::Precompute,
+            M::Synchronize,
+            M::InternalForce,
+            M::Assemble,
+            M::Contact,
+        )
+            .chain(),
+    );
+    s.add_systems(compute_damage_critical_stretch.in_set(M::Damage));
+    // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
+    // the executor never has to decide between them.
+    s.add_systems(
+        (compute_force_elastic, compute_force_elastic_bond_based)
+            .chain()
+            .in_set(M::InternalForce),
+    );
+    s.add_systems(assemble_force_density.in_set(M::Assemble));
+    s
+}
+
+/// The velocity-Verlet step schedule.
+pub fn verlet_step_schedule() -> Schedule {
+    use VerletSystems as V;
+    let mut s = new_schedule(VerletStep);
+    s.configure_sets(
+        (
+            V::FirstHalfKick,
+            V::KinematicBcs,
+            V::BodyForce,
+            V::NumericalDamping,
+            V::Drift,
+            V::Evaluate,
+            V::CheckFinite,
+            V::Acceleration,
+            V::SecondHalfKick,
+            V::AcceptStep,
+        )
+            .chain(),
+    );
+    s.add_systems((
+        half_kick.in_set(V::FirstHalfKick),
+        apply_prescribed_displacement_velocity.in_set(V::KinematicBcs),
+        apply_body_force.in_set(V::BodyForce),
+        apply_numerical_damping.in_set(V::NumericalDamping),
+        drift.in_set(V::Drift),
+        evaluate_model.in_set(V::Evaluate),
+        check_finite.in_set(V::CheckFinite),
+        update_acceleration.in_set(V::Acceleration),
+        half_kick.in_set(V::SecondHalfKick),
+        accept_step.in_set(V::AcceptStep),
+    ));
+    s
+}
+
+/// Adds every schedule to the world.
+pub fn add_schedules(world: &mut World) {
+    world.add_schedule(initialize_schedule());
+    world.add_schedule(model_evaluation_schedule());
+    world.add_schedule(verlet_step_schedule());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedules_build_without_ambiguities() {
+        let mut world = World::new();
+        for mut s in [
+            initialize_schedule(),
+            model_evaluation_schedule(),
+            verlet_step_schedule(),
+        ] {
+            s.initialize(&mut world).expect("schedule builds with ambiguity detection on");
+        }
+    }
+}
