@@ -1,1 +1,29 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Crate layout
+//! deck → world → run → output: [`deck`] reads YAML and XML decks into one parameter tree,
+//! [`world`] turns it into points, bond families, blocks and conditions, [`run`] builds the
+//! bevy_ecs world and drives the solver, [`output`] writes Exodus II through [`exodus`], and
+//! [`compare`] checks results against Peridigm's gold files with exodiff's semantics.
 
+//TMP pub mod compare;
+pub mod deck;
+pub mod error;
+pub mod exodus;
+pub mod output;
+pub mod run;
+pub mod world;
+
+pub use error::Error;
+
+use std::path::Path;
+
+/// Reads a deck file and prepares its run. Mesh and node-set paths resolve against the current
+/// directory, as in Peridigm; outputs go to `out_dir`.
+///
+/// # Errors
+/// Any problem with the deck or the files it names.
+pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Error> {
+    let deck = deck::load(deck_path)?;
+    run::Simulation::prepare(&deck, Path::new("."), out_dir)
+}

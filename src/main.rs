@@ -1,1 +1,151 @@
-fn main(){}
+//! The `peridigm` command: runs a deck, or compares a result with a gold file. Parses the
+//! command line, renders errors and progress; everything else lives in the library.
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// Runs Peridigm input decks (YAML or XML) and writes Exodus II results that ParaView opens.
+#[derive(Parser, Debug)]
+#[command(
+    name = "peridigm",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Runs a deck (the same as `peridigm DECK`).
+    Run(RunArgs),
+    /// Compares an Exodus result with a gold file under an exodiff `.comp` command file;
+    /// exit 0 when within tolerance, 1 when not, 2 on error.
+    Compare {
+        /// The file to check.
+        result: PathBuf,
+        /// The reference file.
+        gold: PathBuf,
+        /// exodiff command file with the tolerances.
+        comp: PathBuf,
+        /// Compare only the given steps: `last` compares the final frame only.
+        #[arg(long, value_parser = ["last"])]
+        steps: Option<String>,
+    },
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// The input deck (.yaml, .yml or .xml). Mesh and node-set paths are relative to the
+    /// current directory, as in Peridigm.
+    deck: Option<PathBuf>,
+    /// Directory for the output files (default: the current directory).
+    #[arg(short = 'o', long = "output-dir", value_name = "DIR")]
+    output_dir: Option<PathBuf>,
+    /// Number of worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Compare {
+            result,
+            gold,
+            comp,
+            steps,
+        }) => compare(&result, &gold, &comp, steps.is_some()),
+        Some(Command::Run(args)) => run(args),
+        None => run(cli.run),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn compare(
+    result: &std::path::Path,
+    gold: &std::path::Path,
+    comp: &std::path::Path,
+    last: bool,
+) -> Result<ExitCode, peridigm::Error> {
+    let _ = (result, gold, comp, last);
+    Err(peridigm::Error::Other("compare: not wired yet".into()))
+}
+
+fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
+    let Some(deck) = args.deck else {
+        return Err(peridigm::Error::Other(
+            "no deck given: run `peridigm DECK.yaml` (see `peridigm --help`)".into(),
+        ));
+    };
+    if let Some(n) = args.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build_global()
+            .map_err(|e| peridigm::Error::Other(format!("--threads {n}: {e}")))?;
+    }
+    let out_dir = args.output_dir.unwrap_or_else(|| PathBuf::from("."));
+    std::fs::create_dir_all(&out_dir).map_err(|e| {
+        peridigm::Error::Other(format!(
+            "cannot create output directory '{}': {e}",
+            out_dir.display()
+        ))
+    })?;
+    let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    let steps = sim.plan().steps;
+    let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  t = {msg}  ({eta} left)",
+        )
+        .expect("invariant: the template is valid"),
+    );
+    let start = Instant::now();
+    let interactive = std::io::stderr().is_terminal();
+    let mut shown = false;
+    let summary = sim.run(&mut |p| {
+        // Only runs longer than a second get a bar, and only on a terminal.
+        if !shown && interactive && start.elapsed() > Duration::from_secs(1) {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+            shown = true;
+        }
+        if shown && (p.step % 16 == 0 || p.step == p.steps) {
+            bar.set_position(p.step);
+            bar.set_message(format!("{:.6e}", p.time));
+        }
+    });
+    bar.finish_and_clear();
+    let summary = summary?;
+    let files: Vec<String> = summary
+        .outputs
+        .iter()
+        .map(|(p, frames)| format!("{} ({frames} frames)", p.display()))
+        .collect();
+    println!(
+        "peridigm: {} points, {} bonds, {} steps in {:.3} s; wrote {}",
+        summary.points,
+        summary.bonds,
+        summary.steps,
+        summary.wall.as_secs_f64(),
+        if files.is_empty() {
+            "no output".to_string()
+        } else {
+            files.join(", ")
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}

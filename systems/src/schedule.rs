@@ -12,9 +12,9 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleT
 use crate::bc::body_force::apply_body_force;
 use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
 use crate::damage::critical_stretch::compute_damage_critical_stretch;
+use crate::material::assemble_force_density;
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
-use crate::material::assemble_force_density;
 use crate::solver::verlet::{
     accept_step, apply_numerical_damping, check_finite, drift, half_kick, update_acceleration,
 };
@@ -175,7 +175,8 @@ mod tests {
             model_evaluation_schedule(),
             verlet_step_schedule(),
         ] {
-            s.initialize(&mut world).expect("schedule builds with ambiguity detection on");
+            s.initialize(&mut world)
+                .expect("schedule builds with ambiguity detection on");
         }
     }
 }

@@ -6,7 +6,11 @@ use super::{BcKind, BoundaryConditions, value_at};
 
 /// Sets u_k = g(X, 0) and v_k = g(X, 0) for every initial condition in deck order, then
 /// y = X + u.
-pub fn apply_initial_conditions(bcs: &BoundaryConditions, points: &PointData, kin: &mut Kinematics) {
+pub fn apply_initial_conditions(
+    bcs: &BoundaryConditions,
+    points: &PointData,
+    kin: &mut Kinematics,
+) {
     for bc in &bcs.0 {
         let field = match bc.kind {
             BcKind::InitialDisplacement => &mut kin.displacement,

@@ -90,7 +90,9 @@ mod tests {
         let bonds = BondFamily::from_lists(&[vec![1], vec![0, 2], vec![1]], &x);
         // Bond 0–1 stretched by exactly s_c (kept: strict >), bond 1–2 compressed a lot.
         let y = vec![DVec3::ZERO, DVec3::X * 1.5, DVec3::X * 1.6];
-        let p = CriticalStretchParams { critical_stretch: 0.5 };
+        let p = CriticalStretchParams {
+            critical_stretch: 0.5,
+        };
         let mut d = vec![0.0; 4];
         break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
         assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0]);
@@ -106,7 +108,9 @@ mod tests {
     fn damage_never_heals() {
         let x = vec![DVec3::ZERO, DVec3::X];
         let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
-        let p = CriticalStretchParams { critical_stretch: 0.01 };
+        let p = CriticalStretchParams {
+            critical_stretch: 0.01,
+        };
         let mut d = vec![0.0; 2];
         break_bonds(&bonds, &x, &[1.0, 0.0], |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 0.0]);

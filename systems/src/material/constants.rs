@@ -150,6 +150,10 @@ mod tests {
             poissons_ratio: Some(0.5),
             ..Default::default()
         };
-        assert!(bad.bulk_and_shear(PlaneCondition::None).unwrap_err().contains("Poisson"));
+        assert!(
+            bad.bulk_and_shear(PlaneCondition::None)
+                .unwrap_err()
+                .contains("Poisson")
+        );
     }
 }

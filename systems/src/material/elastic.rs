@@ -98,7 +98,10 @@ pub fn dilatation(
 }
 
 /// Scalar force state t_ij of every bond of the points where `params(i)` is `Some`.
-#[expect(clippy::too_many_arguments, reason = "a kernel takes its slices explicitly")]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a kernel takes its slices explicitly"
+)]
 pub fn bond_force_states(
     bonds: &BondFamily,
     y: &[DVec3],

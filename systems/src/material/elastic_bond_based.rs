@@ -49,9 +49,11 @@ impl ElasticBondBasedParams {
                 PlaneCondition::PlaneStress => 0.75 * e,
             },
             _ => {
-                return Err("exactly one of \"Bulk Modulus\" or \"Young's Modulus\" must be \
+                return Err(
+                    "exactly one of \"Bulk Modulus\" or \"Young's Modulus\" must be \
                             given (the bond-based model fixes Poisson's ratio)"
-                    .into());
+                        .into(),
+                );
             }
         };
         if !(k.is_finite() && k > 0.0) {
@@ -121,16 +123,23 @@ mod tests {
 
     #[test]
     fn micromodulus_matches_spec() {
-        let p = ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::None, None)
-            .unwrap();
+        let p =
+            ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::None, None).unwrap();
         assert!((p.micromodulus - 18.0 / (std::f64::consts::PI * 16.0)).abs() < 1e-15);
         let e = 3.0;
-        let ps = ElasticBondBasedParams::new(None, Some(e), 2.0, PlaneCondition::PlaneStress, Some(0.5))
-            .unwrap();
+        let ps =
+            ElasticBondBasedParams::new(None, Some(e), 2.0, PlaneCondition::PlaneStress, Some(0.5))
+                .unwrap();
         // 9E/(π h δ³), spec §3.2
         assert!((ps.micromodulus - 9.0 * e / (std::f64::consts::PI * 0.5 * 8.0)).abs() < 1e-14);
-        assert!(ElasticBondBasedParams::new(Some(1.0), Some(1.0), 2.0, PlaneCondition::None, None).is_err());
-        assert!(ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::PlaneStrain, None).is_err());
+        assert!(
+            ElasticBondBasedParams::new(Some(1.0), Some(1.0), 2.0, PlaneCondition::None, None)
+                .is_err()
+        );
+        assert!(
+            ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::PlaneStrain, None)
+                .is_err()
+        );
     }
 
     #[test]
@@ -138,7 +147,10 @@ mod tests {
         let x = vec![DVec3::ZERO, DVec3::X];
         let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
         let y = vec![DVec3::ZERO, DVec3::X * 1.01];
-        let p = ElasticBondBasedParams { bulk_modulus: 1.0, micromodulus: 100.0 };
+        let p = ElasticBondBasedParams {
+            bulk_modulus: 1.0,
+            micromodulus: 100.0,
+        };
         let mut t = vec![0.0; 2];
         bond_force_states(&bonds, &y, &[0.0, 0.0], |_| Some(p), &mut t);
         let mut f = vec![DVec3::ZERO; 2];

@@ -1,0 +1,216 @@
+//! Errors produced while reading and querying an input deck (spec §11).
+//!
+//! Every message is meant to be shown to the person who wrote the deck as it is. It
+//! names the place first (`file:line:col`, 1-based), then says what is wrong and what to
+//! write instead. [`DeckError::Unsupported`] is the one exception to "place first": its
+//! message starts with `unsupported: <keyword>` so that tools (and tests) can tell
+//! unsupported features from plain mistakes.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+use super::tree::Span;
+
+/// Anything that can go wrong while reading an input deck or looking up one of its
+/// parameters.
+#[derive(Debug, Error)]
+pub enum DeckError {
+    /// The deck file is missing, unreadable, or not UTF-8.
+    #[error("cannot read deck '{}': {source}", .path.display())]
+    Io {
+        /// The deck path as given.
+        path: PathBuf,
+        /// The underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// The file name does not end in an extension we know (spec §11: the text after the
+    /// last `.` picks the format).
+    #[error(
+        "cannot read deck '{}': unknown deck format; name the file *.yaml (or *.yml) for a \
+         YAML deck or *.xml for a Teuchos XML parameter list",
+        .path.display()
+    )]
+    UnknownFormat {
+        /// The deck path as given.
+        path: PathBuf,
+    },
+
+    /// A YAML or XML syntax error, or a structure that cannot be a parameter list.
+    #[error("{span}: syntax error: {message}")]
+    Syntax {
+        /// Where the parser stopped.
+        span: Span,
+        /// What the parser found wrong (and, where known, how to fix it).
+        message: String,
+    },
+
+    /// A parameter name that the list does not accept.
+    #[error(
+        "{span}: unknown parameter '{key}' in '{list_path}'{}; valid parameters are {}",
+        did_you_mean(.suggestion),
+        quoted_list(.valid)
+    )]
+    UnknownKey {
+        /// The offending entry.
+        span: Span,
+        /// The name as written.
+        key: String,
+        /// Slash-joined path of the list that holds it, e.g. `Peridigm/Solver`.
+        list_path: String,
+        /// The closest accepted name, if any is close.
+        suggestion: Option<String>,
+        /// Every accepted name.
+        valid: Vec<String>,
+    },
+
+    /// A required parameter is absent.
+    #[error("{span}: missing required parameter '{key}' in '{list_path}'; add it to this list")]
+    MissingKey {
+        /// The span of the list that should hold the parameter.
+        span: Span,
+        /// The parameter name.
+        key: String,
+        /// Slash-joined path of that list.
+        list_path: String,
+    },
+
+    /// A parameter has the wrong type (spec §11: types are strict, an int is not a double).
+    #[error("{span}: parameter '{key}' must be {}, found {}{}", article(.expected), article(.found), hint_suffix(.hint))]
+    WrongType {
+        /// The offending entry.
+        span: Span,
+        /// The parameter name.
+        key: String,
+        /// The type that was asked for (`"double"`, `"int"`, `"bool"`, `"string"`,
+        /// `"parameter list"`).
+        expected: &'static str,
+        /// The type that was found, same vocabulary as `expected`.
+        found: &'static str,
+        /// How to write the value instead, e.g. `write 1.0 instead of 1`.
+        hint: Option<String>,
+    },
+
+    /// A string parameter naming something (a material model, a solver, ...) that does not
+    /// exist.
+    #[error(
+        "{span}: unknown {what} '{name}' (parameter '{key}'){}; valid names are {}",
+        did_you_mean(.suggestion),
+        quoted_list(.valid)
+    )]
+    UnknownName {
+        /// The offending entry.
+        span: Span,
+        /// The parameter name.
+        key: String,
+        /// What kind of thing is named, e.g. `material model`.
+        what: String,
+        /// The name as written.
+        name: String,
+        /// The closest valid name, if any is close.
+        suggestion: Option<String>,
+        /// Every valid name.
+        valid: Vec<String>,
+    },
+
+    /// A value of the right type that is not acceptable (out of range, malformed, ...).
+    #[error("{span}: invalid value for parameter '{key}': {message}")]
+    Invalid {
+        /// The offending entry.
+        span: Span,
+        /// The parameter name.
+        key: String,
+        /// What is wrong and what to write instead.
+        message: String,
+    },
+
+    /// A feature Peridigm (or this re-implementation) does not support.
+    #[error("unsupported: {keyword} ({span}): {reason}")]
+    Unsupported {
+        /// Where the feature is used.
+        span: Span,
+        /// Short name of the feature, e.g. `YAML sequence`.
+        keyword: String,
+        /// Why, and what to do instead.
+        reason: String,
+    },
+}
+
+impl DeckError {
+    /// A [`DeckError::Invalid`] for the entry at `span` named `key`.
+    pub fn invalid(span: &Span, key: &str, message: impl Into<String>) -> Self {
+        DeckError::Invalid {
+            span: span.clone(),
+            key: key.to_owned(),
+            message: message.into(),
+        }
+    }
+
+    /// A [`DeckError::Unsupported`] for the feature `keyword` used at `span`.
+    pub fn unsupported(span: &Span, keyword: &str, reason: impl Into<String>) -> Self {
+        DeckError::Unsupported {
+            span: span.clone(),
+            keyword: keyword.to_owned(),
+            reason: reason.into(),
+        }
+    }
+
+    /// A [`DeckError::Syntax`] at `span`.
+    pub fn syntax(span: &Span, message: impl Into<String>) -> Self {
+        DeckError::Syntax {
+            span: span.clone(),
+            message: message.into(),
+        }
+    }
+
+    /// The deck location the error refers to, if it has one (`Io` and `UnknownFormat`
+    /// only name a file).
+    pub fn span(&self) -> Option<&Span> {
+        match self {
+            DeckError::Io { .. } | DeckError::UnknownFormat { .. } => None,
+            DeckError::Syntax { span, .. }
+            | DeckError::UnknownKey { span, .. }
+            | DeckError::MissingKey { span, .. }
+            | DeckError::WrongType { span, .. }
+            | DeckError::UnknownName { span, .. }
+            | DeckError::Invalid { span, .. }
+            | DeckError::Unsupported { span, .. } => Some(span),
+        }
+    }
+}
+
+/// `"; did you mean 'x'?"` or nothing.
+fn did_you_mean(suggestion: &Option<String>) -> String {
+    match suggestion {
+        Some(s) => format!("; did you mean '{s}'?"),
+        None => String::new(),
+    }
+}
+
+/// `'a', 'b', 'c'` (or `(none)` for an empty list).
+fn quoted_list(items: &[String]) -> String {
+    if items.is_empty() {
+        return "(none)".to_owned();
+    }
+    items
+        .iter()
+        .map(|s| format!("'{s}'"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `"a double"`, `"an int"`, `"a parameter list"`.
+fn article(type_name: &str) -> String {
+    let an = type_name.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {type_name}", if an { "an" } else { "a" })
+}
+
+/// `"; <hint>"` or nothing.
+fn hint_suffix(hint: &Option<String>) -> String {
+    match hint {
+        Some(h) => format!("; {h}"),
+        None => String::new(),
+    }
+}

@@ -1,0 +1,50 @@
+//! The application's error: everything a run can end with, and the exit code for each.
+use crate::deck::DeckError;
+use crate::exodus::ExodusError;
+
+/// Why a command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The deck, a mesh or a node-set file is wrong, or asks for something not implemented.
+    #[error(transparent)]
+    Deck(#[from] DeckError),
+    /// An Exodus file cannot be read or written.
+    #[error(transparent)]
+    Exodus(#[from] ExodusError),
+    /// A force became NaN or infinite (Peridigm aborts here too, spec §6.2 step 10).
+    #[error(
+        "step {step}: {field} of point {point} is not finite (NaN or infinite); the run is unstable. \
+         The time step is {dt:e} and the stable estimate is {critical_dt:e}: lower the \"Safety Factor\" \
+         or the \"Fixed dt\" in the Verlet list. Frames written so far are kept."
+    )]
+    NonFinite {
+        /// Step number.
+        step: u64,
+        /// Point number (global id + 1, as in the output and node sets).
+        point: u64,
+        /// Field that went bad.
+        field: &'static str,
+        /// Time step used.
+        dt: f64,
+        /// Critical time step estimate.
+        critical_dt: f64,
+    },
+    //TMP /// A comparison could not be made.
+    //TMP #[error(transparent)]
+    //TMP Compare(#[from] crate::compare::CompareError),
+    /// Anything else with a message.
+    #[error("{0}")]
+    Other(String),
+}
+
+impl Error {
+    /// Exit code: 3 for a keyword not implemented yet, 2 for bad input, 1 for a failed run.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Deck(DeckError::Unsupported { .. }) => 3,
+            Error::Deck(_) | Error::Other(_) => 2,
+            Error::Exodus(_) => 2,
+            Error::NonFinite { .. } => 1,
+        }
+    }
+}

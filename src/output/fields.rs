@@ -1,0 +1,257 @@
+//! The point variables an `Output Variables` list can name, and how each is computed from the
+//! world (spec §9.2, §10.2). Vectors go out as nodal variables `NameX/Y/Z`, scalars as element
+//! variables.
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::blocks::Blocks;
+use components::bonds::{BondDamage, BondFamily};
+use components::point::{Kinematics, PointData};
+use systems::damage::PointDamage;
+use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
+use systems::material::{BlockMaterials, MaterialModel};
+
+/// How a variable is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// Nodal vector `NameX`, `NameY`, `NameZ`.
+    NodalVector,
+    /// Element scalar.
+    ElementScalar,
+}
+
+/// A point variable this build can write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Field {
+    /// u.
+    Displacement,
+    /// v.
+    Velocity,
+    /// f/ρ from the output force density (no body force, spec §9.2).
+    Acceleration,
+    /// f V.
+    Force,
+    /// Internal force density f.
+    ForceDensity,
+    /// Body force density b.
+    ExternalForceDensity,
+    /// Current coordinates y.
+    Coordinates,
+    /// Reference coordinates X.
+    ModelCoordinates,
+    /// V.
+    Volume,
+    /// Global id + 1.
+    ElementId,
+    /// Block id.
+    BlockId,
+    /// MPI rank (0).
+    ProcNum,
+    /// θ (LPS blocks only).
+    Dilatation,
+    /// m (LPS blocks only).
+    WeightedVolume,
+    /// Point damage D.
+    Damage,
+    /// N_i.
+    NumberOfNeighbors,
+    /// δ.
+    Horizon,
+    /// W V.
+    StoredElasticEnergy,
+    /// W.
+    StoredElasticEnergyDensity,
+    /// (3V/4π)^(1/3).
+    Radius,
+    /// V_i + Σ_j V_j.
+    NeighborhoodVolume,
+}
+
+/// Deck name → field, in Peridigm's spelling.
+pub const FIELDS: &[(&str, Field)] = &[
+    ("Displacement", Field::Displacement),
+    ("Velocity", Field::Velocity),
+    ("Acceleration", Field::Acceleration),
+    ("Force", Field::Force),
+    ("Force_Density", Field::ForceDensity),
+    ("External_Force_Density", Field::ExternalForceDensity),
+    ("Coordinates", Field::Coordinates),
+    ("Model_Coordinates", Field::ModelCoordinates),
+    ("Volume", Field::Volume),
+    ("Element_Id", Field::ElementId),
+    ("Block_Id", Field::BlockId),
+    ("Proc_Num", Field::ProcNum),
+    ("Dilatation", Field::Dilatation),
+    ("Weighted_Volume", Field::WeightedVolume),
+    ("Damage", Field::Damage),
+    ("Number_Of_Neighbors", Field::NumberOfNeighbors),
+    ("Horizon", Field::Horizon),
+    ("Stored_Elastic_Energy", Field::StoredElasticEnergy),
+    (
+        "Stored_Elastic_Energy_Density",
+        Field::StoredElasticEnergyDensity,
+    ),
+    ("Radius", Field::Radius),
+    ("Neighborhood_Volume", Field::NeighborhoodVolume),
+];
+
+/// Peridigm variables this build does not write yet, with the issue that adds them.
+pub const LATER_FIELDS: &[(&str, u32)] = &[
+    ("Temperature", 7),
+    ("Temperature_Change", 7),
+    ("Lambda", 7),
+    ("Surface_Correction_Factor", 7),
+    ("Hourglass_Force_Density", 7),
+    ("Cauchy_Stress", 7),
+    ("Unrotated_Cauchy_Stress", 7),
+    ("Deformation_Gradient", 7),
+    ("Left_Stretch_Tensor", 7),
+    ("Rotation_Tensor", 7),
+    ("Shape_Tensor_Inverse", 7),
+    ("Unrotated_Rate_Of_Deformation", 7),
+    ("Partial_Stress", 7),
+    ("Von_Mises_Stress", 7),
+    ("Equivalent_Plastic_Strain", 7),
+    ("Pals_Pressure", 7),
+    ("Bond_Damage", 8),
+    ("Contact_Force", 9),
+    ("Contact_Force_Density", 9),
+    ("Kinetic_Energy", 5),
+    ("Strain_Energy", 5),
+    ("Linear_Momentum", 5),
+    ("Angular_Momentum", 5),
+    ("Global_Kinetic_Energy", 5),
+    ("Global_Strain_Energy", 5),
+    ("Global_Strain_Energy_Density", 5),
+    ("Global_Linear_Momentum", 5),
+    ("Global_Angular_Momentum", 5),
+    ("Nonlinear_Solver_Iterations", 6),
+];
+
+impl Field {
+    /// Nodal vector or element scalar.
+    pub fn layout(self) -> Layout {
+        use Field::*;
+        match self {
+            Displacement | Velocity | Acceleration | Force | ForceDensity
+            | ExternalForceDensity | Coordinates | ModelCoordinates => Layout::NodalVector,
+            _ => Layout::ElementScalar,
+        }
+    }
+
+    /// Whether block `b` holds the field (the Exodus truth table, spec §10.2).
+    pub fn held_by(self, material: &MaterialModel) -> bool {
+        match self {
+            Field::Dilatation | Field::WeightedVolume => material.has_dilatation(),
+            _ => true,
+        }
+    }
+
+    /// The field's vector values (nodal vector fields).
+    pub fn vector(self, world: &World) -> Vec<DVec3> {
+        let kin = world.resource::<Kinematics>();
+        let points = world.resource::<PointData>();
+        match self {
+            Field::Displacement => kin.displacement.clone(),
+            Field::Velocity => kin.velocity.clone(),
+            Field::Acceleration => kin
+                .force_density
+                .iter()
+                .zip(&points.density)
+                .map(|(f, rho)| *f / *rho)
+                .collect(),
+            Field::Force => kin
+                .force_density
+                .iter()
+                .zip(&points.volume)
+                .map(|(f, v)| *f * *v)
+                .collect(),
+            Field::ForceDensity => kin.force_density.clone(),
+            Field::ExternalForceDensity => kin.external_force_density.clone(),
+            Field::Coordinates => kin.current.clone(),
+            Field::ModelCoordinates => points.reference.clone(),
+            _ => unreachable!("invariant: {self:?} is a scalar field"),
+        }
+    }
+
+    /// The field's scalar values (element scalar fields).
+    pub fn scalar(self, world: &World) -> Vec<f64> {
+        let points = world.resource::<PointData>();
+        let bonds = world.resource::<BondFamily>();
+        let n = points.len();
+        match self {
+            Field::Volume => points.volume.clone(),
+            Field::ElementId => points.global_id.iter().map(|&g| (g + 1) as f64).collect(),
+            Field::BlockId => {
+                let blocks = world.resource::<Blocks>();
+                points
+                    .block
+                    .iter()
+                    .map(|&b| blocks.0[b as usize].id as f64)
+                    .collect()
+            }
+            Field::ProcNum => vec![0.0; n],
+            Field::Dilatation => lps(world).dilatation.clone(),
+            Field::WeightedVolume => lps(world).weighted_volume.clone(),
+            Field::Damage => {
+                let d = &world.resource::<PointDamage>().0;
+                if d.len() == n {
+                    d.clone()
+                } else {
+                    vec![0.0; n]
+                }
+            }
+            Field::NumberOfNeighbors => (0..n).map(|i| bonds.count(i) as f64).collect(),
+            Field::Horizon => points.horizon.clone(),
+            Field::StoredElasticEnergyDensity => energy_density(world),
+            Field::StoredElasticEnergy => energy_density(world)
+                .iter()
+                .zip(&points.volume)
+                .map(|(w, v)| w * v)
+                .collect(),
+            Field::Radius => points
+                .volume
+                .iter()
+                .map(|v| (0.238732414637843 * v).cbrt())
+                .collect(),
+            Field::NeighborhoodVolume => (0..n)
+                .map(|i| {
+                    points.volume[i]
+                        + bonds
+                            .range(i)
+                            .map(|b| points.volume[bonds.neighbors[b] as usize])
+                            .sum::<f64>()
+                })
+                .collect(),
+            _ => unreachable!("invariant: {self:?} is a vector field"),
+        }
+    }
+}
+
+fn lps(world: &World) -> &LpsState {
+    world.resource::<LpsState>()
+}
+
+/// Stored elastic energy density W_i of the `Elastic` points (0 elsewhere, spec §9.2).
+fn energy_density(world: &World) -> Vec<f64> {
+    let points = world.resource::<PointData>();
+    let mats = world.resource::<BlockMaterials>();
+    let params = |i: usize| -> Option<ElasticParams> {
+        match &mats.0[points.block[i] as usize] {
+            MaterialModel::Elastic(p) => Some(*p),
+            _ => None,
+        }
+    };
+    let lps = lps(world);
+    let mut w = vec![0.0; points.len()];
+    stored_elastic_energy_density(
+        world.resource::<BondFamily>(),
+        &world.resource::<Kinematics>().current,
+        &points.volume,
+        &world.resource::<BondDamage>().np1,
+        &lps.weighted_volume,
+        &lps.dilatation,
+        params,
+        &mut w,
+    );
+    w
+}

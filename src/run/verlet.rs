@@ -1,0 +1,77 @@
+//! Deck settings of a `Verlet` solver list (spec §6.2, Users Guide §3.9.2).
+use crate::deck::{DeckError, ParamList};
+
+const VERLET_KEYS: &[&str] = &[
+    "Fixed dt",
+    "Safety Factor",
+    "Numerical Damping",
+    "Output Frequency",
+    "Stable Step Difference",
+    "Maximum Bond Difference",
+    "Stable Bond Difference",
+    "max dt",
+    "min dt",
+    "dt Reduce Factor",
+    "dt Raise Factor",
+];
+
+/// What the `Verlet` sublist asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerletSettings {
+    /// `Fixed dt`, if given.
+    pub fixed_dt: Option<f64>,
+    /// `Safety Factor`, if given.
+    pub safety_factor: Option<f64>,
+    /// `Numerical Damping` (DLR fork, default 0).
+    pub numerical_damping: f64,
+}
+
+impl VerletSettings {
+    /// Reads the sublist.
+    ///
+    /// # Errors
+    /// Unknown keys, non-positive values, a damping outside [0, 1), keys of the DLR fork's
+    /// adaptive time step (issue 11 territory, `Unsupported`).
+    pub fn from_deck(list: &ParamList) -> Result<Self, DeckError> {
+        list.check_keys(VERLET_KEYS)?;
+        for key in &VERLET_KEYS[3..] {
+            if list.contains(key) {
+                return Err(DeckError::unsupported(
+                    list.span_of(key),
+                    key,
+                    "the DLR fork's adaptive time step is not implemented",
+                ));
+            }
+        }
+        let positive = |key: &str| -> Result<Option<f64>, DeckError> {
+            match list.f64(key)? {
+                Some(v) if !(v.is_finite() && v > 0.0) => Err(DeckError::invalid(
+                    list.span_of(key),
+                    key,
+                    format!("must be positive, found {v}"),
+                )),
+                v => Ok(v),
+            }
+        };
+        let numerical_damping = list.f64("Numerical Damping")?.unwrap_or(0.0);
+        if !(0.0..1.0).contains(&numerical_damping) {
+            return Err(DeckError::invalid(
+                list.span_of("Numerical Damping"),
+                "Numerical Damping",
+                format!("must lie in [0, 1), found {numerical_damping}"),
+            ));
+        }
+        Ok(VerletSettings {
+            fixed_dt: positive("Fixed dt")?,
+            safety_factor: positive("Safety Factor")?,
+            numerical_damping,
+        })
+    }
+
+    /// Δt: the critical step, replaced by `Fixed dt` if given (no stability check), then
+    /// multiplied by `Safety Factor` if given, also when `Fixed dt` is given (Peridigm, spec
+    /// §6.2, Appendix A.12).
+    pub fn time_step(&self, critical: f64) -> f64 {
+        self.fixed_dt.unwrap_or(critical) * self.safety_factor.unwrap_or(1.0)
+    }
+}

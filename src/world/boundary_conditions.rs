@@ -1,0 +1,218 @@
+//! The `Boundary Conditions` list: node-set definitions and conditions (spec §8).
+//!
+//! Every non-list entry whose normalised name contains `NODE_SET` defines a node set; every
+//! list is a condition with `Type`, `Node Set`, `Coordinate` and `Value`. `Type` is normalised
+//! like node-set names (`"Prescribed Displacement"` = `PRESCRIBED_DISPLACEMENT`).
+use std::path::Path;
+
+use systems::bc::{BcKind, BoundaryCondition, PERIDIGM_TYPES, SUPPORTED_TYPES};
+use systems::function::Function;
+
+use super::node_sets::{self, ALL_SETS, FULL_DOMAIN, NodeSet};
+use crate::deck::{DeckError, ParamList, Value};
+
+/// Variables a condition value may use, in the order `Function::eval` receives them.
+pub const BC_VARIABLES: &[&str] = &["x", "y", "z", "t"];
+
+const BC_KEYS: &[&str] = &["Type", "Node Set", "Coordinate", "Value"];
+
+/// Node sets and conditions of the deck.
+#[derive(Debug, Clone, Default)]
+pub struct BoundaryConditionDeck {
+    /// Node sets defined in the deck, in deck order.
+    pub node_sets: Vec<NodeSet>,
+    /// Conditions, in deck order.
+    pub conditions: Vec<BoundaryCondition>,
+}
+
+/// Reads the list. `point_of` maps 1-based node numbers to point indices; `n_points` sizes
+/// the `Full Domain` set.
+///
+/// # Errors
+/// Malformed entries, unknown node sets and condition types, bad coordinates, values that do
+/// not compile, condition types of later issues (`Unsupported`).
+pub fn read(
+    list: &ParamList,
+    base: &Path,
+    n_points: usize,
+    point_of: &dyn Fn(i64) -> Option<u32>,
+) -> Result<BoundaryConditionDeck, DeckError> {
+    let mut out = BoundaryConditionDeck::default();
+    for entry in list.entries() {
+        if entry.value.as_list().is_some() {
+            continue;
+        }
+        if entry
+            .name
+            .eq_ignore_ascii_case("Create Node Set For Rank Deficient Nodes")
+        {
+            continue;
+        }
+        if !node_sets::is_node_set_key(&entry.name) {
+            return Err(DeckError::invalid(
+                &entry.span,
+                &entry.name,
+                "a plain entry of `Boundary Conditions` must define a node set, so its name must contain \"Node Set\"; conditions are sublists",
+            ));
+        }
+        let value = match &entry.value {
+            Value::Str(s) => s.clone(),
+            Value::Int(i) => i.to_string(),
+            _ => {
+                return Err(DeckError::invalid(
+                    &entry.span,
+                    &entry.name,
+                    "a node set is a string: a list of node numbers or a file name",
+                ));
+            }
+        };
+        let name = node_sets::normalize(&entry.name);
+        if out.node_sets.iter().any(|s| s.name == name) {
+            return Err(DeckError::invalid(
+                &entry.span,
+                &entry.name,
+                format!("node set {name} is defined twice"),
+            ));
+        }
+        let points = node_sets::parse_value(&value, base, &entry.span, &entry.name, point_of)?;
+        out.node_sets.push(NodeSet { name, points });
+    }
+    for bc in list.sublists() {
+        out.conditions
+            .push(condition(bc, &out.node_sets, n_points)?);
+    }
+    Ok(out)
+}
+
+fn condition(
+    bc: &ParamList,
+    sets: &[NodeSet],
+    n_points: usize,
+) -> Result<BoundaryCondition, DeckError> {
+    bc.check_keys(BC_KEYS)?;
+    let ty = bc.req_str("Type")?;
+    let norm = node_sets::normalize(ty);
+    let canonical = PERIDIGM_TYPES
+        .iter()
+        .copied()
+        .find(|t| node_sets::normalize(t) == norm);
+    let Some(canonical) = canonical else {
+        return Err(DeckError::UnknownName {
+            span: bc.span_of("Type").clone(),
+            key: "Type".into(),
+            what: "boundary condition type".into(),
+            name: ty.into(),
+            suggestion: crate::deck::suggest(ty, PERIDIGM_TYPES.iter().copied())
+                .map(str::to_string),
+            valid: PERIDIGM_TYPES.iter().map(|s| s.to_string()).collect(),
+        });
+    };
+    if !SUPPORTED_TYPES.contains(&canonical) {
+        let issue = if canonical.contains("Temperature")
+            || canonical.contains("Thermal")
+            || canonical.contains("Fluid")
+        {
+            7
+        } else {
+            6
+        };
+        return Err(DeckError::unsupported(
+            bc.span_of("Type"),
+            &format!("Type: {canonical}"),
+            format!("not yet implemented (issue {issue})"),
+        ));
+    }
+    let kind = match canonical {
+        "Initial Displacement" => BcKind::InitialDisplacement,
+        "Initial Velocity" => BcKind::InitialVelocity,
+        "Prescribed Displacement" => BcKind::PrescribedDisplacement,
+        _ => BcKind::BodyForce,
+    };
+    let set_name = bc.req_str("Node Set")?;
+    let norm_set = node_sets::normalize(set_name);
+    let points: Vec<u32> = if norm_set == FULL_DOMAIN {
+        (0..n_points as u32).collect()
+    } else if norm_set == ALL_SETS {
+        let mut all: Vec<u32> = sets.iter().flat_map(|s| s.points.iter().copied()).collect();
+        all.sort_unstable();
+        all.dedup();
+        all
+    } else {
+        match sets.iter().find(|s| s.name == norm_set) {
+            Some(s) => s.points.clone(),
+            None => {
+                let mut valid: Vec<String> = sets.iter().map(|s| s.name.clone()).collect();
+                valid.extend(["Full Domain".to_string(), "All Sets".to_string()]);
+                return Err(DeckError::UnknownName {
+                    span: bc.span_of("Node Set").clone(),
+                    key: "Node Set".into(),
+                    what: "node set".into(),
+                    name: set_name.into(),
+                    suggestion: crate::deck::suggest(&norm_set, valid.iter().map(String::as_str))
+                        .map(str::to_string),
+                    valid,
+                });
+            }
+        }
+    };
+    let coordinate = match bc.str("Coordinate")?.map(|c| c.trim().to_ascii_lowercase()) {
+        None => 0,
+        Some(c) => match c.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            _ => {
+                return Err(DeckError::invalid(
+                    bc.span_of("Coordinate"),
+                    "Coordinate",
+                    format!("must be x, y or z, found \"{c}\""),
+                ));
+            }
+        },
+    };
+    let source = match bc.get("Value").map(|p| &p.value) {
+        Some(Value::Str(s)) => s.clone(),
+        // A number is its own expression. Peridigm rounds it to 6 significant digits first
+        // (spec §8.2, Appendix A.23); we keep every digit the user wrote.
+        Some(Value::Double(v)) => format!("{v:e}"),
+        Some(Value::Int(i)) => {
+            return Err(DeckError::WrongType {
+                span: bc.span_of("Value").clone(),
+                key: "Value".into(),
+                expected: "a string expression or a double",
+                found: "an integer",
+                hint: Some(format!(
+                    "write \"{i}\" or {i}.0 (Peridigm rejects integer values too)"
+                )),
+            });
+        }
+        Some(_) => {
+            return Err(DeckError::invalid(
+                bc.span_of("Value"),
+                "Value",
+                "must be a string expression or a number",
+            ));
+        }
+        None => {
+            return Err(DeckError::MissingKey {
+                span: bc.span.clone(),
+                key: "Value".into(),
+                list_path: bc.path.clone(),
+            });
+        }
+    };
+    let value = Function::compile(&source, BC_VARIABLES).map_err(|e| {
+        DeckError::invalid(
+            bc.span_of("Value"),
+            "Value",
+            format!("cannot compile \"{source}\": {e}"),
+        )
+    })?;
+    Ok(BoundaryCondition {
+        name: bc.name.clone(),
+        kind,
+        points,
+        coordinate,
+        value,
+    })
+}

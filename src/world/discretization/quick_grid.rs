@@ -1,0 +1,297 @@
+//! PdQuickGrid: tensor-product points with Peridigm's exact placement, ids and neighbourhoods
+//! (Peridigm `src/io/mesh_input/quick_grid/QuickGrid.cxx`, `QuickGrid.h`; spec §1.1).
+//!
+//! Points are cell centres; global id = i + j nx + k nx ny (i fastest). The neighbourhood of a
+//! cell is the box of cells with |i'−i| ≤ n_x, |j'−j| ≤ n_y, |k'−k| ≤ n_z, where
+//! n_d = ⌊δ/Δ_d⌋, plus one if the fractional part is ≥ ½, capped at the number of cells.
+//! `NeighborhoodType: Spherical` keeps only |ξ|² − δ² < 0 (strict); without it **the whole
+//! box is kept** (spec Appendix A.1), which is why BondBreakingInitialVelocity has one bond per
+//! point at distance 1.0 > δ = 0.51.
+use rayon::prelude::*;
+
+use super::{Discretized, HorizonOf, Points};
+use crate::deck::{DeckError, ParamList};
+
+/// Keys of `TensorProduct3DMeshGenerator` (`Type` appears in decks and is ignored by Peridigm).
+const GRID_KEYS: &[&str] = &[
+    "Type",
+    "X Origin",
+    "Y Origin",
+    "Z Origin",
+    "X Length",
+    "Y Length",
+    "Z Length",
+    "Number Points X",
+    "Number Points Y",
+    "Number Points Z",
+];
+
+/// Keys of `TensorProductCylinderMeshGenerator`.
+const CYLINDER_KEYS: &[&str] = &[
+    "Type",
+    "Inner Radius",
+    "Outer Radius",
+    "Cylinder Length",
+    "Number Points Radius",
+    "Ring Center x",
+    "Ring Center y",
+    "Z Origin",
+];
+
+/// Largest grid we build (beyond it the run would not fit in memory anyway).
+const MAX_POINTS: u64 = 2_000_000_000;
+
+/// n_d = ⌊δ/Δ⌋ (+1 if the fractional part ≥ ½), capped at `cells` (`Spec1D::getCellNeighborhoodSize`).
+pub fn half_width(horizon: f64, cell: f64, cells: usize) -> usize {
+    let q = horizon / cell;
+    let mut n = q.floor();
+    if q - n >= 0.5 {
+        n += 1.0;
+    }
+    (n.max(0.0) as usize).min(cells)
+}
+
+pub(super) fn discretize(
+    list: &ParamList,
+    horizon_of: HorizonOf,
+) -> Result<Discretized, DeckError> {
+    let spherical = match list.str("NeighborhoodType")? {
+        Some(s) => s.eq_ignore_ascii_case("Spherical"),
+        None => false,
+    };
+    let horizon = horizon_of("block_1")?;
+    let grid = list.sublist("TensorProduct3DMeshGenerator")?;
+    let cylinder = list.sublist("TensorProductCylinderMeshGenerator")?;
+    let (points, neighbors) = match (grid, cylinder) {
+        (Some(g), None) => tensor_product(g, horizon, spherical)?,
+        (None, Some(c)) => cylinder_grid(c, horizon, spherical)?,
+        _ => {
+            return Err(DeckError::invalid(
+                &list.span,
+                "TensorProduct3DMeshGenerator",
+                "PdQuickGrid needs exactly one generator sublist: TensorProduct3DMeshGenerator or TensorProductCylinderMeshGenerator",
+            ));
+        }
+    };
+    Ok(Discretized {
+        points,
+        neighbors: Some(neighbors),
+        block_ids: vec![1],
+    })
+}
+
+fn positive(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+    let v = list.req_f64(key)?;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!("must be positive, found {v}"),
+        ));
+    }
+    Ok(v)
+}
+
+fn finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+    let v = list.req_f64(key)?;
+    if !v.is_finite() {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!("must be finite, found {v}"),
+        ));
+    }
+    Ok(v)
+}
+
+fn count(list: &ParamList, key: &str) -> Result<usize, DeckError> {
+    let n = list.req_i64(key)?;
+    if n < 1 {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!("must be at least 1, found {n}"),
+        ));
+    }
+    Ok(n as usize)
+}
+
+fn check_size(list: &ParamList, key: &str, n: u64) -> Result<(), DeckError> {
+    if n > MAX_POINTS {
+        return Err(DeckError::invalid(
+            &list.span,
+            key,
+            format!("the grid would have {n} points; at most {MAX_POINTS} are supported"),
+        ));
+    }
+    Ok(())
+}
+
+/// One axis: n cells on [x0, x0 + L], Δ = L/n, centres x0 + (k + ½)Δ.
+fn axis(x0: f64, length: f64, n: usize) -> (f64, Vec<f64>) {
+    let d = length / n as f64;
+    (d, (0..n).map(|k| x0 + (k as f64 + 0.5) * d).collect())
+}
+
+fn tensor_product(
+    g: &ParamList,
+    horizon: f64,
+    spherical: bool,
+) -> Result<(Points, Vec<Vec<u32>>), DeckError> {
+    g.check_keys(GRID_KEYS)?;
+    let origin = [
+        finite(g, "X Origin")?,
+        finite(g, "Y Origin")?,
+        finite(g, "Z Origin")?,
+    ];
+    let length = [
+        positive(g, "X Length")?,
+        positive(g, "Y Length")?,
+        positive(g, "Z Length")?,
+    ];
+    let n = [
+        count(g, "Number Points X")?,
+        count(g, "Number Points Y")?,
+        count(g, "Number Points Z")?,
+    ];
+    check_size(g, "Number Points X", n.iter().map(|&k| k as u64).product())?;
+    let axes: Vec<(f64, Vec<f64>)> = (0..3).map(|d| axis(origin[d], length[d], n[d])).collect();
+    let volume = axes[0].0 * axes[1].0 * axes[2].0;
+    let total = n[0] * n[1] * n[2];
+    let mut points = Points::default();
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                points
+                    .reference
+                    .push([axes[0].1[i], axes[1].1[j], axes[2].1[k]]);
+            }
+        }
+    }
+    points.volume = vec![volume; total];
+    points.block_id = vec![1; total];
+    points.global_id = (0..total as u64).collect();
+    let hw: Vec<usize> = (0..3)
+        .map(|d| half_width(horizon, axes[d].0, n[d]))
+        .collect();
+    let x = &points.reference;
+    let neighbors = (0..total)
+        .into_par_iter()
+        .map(|me| {
+            let (i, j, k) = (me % n[0], (me / n[0]) % n[1], me / (n[0] * n[1]));
+            let range = |c: usize, d: usize| c.saturating_sub(hw[d])..(c + hw[d] + 1).min(n[d]);
+            let mut list = Vec::new();
+            for kk in range(k, 2) {
+                for jj in range(j, 1) {
+                    for ii in range(i, 0) {
+                        let other = ii + jj * n[0] + kk * n[0] * n[1];
+                        if other != me && (!spherical || inside(x[me], x[other], horizon)) {
+                            list.push(other as u32);
+                        }
+                    }
+                }
+            }
+            list
+        })
+        .collect();
+    Ok((points, neighbors))
+}
+
+/// The `Spherical` norm test |ξ|² − δ² < 0 (`SphericalNormFunction`).
+fn inside(a: [f64; 3], b: [f64; 3], horizon: f64) -> bool {
+    let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    dx * dx + dy * dy + dz * dz - horizon * horizon < 0.0
+}
+
+/// `TensorProductCylinderMeshGenerator` (spec §1.1, `SpecRing2D`). Global ids run radius
+/// fastest, then angle, then axis (Peridigm's own ordering is unverified in the spec).
+fn cylinder_grid(
+    c: &ParamList,
+    horizon: f64,
+    spherical: bool,
+) -> Result<(Points, Vec<Vec<u32>>), DeckError> {
+    c.check_keys(CYLINDER_KEYS)?;
+    let r_in = c.req_f64("Inner Radius")?;
+    let r_out = positive(c, "Outer Radius")?;
+    if !(r_in.is_finite() && r_in >= 0.0 && r_in < r_out) {
+        return Err(DeckError::invalid(
+            c.span_of("Inner Radius"),
+            "Inner Radius",
+            format!("must lie in [0, Outer Radius = {r_out}), found {r_in}"),
+        ));
+    }
+    let length = positive(c, "Cylinder Length")?;
+    let n_r = count(c, "Number Points Radius")?;
+    let center = [finite(c, "Ring Center x")?, finite(c, "Ring Center y")?];
+    let z0 = finite(c, "Z Origin")?;
+    let dr = (r_out - r_in) / n_r as f64;
+    let r_mean = 0.5 * (r_in + r_out);
+    let n_theta = (2.0 * std::f64::consts::PI / (dr / r_mean)).floor() as usize + 1;
+    let d_theta = 2.0 * std::f64::consts::PI / n_theta as f64;
+    let n_z = (length / dr).floor() as usize + 1;
+    let dz = length / n_z as f64;
+    check_size(
+        c,
+        "Number Points Radius",
+        (n_r * n_theta) as u64 * n_z as u64,
+    )?;
+    let total = n_r * n_theta * n_z;
+    let mut points = Points::default();
+    for cz in 0..n_z {
+        for b in 0..n_theta {
+            for a in 0..n_r {
+                let r = r_in + (a as f64 + 0.5) * dr;
+                let theta = (b as f64 + 0.5) * d_theta;
+                let z = z0 + (cz as f64 + 0.5) * dz;
+                points.reference.push([
+                    r * theta.cos() + center[0],
+                    r * theta.sin() + center[1],
+                    z,
+                ]);
+                points.volume.push(r * dr * d_theta * dz);
+            }
+        }
+    }
+    points.block_id = vec![1; total];
+    points.global_id = (0..total as u64).collect();
+    let hr = half_width(horizon, dr, n_r);
+    let ht = half_width(horizon, r_mean * d_theta, n_theta).min((n_theta - 1) / 2);
+    let hz = half_width(horizon, dz, n_z);
+    let x = &points.reference;
+    let neighbors = (0..total)
+        .into_par_iter()
+        .map(|me| {
+            let (a, b, cz) = (me % n_r, (me / n_r) % n_theta, me / (n_r * n_theta));
+            let mut list = Vec::new();
+            for zz in cz.saturating_sub(hz)..(cz + hz + 1).min(n_z) {
+                for db in 0..=2 * ht {
+                    let bb = (b + n_theta + db - ht) % n_theta;
+                    for aa in a.saturating_sub(hr)..(a + hr + 1).min(n_r) {
+                        let other = aa + bb * n_r + zz * n_r * n_theta;
+                        if other != me && (!spherical || inside(x[me], x[other], horizon)) {
+                            list.push(other as u32);
+                        }
+                    }
+                }
+            }
+            list.sort_unstable();
+            list.dedup();
+            list
+        })
+        .collect();
+    Ok((points, neighbors))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn half_width_rounds_half_up_and_caps() {
+        // BondBreakingInitialVelocity: δ = 0.51 on cells 1.05 × 1.0 (spec §1.1).
+        assert_eq!(half_width(0.51, 1.05, 2), 0);
+        assert_eq!(half_width(0.51, 1.0, 2), 1);
+        assert_eq!(half_width(3.015, 1.0, 40), 3);
+        assert_eq!(half_width(10.0, 1.0, 4), 4);
+    }
+}

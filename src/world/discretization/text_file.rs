@@ -1,0 +1,117 @@
+//! Text File points: one `x y z block_id volume` line per point (Peridigm
+//! `src/io/discretization/Peridigm_TextFileDiscretization.cpp`; spec §1.2).
+//!
+//! After trimming, empty lines and lines starting with `#`, `/` or `*` are comments. The global
+//! id is the index of the data line (0-based), node-set numbers are that + 1, and the block is
+//! `block_<block_id>`. Neighbours come from [`crate::world::neighbors`].
+use std::path::Path;
+
+use super::{Discretized, Points};
+use crate::deck::{DeckError, ParamList};
+
+pub(super) fn discretize(list: &ParamList, base: &Path) -> Result<Discretized, DeckError> {
+    let name = list.req_str("Input Mesh File")?;
+    let path = base.join(name);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        DeckError::invalid(
+            list.span_of("Input Mesh File"),
+            "Input Mesh File",
+            format!("cannot read the text mesh '{}': {e}", path.display()),
+        )
+    })?;
+    let points = parse(&text, &path)
+        .map_err(|m| DeckError::invalid(list.span_of("Input Mesh File"), "Input Mesh File", m))?;
+    let mut block_ids = points.block_id.clone();
+    block_ids.sort_unstable();
+    block_ids.dedup();
+    Ok(Discretized {
+        points,
+        neighbors: None,
+        block_ids,
+    })
+}
+
+/// Parses a text mesh.
+///
+/// # Errors
+/// A message naming `path:line` for a line that is not five numbers, a block id that is not a
+/// positive integer, a non-positive or non-finite volume, a non-finite coordinate, or a file
+/// without points.
+pub fn parse(text: &str, path: &Path) -> Result<Points, String> {
+    let mut points = Points::default();
+    for (k, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with(['#', '/', '*']) {
+            continue;
+        }
+        let at = || format!("{}:{}", path.display(), k + 1);
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        if fields.len() != 5 {
+            return Err(format!(
+                "{}: expected five numbers `x y z block_id volume`, found {} field(s): '{line}'",
+                at(),
+                fields.len()
+            ));
+        }
+        let mut v = [0.0; 5];
+        for (slot, f) in v.iter_mut().zip(&fields) {
+            *slot = f
+                .parse::<f64>()
+                .map_err(|_| format!("{}: '{f}' is not a number", at()))?;
+        }
+        if !v[..3].iter().all(|c| c.is_finite()) {
+            return Err(format!("{}: coordinates must be finite", at()));
+        }
+        if !(v[3] >= 1.0 && v[3].fract() == 0.0 && v[3] < 1e9) {
+            return Err(format!(
+                "{}: block id '{}' must be a positive integer",
+                at(),
+                fields[3]
+            ));
+        }
+        if !(v[4].is_finite() && v[4] > 0.0) {
+            return Err(format!("{}: volume '{}' must be positive", at(), fields[4]));
+        }
+        points.global_id.push(points.reference.len() as u64);
+        points.reference.push([v[0], v[1], v[2]]);
+        points.block_id.push(v[3] as i64);
+        points.volume.push(v[4]);
+    }
+    if points.reference.is_empty() {
+        return Err(format!("{}: the text mesh holds no points", path.display()));
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_points_and_skips_comments() {
+        let p = parse(
+            "# x y z b v\n\n0 0 0 1 0.5\n  1.0 2 3 2 1e-3\n* note\n",
+            Path::new("m.txt"),
+        )
+        .unwrap();
+        assert_eq!(p.reference, vec![[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]]);
+        assert_eq!(p.block_id, vec![1, 2]);
+        assert_eq!(p.volume, vec![0.5, 1e-3]);
+        assert_eq!(p.global_id, vec![0, 1]);
+    }
+
+    #[test]
+    fn rejects_bad_lines_with_location() {
+        let e = parse("0 0 0 1\n", Path::new("m.txt")).unwrap_err();
+        assert!(e.starts_with("m.txt:1: expected five numbers"), "{e}");
+        let e = parse("0 0 0 1 x\n", Path::new("m.txt")).unwrap_err();
+        assert!(e.contains("'x' is not a number"), "{e}");
+        let e = parse("#\n0 0 0 1 -1\n", Path::new("m.txt")).unwrap_err();
+        assert!(
+            e.starts_with("m.txt:2: volume '-1' must be positive"),
+            "{e}"
+        );
+        let e = parse("0 0 0 1.5 1\n", Path::new("m.txt")).unwrap_err();
+        assert!(e.contains("block id"), "{e}");
+    }
+}
