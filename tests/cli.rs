@@ -1,0 +1,219 @@
+//! The `peridigm` command on good and bad input: every bad deck gets one clear message naming
+//! the problem and a non-zero exit, never a panic (exit code 101).
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// A small valid deck: a 4×2×2 PdQuickGrid bar with an initial velocity; `{...}` markers are
+/// replaced by the tests to break it in one place.
+const GOOD: &str = r#"Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: 4.0
+      Y Length: 2.0
+      Z Length: 2.0
+      Number Points X: 4
+      Number Points Y: 2
+      Number Points Z: 2
+  Materials:
+    Steel:
+      Material Model: "Elastic"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+  Blocks:
+    Bar:
+      Block Names: "block_1"
+      Material: "Steel"
+      Horizon: 1.75
+  Boundary Conditions:
+    Left Node Set: "1 5 9 13"
+    Push:
+      Type: "Initial Velocity"
+      Node Set: "Left Node Set"
+      Coordinate: "x"
+      Value: "1.0"
+  Solver:
+    Final Time: 1.0e-5
+    Verlet:
+      Fixed dt: 1.0e-6
+  Output:
+    Output Filename: "bar"
+    Output Frequency: 5
+    Output Variables:
+      Displacement: true
+      Velocity: true
+      Dilatation: true
+"#;
+
+fn run_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_peridigm"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the peridigm binary runs")
+}
+
+/// Writes `deck` to a temp dir as `deck.yaml` (or the given name) and runs it.
+fn run_deck(name: &str, deck: &str) -> (Output, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join(name), deck).unwrap();
+    (run_in(dir.path(), &[name]), dir)
+}
+
+/// Asserts a failed run with exit `code`, one `error:` line containing every fragment.
+fn assert_error(out: &Output, code: i32, fragments: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "stderr: {stderr}");
+    assert!(stderr.starts_with("error: "), "stderr: {stderr}");
+    assert_eq!(
+        stderr.lines().filter(|l| l.starts_with("error")).count(),
+        1,
+        "stderr: {stderr}"
+    );
+    for f in fragments {
+        assert!(stderr.contains(f), "missing {f:?} in: {stderr}");
+    }
+}
+
+#[test]
+fn good_deck_runs_and_writes_the_exodus_file() {
+    let (out, dir) = run_deck("deck.yaml", GOOD);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // 16 points, 10 steps of 1e-6 to 1e-5 (spec §6.2), frames 0, 5, 10 (spec §10.4).
+    assert!(
+        stdout.contains("16 points") && stdout.contains("10 steps"),
+        "{stdout}"
+    );
+    let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
+    assert_eq!(file.times.len(), 3);
+}
+
+#[test]
+fn output_dir_option_writes_elsewhere() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("deck.yaml"), GOOD).unwrap();
+    let out = run_in(
+        dir.path(),
+        &["deck.yaml", "-o", "results", "--threads", "1"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path().join("results/bar.e").exists());
+}
+
+#[test]
+fn malformed_yaml_names_the_line() {
+    // An unclosed quote on line 18.
+    let bad = GOOD.replace("      Density: 7800.0", "      Density: \"7800.0");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 2, &["deck.yaml:"]);
+}
+
+#[test]
+fn malformed_xml_names_the_line() {
+    let (out, _d) = run_deck(
+        "deck.xml",
+        "<ParameterList>\n  <Parameter name=\"Verbose\" type=\"bool\" value=\"false\">\n</ParameterList>\n",
+    );
+    assert_error(&out, 2, &["deck.xml:"]);
+}
+
+#[test]
+fn misspelled_key_suggests_the_right_one() {
+    let bad = GOOD.replace("Bulk Modulus", "Bulk Modulos");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 2, &["Bulk Modulos", "Bulk Modulus", "deck.yaml:19:"]);
+}
+
+#[test]
+fn misspelled_material_model_suggests_the_right_one() {
+    let bad = GOOD.replace("\"Elastic\"", "\"Elastik\"");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(
+        &out,
+        2,
+        &["Elastik", "did you mean 'Elastic'", "deck.yaml:17:"],
+    );
+}
+
+#[test]
+fn missing_mesh_file_is_named() {
+    let bad = GOOD.replace(
+        "    Type: \"PdQuickGrid\"\n",
+        "    Type: \"Text File\"\n    Input Mesh File: \"nowhere.txt\"\n",
+    );
+    let bad = bad.replace("    NeighborhoodType: \"Spherical\"\n", "");
+    let cut = bad.find("    TensorProduct3DMeshGenerator:").unwrap();
+    let end = bad.find("  Materials:").unwrap();
+    let bad = format!("{}{}", &bad[..cut], &bad[end..]);
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 2, &["nowhere.txt", "Input Mesh File"]);
+}
+
+#[test]
+fn missing_deck_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(dir.path(), &["absent.yaml"]);
+    assert_error(&out, 2, &["absent.yaml"]);
+}
+
+#[test]
+fn negative_horizon_is_rejected() {
+    let bad = GOOD.replace("Horizon: 1.75", "Horizon: -1.75");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 2, &["Horizon", "must be positive", "-1.75"]);
+}
+
+#[test]
+fn zero_density_is_rejected() {
+    let bad = GOOD.replace("Density: 7800.0", "Density: 0.0");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 2, &["Density", "must be positive"]);
+}
+
+#[test]
+fn unknown_node_set_suggests_the_defined_one() {
+    let bad = GOOD.replace(
+        "Node Set: \"Left Node Set\"",
+        "Node Set: \"Left Nodes Set\"",
+    );
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 2, &["Left Nodes Set", "LEFT_NODE_SET"]);
+}
+
+#[test]
+fn unimplemented_keyword_exits_3_and_names_it() {
+    let bad = GOOD.replace("\"Elastic\"", "\"Elastic Plastic\"");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(
+        &out,
+        3,
+        &["unsupported: Material Model: Elastic Plastic", "deck.yaml:"],
+    );
+}
+
+#[test]
+fn unstable_time_step_stops_with_a_hint_and_keeps_frames() {
+    // dt = 1e-3 is about 10^3 times the stable step of this bar (spec §6.3), so the run blows up.
+    let bad = GOOD
+        .replace("Fixed dt: 1.0e-6", "Fixed dt: 1.0e-3")
+        .replace("Final Time: 1.0e-5", "Final Time: 10.0")
+        .replace("Output Frequency: 5", "Output Frequency: 1");
+    let (out, dir) = run_deck("deck.yaml", &bad);
+    assert_error(&out, 1, &["not finite", "Safety Factor", "point "]);
+    let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
+    assert!(!file.times.is_empty(), "frames before the blow-up are kept");
+}
