@@ -29,9 +29,9 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
-    //TMP /// A comparison could not be made.
-    //TMP #[error(transparent)]
-    //TMP Compare(#[from] crate::compare::CompareError),
+    /// A comparison could not be made.
+    #[error(transparent)]
+    Compare(#[from] crate::compare::CompareError),
     /// Anything else with a message.
     #[error("{0}")]
     Other(String),
@@ -42,7 +42,7 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Deck(DeckError::Unsupported { .. }) => 3,
-            Error::Deck(_) | Error::Other(_) => 2,
+            Error::Deck(_) | Error::Compare(_) | Error::Other(_) => 2,
             Error::Exodus(_) => 2,
             Error::NonFinite { .. } => 1,
         }

@@ -6,7 +6,7 @@
 //! bevy_ecs world and drives the solver, [`output`] writes Exodus II through [`exodus`], and
 //! [`compare`] checks results against Peridigm's gold files with exodiff's semantics.
 
-//TMP pub mod compare;
+pub mod compare;
 pub mod deck;
 pub mod error;
 pub mod exodus;

@@ -80,10 +80,16 @@ fn compare(
     result: &std::path::Path,
     gold: &std::path::Path,
     comp: &std::path::Path,
-    last: bool,
+    last_step_only: bool,
 ) -> Result<ExitCode, peridigm::Error> {
-    let _ = (result, gold, comp, last);
-    Err(peridigm::Error::Other("compare: not wired yet".into()))
+    let opts = peridigm::compare::CompareOptions { last_step_only };
+    let report = peridigm::compare::compare_files(result, gold, comp, &opts)?;
+    println!("{report}");
+    Ok(if report.passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {

@@ -1,13 +1,14 @@
 //! Exodus II input and output without a C library (spec §10, "Exodus output").
 //!
-//! * [`write`]: an appending writer of netCDF classic "64-bit offset" (CDF-2) Exodus II files laid
-//!   out like the Peridigm gold files (`test/regression/*/..._gold.e`): SPHERE element blocks of one
-//!   node per point, node sets numbered 1..n in byte order of their names, nodal, element and global
-//!   result variables (spec §10.2). Each frame is appended and then counted in the header, so a
-//!   reader, or what a killed run leaves behind, always holds complete frames only.
-//! * [`read`]: a reader of any Exodus II file in the netCDF classic formats (CDF-1 and CDF-2) through
-//!   the pure-Rust `netcdf3` crate; netCDF-4 (HDF5) files are read through the `netcdf` crate when
-//!   the cargo feature `netcdf` is on.
+//! * [`write`](mod@write): an appending writer of netCDF classic "64-bit offset" (CDF-2)
+//!   Exodus II files laid out like the Peridigm gold files (`test/regression/*/..._gold.e`):
+//!   SPHERE element blocks of one node per point, node sets numbered 1..n in byte order of their
+//!   names, nodal, element and global result variables (spec §10.2). Each frame is appended and
+//!   then counted in the header, so a reader, or what a killed run leaves behind, always holds
+//!   complete frames only; [`ExodusWriter::reopen`] continues such a file after a restart.
+//! * [`read`](mod@read): a reader of any Exodus II file in the netCDF classic formats (CDF-1 and
+//!   CDF-2) through the pure-Rust `netcdf3` crate; netCDF-4 (HDF5) files are read through the
+//!   `netcdf` crate when the cargo feature `netcdf` is on.
 //!
 //! The format facts used here (variable names, dimension names, NUL-padded name arrays of
 //! `len_name` = 33 characters, `maximum_name_length` = 32, one QA record) are those of the golds, as
@@ -19,7 +20,7 @@ pub mod read;
 pub mod write;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 use std::path::{Path, PathBuf};
 

@@ -126,7 +126,10 @@ fn sample() -> (OutputMesh, OutputVariables) {
     (mesh, vars)
 }
 
-fn frame_values(step: usize, n: usize) -> (f64, Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+/// (time, globals, nodal arrays, element arrays) of one frame.
+type Frame = (f64, Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>);
+
+fn frame_values(step: usize, n: usize) -> Frame {
     let s = step as f64;
     let time = 0.1 * s;
     let global = vec![1.5 * s, -2.0 * s * s];
@@ -785,5 +788,114 @@ fn write_throughput() {
     assert_eq!(f.nodal_values(frames - 1, 5), &data[..]);
     if std::env::var_os("EXODUS_BENCH_KEEP").is_none() {
         std::fs::remove_file(&path).unwrap();
+    }
+}
+
+/// netCDF-4 copies of golds (made here with the `netcdf` crate) read exactly like the CDF-2
+/// originals.
+#[cfg(feature = "netcdf")]
+#[test]
+fn netcdf4_files_read_like_classic() {
+    use netcdf::types::{NcTypeDescriptor, NcVariableType};
+    use netcdf3::DataType;
+
+    #[repr(transparent)]
+    #[derive(Copy, Clone)]
+    struct NcChar(#[allow(dead_code, reason = "written through the C library")] u8);
+    // SAFETY: a one-byte value written as NC_CHAR, as the crate's own docs show.
+    unsafe impl NcTypeDescriptor for NcChar {
+        fn type_descriptor() -> NcVariableType {
+            NcVariableType::Char
+        }
+    }
+
+    let Some(dir) = cases_dir() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    for gold in case_files(&dir, &["_gold.e"]) {
+        let copy = tmp.path().join(gold.file_name().unwrap());
+        let meta = netcdf3::FileReader::open(&gold).unwrap();
+        let ds = meta.data_set();
+        let mut r = netcdf3::FileReader::open(&gold).unwrap();
+        let mut out = netcdf::create(&copy).unwrap();
+        for d in ds.get_dims() {
+            if ds.get_unlimited_dim().is_some_and(|u| u.name() == d.name()) {
+                out.add_unlimited_dimension(&d.name()).unwrap();
+            } else {
+                out.add_dimension(&d.name(), d.size()).unwrap();
+            }
+        }
+        let attr_value = |a: &netcdf3::Attribute| -> netcdf::AttributeValue {
+            match a.data_type() {
+                DataType::U8 => a.get_as_string().unwrap().into(),
+                DataType::I32 => a.get_i32().unwrap().to_vec().into(),
+                DataType::F32 => a.get_f32().unwrap().to_vec().into(),
+                DataType::F64 => a.get_f64().unwrap().to_vec().into(),
+                other => panic!("attribute type {other:?}"),
+            }
+        };
+        for a in ds.get_global_attrs() {
+            out.add_attribute(a.name(), attr_value(a)).unwrap();
+        }
+        for v in ds.get_vars() {
+            let dims: Vec<String> = v.dim_names();
+            let dims: Vec<&str> = dims.iter().map(String::as_str).collect();
+            let shape: Vec<std::ops::Range<usize>> = v
+                .get_dims()
+                .iter()
+                .map(|d| {
+                    if v.is_record_var() && d.name() == dims[0] {
+                        0..ds.num_records().unwrap()
+                    } else {
+                        0..d.size()
+                    }
+                })
+                .collect();
+            let data = r.read_var(v.name()).unwrap();
+            let mut var = match v.data_type() {
+                DataType::F64 => out.add_variable::<f64>(v.name(), &dims).unwrap(),
+                DataType::I32 => out.add_variable::<i32>(v.name(), &dims).unwrap(),
+                DataType::U8 => out.add_variable::<NcChar>(v.name(), &dims).unwrap(),
+                other => panic!("variable type {other:?}"),
+            };
+            for a in v.get_attrs() {
+                var.put_attribute(a.name(), attr_value(a)).unwrap();
+            }
+            if data.is_empty() {
+                continue;
+            }
+            match data {
+                netcdf3::DataVector::F64(x) => var.put_values(&x, shape).unwrap(),
+                netcdf3::DataVector::I32(x) => var.put_values(&x, shape).unwrap(),
+                netcdf3::DataVector::U8(x) => {
+                    let x: Vec<NcChar> = x.into_iter().map(NcChar).collect();
+                    var.put_values(&x, shape).unwrap()
+                }
+                _ => unreachable!(),
+            }
+        }
+        out.close().unwrap();
+        let a = read_exodus(&gold).unwrap();
+        let b = read_exodus(&copy).unwrap();
+        assert_eq!(b.format, "netCDF-4");
+        assert_eq!(b.title, a.title);
+        assert_eq!(b.coords, a.coords);
+        assert_eq!(b.node_num_map, a.node_num_map);
+        assert_eq!(b.elem_num_map, a.elem_num_map);
+        assert_eq!(b.blocks, a.blocks);
+        assert_eq!(b.node_sets, a.node_sets);
+        assert_eq!(b.qa_records, a.qa_records);
+        assert_eq!(b.times, a.times);
+        assert_eq!(b.global_var_names, a.global_var_names);
+        assert_eq!(b.nodal_var_names, a.nodal_var_names);
+        assert_eq!(b.element_var_names, a.element_var_names);
+        for s in 0..a.num_steps() {
+            assert_eq!(b.global_vars(s), a.global_vars(s));
+            for k in 0..a.nodal_var_names.len() {
+                assert_eq!(b.nodal_values(s, k), a.nodal_values(s, k));
+            }
+            for k in 0..a.element_var_names.len() {
+                assert_eq!(b.element_var(s, k), a.element_var(s, k));
+            }
+        }
     }
 }

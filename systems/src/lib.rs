@@ -9,7 +9,6 @@
 
 pub mod bc;
 pub mod damage;
-#[path = "function_shim.rs"]
 pub mod function;
 pub mod material;
 pub mod par;
