@@ -38,7 +38,8 @@ fn run_with_threads(n: usize, dir: &Path) -> ExodusFile {
     read_exodus(&dir.join(OUTPUT)).expect("the output reads back")
 }
 
-/// Values that differ in bits, as (frame, variable, entry, a, b), first one only.
+/// The first value of frames `0..frames` whose bits differ between `a(frame)` and
+/// `b(frame)`, described, or `None`.
 fn first_difference(
     what: &str,
     frames: usize,
@@ -78,10 +79,18 @@ fn determinism_one_and_two_threads_give_identical_bits() {
     assert_eq!(one.num_steps(), 21, "frames written");
     assert_eq!(one.node_num_map, two.node_num_map, "node maps");
     assert_eq!(one.nodal_var_names, two.nodal_var_names, "nodal variables");
-    assert_eq!(one.element_var_names, two.element_var_names, "element variables");
+    assert_eq!(
+        one.element_var_names, two.element_var_names,
+        "element variables"
+    );
     // 8 vectors × 3 + 13 scalars: every variable this build writes (deck `Output Variables`).
     assert_eq!(one.nodal_var_names.len(), 24, "{:?}", one.nodal_var_names);
-    assert_eq!(one.element_var_names.len(), 13, "{:?}", one.element_var_names);
+    assert_eq!(
+        one.element_var_names.len(),
+        13,
+        "{:?}",
+        one.element_var_names
+    );
     let coords = |f: &ExodusFile| -> Vec<f64> { f.coords.iter().flatten().copied().collect() };
     assert!(
         coords(&one)
@@ -134,5 +143,8 @@ fn determinism_one_and_two_threads_give_identical_bits() {
         one.element_var_names.len(),
         damage.len()
     );
-    assert!(broken > 0, "no bond broke: the deck does not exercise damage");
+    assert!(
+        broken > 0,
+        "no bond broke: the deck does not exercise damage"
+    );
 }

@@ -54,16 +54,15 @@ fn deck_f64(deck: &ParamList, path: &[&str]) -> f64 {
     list.req_f64(key).expect("deck number exists")
 }
 
-/// The material constants (ρ, K, G) of the decks' one material, `Steel`.
-fn steel(deck: &ParamList) -> (f64, f64, f64) {
+/// Density ρ and bulk modulus K of the decks' one material, `Steel`.
+fn steel(deck: &ParamList) -> (f64, f64) {
     let m = |k: &str| deck_f64(deck, &["Materials", "Steel", k]);
-    let shear = deck
-        .req_sublist("Materials")
-        .and_then(|l| l.req_sublist("Steel"))
-        .and_then(|l| l.f64("Shear Modulus"))
-        .expect("material list")
-        .unwrap_or(f64::NAN);
-    (m("Density"), m("Bulk Modulus"), shear)
+    (m("Density"), m("Bulk Modulus"))
+}
+
+/// Shear modulus G of `Steel` (LPS decks only).
+fn shear_modulus(deck: &ParamList) -> f64 {
+    deck_f64(deck, &["Materials", "Steel", "Shear Modulus"])
 }
 
 /// The horizon of `block_1`, in cells (Δ = 1 in every deck).
@@ -137,33 +136,49 @@ fn lattice_sums(delta: f64) -> (f64, f64, f64) {
     (m, l4, zeta_max)
 }
 
-/// Checks shared by the two stretch decks; returns (max |f|/F_b on the deep interior,
-/// max |θ − θ_expected| on the checked points).
+/// What [`check_stretch`] measured.
 struct StretchReport {
+    /// max |f|/F_b over the points farther than 2δ from every face.
     force_ratio: f64,
+    /// max |θ − θ₀| over the checked points.
     dilatation_error: f64,
+    /// max |W − W₀|/W₀ over the checked points.
     energy_error: f64,
 }
 
+/// The analytic values a stretch deck is checked against.
+struct StretchExpectation {
+    /// F_b, the largest single bond term |t V| of the force-density sum.
+    bond_force: f64,
+    /// θ₀.
+    theta0: f64,
+    /// Allowed |θ − θ₀|.
+    theta_tol: f64,
+    /// Whether θ and W are checked on every point (else: farther than δ from the surface).
+    everywhere: bool,
+    /// W₀.
+    w0: f64,
+    /// Allowed |W − W₀|/W₀.
+    w_rel: f64,
+}
+
 /// Frame 0 of a stretch deck: |f| ≤ 1e-9 F_b on points farther than 2δ from every face,
-/// |θ − θ₀| ≤ `theta_tol` on points where `theta_here(d)` holds (d = distance to the
-/// surface), and |W − W₀| ≤ `w_rel` W₀ on the same points; m equals the lattice sum farther
-/// than δ from every face.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the expectations of one check, named"
-)]
+/// |θ − θ₀| ≤ `theta_tol` and |W − W₀| ≤ `w_rel` W₀ on every point or on those farther than δ
+/// from every face; m equals the lattice sum farther than δ from every face.
 fn check_stretch(
     exo: &ExodusFile,
     lengths: [f64; 3],
     delta: f64,
-    bond_force: f64,
-    theta0: f64,
-    theta_tol: f64,
-    theta_here: impl Fn(f64) -> bool,
-    w0: f64,
-    w_rel: f64,
+    e: &StretchExpectation,
 ) -> StretchReport {
+    let StretchExpectation {
+        bond_force,
+        theta0,
+        theta_tol,
+        everywhere,
+        w0,
+        w_rel,
+    } = *e;
     // Frame 0 only: Final Time = Initial Time gives no step (spec §6.2, N = 0).
     assert_eq!(exo.times, vec![0.0], "one frame, at the initial time");
     let f = nodal_vector(exo, 0, "Force_Density");
@@ -189,7 +204,7 @@ fn check_stretch(
             deep += 1;
             report.force_ratio = report.force_ratio.max(f[i].length() / bond_force);
         }
-        if theta_here(d) {
+        if everywhere || d > delta {
             checked += 1;
             report.dilatation_error = report.dilatation_error.max((theta[i] - theta0).abs());
             report.energy_error = report.energy_error.max((w[i] - w0).abs() / w0);
@@ -235,24 +250,25 @@ fn check_stretch(
 #[test]
 fn lps_isotropic_stretch_has_no_interior_force_and_dilatation_three_eps() {
     let (_sim, deck, exo) = run("lps_isotropic_stretch.yaml");
-    let (_, k, _) = steel(&deck);
+    let (_, k) = steel(&deck);
     let delta = horizon(&deck);
     let (m, _, zeta_max) = lattice_sums(delta);
     let eps = STRETCH;
     // V = 1 (unit cells).
     let bond_force = 9.0 * k * eps * zeta_max / m;
     let theta0 = 3.0 * eps;
-    // Every point: the stretch is exactly 3ε everywhere.
     check_stretch(
         &exo,
         box_lengths(&deck),
         delta,
-        bond_force,
-        theta0,
-        3.0 * eps * eps,
-        |_| true,
-        0.5 * k * theta0 * theta0,
-        1.0e-9,
+        &StretchExpectation {
+            bond_force,
+            theta0,
+            theta_tol: 3.0 * eps * eps,
+            everywhere: true,
+            w0: 0.5 * k * theta0 * theta0,
+            w_rel: 1.0e-9,
+        },
     );
 }
 
@@ -269,7 +285,8 @@ fn lps_isotropic_stretch_has_no_interior_force_and_dilatation_three_eps() {
 #[test]
 fn lps_uniaxial_stretch_has_no_interior_force_and_dilatation_eps() {
     let (_sim, deck, exo) = run("lps_uniaxial_stretch.yaml");
-    let (_, k, g) = steel(&deck);
+    let (_, k) = steel(&deck);
+    let g = shear_modulus(&deck);
     let delta = horizon(&deck);
     let (m, l4, zeta_max) = lattice_sums(delta);
     let eps = STRETCH;
@@ -281,12 +298,14 @@ fn lps_uniaxial_stretch_has_no_interior_force_and_dilatation_eps() {
         &exo,
         box_lengths(&deck),
         delta,
-        bond_force,
-        eps,
-        3.0 * eps * eps / 8.0,
-        |d| d > delta,
-        w0,
-        2.0 * eps,
+        &StretchExpectation {
+            bond_force,
+            theta0: eps,
+            theta_tol: 3.0 * eps * eps / 8.0,
+            everywhere: false,
+            w0,
+            w_rel: 2.0 * eps,
+        },
     );
     // The discrete neighbourhood of δ = 3.015Δ is not isotropic to fourth order
     // (L4 = 0.927 m/5): the uniaxial-strain modulus 2W/ε² is below K + 4G/3. Documented,
@@ -327,17 +346,20 @@ fn slope(x: &[f64], y: &[f64]) -> f64 {
 /// every output frame before 0.9 of that time and its speed fitted by least squares.
 /// Expected: c_p = √((K + 4G/3)/ρ) = 5477.2 m/s within 3 %.
 ///
-/// Why δ = 1.5Δ: the long-wave longitudinal modulus of LPS on a cubic lattice is
-/// K + (4G/3)·(15/4)(L4/m − 1/9)·… — exactly K + 4G/3 when L4 = Σ ξ_x⁴/ζ² V = m/5. The
-/// 18-neighbour sphere of δ = 1.5Δ has L4 = 6 = m/5 exactly (m = 30), so its only error is
-/// dispersion; δ = 3.015Δ has L4 = 0.927 m/5 and a long-wave speed of 0.963 c_p (the
-/// model, not the code; see `lps_uniaxial_stretch_*`). The lattice dispersion relation
-/// ρω² = (3K/m − α/3)(3/m)S² + 2α Σ n_x²(1 − cos kξ_x)V, S = Σ ξ_x sin(kξ_x) V, integrated
-/// for this pulse, predicts a peak speed of 0.993 c_p for δ = 1.5Δ, w = 6Δ.
+/// Why δ = 1.5Δ: on a cubic lattice the long-wave longitudinal modulus of LPS is the
+/// uniaxial-strain modulus M = K + α(L4 − m/9) = K + 15G(L4/m − 1/9), L4 = Σ ξ_x⁴/ζ² V,
+/// which is K + 4G/3 only when L4 = m/5 as for a continuous sphere. The 18-neighbour sphere
+/// of δ = 1.5Δ has L4 = 6 = m/5 exactly (m = 30), so its only error is dispersion;
+/// δ = 3.015Δ has L4 = 0.927 m/5 and a long-wave speed of √0.927 = 0.963 c_p, outside 3 %
+/// (the model on this lattice, not the code; see `lps_uniaxial_stretch_*`). The linearised
+/// lattice dispersion relation of a plane wave along x,
+/// ρω² = (3K/m − α/3)(3/m)S² + 2α Σ n_x²(1 − cos kξ_x)V with S = Σ ξ_x sin(kξ_x) V, summed
+/// over this pulse's spectrum, predicts a peak speed of 0.993 c_p for δ = 1.5Δ, w = 6Δ.
 #[test]
 fn lps_plane_wave_travels_at_p_wave_speed() {
     let (sim, deck, exo) = run("lps_plane_wave.yaml");
-    let (rho, k, g) = steel(&deck);
+    let (rho, k) = steel(&deck);
+    let g = shear_modulus(&deck);
     let c_p = ((k + 4.0 * g / 3.0) / rho).sqrt();
     let delta = horizon(&deck);
     let [_, ly, lz] = box_lengths(&deck);
@@ -358,7 +380,8 @@ fn lps_plane_wave_travels_at_p_wave_speed() {
         .collect();
     line.sort_by(|&a, &b| exo.coords[a][0].total_cmp(&exo.coords[b][0]));
     let xs: Vec<f64> = line.iter().map(|&i| exo.coords[i][0]).collect();
-    assert_eq!(xs.len(), 56, "one point per x cell on the axis");
+    // One point per x cell on the axis (Δ = 1, so the X Length is the cell count).
+    assert_eq!(xs.len() as f64, box_lengths(&deck)[0], "axis points");
     let ux = var(&exo.nodal_var_names, "DisplacementX");
     let (mut ts, mut peaks) = (Vec::new(), Vec::new());
     for (step, &t) in exo.times.iter().enumerate() {
@@ -400,11 +423,11 @@ fn critical_time_step(rho: f64, k: f64, delta: f64) -> f64 {
 /// of a `Fixed dt` at most 0.1 of the critical step, which is the §6.3 value of an interior
 /// point (the most bonds, so the smallest step).
 fn check_energy_plan(sim: &Simulation, deck: &ParamList) {
-    let (rho, k, _) = steel(deck);
+    let (rho, k) = steel(deck);
     let plan = sim.plan();
     let expected = critical_time_step(rho, k, horizon(deck));
     let rel = (plan.critical_dt.0 / expected - 1.0).abs();
-    // The sum is over the same 122 terms in another order: round-off only.
+    // The code sums the same terms in another order: round-off only.
     assert!(
         rel < 1e-12,
         "critical dt {} vs {expected}",
@@ -445,18 +468,20 @@ fn kinetic_energies(exo: &ExodusFile, rho: f64) -> Vec<f64> {
         .collect()
 }
 
-/// (c) A free, undamaged LPS block (deck `lps_energy.yaml`: 12³ cells, δ = 3.015Δ, smooth
+/// (c) A free, undamaged LPS block (deck `lps_energy.yaml`: 12³ cells, δ = 1.5Δ, smooth
 /// initial velocity and shear displacement, no net momentum) conserves
 /// E = KE + SE = Σ ½ρV|v|² + Σ `Stored_Elastic_Energy` over 10,000 Verlet steps of
-/// Δt = 1e-5 s ≈ 0.057 Δt_crit: the LPS force is the exact gradient of Σ W_i V_i (spec
-/// §3.1), velocity Verlet is symplectic (no drift) and its energy error oscillates with
-/// amplitude ≈ (ωΔt)²/8 of the energy in a mode of frequency ω. Tolerance 1e-4 relative,
-/// over the 101 frames written (every 100 steps).
+/// Δt = 4e-6 s = 0.047 Δt_crit (about 18 transits of a P wave through the block). The LPS
+/// force is the exact gradient of Σ W_i V_i (spec §3.1: ∂W/∂θ terms cancel because
+/// Σ ζ e^d V = 0), velocity Verlet is symplectic (no drift), and its energy error oscillates:
+/// for a mode of frequency ω it is (ωΔt)²/4 of that mode's strain energy. The slowest mode,
+/// ω₁ ≈ πc_p/L = 1.4e3 rad/s for L = 12 m, gives (ω₁Δt)²/4 = 8e-6. Tolerance 1e-4 relative
+/// (the brief), over the 101 frames written (every 100 steps).
 #[test]
 fn lps_energy_is_conserved_over_10000_steps() {
     let (sim, deck, exo) = run("lps_energy.yaml");
     check_energy_plan(&sim, &deck);
-    let (rho, _, _) = steel(&deck);
+    let (rho, _) = steel(&deck);
     let ke = kinetic_energies(&exo, rho);
     let se: Vec<f64> = (0..exo.num_steps())
         .map(|s| {
@@ -480,12 +505,13 @@ fn lps_energy_is_conserved_over_10000_steps() {
 /// spec §3.2), the derivative in |η| of φ = ½ c s² ζ V_i V_j per pair. So
 /// W_i = ½ Σ_j ½ c s² ζ V_j with c = 18K/(πδ⁴), SE = Σ_i W_i V_i, computed here from the
 /// bond family and each frame's displacements (the code writes no energy for PMB).
-/// Tolerance 1e-4 relative as for LPS.
+/// PMB fixes ν = 1/4, so G = 0.6K = 78 GPa as in the LPS deck: same waves, same error
+/// estimate. Tolerance 1e-4 relative as for LPS.
 #[test]
 fn pmb_energy_is_conserved_over_10000_steps() {
     let (sim, deck, exo) = run("pmb_energy.yaml");
     check_energy_plan(&sim, &deck);
-    let (rho, k, _) = steel(&deck);
+    let (rho, k) = steel(&deck);
     let c = 18.0 * k / (std::f64::consts::PI * horizon(&deck).powi(4));
     let bonds = sim.world().resource::<BondFamily>();
     let x: Vec<DVec3> = exo.coords.iter().map(|c| DVec3::from_array(*c)).collect();

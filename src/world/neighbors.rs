@@ -30,7 +30,7 @@ pub fn neighbor_lists(points: &[[f64; 3]], horizon: &[f64]) -> Result<Vec<Vec<u3
                 .execute();
             let mut list: Vec<u32> = found
                 .into_iter()
-                .map(|r| r.item as u32)
+                .map(|r| r.item)
                 .filter(|&j| {
                     let xj = points[j as usize];
                     let (dx, dy, dz) = (xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);

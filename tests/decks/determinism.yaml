@@ -1,9 +1,11 @@
 # tests/determinism.rs: a deck that exercises every parallel kernel and breaks bonds, run on
 # 1 and 2 threads. 24 x 12 x 12 unit cells (3456 points), horizon 3.015 cells (spherical), LPS
-# with Critical Stretch 1.0e-3. The two halves are thrown apart at +-20 m/s (bonds across
-# x = 12 reach a stretch of about 2*20/(2 c_p) = 3.7e-3 > 1.0e-3 and break), the face x < 1
-# (node set: i = 0, node numbers 1 + 24 (j + 12 k)) is pulled by a prescribed displacement,
-# and a body force varying in z pushes along y.
+# with Critical Stretch 1.0e-3. The two halves are thrown apart at +-20 m/s: the tensile
+# wave from the velocity jump has a strain of about 40/(2 c_p) = 3.7e-3 > 1.0e-3 and breaks
+# bonds wherever it passes (about 60 % of the points end up damaged). The face x < 1 (node
+# set: i = 0, node numbers 1 + 24 (j + 12 k)) is pulled by a prescribed displacement, the
+# block swirls (v_z varies with y), and a body force varying in z and t pushes along y.
+# Safety Factor 0.5 of the critical 1.744e-4 s gives 200 steps; output every 10 steps.
 Peridigm:
   Discretization:
     Type: "PdQuickGrid"

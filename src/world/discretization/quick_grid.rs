@@ -294,4 +294,50 @@ mod tests {
         assert_eq!(half_width(3.015, 1.0, 40), 3);
         assert_eq!(half_width(10.0, 1.0, 4), 4);
     }
+
+    fn grid_list(yaml: &str) -> crate::deck::ParamList {
+        let deck = crate::deck::parse_yaml(yaml, std::path::Path::new("t.yaml")).unwrap();
+        deck.req_sublist("Discretization").unwrap().clone()
+    }
+
+    #[test]
+    fn cylinder_volumes_sum_to_the_annulus_and_families_are_symmetric() {
+        let list = grid_list(
+            "Peridigm:\n  Discretization:\n    Type: \"PdQuickGrid\"\n    NeighborhoodType: \"Spherical\"\n    TensorProductCylinderMeshGenerator:\n      Inner Radius: 0.020\n      Outer Radius: 0.025\n      Cylinder Length: 0.0105\n      Number Points Radius: 5\n      Ring Center x: 0.5\n      Ring Center y: -0.5\n      Z Origin: 0.0\n",
+        );
+        let (points, nbrs) = cylinder_grid(list.req_sublist("TensorProductCylinderMeshGenerator").unwrap(), 0.0031, true).unwrap();
+        // The midpoint rule is exact for Σ r Δr, so ΣV = π (r_o² − r_i²) L (spec §1.1).
+        let exact = std::f64::consts::PI * (0.025f64.powi(2) - 0.020f64.powi(2)) * 0.0105;
+        let total: f64 = points.volume.iter().sum();
+        assert!((total - exact).abs() < 1e-12 * exact, "{total} vs {exact}");
+        // Δr = 0.001, N_θ = ⌊2π/(0.001/0.0225)⌋ + 1 = 142, N_z = ⌊0.0105/0.001⌋ + 1 = 11.
+        assert_eq!(points.reference.len(), 5 * 142 * 11);
+        for x in &points.reference {
+            let r = ((x[0] - 0.5).powi(2) + (x[1] + 0.5).powi(2)).sqrt();
+            assert!(r > 0.020 && r < 0.025);
+        }
+        for (i, l) in nbrs.iter().enumerate() {
+            assert!(!l.is_empty());
+            for &j in l {
+                assert!(nbrs[j as usize].binary_search(&(i as u32)).is_ok(), "{i} -> {j} not mutual");
+                assert!(inside(points.reference[i], points.reference[j as usize], 0.0031));
+            }
+        }
+    }
+
+    #[test]
+    fn tensor_product_places_cell_centres_with_peridigm_ids() {
+        let list = grid_list(
+            "Peridigm:\n  Discretization:\n    Type: \"PdQuickGrid\"\n    TensorProduct3DMeshGenerator:\n      X Origin: 0.0\n      Y Origin: 0.0\n      Z Origin: 0.0\n      X Length: 2.1\n      Y Length: 2.0\n      Z Length: 1.0\n      Number Points X: 2\n      Number Points Y: 2\n      Number Points Z: 1\n",
+        );
+        let g = list.req_sublist("TensorProduct3DMeshGenerator").unwrap();
+        let (points, nbrs) = tensor_product(g, 0.51, false).unwrap();
+        // id = i + j nx: (0.525, 0.5), (1.575, 0.5), (0.525, 1.5), (1.575, 1.5); V = 1.05.
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|c| (a[c] - b[c]).abs() < 1e-15);
+        assert!(close(points.reference[1], [1.575, 0.5, 0.5]));
+        assert!(close(points.reference[2], [0.525, 1.5, 0.5]));
+        assert!((points.volume[0] - 1.05).abs() < 1e-15);
+        // The box rule keeps one neighbour per point, along y (BondBreakingInitialVelocity).
+        assert_eq!(nbrs, vec![vec![2], vec![3], vec![0], vec![1]]);
+    }
 }

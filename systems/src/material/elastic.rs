@@ -98,10 +98,6 @@ pub fn dilatation(
 }
 
 /// Scalar force state t_ij of every bond of the points where `params(i)` is `Some`.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "a kernel takes its slices explicitly"
-)]
 pub fn bond_force_states(
     bonds: &BondFamily,
     y: &[DVec3],
@@ -132,6 +128,7 @@ pub fn bond_force_states(
 }
 
 /// W_i = ½Kθ² + ½α Σ (1−d) ω (e − θζ/3)² V_j for `Elastic` points, 0 elsewhere.
+#[expect(clippy::too_many_arguments, reason = "a kernel takes its slices explicitly")]
 pub fn stored_elastic_energy_density(
     bonds: &BondFamily,
     y: &[DVec3],
