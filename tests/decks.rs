@@ -55,7 +55,11 @@ fn every_example_deck_runs_and_opens_in_vtk() {
         let file = peridigm::exodus::read_exodus(&files[0]).unwrap();
         assert!(file.times.len() > 1, "{}: several frames", deck.display());
         if let Some((python, script)) = &checker {
-            let check = Command::new(python).arg(script).arg(&files[0]).output().unwrap();
+            let check = Command::new(python)
+                .arg(script)
+                .arg(&files[0])
+                .output()
+                .unwrap();
             assert!(
                 check.status.success(),
                 "{} does not open in VTK: {}{}",

@@ -11,7 +11,12 @@ use std::process::Command;
 fn case_dir() -> Option<PathBuf> {
     let dir = std::env::var_os("PERIDIGM_CASES")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/peridigm-cases")));
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../shared/peridigm-cases"
+            ))
+        });
     let case = dir.join("Compression_2x1x1");
     if case.is_dir() {
         return Some(case);
@@ -50,12 +55,18 @@ fn text_file_mesh_reproduces_the_compression_2x1x1_gold() {
         .current_dir(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let report = peridigm::compare::compare_files(
         &dir.path().join("Compression_2x1x1.e"),
         &case.join("Compression_2x1x1_gold.e"),
         &case.join("Compression_2x1x1.comp"),
-        &peridigm::compare::CompareOptions { last_step_only: false },
+        &peridigm::compare::CompareOptions {
+            last_step_only: false,
+        },
     )
     .unwrap();
     assert!(report.passed, "{report}");

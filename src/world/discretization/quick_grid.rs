@@ -305,7 +305,13 @@ mod tests {
         let list = grid_list(
             "Peridigm:\n  Discretization:\n    Type: \"PdQuickGrid\"\n    NeighborhoodType: \"Spherical\"\n    TensorProductCylinderMeshGenerator:\n      Inner Radius: 0.020\n      Outer Radius: 0.025\n      Cylinder Length: 0.0105\n      Number Points Radius: 5\n      Ring Center x: 0.5\n      Ring Center y: -0.5\n      Z Origin: 0.0\n",
         );
-        let (points, nbrs) = cylinder_grid(list.req_sublist("TensorProductCylinderMeshGenerator").unwrap(), 0.0031, true).unwrap();
+        let (points, nbrs) = cylinder_grid(
+            list.req_sublist("TensorProductCylinderMeshGenerator")
+                .unwrap(),
+            0.0031,
+            true,
+        )
+        .unwrap();
         // The midpoint rule is exact for Σ r Δr, so ΣV = π (r_o² − r_i²) L (spec §1.1).
         let exact = std::f64::consts::PI * (0.025f64.powi(2) - 0.020f64.powi(2)) * 0.0105;
         let total: f64 = points.volume.iter().sum();
@@ -319,8 +325,15 @@ mod tests {
         for (i, l) in nbrs.iter().enumerate() {
             assert!(!l.is_empty());
             for &j in l {
-                assert!(nbrs[j as usize].binary_search(&(i as u32)).is_ok(), "{i} -> {j} not mutual");
-                assert!(inside(points.reference[i], points.reference[j as usize], 0.0031));
+                assert!(
+                    nbrs[j as usize].binary_search(&(i as u32)).is_ok(),
+                    "{i} -> {j} not mutual"
+                );
+                assert!(inside(
+                    points.reference[i],
+                    points.reference[j as usize],
+                    0.0031
+                ));
             }
         }
     }

@@ -128,7 +128,10 @@ pub fn bond_force_states(
 }
 
 /// W_i = ½Kθ² + ½α Σ (1−d) ω (e − θζ/3)² V_j for `Elastic` points, 0 elsewhere.
-#[expect(clippy::too_many_arguments, reason = "a kernel takes its slices explicitly")]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a kernel takes its slices explicitly"
+)]
 pub fn stored_elastic_energy_density(
     bonds: &BondFamily,
     y: &[DVec3],
