@@ -244,6 +244,24 @@ impl ParamList {
         self.f64(key)?.ok_or_else(|| self.missing(key))
     }
 
+    /// Double `key` that must be finite and > 0 (densities, moduli, lengths, time steps),
+    /// `None` if absent; zero, negative or non-finite values are [`DeckError::Invalid`].
+    pub fn positive_f64(&self, key: &str) -> Result<Option<f64>, DeckError> {
+        match self.f64(key)? {
+            Some(v) if !(v.is_finite() && v > 0.0) => Err(DeckError::invalid(
+                self.span_of(key),
+                key,
+                format!("must be positive, found {v}"),
+            )),
+            v => Ok(v),
+        }
+    }
+
+    /// [`ParamList::positive_f64`] for a required key.
+    pub fn req_positive_f64(&self, key: &str) -> Result<f64, DeckError> {
+        self.positive_f64(key)?.ok_or_else(|| self.missing(key))
+    }
+
     /// Integer `key`, `None` if absent. Only [`Value::Int`] is accepted
     /// (`Output Frequency: 100.0` is rejected, spec §11).
     pub fn i64(&self, key: &str) -> Result<Option<i64>, DeckError> {

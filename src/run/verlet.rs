@@ -43,16 +43,6 @@ impl VerletSettings {
                 ));
             }
         }
-        let positive = |key: &str| -> Result<Option<f64>, DeckError> {
-            match list.f64(key)? {
-                Some(v) if !(v.is_finite() && v > 0.0) => Err(DeckError::invalid(
-                    list.span_of(key),
-                    key,
-                    format!("must be positive, found {v}"),
-                )),
-                v => Ok(v),
-            }
-        };
         let numerical_damping = list.f64("Numerical Damping")?.unwrap_or(0.0);
         if !(0.0..1.0).contains(&numerical_damping) {
             return Err(DeckError::invalid(
@@ -62,8 +52,8 @@ impl VerletSettings {
             ));
         }
         Ok(VerletSettings {
-            fixed_dt: positive("Fixed dt")?,
-            safety_factor: positive("Safety Factor")?,
+            fixed_dt: list.positive_f64("Fixed dt")?,
+            safety_factor: list.positive_f64("Safety Factor")?,
             numerical_damping,
         })
     }

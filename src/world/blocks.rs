@@ -267,17 +267,6 @@ const BOND_BASED_KEYS: &[&str] = &[
     "Finite Difference Probe Length",
 ];
 
-fn positive(list: &ParamList, key: &str) -> Result<Option<f64>, DeckError> {
-    match list.f64(key)? {
-        Some(v) if !(v.is_finite() && v > 0.0) => Err(DeckError::invalid(
-            list.span_of(key),
-            key,
-            format!("must be positive, found {v}"),
-        )),
-        v => Ok(v),
-    }
-}
-
 fn plane(list: &ParamList) -> Result<PlaneCondition, DeckError> {
     let strain = list.bool("Plane Strain")?.unwrap_or(false);
     let stress = list.bool("Plane Stress")?.unwrap_or(false);
@@ -306,6 +295,13 @@ pub fn material_model(list: &ParamList, horizon: f64) -> Result<(MaterialModel, 
             key: "Material Model".into(),
             list_path: list.path.clone(),
         })?;
+    if list.contains("Horizon") {
+        return Err(DeckError::invalid(
+            list.span_of("Horizon"),
+            "Horizon",
+            "the horizon is given per block (in `Blocks`), not in a material (Peridigm rejects it here too)",
+        ));
+    }
     if !SUPPORTED_MODELS.contains(&model) {
         return Err(DeckError::unsupported(
             list.span_of("Material Model"),
@@ -316,15 +312,17 @@ pub fn material_model(list: &ParamList, horizon: f64) -> Result<(MaterialModel, 
             ),
         ));
     }
-    let density = positive(list, "Density")?.ok_or_else(|| DeckError::MissingKey {
-        span: list.span.clone(),
-        key: "Density".into(),
-        list_path: list.path.clone(),
-    })?;
+    let density = list
+        .positive_f64("Density")?
+        .ok_or_else(|| DeckError::MissingKey {
+            span: list.span.clone(),
+            key: "Density".into(),
+            list_path: list.path.clone(),
+        })?;
     let constants = ElasticConstants {
-        bulk_modulus: positive(list, "Bulk Modulus")?,
-        shear_modulus: positive(list, "Shear Modulus")?,
-        youngs_modulus: positive(list, "Young's Modulus")?,
+        bulk_modulus: list.positive_f64("Bulk Modulus")?,
+        shear_modulus: list.positive_f64("Shear Modulus")?,
+        youngs_modulus: list.positive_f64("Young's Modulus")?,
         poissons_ratio: list.f64("Poisson's Ratio")?,
     };
     let plane = plane(list)?;
@@ -366,7 +364,7 @@ pub fn material_model(list: &ParamList, horizon: f64) -> Result<(MaterialModel, 
                     ));
                 }
             }
-            let height = positive(list, "Height")?;
+            let height = list.positive_f64("Height")?;
             let p = ElasticBondBasedParams::new(
                 constants.bulk_modulus,
                 constants.youngs_modulus,

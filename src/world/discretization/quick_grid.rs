@@ -80,18 +80,6 @@ pub(super) fn discretize(
     })
 }
 
-fn positive(list: &ParamList, key: &str) -> Result<f64, DeckError> {
-    let v = list.req_f64(key)?;
-    if !(v.is_finite() && v > 0.0) {
-        return Err(DeckError::invalid(
-            list.span_of(key),
-            key,
-            format!("must be positive, found {v}"),
-        ));
-    }
-    Ok(v)
-}
-
 fn finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
     let v = list.req_f64(key)?;
     if !v.is_finite() {
@@ -145,9 +133,9 @@ fn tensor_product(
         finite(g, "Z Origin")?,
     ];
     let length = [
-        positive(g, "X Length")?,
-        positive(g, "Y Length")?,
-        positive(g, "Z Length")?,
+        g.req_positive_f64("X Length")?,
+        g.req_positive_f64("Y Length")?,
+        g.req_positive_f64("Z Length")?,
     ];
     let n = [
         count(g, "Number Points X")?,
@@ -212,7 +200,7 @@ fn cylinder_grid(
 ) -> Result<(Points, Vec<Vec<u32>>), DeckError> {
     c.check_keys(CYLINDER_KEYS)?;
     let r_in = c.req_f64("Inner Radius")?;
-    let r_out = positive(c, "Outer Radius")?;
+    let r_out = c.req_positive_f64("Outer Radius")?;
     if !(r_in.is_finite() && r_in >= 0.0 && r_in < r_out) {
         return Err(DeckError::invalid(
             c.span_of("Inner Radius"),
@@ -220,7 +208,7 @@ fn cylinder_grid(
             format!("must lie in [0, Outer Radius = {r_out}), found {r_in}"),
         ));
     }
-    let length = positive(c, "Cylinder Length")?;
+    let length = c.req_positive_f64("Cylinder Length")?;
     let n_r = count(c, "Number Points Radius")?;
     let center = [finite(c, "Ring Center x")?, finite(c, "Ring Center y")?];
     let z0 = finite(c, "Z Origin")?;
