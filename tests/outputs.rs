@@ -124,7 +124,7 @@ fn output_variables_match_their_definitions() {
     assert!(element(&f, "Horizon").iter().all(|&h| h == 1.75));
     // Spherical families keep |ξ|² − δ² < 0 (spec §1.1): count them directly from the mesh.
     let neighbors = element(&f, "Number_Of_Neighbors");
-    for i in 0..n {
+    for (i, &count) in neighbors.iter().enumerate() {
         let inside = (0..n)
             .filter(|&j| {
                 let d2: f64 = (0..3)
@@ -133,7 +133,7 @@ fn output_variables_match_their_definitions() {
                 j != i && d2 - 1.75 * 1.75 < 0.0
             })
             .count();
-        assert_eq!(neighbors[i], inside as f64);
+        assert_eq!(count, inside as f64);
     }
     // The corner cell sees 3 faces, 3 edges and the far corner (√3 < 1.75).
     assert_eq!(neighbors[0], 7.0);
