@@ -217,3 +217,17 @@ fn unstable_time_step_stops_with_a_hint_and_keeps_frames() {
     let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
     assert!(!file.times.is_empty(), "frames before the blow-up are kept");
 }
+
+#[test]
+fn expression_error_shows_a_caret_and_suggests_a_function() {
+    let bad = GOOD.replace("Value: \"1.0\"", "Value: \"0.5*sinn(t) + 1\"");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(
+        &out,
+        2,
+        &[
+            "deck.yaml:32:7: invalid value for parameter 'Value': cannot compile the expression: \
+             unknown function 'sinn' (did you mean 'sin'?)\n    0.5*sinn(t) + 1\n        ^",
+        ],
+    );
+}

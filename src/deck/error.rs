@@ -181,6 +181,52 @@ impl DeckError {
     }
 }
 
+/// Points inside a value: line `line` (1-based) of `text` and, under it, a caret at column
+/// `col` (1-based, in characters), each on its own line indented by four blanks, after a
+/// line break. Used for expressions (`Value` strings, `{expr}` substitutions), whose
+/// errors have a place inside the text rather than in the deck's structure. Control
+/// characters (tabs) show as blanks so the caret lines up; a column past the end puts the
+/// caret just after the text; a line that does not exist (0, or past the end) gives `""`.
+pub fn caret_excerpt(text: &str, line: usize, col: usize) -> String {
+    let Some(shown) = line.checked_sub(1).and_then(|i| text.split('\n').nth(i)) else {
+        return String::new();
+    };
+    let shown: String = shown
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    let width = shown.chars().count();
+    format!(
+        "\n    {}\n    {}^",
+        shown.trim_end(),
+        " ".repeat(col.saturating_sub(1).min(width))
+    )
+}
+
+/// The message for an expression (a `Value` string, a `{expr}` of a deck variable) that
+/// does not compile: the function language's `message`, then the expression's line with a
+/// caret under the offending character (`line`/`col` inside `source`, as
+/// `systems::function::FunctionError` gives them; `0, 0` shows the whole source without a
+/// caret).
+pub fn expression_message(source: &str, message: &str, line: usize, col: usize) -> String {
+    let lines = source.split('\n').count();
+    if line == 0 {
+        return format!(
+            "cannot compile the expression: {message}\n    {}",
+            source.trim()
+        );
+    }
+    let which = if lines > 1 {
+        format!(" (its line {line})")
+    } else {
+        String::new()
+    };
+    format!(
+        "cannot compile the expression{which}: {message}{}",
+        caret_excerpt(source, line, col)
+    )
+}
+
 /// `"; did you mean 'x'?"` or nothing.
 fn did_you_mean(suggestion: &Option<String>) -> String {
     match suggestion {
@@ -212,5 +258,38 @@ fn hint_suffix(hint: &Option<String>) -> String {
     match hint {
         Some(h) => format!("; {h}"),
         None => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn caret_under_the_column() {
+        assert_eq!(
+            caret_excerpt("0.001*sinn(t)", 1, 7),
+            "\n    0.001*sinn(t)\n          ^"
+        );
+        assert_eq!(caret_excerpt("a\n\tb + ", 2, 2), "\n     b +\n     ^");
+        assert_eq!(caret_excerpt("ab", 1, 99), "\n    ab\n      ^");
+        assert_eq!(caret_excerpt("ab", 0, 1), "");
+        assert_eq!(caret_excerpt("ab", 2, 1), "");
+    }
+
+    #[test]
+    fn expression_messages() {
+        assert_eq!(
+            expression_message("x +* 2", "expected an expression, found '*'", 1, 4),
+            "cannot compile the expression: expected an expression, found '*'\n    x +* 2\n       ^"
+        );
+        assert_eq!(
+            expression_message("a = 1;\nvalue = b", "unknown variable 'b'", 2, 9),
+            "cannot compile the expression (its line 2): unknown variable 'b'\n    value = b\n            ^"
+        );
+        assert_eq!(
+            expression_message(" x ", "duplicate variable", 0, 0),
+            "cannot compile the expression: duplicate variable\n    x"
+        );
     }
 }

@@ -205,7 +205,7 @@ fn condition(
         DeckError::invalid(
             bc.span_of("Value"),
             "Value",
-            format!("cannot compile \"{source}\": {e}"),
+            crate::deck::error::expression_message(&source, &e.message, e.line, e.col),
         )
     })?;
     Ok(BoundaryCondition {
