@@ -231,3 +231,20 @@ fn expression_error_shows_a_caret_and_suggests_a_function() {
         ],
     );
 }
+
+#[test]
+fn deck_variable_error_shows_a_caret() {
+    let bad = format!(
+        "#{{RHO = 7800}}\n{}",
+        GOOD.replace("Density: 7800.0", "Density: {RH0}")
+    );
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(
+        &out,
+        2,
+        &[
+            "deck.yaml:19:17: syntax error: in {RH0}: unknown variable 'RH0' (did you mean \
+             'RHO'?)\n          Density: {RH0}\n                    ^",
+        ],
+    );
+}

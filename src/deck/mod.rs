@@ -8,8 +8,9 @@
 //!
 //! The format is chosen by the file extension ([`load`]): `.yaml` (and `.yml`, which
 //! upstream does not accept) → YAML, `.xml` → XML. The free-format `.peridigm` decks
-//! that upstream dropped in 2019 are [`DeckError::Unsupported`] for now. There is no
-//! Aprepro preprocessing (upstream master has none either, spec §11).
+//! that upstream dropped in 2019 are [`DeckError::Unsupported`] for now. YAML decks may
+//! define deck variables (`#{NAME = expr}`) and substitute them (`{expr}`), as upstream's
+//! Aprepro pass allowed until 2019 ([`variables`], spec §11); XML decks are read as written.
 //!
 //! Deliberate relaxations of upstream: key lookup is ASCII case-insensitive (so two keys
 //! of one list that differ only by case are rejected as duplicates), and `.yml` and
@@ -23,6 +24,7 @@
 pub mod error;
 mod scalar;
 pub mod tree;
+pub mod variables;
 pub mod xml;
 pub mod yaml;
 

@@ -122,6 +122,9 @@ pub struct ParamList {
     /// Where the list's key was written.
     pub span: Span,
     entries: Vec<Param>,
+    /// Indices of the int entries that are one whole-number deck-variable substitution
+    /// (`Density: {RHO}`, see [`super::variables`]); they also read as doubles.
+    substituted: Vec<usize>,
 }
 
 impl ParamList {
@@ -132,6 +135,7 @@ impl ParamList {
             path: path.into(),
             span,
             entries: Vec::new(),
+            substituted: Vec::new(),
         }
     }
 
@@ -167,6 +171,27 @@ impl ParamList {
             return Ok(());
         }
         self.push(p)
+    }
+
+    /// [`push_or_repeat`](Self::push_or_repeat), remembering whether the value is an int
+    /// written by one whole-number substitution (see [`ParamList::substituted`]).
+    pub(super) fn push_scalar(&mut self, p: Param, substituted: bool) -> Result<(), DeckError> {
+        let index = self.entries.len();
+        self.push_or_repeat(p)?;
+        if substituted && self.entries.len() > index {
+            self.substituted.push(index);
+        }
+        Ok(())
+    }
+
+    /// Whether entry `key` is an int that one deck-variable substitution produced, such as
+    /// `Density: {RHO}` with `#{RHO = 8000}` (see [`super::variables`]). Such an entry is
+    /// read as a double where a double is expected ([`ParamList::f64`]).
+    pub fn substituted(&self, key: &str) -> bool {
+        self.entries
+            .iter()
+            .position(|p| p.name.eq_ignore_ascii_case(key))
+            .is_some_and(|i| self.substituted.contains(&i))
     }
 
     /// All entries, in deck order.
@@ -227,7 +252,10 @@ impl ParamList {
 
     /// Double `key`, `None` if absent. Only [`Value::Double`] is accepted: Peridigm
     /// rejects an int where a double is expected (spec §11), so `Horizon: 1` is a
-    /// [`DeckError::WrongType`] with the hint `write 1.0 instead of 1`.
+    /// [`DeckError::WrongType`] with the hint `write 1.0 instead of 1`. The one exception is
+    /// an int that a deck variable wrote (`Density: {RHO}` with `RHO = 8000`,
+    /// [`ParamList::substituted`]): users mean a number there, so it is converted (Peridigm
+    /// failed on it, see [`super::variables`]).
     pub fn f64(&self, key: &str) -> Result<Option<f64>, DeckError> {
         match self.get(key) {
             None => Ok(None),
@@ -235,6 +263,11 @@ impl ParamList {
                 value: Value::Double(x),
                 ..
             }) => Ok(Some(*x)),
+            Some(Param {
+                value: Value::Int(i),
+                name,
+                ..
+            }) if self.substituted(name) => Ok(Some(*i as f64)),
             Some(p) => Err(wrong_type(p, "double")),
         }
     }
@@ -363,11 +396,13 @@ impl ParamList {
     }
 
     /// Whether `self` and `other` hold the same names, paths and values in the same
-    /// order, ignoring every [`Span`] (e.g. the same deck written as YAML and as XML).
+    /// order, with the same [`substituted`](ParamList::substituted) ints, ignoring every
+    /// [`Span`] (e.g. the same deck written as YAML and as XML).
     pub fn same_content(&self, other: &ParamList) -> bool {
         self.name == other.name
             && self.path == other.path
             && self.entries.len() == other.entries.len()
+            && self.substituted == other.substituted
             && self.entries.iter().zip(&other.entries).all(|(a, b)| {
                 a.name == b.name
                     && match (&a.value, &b.value) {

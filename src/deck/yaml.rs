@@ -23,6 +23,7 @@
 //! several documents — are [`DeckError::Unsupported`] at their location.
 
 use std::borrow::Cow;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -32,18 +33,23 @@ use yaml_rust2::scanner::{Marker, TScalarStyle};
 use super::error::DeckError;
 use super::scalar;
 use super::tree::{Param, ParamList, Span, Value};
+use super::variables::{self, Dialect};
 
 /// Nesting deeper than this is rejected (no real deck comes close; it keeps hostile input
 /// from exhausting the stack when the tree is dropped or compared).
 pub const MAX_DEPTH: usize = 100;
 
-/// Parses a YAML deck; `file` is only used for spans. See the module docs for the rules.
+/// Parses a YAML deck; `file` is only used for spans. Deck variables (`#{NAME = expr}`
+/// before `Peridigm:`, `{expr}` anywhere) are substituted first ([`super::variables`]). See
+/// the module docs for the rules.
 pub fn parse_yaml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let source = teuchos_escapes(text);
+    let substituted = variables::substitute(text, file, Dialect::Yaml)?;
+    let source = teuchos_escapes(&substituted.text);
     let mut reader = Reader {
         parser: Parser::new_from_str(&source),
         file: Arc::from(file),
+        whole_numbers: &substituted.whole_numbers,
     };
     reader.document()
 }
@@ -137,6 +143,8 @@ fn teuchos_escapes(text: &str) -> Cow<'_, str> {
 struct Reader<'a> {
     parser: Parser<std::str::Chars<'a>>,
     file: Arc<Path>,
+    /// Where deck variables wrote whole numbers ([`variables::Substituted::whole_numbers`]).
+    whole_numbers: &'a HashMap<(usize, usize), String>,
 }
 
 impl Reader<'_> {
@@ -289,6 +297,12 @@ impl Reader<'_> {
                     match value_ev {
                         Event::Scalar(text, style, anchor, tag) => {
                             check_props(anchor, tag.as_ref(), &value_span)?;
+                            let plain = style == TScalarStyle::Plain;
+                            let substituted = plain
+                                && self
+                                    .whole_numbers
+                                    .get(&(value_span.line, value_span.col))
+                                    .is_some_and(|digits| *digits == text);
                             let value = match style {
                                 // `Key:` with nothing after it: an empty list (Teuchos).
                                 TScalarStyle::Plain if text.is_empty() => {
@@ -297,11 +311,15 @@ impl Reader<'_> {
                                 TScalarStyle::Plain => scalar::type_plain(&text),
                                 _ => Value::Str(text),
                             };
-                            parent.push_or_repeat(Param {
-                                name: key,
-                                value,
-                                span,
-                            })?;
+                            let substituted = substituted && matches!(value, Value::Int(_));
+                            parent.push_scalar(
+                                Param {
+                                    name: key,
+                                    value,
+                                    span,
+                                },
+                                substituted,
+                            )?;
                         }
                         Event::MappingStart(anchor, tag) => {
                             check_props(anchor, tag.as_ref(), &value_span)?;
@@ -630,6 +648,35 @@ Peridigm:
         assert!(err(&deck).contains("nested more than 100 deep"));
         let flow = format!("P: {}{}", "{a: ".repeat(500), "}".repeat(500));
         assert!(parse(&flow).is_err());
+    }
+
+    #[test]
+    fn deck_variables_are_typed_as_users_expect() {
+        let root = parse(
+            "#{RHO = 8000}\n#{N = 10}\n#{H = 3*0.5}\n#{FILE = \"plate.g\"}\nPeridigm:\n  \
+             Density: {RHO}\n  Number Points X: {N}\n  Horizon: {H}\n  Literal: 8000\n  \
+             Glued: 1{N}\n  Mesh: \"{FILE}\"\n  Bulk Modulus: {RHO}.0\n",
+        )
+        .unwrap();
+        // A whole number that one substitution wrote reads as a double or an int.
+        assert_eq!(root.req_f64("Density").unwrap(), 8000.0);
+        assert_eq!(root.req_i64("Density").unwrap(), 8000);
+        assert!(root.substituted("density"));
+        assert_eq!(root.req_i64("Number Points X").unwrap(), 10);
+        assert_eq!(root.req_f64("Horizon").unwrap(), 1.5);
+        assert_eq!(root.req_str("Mesh").unwrap(), "plate.g");
+        assert_eq!(root.req_f64("Bulk Modulus").unwrap(), 8000.0);
+        // Literal ints, and ints only partly substituted, stay strict.
+        assert!(!root.substituted("Literal"));
+        assert!(
+            root.req_f64("Literal")
+                .unwrap_err()
+                .to_string()
+                .contains("write 8000.0")
+        );
+        assert!(!root.substituted("Glued"));
+        assert!(root.req_f64("Glued").is_err());
+        assert_eq!(root.get("Glued").unwrap().span.line, 10);
     }
 
     #[test]
