@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-/// Runs Peridigm input decks (YAML or XML) and writes Exodus II results that ParaView opens.
+/// Runs Peridigm input decks (YAML, XML or free format) and writes Exodus II results that
+/// ParaView opens.
 #[derive(Parser, Debug)]
 #[command(
     name = "peridigm",
@@ -44,8 +45,8 @@ enum Command {
 
 #[derive(Args, Debug)]
 struct RunArgs {
-    /// The input deck (.yaml, .yml or .xml). Mesh and node-set paths are relative to the
-    /// current directory, as in Peridigm.
+    /// The input deck (.yaml, .yml, .xml or .peridigm). Mesh and node-set paths are relative
+    /// to the current directory, as in Peridigm.
     deck: Option<PathBuf>,
     /// Directory for the output files (default: the current directory).
     #[arg(short = 'o', long = "output-dir", value_name = "DIR")]

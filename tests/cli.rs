@@ -248,3 +248,63 @@ fn deck_variable_error_shows_a_caret() {
         ],
     );
 }
+
+/// [`GOOD`] in the free format (Users Guide §2.2.2.2), with deck variables (§2.2.4.3).
+const GOOD_FREE: &str = r#"# The same bar as GOOD, free format
+#{RHO = 7800}
+#{N = 4}
+Discretization
+  Type "PdQuickGrid"
+  NeighborhoodType "Spherical"
+  TensorProduct3DMeshGenerator
+    X Origin 0.0
+    Y Origin 0.0
+    Z Origin 0.0
+    X Length {N}.0
+    Y Length 2.0
+    Z Length 2.0
+    Number Points X {N}
+    Number Points Y 2
+    Number Points Z 2
+Materials
+  Steel
+    Material Model "Elastic"
+    Density {RHO}
+    Bulk Modulus 130.0e9
+    Shear Modulus 78.0e9
+Blocks
+  Bar
+    Block Names "block_1"
+    Material "Steel"
+    Horizon {1.75}
+Boundary Conditions
+  Left Node Set "1 5 9 13"
+  Push
+    Type "Initial Velocity"
+    Node Set "Left Node Set"
+    Coordinate "x"
+    Value "{RHO/RHO}.0"
+Solver
+  Final Time 1.0e-5
+  Verlet
+    Fixed dt 1.0e-6
+Output
+  Output Filename "bar"
+  Output Frequency 5
+  Output Variables
+    Displacement true
+    Velocity true
+    Dilatation true
+"#;
+
+#[test]
+fn free_format_deck_with_variables_runs() {
+    let (out, dir) = run_deck("deck.peridigm", GOOD_FREE);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
+    assert_eq!(file.times.len(), 3);
+}

@@ -7,10 +7,10 @@
 //! an int, `1.0` a double; see [`yaml`] and [`xml`]).
 //!
 //! The format is chosen by the file extension ([`load`]): `.yaml` (and `.yml`, which
-//! upstream does not accept) → YAML, `.xml` → XML. The free-format `.peridigm` decks
-//! that upstream dropped in 2019 are [`DeckError::Unsupported`] for now. YAML decks may
-//! define deck variables (`#{NAME = expr}`) and substitute them (`{expr}`), as upstream's
-//! Aprepro pass allowed until 2019 ([`variables`], spec §11); XML decks are read as written.
+//! upstream does not accept) → YAML, `.xml` → XML, `.peridigm` → the free format that
+//! upstream dropped in 2019 ([`free_format`]). YAML and free-format decks may define deck
+//! variables (`#{NAME = expr}`) and substitute them (`{expr}`), as upstream's Aprepro pass
+//! allowed until 2019 ([`variables`], spec §11); XML decks are read as written.
 //!
 //! Deliberate relaxations of upstream: key lookup is ASCII case-insensitive (so two keys
 //! of one list that differ only by case are rejected as duplicates), and `.yml` and
@@ -22,6 +22,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod error;
+pub mod free_format;
 mod scalar;
 pub mod tree;
 pub mod variables;
@@ -32,7 +33,6 @@ pub use error::DeckError;
 pub use tree::{Param, ParamList, Span, Value, suggest};
 
 use std::path::Path;
-use std::sync::Arc;
 
 /// The deck formats [`load`] tells apart by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,7 +41,7 @@ pub enum Format {
     Yaml,
     /// `.xml`.
     Xml,
-    /// `.peridigm` (free format, not supported yet).
+    /// `.peridigm` (free format).
     FreeFormat,
 }
 
@@ -60,29 +60,21 @@ impl Format {
 }
 
 /// Reads the deck at `path`, choosing the format by extension: `.yaml`/`.yml` → YAML,
-/// `.xml` → XML, `.peridigm` → [`DeckError::Unsupported`] (free format comes later),
-/// anything else → [`DeckError::UnknownFormat`]. A missing or unreadable (or non-UTF-8)
-/// file is [`DeckError::Io`]. The format is checked before the file is opened.
+/// `.xml` → XML, `.peridigm` → free format, anything else →
+/// [`DeckError::UnknownFormat`]. A missing or unreadable (or non-UTF-8) file is
+/// [`DeckError::Io`]. The format is checked before the file is opened.
 pub fn load(path: &Path) -> Result<ParamList, DeckError> {
     let format = Format::of(path).ok_or_else(|| DeckError::UnknownFormat {
         path: path.to_owned(),
     })?;
-    if format == Format::FreeFormat {
-        return Err(DeckError::unsupported(
-            &Span::new(Arc::from(path), 1, 1),
-            ".peridigm deck",
-            "free-format .peridigm decks are not supported yet (upstream Peridigm dropped \
-             them in 2019); convert the deck to YAML, e.g. with upstream's \
-             scripts/peridigm_to_yaml.py",
-        ));
-    }
     let text = std::fs::read_to_string(path).map_err(|source| DeckError::Io {
         path: path.to_owned(),
         source,
     })?;
     match format {
         Format::Yaml => parse_yaml(&text, path),
-        Format::Xml | Format::FreeFormat => parse_xml(&text, path),
+        Format::Xml => parse_xml(&text, path),
+        Format::FreeFormat => parse_free_format(&text, path),
     }
 }
 
@@ -94,6 +86,12 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
 /// Parses Teuchos XML deck text; `file` names the deck in spans. See [`xml`].
 pub fn parse_xml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
     xml::parse_xml(text, file)
+}
+
+/// Parses free-format (`.peridigm`) deck text; `file` names the deck in spans. See
+/// [`free_format`].
+pub fn parse_free_format(text: &str, file: &Path) -> Result<ParamList, DeckError> {
+    free_format::parse_free_format(text, file)
 }
 
 #[cfg(test)]
@@ -154,6 +152,31 @@ mod tests {
     </ParameterList>
   </ParameterList>
 </ParameterList>
+"#;
+
+    /// [`YAML`] in the free format, with deck variables.
+    const FREE: &str = r#"#{X0 = -2}  # deck variables, as Aprepro allowed
+#{DT = 1.E-5}
+Discretization
+  Type "PdQuickGrid"
+  TensorProduct3DMeshGenerator
+    X Origin {X0}.0
+    Number Points X 2
+Materials
+  My Material
+    Material Model "Elastic"
+    Apply Shear Correction Factor "false"
+    Bulk Modulus 130.0e9
+Boundary Conditions
+  Min X Node Set "1"
+  Initial Velocity
+    Type "Initial Velocity"
+    Value "-1.0"
+Solver
+  Verbose false
+  Final Time 0.00005
+  Verlet
+    Fixed dt {DT}
 "#;
 
     #[test]
@@ -224,13 +247,14 @@ mod tests {
             Err(DeckError::UnknownFormat { .. })
         ));
 
-        let e = load(Path::new("old.peridigm")).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "unsupported: .peridigm deck (old.peridigm:1:1): free-format .peridigm decks are \
-             not supported yet (upstream Peridigm dropped them in 2019); convert the deck to \
-             YAML, e.g. with upstream's scripts/peridigm_to_yaml.py"
-        );
+        let f = dir.join("a.peridigm");
+        std::fs::write(&f, FREE).unwrap();
+        let lf = load(&f).unwrap();
+        assert!(lf.same_content(&lx), "{lf:#?}");
+        assert!(matches!(
+            load(&dir.join("missing.peridigm")),
+            Err(DeckError::Io { .. })
+        ));
 
         let bad = dir.join("bad.yaml");
         std::fs::write(&bad, "Peridigm:\n  A: 1\n B: 2\n").unwrap();
@@ -274,7 +298,7 @@ mod tests {
         for p in entries {
             if p.is_dir() {
                 decks_under(&p, out);
-            } else if matches!(Format::of(&p), Some(Format::Yaml | Format::Xml)) {
+            } else if Format::of(&p).is_some() {
                 out.push(p);
             }
         }
