@@ -41,6 +41,18 @@ enum Command {
         #[arg(long, value_parser = ["last"])]
         steps: Option<String>,
     },
+    /// Rewrites a deck (XML, free-format .peridigm or YAML) as an equivalent YAML deck, with
+    /// deck variables substituted; writes it to standard output unless -o is given.
+    Convert {
+        /// The deck to convert.
+        deck: PathBuf,
+        /// The format to write.
+        #[arg(long, value_parser = ["yaml"])]
+        to: String,
+        /// Write the YAML deck to this file instead of standard output.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -65,6 +77,11 @@ fn main() -> ExitCode {
             comp,
             steps,
         }) => compare(&result, &gold, &comp, steps.is_some()),
+        Some(Command::Convert {
+            deck,
+            to: _,
+            output,
+        }) => convert(&deck, output.as_deref()),
         Some(Command::Run(args)) => run(args),
         None => run(cli.run),
     };
@@ -91,6 +108,20 @@ fn compare(
     } else {
         ExitCode::from(1)
     })
+}
+
+fn convert(
+    deck: &std::path::Path,
+    output: Option<&std::path::Path>,
+) -> Result<ExitCode, peridigm::Error> {
+    let yaml = peridigm::deck::convert::to_yaml(&peridigm::deck::load(deck)?, deck)?;
+    match output {
+        None => print!("{yaml}"),
+        Some(path) => std::fs::write(path, yaml).map_err(|e| {
+            peridigm::Error::Other(format!("cannot write '{}': {e}", path.display()))
+        })?,
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {

@@ -308,3 +308,54 @@ fn free_format_deck_with_variables_runs() {
     let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
     assert_eq!(file.times.len(), 3);
 }
+
+#[test]
+fn convert_writes_an_equivalent_yaml_deck() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("deck.peridigm"), GOOD_FREE).unwrap();
+    let out = run_in(dir.path(), &["convert", "deck.peridigm", "--to", "yaml"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let yaml = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        yaml.starts_with("# Converted from deck.peridigm by `peridigm convert`.\n"),
+        "{yaml}"
+    );
+    assert!(yaml.contains("\n      Density: {7800}\n"), "{yaml}");
+    assert!(yaml.contains("\n      Horizon: 1.75\n"), "{yaml}");
+    let out = run_in(
+        dir.path(),
+        &[
+            "convert",
+            "deck.peridigm",
+            "--to",
+            "yaml",
+            "-o",
+            "deck.yaml",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stdout.is_empty());
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("deck.yaml")).unwrap(),
+        yaml
+    );
+    let run = run_in(dir.path(), &["deck.yaml"]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+
+    let out = run_in(dir.path(), &["convert", "deck.peridigm", "--to", "json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = run_in(dir.path(), &["convert", "absent.xml", "--to", "yaml"]);
+    assert_error(&out, 2, &["absent.xml"]);
+}

@@ -11,6 +11,7 @@
 //! upstream dropped in 2019 ([`free_format`]). YAML and free-format decks may define deck
 //! variables (`#{NAME = expr}`) and substitute them (`{expr}`), as upstream's Aprepro pass
 //! allowed until 2019 ([`variables`], spec §11); XML decks are read as written.
+//! [`convert`] writes any deck back out as YAML (`peridigm convert`).
 //!
 //! Deliberate relaxations of upstream: key lookup is ASCII case-insensitive (so two keys
 //! of one list that differ only by case are rejected as duplicates), and `.yml` and
@@ -21,6 +22,7 @@
 // Deck errors are rare and end the run; boxing them would buy nothing.
 #![allow(clippy::result_large_err)]
 
+pub mod convert;
 pub mod error;
 pub mod free_format;
 mod scalar;
@@ -420,6 +422,28 @@ Solver
         collect_strings(&t, &mut values);
         assert!(values.iter().any(|v| v.contains("if(t <= 0.2){ value =")));
         assert!(values.iter().all(|v| !v.contains('\\')));
+    }
+
+    /// `peridigm convert` on every upstream deck: the YAML reads back into the same tree.
+    #[test]
+    fn every_upstream_deck_converts_to_equivalent_yaml() {
+        let mut decks = Vec::new();
+        for dir in corpus_dirs() {
+            if !dir.is_dir() {
+                // `every_upstream_deck_parses` fails under CI=true when the folder is missing.
+                eprintln!("skipping: deck folder {} not found", dir.display());
+                return;
+            }
+            decks_under(&dir, &mut decks);
+        }
+        assert!(decks.len() >= 50, "only {} decks found", decks.len());
+        for d in &decks {
+            let deck = load(d).unwrap();
+            let yaml = convert::to_yaml(&deck, d).unwrap_or_else(|e| panic!("{e}"));
+            let back = parse_yaml(&yaml, Path::new("converted.yaml"))
+                .unwrap_or_else(|e| panic!("{}: {e}\n{yaml}", d.display()));
+            assert!(deck.same_content(&back), "{}:\n{yaml}", d.display());
+        }
     }
 
     fn collect_strings(l: &ParamList, out: &mut Vec<String>) {
