@@ -29,6 +29,26 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
+    /// A boundary or initial condition's value is NaN or infinite at a point.
+    #[error(
+        "boundary condition '{condition}' is {value} at point {point} (x = {}, y = {}, z = {}) at \
+         time t = {time:e}: its Value divides by zero or calls a function outside its domain \
+         (such as sqrt or log of a negative number) there; change it so that it is finite at \
+         every point of its node set and at every time",
+        position[0], position[1], position[2]
+    )]
+    BadCondition {
+        /// The condition's deck name.
+        condition: String,
+        /// The value (NaN or ±infinity).
+        value: f64,
+        /// Point number (global id + 1, as in the output and node sets).
+        point: u64,
+        /// The point's reference position.
+        position: [f64; 3],
+        /// The time the value was evaluated at.
+        time: f64,
+    },
     /// A comparison could not be made.
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
@@ -42,7 +62,7 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Deck(DeckError::Unsupported { .. }) => 3,
-            Error::Deck(_) | Error::Compare(_) | Error::Other(_) => 2,
+            Error::Deck(_) | Error::Compare(_) | Error::Other(_) | Error::BadCondition { .. } => 2,
             Error::Exodus(_) => 2,
             Error::NonFinite { .. } => 1,
         }

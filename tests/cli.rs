@@ -359,3 +359,58 @@ fn convert_writes_an_equivalent_yaml_deck() {
     let out = run_in(dir.path(), &["convert", "absent.xml", "--to", "yaml"]);
     assert_error(&out, 2, &["absent.xml"]);
 }
+
+#[test]
+fn non_finite_initial_condition_names_the_condition_point_and_time() {
+    // sqrt(x - 1) is NaN at x = 0.5, the first point of the left face.
+    let bad = GOOD.replace("Value: \"1.0\"", "Value: \"sqrt(x - 1)\"");
+    let (out, dir) = run_deck("deck.yaml", &bad);
+    assert_error(
+        &out,
+        2,
+        &[
+            "boundary condition 'Push' is NaN at point 1 (x = 0.5, y = 0.5, z = 0.5) at time \
+             t = 0e0: its Value divides by zero",
+        ],
+    );
+    assert!(
+        !dir.path().join("bar.e").exists(),
+        "stopped before any output"
+    );
+}
+
+#[test]
+fn non_finite_prescribed_displacement_is_reported_with_its_time() {
+    let bad = GOOD.replace(
+        "      Type: \"Initial Velocity\"\n",
+        "      Type: \"Prescribed Displacement\"\n",
+    );
+    let bad = bad.replace("Value: \"1.0\"", "Value: \"sqrt(5.5e-6 - t)\"");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    // Steps of 1e-6: t = 6e-6 is the first time past 5.5e-6.
+    assert_error(
+        &out,
+        2,
+        &[
+            "boundary condition 'Push' is NaN at point 1 (x = 0.5",
+            "at time t = 6e-6",
+        ],
+    );
+}
+
+#[test]
+fn infinite_body_force_is_reported() {
+    let bad = GOOD.replace(
+        "      Type: \"Initial Velocity\"\n",
+        "      Type: \"Body Force\"\n",
+    );
+    let bad = bad.replace("Value: \"1.0\"", "Value: \"1/(y - 1.5)\"");
+    let (out, _d) = run_deck("deck.yaml", &bad);
+    assert_error(
+        &out,
+        2,
+        &[
+            "boundary condition 'Push' is inf at point 5 (x = 0.5, y = 1.5, z = 0.5) at time t = 0e0",
+        ],
+    );
+}

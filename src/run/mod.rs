@@ -237,12 +237,15 @@ impl Simulation {
         let model = build_model(deck, base)?;
         let plan = solver_plan(deck, &model)?;
         let outputs = output_settings(deck, out_dir)?;
-        Ok(Simulation {
+        let sim = Simulation {
             world: world_of(&model, &plan),
             plan,
             outputs,
             node_sets: model.node_sets,
-        })
+        };
+        // An initial condition that is not finite somewhere is a deck error: stop here.
+        sim.check_status()?;
+        Ok(sim)
     }
 
     /// The solver settings.
@@ -338,7 +341,12 @@ impl Simulation {
             .resource_scope(|world, mut kin: Mut<Kinematics>| {
                 let points = world.resource::<components::point::PointData>();
                 let bcs = world.resource::<systems::bc::BoundaryConditions>();
-                set_body_force(bcs, points, t0, &mut kin.external_force_density);
+                let bad = set_body_force(bcs, points, t0, &mut kin.external_force_density);
+                let mut status = world.resource_mut::<RunStatus>();
+                if status.bad_condition.is_none() {
+                    status.bad_condition = bad;
+                }
+                let points = world.resource::<components::point::PointData>();
                 for i in 0..points.len() {
                     kin.acceleration[i] =
                         (kin.force_density[i] + kin.external_force_density[i]) / points.density[i];
@@ -350,8 +358,18 @@ impl Simulation {
     }
 
     fn check_status(&self) -> Result<(), Error> {
+        let points = self.world.resource::<components::point::PointData>();
+        if let Some(bad) = &self.world.resource::<RunStatus>().bad_condition {
+            let x = points.reference[bad.point];
+            return Err(Error::BadCondition {
+                condition: bad.condition.clone(),
+                value: bad.value,
+                point: points.global_id[bad.point] + 1,
+                position: [x.x, x.y, x.z],
+                time: bad.time,
+            });
+        }
         if let Some(nf) = &self.world.resource::<RunStatus>().non_finite {
-            let points = self.world.resource::<components::point::PointData>();
             return Err(Error::NonFinite {
                 step: nf.step,
                 point: points.global_id[nf.point] + 1,
@@ -378,7 +396,7 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         )
     }));
     let mut kin = Kinematics::at_rest(&p.reference);
-    apply_initial_conditions(&model.conditions, p, &mut kin);
+    let bad_condition = apply_initial_conditions(&model.conditions, p, &mut kin);
     let n_bonds = model.bonds.n_bonds();
     world.insert_resource(p.clone());
     world.insert_resource(kin);
@@ -397,7 +415,10 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(VerletParams {
         numerical_damping: plan.numerical_damping,
     });
-    world.insert_resource(RunStatus::default());
+    world.insert_resource(RunStatus {
+        bad_condition,
+        ..RunStatus::default()
+    });
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world

@@ -12,9 +12,26 @@ pub struct NonFinite {
     pub field: &'static str,
 }
 
+/// A boundary or initial condition whose value is NaN or infinite at a point: its `Value`
+/// divides by zero or calls a function outside its domain there (Users Guide §2.2.4;
+/// Peridigm would carry the NaN into the solution).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadConditionValue {
+    /// The condition's deck name.
+    pub condition: String,
+    /// Point index.
+    pub point: usize,
+    /// The time it was evaluated at.
+    pub time: f64,
+    /// The value (NaN or ±infinity).
+    pub value: f64,
+}
+
 /// Problems found by systems during the current step.
 #[derive(Resource, Debug, Default, Clone)]
 pub struct RunStatus {
     /// First non-finite value found, if any.
     pub non_finite: Option<NonFinite>,
+    /// First non-finite condition value found, if any.
+    pub bad_condition: Option<BadConditionValue>,
 }

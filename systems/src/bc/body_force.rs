@@ -6,25 +6,41 @@ use components::DVec3;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
-use super::{BcKind, BoundaryConditions, value_at};
+use super::{BcKind, BoundaryConditions, check_value, value_at};
+use crate::status::{BadConditionValue, RunStatus};
 
-/// Sets b = b(t) (Verlet step 5).
+/// Sets b = b(t) (Verlet step 5); a value that is NaN or infinite is recorded in
+/// [`RunStatus::bad_condition`].
 pub fn apply_body_force(
     time: Res<SimTime>,
     points: Res<PointData>,
     bcs: Res<BoundaryConditions>,
     mut kin: ResMut<Kinematics>,
+    mut status: ResMut<RunStatus>,
 ) {
-    set_body_force(&bcs, &points, time.t, &mut kin.external_force_density);
+    let bad = set_body_force(&bcs, &points, time.t, &mut kin.external_force_density);
+    if status.bad_condition.is_none() {
+        status.bad_condition = bad;
+    }
 }
 
-/// Clears `b` and evaluates every body force at time `t`.
-pub fn set_body_force(bcs: &BoundaryConditions, points: &PointData, t: f64, b: &mut [DVec3]) {
+/// Clears `b` and evaluates every body force at time `t`. Returns the first value that is
+/// NaN or infinite, if any.
+pub fn set_body_force(
+    bcs: &BoundaryConditions,
+    points: &PointData,
+    t: f64,
+    b: &mut [DVec3],
+) -> Option<BadConditionValue> {
+    let mut bad = None;
     b.fill(DVec3::ZERO);
     for bc in bcs.of_kind(BcKind::BodyForce) {
         for &i in &bc.points {
             let i = i as usize;
-            b[i][bc.coordinate] = value_at(bc, points.reference[i], t);
+            let v = value_at(bc, points.reference[i], t);
+            check_value(&mut bad, bc, i, t, v);
+            b[i][bc.coordinate] = v;
         }
     }
+    bad
 }

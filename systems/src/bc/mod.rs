@@ -7,6 +7,7 @@
 use bevy_ecs::prelude::*;
 
 use crate::function::Function;
+use crate::status::BadConditionValue;
 
 pub mod body_force;
 pub mod initial_conditions;
@@ -76,4 +77,25 @@ impl BoundaryConditions {
 #[inline]
 pub fn value_at(bc: &BoundaryCondition, x: components::DVec3, t: f64) -> f64 {
     bc.value.eval(&[x.x, x.y, x.z, t])
+}
+
+/// Records in `first` (unless it already holds one) that `bc` gave the value `v` at point
+/// `point` and time `t`, if `v` is NaN or infinite. The systems call it on every value they
+/// set, in point order, so the report does not depend on the thread count.
+#[inline]
+pub fn check_value(
+    first: &mut Option<BadConditionValue>,
+    bc: &BoundaryCondition,
+    point: usize,
+    t: f64,
+    v: f64,
+) {
+    if !v.is_finite() && first.is_none() {
+        *first = Some(BadConditionValue {
+            condition: bc.name.clone(),
+            point,
+            time: t,
+            value: v,
+        });
+    }
 }

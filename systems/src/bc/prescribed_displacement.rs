@@ -9,7 +9,8 @@ use bevy_ecs::prelude::*;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
-use super::{BcKind, BoundaryConditions, value_at};
+use super::{BcKind, BoundaryConditions, check_value, value_at};
+use crate::status::RunStatus;
 
 /// The increment Δu_k of one point (see module docs).
 #[inline]
@@ -18,27 +19,29 @@ pub fn increment(g_now: f64, g_prev: f64, u_now: f64) -> f64 {
     if du == 0.0 { g_now - u_now } else { du }
 }
 
-/// Verlet step 4: sets the velocity of every prescribed degree of freedom.
+/// Verlet step 4: sets the velocity of every prescribed degree of freedom. A value that is
+/// NaN or infinite is recorded in [`RunStatus::bad_condition`].
 pub fn apply_prescribed_displacement_velocity(
     time: Res<SimTime>,
     points: Res<PointData>,
     bcs: Res<BoundaryConditions>,
     mut kin: ResMut<Kinematics>,
+    mut status: ResMut<RunStatus>,
 ) {
     if time.t == time.t_prev {
         return;
     }
     let span = time.t - time.t_prev;
+    let bad = &mut status.bad_condition;
     for bc in bcs.of_kind(BcKind::PrescribedDisplacement) {
         let c = bc.coordinate;
         for &i in &bc.points {
             let i = i as usize;
             let x = points.reference[i];
-            let du = increment(
-                value_at(bc, x, time.t),
-                value_at(bc, x, time.t_prev),
-                kin.displacement[i][c],
-            );
+            let (now, prev) = (value_at(bc, x, time.t), value_at(bc, x, time.t_prev));
+            check_value(bad, bc, i, time.t_prev, prev);
+            check_value(bad, bc, i, time.t, now);
+            let du = increment(now, prev, kin.displacement[i][c]);
             kin.velocity[i][c] = du / span;
         }
     }
