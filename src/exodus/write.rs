@@ -347,12 +347,40 @@ fn encode(layout: &Layout, path: &Path) -> Result<Encoded, ExodusError> {
     })
 }
 
-/// Calendar date and time (UTC) as the QA record wants them: `mm/dd/yy`, `hh:mm:ss`.
-fn qa_date_time() -> (String, String) {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
+/// Calendar date and time (UTC) as the QA record wants them: `mm/dd/yy`, `hh:mm:ss`, of the
+/// `SOURCE_DATE_EPOCH` environment variable when it is set (seconds since 1970-01-01 UTC;
+/// the reproducible-builds.org convention, so that two runs can write byte-identical files),
+/// else of now. A value that is not a whole number of seconds is an error, as that
+/// convention asks.
+fn qa_date_time(path: &Path) -> Result<(String, String), ExodusError> {
+    qa_date_time_of(path, std::env::var_os("SOURCE_DATE_EPOCH").as_deref())
+}
+
+/// [`qa_date_time`] for a given `SOURCE_DATE_EPOCH` value.
+fn qa_date_time_of(
+    path: &Path,
+    epoch: Option<&std::ffi::OsStr>,
+) -> Result<(String, String), ExodusError> {
+    let secs = match epoch {
+        Some(v) => v.to_str().and_then(|v| v.trim().parse::<u64>().ok()).ok_or_else(|| {
+            ExodusError::invalid(
+                path,
+                format!(
+                    "SOURCE_DATE_EPOCH is {v:?}, but it must be a whole number of seconds since \
+                     1970-01-01 UTC (or unset, for the current time)"
+                ),
+            )
+        })?,
+        None => std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0),
+    };
+    Ok(civil_date_time(secs))
+}
+
+/// `mm/dd/yy`, `hh:mm:ss` (UTC) of `secs` seconds since 1970-01-01 UTC.
+fn civil_date_time(secs: u64) -> (String, String) {
     let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
     // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
     let z = days + 719_468;
@@ -931,7 +959,7 @@ impl ExodusWriter {
         mesh: &OutputMesh,
         vars: &OutputVariables,
     ) -> Result<Self, ExodusError> {
-        let (layout, _) = build_layout(path, mesh, vars, qa_date_time())?;
+        let (layout, _) = build_layout(path, mesh, vars, qa_date_time(path)?)?;
         let enc = encode(&layout, path)?;
         let file = File::create(path).map_err(|e| ExodusError::io(path, e))?;
         let mut out = Buffered {
@@ -958,7 +986,7 @@ impl ExodusWriter {
         vars: &OutputVariables,
         keep_frames: Option<usize>,
     ) -> Result<Self, ExodusError> {
-        let (layout, _) = build_layout(path, mesh, vars, qa_date_time())?;
+        let (layout, _) = build_layout(path, mesh, vars, qa_date_time(path)?)?;
         let enc = encode(&layout, path)?;
         let io = |e| ExodusError::io(path, e);
         let mut file = OpenOptions::new()
@@ -1153,5 +1181,27 @@ impl ExodusWriter {
     /// Bytes one frame adds to the file.
     pub fn frame_bytes(&self) -> u64 {
         self.record_size
+    }
+}
+
+#[cfg(test)]
+mod qa_clock_tests {
+    use super::*;
+
+    #[test]
+    fn source_date_epoch_sets_the_qa_date_and_time() {
+        let p = Path::new("x.e");
+        let at = |v: &str| qa_date_time_of(p, Some(std::ffi::OsStr::new(v)));
+        assert_eq!(at("0").unwrap(), ("01/01/70".into(), "00:00:00".into()));
+        // 1700000000 s is 2023-11-14 22:13:20 UTC.
+        assert_eq!(
+            at(" 1700000000 ").unwrap(),
+            ("11/14/23".into(), "22:13:20".into())
+        );
+        let e = at("yesterday").unwrap_err().to_string();
+        assert!(e.contains("SOURCE_DATE_EPOCH is \"yesterday\""), "{e}");
+        assert!(at("-5").is_err());
+        let (date, time) = qa_date_time_of(p, None).unwrap();
+        assert_eq!((date.len(), time.len()), (8, 8));
     }
 }
