@@ -712,6 +712,12 @@ mod tests {
             "\n\n\nPeridigm:\n  Value: \" if(t <= 1)\\{ value = 1*1^(-0.3333333333333333)*t^0.3333333333333333; \\} else\\{\n    \
              value = 1*(t-1)+1; \\} \"\n"
         );
+        // Read as a deck and compiled as a BC value: u = t^(1/3) up to t = 1, then 1 + (t-1).
+        let deck = crate::deck::parse_yaml(deck, Path::new("d.yaml")).unwrap();
+        let g = Function::compile(deck.req_str("Value").unwrap(), &["x", "y", "z", "t"]).unwrap();
+        let u = |t: f64| g.eval(&[0.0, 0.0, 0.0, t]);
+        assert!((u(0.125) - 0.5).abs() < 1e-15);
+        assert_eq!((u(1.0), u(2.5)), (1.0, 2.5));
     }
 
     #[test]

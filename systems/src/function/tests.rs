@@ -2,6 +2,8 @@
 // Deck literals such as 3.14159265359 are deliberate, not approximations of PI.
 #![allow(clippy::approx_constant)]
 
+use std::f64::consts::PI;
+
 use super::{Function, FunctionError, MAX_LOOP_ITERATIONS};
 
 const XYZT: &[&str] = &["x", "y", "z", "t"];
@@ -573,97 +575,101 @@ fn influence_function_strings() {
     assert_eq!(cs.eval(&[2.0]), 0.002);
 }
 
+/// Reference values of the functions of Users Guide Table 2.5 (and the extra ones): exact
+/// values of elementary functions, and for the special functions the values of C's libm /
+/// Abramowitz & Stegun tables to the digits shown. `PI_VALUE` and `E_VALUE` stand for the
+/// constants' decimal expansions.
+const BUILTIN_VALUES: &[(&str, f64)] = &[
+    ("abs(-2.5)", 2.5),
+    ("fabs(-3)", 3.0),
+    ("acos(0.5)", PI / 3.0),
+    ("acosd(0.5)", 60.0),
+    ("acosh(1)", 0.0),
+    ("asin(1)", PI / 2.0),
+    ("asind(0.5)", 30.000000000000004),
+    ("asinh(0)", 0.0),
+    ("atan(1)", PI / 4.0),
+    ("atan2(1, 1)", PI / 4.0),
+    ("atan2(1, -1)", 3.0 * PI / 4.0),
+    ("atan2(0, -1)", PI),
+    ("atan2d(1, 0)", 90.0),
+    ("atand(1)", 45.0),
+    ("atanh(0.5)", 0.5493061443340549),
+    ("ceil(1.2)", 2.0),
+    ("ceil(-1.2)", -1.0),
+    ("cos(0)", 1.0),
+    ("cosd(60)", 0.5000000000000001),
+    ("cosh(0)", 1.0),
+    ("d2r(180)", PI),
+    ("r2d(PI_VALUE)", 180.0),
+    ("dim(5, 3)", 2.0),
+    ("dim(3, 5)", 0.0),
+    ("dist(0, 0, 3, 4)", 5.0),
+    ("erf(1)", 0.8427007929497149),
+    ("erfc(2)", 0.004677734981047266),
+    ("exp(1)", std::f64::consts::E),
+    ("floor(-1.5)", -2.0),
+    ("fmod(7.5, 2)", 1.5),
+    ("fmod(-7.5, 2)", -1.5),
+    ("gamma(5)", 24.0),
+    ("gamma(0.5)", 1.772453850905516),
+    ("hypot(3, 4)", 5.0),
+    ("int(2.7)", 2.0),
+    ("int(-2.7)", -2.0),
+    ("j0(1)", 0.7651976865579666),
+    ("j1(1)", 0.4400505857449335),
+    ("i0(1)", 1.2660658777520084),
+    ("i1(1)", 0.565159103992485),
+    ("julday(1, 1, 2000)", 2451544.5),
+    ("juldayhms(1, 1, 2000, 12, 0, 0)", 2451545.0),
+    ("juldayhms(1, 1, 2000, 18, 30, 0)", 2451545.2708333335),
+    ("lgamma(10)", 12.801827480081469),
+    ("ln(E_VALUE)", 1.0),
+    ("log(1)", 0.0),
+    ("log10(1000)", 3.0),
+    ("log1p(1e-20)", 1e-20),
+    ("max(2, 3)", 3.0),
+    ("min(2, 3)", 2.0),
+    ("nint(2.5)", 3.0),
+    ("nint(2.4999)", 2.0),
+    ("nint(-2.5)", -3.0),
+    ("nint(-2.4)", -2.0),
+    ("polarX(2, 60)", 1.0000000000000002),
+    ("polarY(2, 30)", 0.9999999999999999),
+    ("pow(2, 10)", 1024.0),
+    ("sign(3, -1)", -3.0),
+    ("sign(-3, 2)", 3.0),
+    ("sign(-3, 0)", 3.0),
+    ("sin(0)", 0.0),
+    ("sind(30)", 0.49999999999999994),
+    ("sinh(0)", 0.0),
+    ("sqrt(16)", 4.0),
+    ("tan(0)", 0.0),
+    ("tand(45)", 0.9999999999999999),
+    ("tanh(0)", 0.0),
+    ("Vangle(1, 0, 0, 1)", PI / 2.0),
+    ("Vangled(1, 0, 1, 1)", 45.00000000000001),
+    ("cbrt(27)", 3.0),
+    ("expm1(0)", 0.0),
+    ("log2(8)", 3.0),
+    ("tgamma(4)", 6.0),
+    ("trunc(-1.5)", -1.0),
+    ("round(-2.5)", -3.0),
+    ("strtod(\"1.5e3\")", 1500.0),
+    ("strtod(\"  -2.25xyz\")", -2.25),
+    ("word_count(\"a b  c\", \" \")", 3.0),
+    ("word_count(\"1,2;3\", \",;\")", 3.0),
+];
+
 #[test]
 fn builtins_known_values() {
-    use std::f64::consts::PI;
     let close = |got: f64, want: f64, src: &str| {
         let ok = got == want
             || (got.is_nan() && want.is_nan())
             || ((got - want).abs() <= 1e-14 * want.abs().max(1e-300));
         assert!(ok, "{src}: {got} vs {want}");
     };
-    let cases: &[(&str, f64)] = &[
-        ("abs(-2.5)", 2.5),
-        ("fabs(-3)", 3.0),
-        ("acos(0.5)", PI / 3.0),
-        ("acosd(0.5)", 60.0),
-        ("acosh(1)", 0.0),
-        ("asin(1)", PI / 2.0),
-        ("asind(0.5)", 30.000000000000004),
-        ("asinh(0)", 0.0),
-        ("atan(1)", PI / 4.0),
-        ("atan2(1, 1)", PI / 4.0),
-        ("atan2(1, -1)", 3.0 * PI / 4.0),
-        ("atan2(0, -1)", PI),
-        ("atan2d(1, 0)", 90.0),
-        ("atand(1)", 45.0),
-        ("atanh(0.5)", 0.5493061443340549),
-        ("ceil(1.2)", 2.0),
-        ("ceil(-1.2)", -1.0),
-        ("cos(0)", 1.0),
-        ("cosd(60)", 0.5000000000000001),
-        ("cosh(0)", 1.0),
-        ("d2r(180)", PI),
-        ("r2d(PI_VALUE)", 180.0),
-        ("dim(5, 3)", 2.0),
-        ("dim(3, 5)", 0.0),
-        ("dist(0, 0, 3, 4)", 5.0),
-        ("erf(1)", 0.8427007929497149),
-        ("erfc(2)", 0.004677734981047266),
-        ("exp(1)", std::f64::consts::E),
-        ("floor(-1.5)", -2.0),
-        ("fmod(7.5, 2)", 1.5),
-        ("fmod(-7.5, 2)", -1.5),
-        ("gamma(5)", 24.0),
-        ("gamma(0.5)", 1.772453850905516),
-        ("hypot(3, 4)", 5.0),
-        ("int(2.7)", 2.0),
-        ("int(-2.7)", -2.0),
-        ("j0(1)", 0.7651976865579666),
-        ("j1(1)", 0.4400505857449335),
-        ("i0(1)", 1.2660658777520084),
-        ("i1(1)", 0.565159103992485),
-        ("julday(1, 1, 2000)", 2451544.5),
-        ("juldayhms(1, 1, 2000, 12, 0, 0)", 2451545.0),
-        ("juldayhms(1, 1, 2000, 18, 30, 0)", 2451545.2708333335),
-        ("lgamma(10)", 12.801827480081469),
-        ("ln(E_VALUE)", 1.0),
-        ("log(1)", 0.0),
-        ("log10(1000)", 3.0),
-        ("log1p(1e-20)", 1e-20),
-        ("max(2, 3)", 3.0),
-        ("min(2, 3)", 2.0),
-        ("nint(2.5)", 3.0),
-        ("nint(2.4999)", 2.0),
-        ("nint(-2.5)", -3.0),
-        ("nint(-2.4)", -2.0),
-        ("polarX(2, 60)", 1.0000000000000002),
-        ("polarY(2, 30)", 0.9999999999999999),
-        ("pow(2, 10)", 1024.0),
-        ("sign(3, -1)", -3.0),
-        ("sign(-3, 2)", 3.0),
-        ("sign(-3, 0)", 3.0),
-        ("sin(0)", 0.0),
-        ("sind(30)", 0.49999999999999994),
-        ("sinh(0)", 0.0),
-        ("sqrt(16)", 4.0),
-        ("tan(0)", 0.0),
-        ("tand(45)", 0.9999999999999999),
-        ("tanh(0)", 0.0),
-        ("Vangle(1, 0, 0, 1)", PI / 2.0),
-        ("Vangled(1, 0, 1, 1)", 45.00000000000001),
-        ("cbrt(27)", 3.0),
-        ("expm1(0)", 0.0),
-        ("log2(8)", 3.0),
-        ("tgamma(4)", 6.0),
-        ("trunc(-1.5)", -1.0),
-        ("round(-2.5)", -3.0),
-        ("strtod(\"1.5e3\")", 1500.0),
-        ("strtod(\"  -2.25xyz\")", -2.25),
-        ("word_count(\"a b  c\", \" \")", 3.0),
-        ("word_count(\"1,2;3\", \",;\")", 3.0),
-    ];
-    for &(src, want) in cases {
+    for &(src, want) in BUILTIN_VALUES {
         let src = src
             .replace("PI_VALUE", "3.141592653589793")
             .replace("E_VALUE", "2.718281828459045");
@@ -983,4 +989,145 @@ fn big_programs() {
     // Too many registers is a clean error.
     let huge: String = (0..5000).map(|i| format!("v{i} = x + {i}; ")).collect();
     assert!(Function::compile(&huge, XYZT).is_err());
+}
+
+/// Every function of Users Guide Table 2.5 exists, and every one but the random ones has a
+/// reference value in [`BUILTIN_VALUES`] (checked folded and through the VM by
+/// `builtins_known_values`); the random ones are checked by
+/// `random_functions_are_reproducible`.
+#[test]
+fn table_2_5_is_complete() {
+    const TABLE_2_5: &[&str] = &[
+        "abs",
+        "acos",
+        "acosd",
+        "acosh",
+        "asin",
+        "asind",
+        "asinh",
+        "atan",
+        "atan2",
+        "atan2d",
+        "atand",
+        "atanh",
+        "ceil",
+        "cos",
+        "cosd",
+        "cosh",
+        "d2r",
+        "dim",
+        "dist",
+        "erf",
+        "erfc",
+        "exp",
+        "fabs",
+        "floor",
+        "fmod",
+        "gamma",
+        "hypot",
+        "int",
+        "j0",
+        "j1",
+        "i0",
+        "i1",
+        "julday",
+        "juldayhms",
+        "lgamma",
+        "ln",
+        "log",
+        "log10",
+        "log1p",
+        "max",
+        "min",
+        "nint",
+        "polarX",
+        "polarY",
+        "pow",
+        "r2d",
+        "rand",
+        "rand_lognormal",
+        "rand_normal",
+        "rand_weibull",
+        "sign",
+        "sin",
+        "sind",
+        "sinh",
+        "sqrt",
+        "srand",
+        "strtod",
+        "tan",
+        "tand",
+        "tanh",
+        "Vangle",
+        "Vangled",
+        "word_count",
+    ];
+    const RANDOM: &[&str] = &[
+        "rand",
+        "rand_lognormal",
+        "rand_normal",
+        "rand_weibull",
+        "srand",
+    ];
+    let builtins: Vec<&str> = Function::builtin_names().collect();
+    for name in TABLE_2_5 {
+        assert!(builtins.contains(name), "{name} is not a builtin");
+        if RANDOM.contains(name) {
+            let args = if *name == "srand" { "(1)" } else { "(1, 2)" };
+            assert!(f(&format!("{name}{args}")).is_random(), "{name}");
+        } else {
+            assert!(
+                BUILTIN_VALUES
+                    .iter()
+                    .any(|(src, _)| src.starts_with(&format!("{name}("))),
+                "{name} has no reference value"
+            );
+        }
+    }
+    // `[x]` is the table's other spelling of int(x).
+    assert_eq!(k("[-2.7]"), k("int(-2.7)"));
+}
+
+/// The function strings of the Users Guide, evaluated against values worked out by hand.
+#[test]
+fn users_guide_examples() {
+    let t_only = |src: &str| Function::compile(src, &["t"]).unwrap();
+    // §3.4.3.6: time-dependent critical stretch (BondBreakingInitialVelocity_TimeDependentCS).
+    let cs = t_only(" if(t <= 7.0e-5){ value = 50.0; } else{ value = 0.015; } ");
+    assert_eq!(cs.eval(&[0.0]), 50.0);
+    assert_eq!(cs.eval(&[7.0e-5]), 50.0);
+    assert_eq!(cs.eval(&[7.0001e-5]), 0.015);
+    // §3.6.6.2: constant velocity, and the ramp-then-constant velocity with UI = TI = VINFTY
+    // = 1 substituted as the deck-variable pass writes it (src/deck/variables.rs tests).
+    assert_eq!(f("value = 5.0*t").eval(&[0.0, 0.0, 0.0, 2.0]), 10.0);
+    let ramp = f(
+        " if(t <= 1)\\{ value = 1*1^(-0.3333333333333333)*t^0.3333333333333333; \\} \
+                  else\\{\n    value = 1*(t-1)+1; \\} ",
+    );
+    let at = |t: f64| ramp.eval(&[0.0, 0.0, 0.0, t]);
+    assert!((at(0.125) - 0.5).abs() < 1e-15, "{}", at(0.125));
+    assert_eq!(at(1.0), 1.0);
+    assert_eq!(at(3.0), 3.0);
+    // §3.6.7.5: prescribed acceleration.
+    assert_eq!(f("value = 5.0*t^2").eval(&[0.0, 0.0, 0.0, 2.0]), 20.0);
+    // §2.2.2.1: the XML example, with its line break inside the value.
+    let xml = f("if(t <= 10.0e-6)\\{value\n=45.8216*t;\\} else \\{value=0;\\}");
+    assert_eq!(xml.eval(&[0.0, 0.0, 0.0, 5.0e-6]), 45.8216 * 5.0e-6);
+    assert_eq!(xml.eval(&[0.0, 0.0, 0.0, 2.0e-5]), 0.0);
+    // §3.6.3.4: the fragmenting cylinder's initial velocity (examples/fragmenting_cylinder):
+    // 200 m/s radially at mid-height, 150 m/s at the ends, axial velocity ±100 m/s.
+    let vx = f("(200 - 50*((z/0.05)-1)^2)*cos(atan2(y,x))");
+    let vy = f("(200 - 50*((z/0.05)-1)^2)*sin(atan2(y,x))");
+    let vz = f("(100*((z/0.05)-1))");
+    assert_eq!(vx.eval(&[0.025, 0.0, 0.05, 0.0]), 200.0);
+    assert_eq!(vy.eval(&[0.025, 0.0, 0.05, 0.0]), 0.0);
+    assert!((vy.eval(&[0.0, 0.0225, 0.0, 0.0]) - 150.0).abs() < 1e-12);
+    assert!((vx.eval(&[-0.0225, 0.0, 0.1, 0.0]) + 150.0).abs() < 1e-12);
+    assert_eq!(vz.eval(&[0.0, 0.0, 0.0, 0.0]), -100.0);
+    assert_eq!(vz.eval(&[0.0, 0.0, 0.1, 0.0]), 100.0);
+    // §3.6.6.5: the free-format prescribed displacement.
+    assert_eq!(
+        f("y*0.005*t").eval(&[0.0, 2.0, 0.0, 3.0]),
+        2.0 * 0.005 * 3.0
+    );
 }
