@@ -22,6 +22,7 @@ use std::path::Path;
 use super::error::DeckError;
 use super::scalar;
 use super::tree::{ParamList, Span, Value};
+use super::variables;
 
 /// The definition line written when some value needs deck variables (see the module docs).
 const DEFINITION: &str = "#{PERIDIGM_CONVERT = 1}";
@@ -55,6 +56,17 @@ pub fn to_yaml(deck: &ParamList, source: &Path) -> Result<String, DeckError> {
     out.push_str(&writer.key(&deck.name, &deck.span)?);
     out.push_str(":\n");
     writer.list(deck, 1, &mut out)?;
+    if !braces && variables::defines_variables(&out) {
+        // Only a line of a multi-line string can look like `#{NAME = ...}`; read back, it
+        // would turn substitution on and change the deck.
+        return Err(DeckError::invalid(
+            &deck.span,
+            &deck.name,
+            "a multi-line string has a line that reads as a deck-variable definition \
+             (#{NAME = ...}), which a YAML deck would act on; change that line before \
+             converting",
+        ));
+    }
     Ok(out)
 }
 
@@ -131,6 +143,14 @@ impl Writer {
     /// A key: plain when that reads back the same, else double-quoted.
     fn key(&self, name: &str, span: &Span) -> Result<String, DeckError> {
         self.check_text(name, span, name, false)?;
+        if name.trim().is_empty() {
+            // The readers reject such names too (`check_name`).
+            return Err(DeckError::invalid(
+                span,
+                name,
+                "a parameter name cannot be blank",
+            ));
+        }
         let plain = name
             .chars()
             .next()
@@ -309,6 +329,19 @@ Peridigm:
             ),
             "{out}"
         );
+    }
+
+    #[test]
+    fn a_string_line_that_reads_as_a_definition_is_an_error() {
+        let deck = parse_xml(
+            "<ParameterList><Parameter name=\"A\" type=\"string\" value=\"x&#10;#{N = 1}\"/>\
+             </ParameterList>",
+            Path::new("d.xml"),
+        )
+        .unwrap();
+        assert_eq!(deck.req_str("A").unwrap(), "x\n#{N = 1}");
+        let e = to_yaml(&deck, Path::new("d.yaml")).unwrap_err().to_string();
+        assert!(e.contains("reads as a deck-variable definition"), "{e}");
     }
 
     #[test]

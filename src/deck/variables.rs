@@ -96,7 +96,7 @@ pub fn substitute<'t>(
     file: &Path,
     dialect: Dialect,
 ) -> Result<Substituted<'t>, DeckError> {
-    if !text.lines().any(|l| definition_start(l).is_some()) {
+    if !defines_variables(text) {
         return Ok(Substituted {
             text: Cow::Borrowed(text),
             whole_numbers: HashMap::new(),
@@ -115,6 +115,11 @@ pub fn substitute<'t>(
         out_col: 1,
         last_significant: None,
         state: State::Between,
+        block: match dialect {
+            Dialect::Yaml => super::yaml::block_scalar_lines(text),
+            Dialect::FreeFormat => Vec::new(),
+        },
+        in_block: false,
         whole_numbers: HashMap::new(),
     };
     pass.run()?;
@@ -122,6 +127,11 @@ pub fn substitute<'t>(
         text: Cow::Owned(pass.out),
         whole_numbers: pass.whole_numbers,
     })
+}
+
+/// Whether `text` has a definition line, which turns substitution on (see the module docs).
+pub fn defines_variables(text: &str) -> bool {
+    text.lines().any(|l| definition_start(l).is_some())
 }
 
 /// Where the first definition of `line` starts (the index of its `{`, in characters) if the
@@ -202,6 +212,10 @@ struct Pass<'t> {
     /// The last non-blank character written on the current output line.
     last_significant: Option<char>,
     state: State,
+    /// Which lines are the body of a YAML block scalar (literal text: no quotes, no
+    /// comments), and whether the current line is one.
+    block: Vec<bool>,
+    in_block: bool,
     whole_numbers: HashMap<(usize, usize), String>,
 }
 
@@ -210,6 +224,9 @@ impl Pass<'_> {
         let (mut i, mut line, mut col) = (0, 1, 1);
         let n = self.chars.len();
         while i < n {
+            if col == 1 {
+                self.in_block = self.block.get(line - 1).copied().unwrap_or(false);
+            }
             if col == 1
                 && self.state == State::Between
                 && let Some(end) = self.definition_line(i, line)?
@@ -316,6 +333,9 @@ impl Pass<'_> {
 
     /// Follows quoting and comments (see [`State`]) for character `c` at index `i`.
     fn step_state(&mut self, c: char, i: usize) {
+        if self.in_block {
+            return;
+        }
         let prev_blank = i == 0 || self.chars[i - 1].is_whitespace();
         let next = self.chars.get(i + 1).copied();
         let next_blank = next.is_none_or(char::is_whitespace);
@@ -758,6 +778,9 @@ mod tests {
             s.text,
             "\n# a comment with {braces} stays\nM: \"plate.g\"  # and {this}\nE: \"\\{ \\}\"\n\nK: 4\n"
         );
+        // A YAML block scalar is literal text: a quote or '#' in it is no quote or comment.
+        let s = sub("#{A = 2}\nB: |\n  it's # {A}\nC: {A} # {x}\n");
+        assert_eq!(s.text, "\nB: |\n  it's # 2\nC: 2 # {x}\n");
         // A bare `{NAME = expr}` line defines too; `# {X}` is an ordinary comment.
         let s = sub("{A = 2}\n# {junk\nB: {A}\n");
         assert_eq!(s.text, "\n# {junk\nB: 2\n");

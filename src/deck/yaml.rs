@@ -45,11 +45,12 @@ pub const MAX_DEPTH: usize = 100;
 pub fn parse_yaml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let substituted = variables::substitute(text, file, Dialect::Yaml)?;
-    let source = teuchos_escapes(&substituted.text);
+    let (source, drops) = teuchos_escapes_and_drops(&substituted.text);
     let mut reader = Reader {
         parser: Parser::new_from_str(&source),
         file: Arc::from(file),
         whole_numbers: &substituted.whole_numbers,
+        drops,
     };
     reader.document()
 }
@@ -59,7 +60,15 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
 /// break, which are left for the YAML parser (it reads them the same way Teuchos does, or
 /// as a line continuation). Plain scalars, single-quoted scalars and comments are
 /// untouched. Returns the input itself when there is no backslash at all.
+#[cfg(test)]
 fn teuchos_escapes(text: &str) -> Cow<'_, str> {
+    teuchos_escapes_and_drops(text).0
+}
+
+/// [`teuchos_escapes`], and where it dropped a backslash: the 1-based line and the column of
+/// the output character that followed it. (Lines are kept; columns shift left by one after
+/// each drop, which [`Reader::source_col`] undoes.)
+fn teuchos_escapes_and_drops(text: &str) -> (Cow<'_, str>, Vec<(usize, usize)>) {
     enum State {
         /// Between tokens.
         Between,
@@ -70,13 +79,30 @@ fn teuchos_escapes(text: &str) -> Cow<'_, str> {
         Double,
     }
     if !text.contains('\\') {
-        return Cow::Borrowed(text);
+        return (Cow::Borrowed(text), Vec::new());
     }
+    let mut drops = Vec::new();
+    let block = block_scalar_lines(text);
+    let (mut line, mut col) = (1, 1);
     let mut out = String::with_capacity(text.len());
     let mut state = State::Between;
     let mut prev: Option<char> = None;
     let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
+        if col == 1 && block.get(line - 1).copied().unwrap_or(false) {
+            // A block scalar's line is literal text: copy it as it is.
+            out.push(c);
+            let mut end = c;
+            while end != '\n' {
+                let Some(d) = chars.next() else { break };
+                out.push(d);
+                end = d;
+            }
+            line += 1;
+            state = State::Between;
+            prev = Some(end);
+            continue;
+        }
         let next = chars.peek().copied();
         let next_is_blank = next.is_none_or(char::is_whitespace);
         match state {
@@ -91,6 +117,7 @@ fn teuchos_escapes(text: &str) -> Cow<'_, str> {
                         // `''` is an escaped quote, not the end of the scalar.
                         chars.next();
                         out.push_str("''");
+                        col += 2;
                         prev = Some(c);
                         continue;
                     }
@@ -102,12 +129,14 @@ fn teuchos_escapes(text: &str) -> Cow<'_, str> {
                     Some('"' | '\\') => {
                         out.push(c);
                         out.push(chars.next().unwrap_or(c));
+                        col += 2;
                         prev = None;
                         continue;
                     }
                     Some('\n' | '\r') | None => {}
                     // Teuchos: the backslash only protects the next character.
                     Some(_) => {
+                        drops.push((line, col));
                         prev = Some(c);
                         continue;
                     }
@@ -134,9 +163,56 @@ fn teuchos_escapes(text: &str) -> Cow<'_, str> {
             },
         }
         out.push(c);
+        if c == '\n' {
+            (line, col) = (line + 1, 1);
+        } else {
+            col += 1;
+        }
         prev = Some(c);
     }
-    Cow::Owned(out)
+    (Cow::Owned(out), drops)
+}
+
+/// For each line of `text` (split at `\n`), whether it belongs to the body of a `|` or `>`
+/// block scalar: the lines after one that ends in `: |` or `: >` (with indentation and
+/// chomping indicators, and a comment, allowed) that are blank or indented more than that
+/// line. Text passes that follow YAML quoting ([`teuchos_escapes`], the deck-variable pass)
+/// treat those lines as literal text, as YAML does.
+pub(super) fn block_scalar_lines(text: &str) -> Vec<bool> {
+    let indent = |l: &str| l.len() - l.trim_start_matches(' ').len();
+    let mut parent: Option<usize> = None;
+    text.split('\n')
+        .map(|l| {
+            let l = l.strip_suffix('\r').unwrap_or(l);
+            if let Some(p) = parent {
+                if l.trim().is_empty() || indent(l) > p {
+                    return true;
+                }
+                parent = None;
+            }
+            // `: |` or `: >`, then only indicators, and blanks or a comment.
+            let starts_block = l.match_indices([':']).any(|(i, _)| {
+                let rest = &l[i + 1..];
+                let Some(rest) = rest.strip_prefix([' ', '\t']) else {
+                    return false;
+                };
+                let Some(rest) = rest
+                    .trim_start_matches([' ', '\t'])
+                    .strip_prefix(['|', '>'])
+                else {
+                    return false;
+                };
+                let rest =
+                    rest.trim_start_matches(|c: char| c.is_ascii_digit() || c == '+' || c == '-');
+                rest.trim().is_empty()
+                    || (rest.starts_with([' ', '\t']) && rest.trim_start().starts_with('#'))
+            });
+            if starts_block {
+                parent = Some(indent(l));
+            }
+            false
+        })
+        .collect()
 }
 
 /// Pulls events from the YAML parser and builds the parameter tree.
@@ -145,9 +221,20 @@ struct Reader<'a> {
     file: Arc<Path>,
     /// Where deck variables wrote whole numbers ([`variables::Substituted::whole_numbers`]).
     whole_numbers: &'a HashMap<(usize, usize), String>,
+    /// Where [`teuchos_escapes_and_drops`] dropped backslashes.
+    drops: Vec<(usize, usize)>,
 }
 
 impl Reader<'_> {
+    /// The column in the text before Teuchos escapes were rewritten of `line`:`col` after.
+    fn source_col(&self, line: usize, col: usize) -> usize {
+        col + self
+            .drops
+            .iter()
+            .filter(|&&(l, c)| l == line && c <= col)
+            .count()
+    }
+
     fn span(&self, m: Marker) -> Span {
         Span::new(self.file.clone(), m.line().max(1), m.col() + 1)
     }
@@ -301,7 +388,10 @@ impl Reader<'_> {
                             let substituted = plain
                                 && self
                                     .whole_numbers
-                                    .get(&(value_span.line, value_span.col))
+                                    .get(&(
+                                        value_span.line,
+                                        self.source_col(value_span.line, value_span.col),
+                                    ))
                                     .is_some_and(|digits| *digits == text);
                             let value = match style {
                                 // `Key:` with nothing after it: an empty list (Teuchos).
@@ -536,6 +626,27 @@ Peridigm:
         let root = parse("P:\n  k: 'a\\{b'\n  p: a\\b\n").unwrap();
         assert_eq!(root.req_str("k").unwrap(), "a\\{b");
         assert_eq!(root.req_str("p").unwrap(), "a\\b");
+    }
+
+    #[test]
+    fn block_scalars_are_literal_text() {
+        let text = "P:\n  A: |2- # c\n    \"x\\{\n\n    y\n  B: \"\\{\"\n  C: >\n   z\n  D: 1\n";
+        assert_eq!(
+            block_scalar_lines(text),
+            [
+                false, false, true, true, true, false, false, true, false, false
+            ]
+        );
+        // A quoted key with " #" in it.
+        assert_eq!(
+            block_scalar_lines("P:\n  \"a #b\": |\n    \"\\x\n"),
+            [false, false, true, true]
+        );
+        let root = parse(text).unwrap();
+        assert_eq!(root.req_str("A").unwrap(), "\"x\\{\n\ny");
+        assert_eq!(root.req_str("C").unwrap(), "z\n");
+        assert_eq!(root.req_i64("D").unwrap(), 1);
+        assert_eq!(root.req_str("B").unwrap(), "{");
     }
 
     #[test]
