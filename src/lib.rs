@@ -1,7 +1,7 @@
 #![doc = include_str!("../README.md")]
 //!
 //! # Crate layout
-//! deck → world → run → output: [`deck`] reads YAML and XML decks into one parameter tree,
+//! deck → world → run → output: [`deck`] reads YAML, XML and free-format decks into one tree,
 //! [`world`] turns it into points, bond families, blocks and conditions, [`run`] builds the
 //! bevy_ecs world and drives the solver, [`output`] writes Exodus II through [`exodus`], and
 //! [`compare`] checks results against Peridigm's gold files with exodiff's semantics.

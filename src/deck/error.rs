@@ -30,7 +30,7 @@ pub enum DeckError {
     /// last `.` picks the format).
     #[error(
         "cannot read deck '{}': unknown deck format; name the file *.yaml (or *.yml) for a \
-         YAML deck or *.xml for a Teuchos XML parameter list",
+         YAML deck, *.xml for a Teuchos XML parameter list or *.peridigm for a free-format deck",
         .path.display()
     )]
     UnknownFormat {

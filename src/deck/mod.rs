@@ -242,7 +242,8 @@ Solver
         assert_eq!(
             e.to_string(),
             "cannot read deck 'deck.json': unknown deck format; name the file *.yaml (or \
-             *.yml) for a YAML deck or *.xml for a Teuchos XML parameter list"
+             *.yml) for a YAML deck, *.xml for a Teuchos XML parameter list or *.peridigm for \
+             a free-format deck"
         );
         assert!(matches!(
             load(Path::new("deck")),
