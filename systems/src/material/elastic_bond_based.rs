@@ -101,6 +101,30 @@ pub fn bond_force_states(
     });
 }
 
+/// W_i = ¼ c Σ_j (1−d_ij) s_ij² ζ_ij V_j for the points where `params(i)` is `Some`, 0
+/// elsewhere: the strain energy density whose volume integral Σ W_i V_i has the PMB force as
+/// its negative gradient (derivation in `compute::energy`).
+pub fn pmb_strain_energy_density(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    damage: &[f64],
+    params: impl Fn(usize) -> Option<ElasticBondBasedParams> + Sync,
+    w: &mut [f64],
+) {
+    par::fill_per_point(w, |i| {
+        let Some(p) = params(i) else { return 0.0 };
+        let mut sum = 0.0;
+        for b in bonds.range(i) {
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let s = ((y[j] - y[i]).length() - zeta) / zeta;
+            sum += (1.0 - damage[b]) * s * s * zeta * volume[j];
+        }
+        0.25 * p.micromodulus * sum
+    });
+}
+
 /// Model evaluation: the force states of every bond of `Elastic Bond Based` points.
 pub fn compute_force_elastic_bond_based(
     points: Res<PointData>,
@@ -157,5 +181,48 @@ mod tests {
         super::super::force_density(&bonds, &t, &y, &[1.0, 1.0], &mut f);
         // c s V = 100 · 0.01 · 1, equal and opposite.
         assert!((f[0].x - 1.0).abs() < 1e-12 && (f[0] + f[1]).length() < 1e-15);
+    }
+    /// The PMB force is −∂E/∂y of E = Σ W_i V_i: a central difference of E over a small move
+    /// of one point of a stretched, partly damaged triangle matches the force on it to 1e-7
+    /// relative (the O(h²) error of the difference, h = 1e-6).
+    #[test]
+    fn force_is_the_negative_gradient_of_the_strain_energy() {
+        let x = vec![DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.9, 0.2)];
+        let bonds = BondFamily::from_lists(&[vec![1, 2], vec![0, 2], vec![0, 1]], &x);
+        let vol = [1.0, 2.0, 0.5];
+        // One copy of the 0–2 bond is broken: the pair keeps half its stiffness.
+        let d = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        let p = ElasticBondBasedParams {
+            bulk_modulus: 1.0,
+            micromodulus: 100.0,
+        };
+        let y0 = vec![
+            DVec3::new(0.01, -0.02, 0.0),
+            DVec3::new(1.03, 0.01, -0.01),
+            DVec3::new(0.28, 0.95, 0.22),
+        ];
+        let energy = |y: &[DVec3]| {
+            let mut w = vec![0.0; 3];
+            pmb_strain_energy_density(&bonds, y, &vol, &d, |_| Some(p), &mut w);
+            w.iter().zip(&vol).map(|(w, v)| w * v).sum::<f64>()
+        };
+        let mut t = vec![0.0; 6];
+        bond_force_states(&bonds, &y0, &d, |_| Some(p), &mut t);
+        let mut f = vec![DVec3::ZERO; 3];
+        super::super::force_density(&bonds, &t, &y0, &vol, &mut f);
+        let h = 1e-6;
+        for c in 0..3 {
+            let mut plus = y0.clone();
+            let mut minus = y0.clone();
+            plus[0][c] += h;
+            minus[0][c] -= h;
+            let de = (energy(&plus) - energy(&minus)) / (2.0 * h);
+            let force = f[0][c] * vol[0];
+            assert!(
+                (force + de).abs() <= 1e-7 * force.abs().max(1e-3),
+                "component {c}: force {force}, -dE/dy {}",
+                -de
+            );
+        }
     }
 }
