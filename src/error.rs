@@ -32,6 +32,15 @@ pub enum Error {
     /// A comparison could not be made.
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
+    /// An output stream (Exodus, CSV or CDL file) cannot be written.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+    /// A restart state cannot be read, used or written.
+    #[error(transparent)]
+    Restart(#[from] crate::restart::RestartError),
+    /// A plot cannot be made.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// Anything else with a message.
     #[error("{0}")]
     Other(String),
@@ -43,7 +52,7 @@ impl Error {
         match self {
             Error::Deck(DeckError::Unsupported { .. }) => 3,
             Error::Deck(_) | Error::Compare(_) | Error::Other(_) => 2,
-            Error::Exodus(_) => 2,
+            Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,
             Error::NonFinite { .. } => 1,
         }
     }

@@ -3,7 +3,8 @@
 //! # Crate layout
 //! deck → world → run → output: [`deck`] reads YAML and XML decks into one parameter tree,
 //! [`world`] turns it into points, bond families, blocks and conditions, [`run`] builds the
-//! bevy_ecs world and drives the solver, [`output`] writes Exodus II through [`exodus`], and
+//! bevy_ecs world and drives the solver, [`output`] writes Exodus II through [`exodus`] and CSV
+//! time series, [`restart`] saves and resumes runs, [`plot`] draws CSV columns, and
 //! [`compare`] checks results against Peridigm's gold files with exodiff's semantics.
 
 pub mod compare;
@@ -11,6 +12,8 @@ pub mod deck;
 pub mod error;
 pub mod exodus;
 pub mod output;
+pub mod plot;
+pub mod restart;
 pub mod run;
 pub mod world;
 

@@ -1,5 +1,6 @@
-//! The `peridigm` command: runs a deck, or compares a result with a gold file. Parses the
-//! command line, renders errors and progress; everything else lives in the library.
+//! The `peridigm` command: runs a deck, compares a result with a gold file, or plots CSV
+//! columns. Parses the command line, renders errors and progress; everything else lives in the
+//! library.
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,6 +41,30 @@ enum Command {
         #[arg(long, value_parser = ["last"])]
         steps: Option<String>,
     },
+    /// Draws a line plot of CSV columns (e.g. the `<output>.csv` time series of a run) as PNG
+    /// or SVG: `peridigm plot run.csv Gage_DisplacementY Reaction_ForceY`.
+    Plot(PlotArgs),
+}
+
+#[derive(Args, Debug)]
+struct PlotArgs {
+    /// The CSV file (a header row of column names, then numbers).
+    csv: PathBuf,
+    /// The column on the x axis.
+    x: String,
+    /// The column(s) on the y axis.
+    #[arg(required = true)]
+    y: Vec<String>,
+    /// The picture to write, `.png` or `.svg` (default: `<csv name>-<Y>-vs-<X>.png` next to
+    /// the CSV file).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 1000)]
+    width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 700)]
+    height: u32,
 }
 
 #[derive(Args, Debug)]
@@ -65,6 +90,7 @@ fn main() -> ExitCode {
             steps,
         }) => compare(&result, &gold, &comp, steps.is_some()),
         Some(Command::Run(args)) => run(args),
+        Some(Command::Plot(args)) => plot(args),
         None => run(cli.run),
     };
     match result {
@@ -92,6 +118,42 @@ fn compare(
     })
 }
 
+fn plot(args: PlotArgs) -> Result<ExitCode, peridigm::Error> {
+    let series = peridigm::plot::read_columns(&args.csv, &args.x, &args.y)?;
+    let out = args.output.unwrap_or_else(|| {
+        let stem = args
+            .csv
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "plot".into());
+        let name = format!(
+            "{stem}-{}-vs-{}.png",
+            series.y_names.join("-"),
+            series.x_name
+        );
+        let safe: String = name
+            .chars()
+            .map(|c| {
+                if c.is_alphanumeric() || "-_.".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        args.csv.with_file_name(safe)
+    });
+    peridigm::plot::plot(&series, &out, args.width.max(100), args.height.max(100))?;
+    println!(
+        "peridigm: plotted {} against {} ({} points) to {}",
+        series.y_names.join(", "),
+        series.x_name,
+        series.points.len(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
     let Some(deck) = args.deck else {
         return Err(peridigm::Error::Other(
@@ -112,6 +174,10 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         ))
     })?;
     let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    for note in sim.notes() {
+        eprintln!("note: {note}");
+    }
+    let notes_before = sim.notes().len();
     let steps = sim.plan().steps;
     let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::hidden());
     bar.set_style(
@@ -135,12 +201,19 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         }
     });
     bar.finish_and_clear();
+    for note in &sim.notes()[notes_before..] {
+        eprintln!("note: {note}");
+    }
     let summary = summary?;
     let files: Vec<String> = summary
         .outputs
         .iter()
         .map(|(p, frames)| format!("{} ({frames} frames)", p.display()))
         .collect();
+    let mut files = files;
+    if let Some(dir) = &summary.restart {
+        files.push(format!("restart state {}", dir.display()));
+    }
     println!(
         "peridigm: {} points, {} bonds, {} steps in {:.3} s; wrote {}",
         summary.points,

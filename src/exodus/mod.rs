@@ -14,6 +14,7 @@
 //! `len_name` = 33 characters, `maximum_name_length` = 32, one QA record) are those of the golds, as
 //! described in spec §10.2 and `docs/exodus-io-notes.md`.
 
+pub mod cdl;
 #[cfg(feature = "netcdf")]
 mod netcdf4;
 pub mod read;

@@ -1,11 +1,16 @@
-//! The point variables an `Output Variables` list can name, and how each is computed from the
-//! world (spec §9.2, §10.2). Vectors go out as nodal variables `NameX/Y/Z`, scalars as element
-//! variables.
+//! The point variables an `Output Variables` list (or a compute class's `Variable`) can name,
+//! and how each is computed from the world (spec §9.2, §10.2). Vectors go out as nodal
+//! variables `NameX/Y/Z`, scalars as element variables.
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
+
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::blocks::Blocks;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
+use systems::compute::energy;
 use systems::damage::PointDamage;
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
 use systems::material::{BlockMaterials, MaterialModel};
@@ -20,7 +25,7 @@ pub enum Layout {
 }
 
 /// A point variable this build can write.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Field {
     /// u.
     Displacement,
@@ -64,6 +69,18 @@ pub enum Field {
     Radius,
     /// V_i + Σ_j V_j.
     NeighborhoodVolume,
+    /// ρ of the point's block.
+    Density,
+    /// ½ ρ V |v|².
+    KineticEnergy,
+    /// ρ V v.
+    LinearMomentum,
+    /// ρ V (v × y), Peridigm's order.
+    AngularMomentum,
+    /// W V for every material (not in Peridigm, see `systems::compute::energy`).
+    StrainEnergy,
+    /// W for every material (not in Peridigm).
+    StrainEnergyDensity,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -92,6 +109,12 @@ pub const FIELDS: &[(&str, Field)] = &[
     ),
     ("Radius", Field::Radius),
     ("Neighborhood_Volume", Field::NeighborhoodVolume),
+    ("Density", Field::Density),
+    ("Kinetic_Energy", Field::KineticEnergy),
+    ("Linear_Momentum", Field::LinearMomentum),
+    ("Angular_Momentum", Field::AngularMomentum),
+    ("Strain_Energy", Field::StrainEnergy),
+    ("Strain_Energy_Density", Field::StrainEnergyDensity),
 ];
 
 /// Peridigm variables this build does not write yet, with the issue that adds them.
@@ -115,15 +138,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Bond_Damage", 8),
     ("Contact_Force", 9),
     ("Contact_Force_Density", 9),
-    ("Kinetic_Energy", 5),
-    ("Strain_Energy", 5),
-    ("Linear_Momentum", 5),
-    ("Angular_Momentum", 5),
-    ("Global_Kinetic_Energy", 5),
-    ("Global_Strain_Energy", 5),
-    ("Global_Strain_Energy_Density", 5),
-    ("Global_Linear_Momentum", 5),
-    ("Global_Angular_Momentum", 5),
     ("Nonlinear_Solver_Iterations", 6),
 ];
 
@@ -133,7 +147,8 @@ impl Field {
         use Field::*;
         match self {
             Displacement | Velocity | Acceleration | Force | ForceDensity
-            | ExternalForceDensity | Coordinates | ModelCoordinates => Layout::NodalVector,
+            | ExternalForceDensity | Coordinates | ModelCoordinates | LinearMomentum
+            | AngularMomentum => Layout::NodalVector,
             _ => Layout::ElementScalar,
         }
     }
@@ -169,6 +184,8 @@ impl Field {
             Field::ExternalForceDensity => kin.external_force_density.clone(),
             Field::Coordinates => kin.current.clone(),
             Field::ModelCoordinates => points.reference.clone(),
+            Field::LinearMomentum => energy::linear_momentum(points, &kin.velocity),
+            Field::AngularMomentum => energy::angular_momentum(points, &kin.velocity, &kin.current),
             _ => unreachable!("invariant: {self:?} is a scalar field"),
         }
     }
@@ -222,9 +239,76 @@ impl Field {
                             .sum::<f64>()
                 })
                 .collect(),
+            Field::Density => points.density.clone(),
+            Field::KineticEnergy => {
+                energy::kinetic_energy(points, &world.resource::<Kinematics>().velocity)
+            }
+            Field::StrainEnergyDensity => strain_energy_density(world),
+            Field::StrainEnergy => strain_energy_density(world)
+                .iter()
+                .zip(&points.volume)
+                .map(|(w, v)| w * v)
+                .collect(),
             _ => unreachable!("invariant: {self:?} is a vector field"),
         }
     }
+
+    /// The field's values, scalar or vector by its layout.
+    pub fn values(self, world: &World) -> Values {
+        match self.layout() {
+            Layout::NodalVector => Values::Vector(self.vector(world)),
+            Layout::ElementScalar => Values::Scalar(self.scalar(world)),
+        }
+    }
+}
+
+/// The values of one field over all points.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// One number per point.
+    Scalar(Vec<f64>),
+    /// One vector per point.
+    Vector(Vec<DVec3>),
+}
+
+/// The state at one output time, with each field computed at most once however many outputs
+/// and compute classes ask for it (compute classes run only when a frame is written, spec §9.1).
+pub struct FrameData<'w> {
+    /// The world holding the state.
+    pub world: &'w World,
+    cache: RefCell<HashMap<Field, Rc<Values>>>,
+}
+
+impl<'w> FrameData<'w> {
+    /// A frame of `world`'s current state.
+    pub fn new(world: &'w World) -> Self {
+        FrameData {
+            world,
+            cache: RefCell::new(HashMap::new()),
+        }
+    }
+
+    /// The values of `field`, computed on first use.
+    pub fn values(&self, field: Field) -> Rc<Values> {
+        if let Some(v) = self.cache.borrow().get(&field) {
+            return Rc::clone(v);
+        }
+        let v = Rc::new(field.values(self.world));
+        self.cache.borrow_mut().insert(field, Rc::clone(&v));
+        v
+    }
+}
+
+/// W_i of every point and material (`Strain_Energy_Density`, see `systems::compute::energy`).
+fn strain_energy_density(world: &World) -> Vec<f64> {
+    energy::strain_energy_density(
+        world.resource::<PointData>(),
+        world.resource::<BondFamily>(),
+        &world.resource::<Kinematics>().current,
+        &world.resource::<BondDamage>().np1,
+        world.resource::<LpsState>(),
+        world.resource::<BlockMaterials>(),
+    )
 }
 
 fn lps(world: &World) -> &LpsState {

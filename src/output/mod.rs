@@ -1,13 +1,22 @@
-//! Output streams: every top-level list whose name contains `Output` (spec §10.1). Each format
-//! is one module with a setup / write_frame / finish lifecycle; this build writes Exodus II.
+//! Output streams: every top-level list whose name contains `Output` (spec §10.1), each with
+//! its own file, variables, frequency and step range. A stream whose variables are all global
+//! goes to `<Output Filename>.h` with a one-point dummy mesh, as Peridigm writes it (spec §10.2);
+//! any other to `<Output Filename>.e`. Every stream also writes `<Output Filename>.csv`, one row
+//! per frame with the time and every global value (see [`csv`]); `Output Format: ASCII` adds a
+//! CDL text rendition of the Exodus file ([`crate::exodus::cdl`]).
 use std::path::{Path, PathBuf};
 
-use crate::deck::{DeckError, ParamList, Value};
+use crate::deck::{DeckError, ParamList, Span, Value};
 
+pub mod compute;
+pub mod csv;
 pub mod exodus;
 pub mod fields;
+pub mod globals;
 
+pub use compute::ComputeClasses;
 pub use fields::Field;
+pub use globals::GlobalQuantity;
 
 const OUTPUT_KEYS: &[&str] = &[
     "Output File Type",
@@ -21,13 +30,56 @@ const OUTPUT_KEYS: &[&str] = &[
     "Output Variables",
 ];
 
+/// Why an output stream could not be written. Every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The Exodus file.
+    #[error(transparent)]
+    Exodus(#[from] crate::exodus::ExodusError),
+    /// The CSV or CDL file.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// One requested output variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variable {
+    /// A point variable (nodal vector or element scalar).
+    Point(Field),
+    /// A global quantity.
+    Global(GlobalQuantity),
+    /// The compute class of this index in [`ComputeClasses`].
+    Compute(usize),
+}
+
+/// `Output Format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// The Exodus file only.
+    Binary,
+    /// The Exodus file and its CDL text rendition `<file>.cdl`.
+    Ascii,
+}
+
 /// One output stream as the deck describes it.
 #[derive(Debug, Clone)]
 pub struct OutputSettings {
     /// Deck name of the list (`Output`, `Output1`, …).
     pub list_name: String,
-    /// File to write (`<Output Filename>.e` in the output directory).
+    /// Where the list is (for messages).
+    pub span: Span,
+    /// File to write: `<Output Filename>.e`, or `.h` when every variable is global.
     pub path: PathBuf,
+    /// The CSV time series next to it.
+    pub csv_path: PathBuf,
+    /// `Output Format`.
+    pub format: Format,
     /// `Output Frequency` (≤ 0: never write, Peridigm's default −1).
     pub frequency: i64,
     /// `Initial Output Step` (default 1).
@@ -35,7 +87,7 @@ pub struct OutputSettings {
     /// `Final Output Step` (default INT_MAX − 1).
     pub final_step: i64,
     /// Requested variables in deck order.
-    pub fields: Vec<Field>,
+    pub variables: Vec<Variable>,
 }
 
 impl OutputSettings {
@@ -47,29 +99,84 @@ impl OutputSettings {
             && counter >= self.initial_step
             && counter <= self.final_step + 1
     }
+
+    /// The point variables, in deck order.
+    pub fn fields(&self) -> impl Iterator<Item = Field> + '_ {
+        self.variables.iter().filter_map(|v| match v {
+            Variable::Point(f) => Some(*f),
+            _ => None,
+        })
+    }
+
+    /// Whether every variable is global, so the stream goes to a `.h` file (spec §10.2; an
+    /// empty list counts, as in Peridigm's `OutputManager_ExodusII`).
+    pub fn globals_only(&self) -> bool {
+        self.fields().next().is_none()
+    }
+
+    /// The CDL text file of an ASCII stream.
+    pub fn cdl_path(&self) -> Option<PathBuf> {
+        (self.format == Format::Ascii).then(|| {
+            let mut name = self.path.as_os_str().to_owned();
+            name.push(".cdl");
+            PathBuf::from(name)
+        })
+    }
 }
 
-/// Reads every output list of the deck.
+/// Reads every output list of the deck. Two lists may not write the same file; when two share
+/// an `Output Filename` (an `.e` and a `.h`, as in Users Guide §3.11.1.2), their CSV files are
+/// named after the whole file (`name.e.csv`, `name.h.csv`).
 ///
 /// # Errors
-/// Unknown keys or variables, formats and options of later issues (`Unsupported`), more than
-/// one output list (issue 5).
-pub fn output_settings(deck: &ParamList, out_dir: &Path) -> Result<Vec<OutputSettings>, DeckError> {
-    let lists: Vec<&ParamList> = deck
-        .sublists()
-        .filter(|l| l.name.contains("Output"))
-        .collect();
-    if lists.len() > 1 {
-        return Err(DeckError::unsupported(
-            &lists[1].span,
-            &lists[1].name,
-            "several output lists are not yet implemented (issue 5); merge them into one `Output` list",
-        ));
+/// Unknown keys or variables, formats and options of later issues (`Unsupported`), two lists
+/// writing one file.
+pub fn output_settings(
+    deck: &ParamList,
+    out_dir: &Path,
+    computes: &ComputeClasses,
+) -> Result<Vec<OutputSettings>, DeckError> {
+    let mut out: Vec<(OutputSettings, String)> = Vec::new();
+    for list in deck.sublists().filter(|l| l.name.contains("Output")) {
+        let (s, base) = settings(list, out_dir, computes)?;
+        if let Some((other, _)) = out.iter().find(|(o, _)| o.path == s.path) {
+            return Err(DeckError::invalid(
+                list.span_of("Output Filename"),
+                "Output Filename",
+                format!(
+                    "`{}` already writes {}; give each output list its own Output Filename",
+                    other.list_name,
+                    s.path.display()
+                ),
+            ));
+        }
+        out.push((s, base));
     }
-    lists.into_iter().map(|l| settings(l, out_dir)).collect()
+    let shared: Vec<bool> = out
+        .iter()
+        .map(|(_, b)| out.iter().filter(|(_, o)| o == b).count() > 1)
+        .collect();
+    Ok(out
+        .into_iter()
+        .zip(shared)
+        .map(|((mut s, base), shared)| {
+            s.csv_path = if shared {
+                let mut name = s.path.as_os_str().to_owned();
+                name.push(".csv");
+                PathBuf::from(name)
+            } else {
+                out_dir.join(format!("{base}.csv"))
+            };
+            s
+        })
+        .collect())
 }
 
-fn settings(list: &ParamList, out_dir: &Path) -> Result<OutputSettings, DeckError> {
+fn settings(
+    list: &ParamList,
+    out_dir: &Path,
+    computes: &ComputeClasses,
+) -> Result<(OutputSettings, String), DeckError> {
     list.check_keys(OUTPUT_KEYS)?;
     if let Some(t) = list.str("Output File Type")?
         && !t.eq_ignore_ascii_case("ExodusII")
@@ -80,15 +187,18 @@ fn settings(list: &ParamList, out_dir: &Path) -> Result<OutputSettings, DeckErro
             format!("only \"ExodusII\" exists, found \"{t}\""),
         ));
     }
-    if let Some(f) = list.str("Output Format")?
-        && !f.eq_ignore_ascii_case("BINARY")
-    {
-        return Err(DeckError::unsupported(
-            list.span_of("Output Format"),
-            &format!("Output Format: {f}"),
-            "only BINARY is implemented yet (ASCII: issue 5)",
-        ));
-    }
+    let format = match list.str("Output Format")? {
+        None => Format::Binary,
+        Some(f) if f.eq_ignore_ascii_case("BINARY") => Format::Binary,
+        Some(f) if f.eq_ignore_ascii_case("ASCII") => Format::Ascii,
+        Some(f) => {
+            return Err(DeckError::invalid(
+                list.span_of("Output Format"),
+                "Output Format",
+                format!("must be \"BINARY\" or \"ASCII\", found \"{f}\""),
+            ));
+        }
+    };
     if list.bool("Bond Family")? == Some(true) {
         return Err(DeckError::unsupported(
             list.span_of("Bond Family"),
@@ -103,23 +213,29 @@ fn settings(list: &ParamList, out_dir: &Path) -> Result<OutputSettings, DeckErro
         .chars()
         .map(|c| if c == '.' || c == ' ' { '_' } else { c })
         .collect();
-    let fields = match list.sublist("Output Variables")? {
-        Some(v) => variables(v)?,
+    let variables = match list.sublist("Output Variables")? {
+        Some(v) => variables(v, computes)?,
         None => Vec::new(),
     };
-    Ok(OutputSettings {
+    let mut s = OutputSettings {
         list_name: list.name.clone(),
-        path: out_dir.join(format!("{base}.e")),
+        span: list.span.clone(),
+        path: PathBuf::new(),
+        csv_path: PathBuf::new(),
+        format,
         frequency: list.i64("Output Frequency")?.unwrap_or(-1),
         initial_step: list.i64("Initial Output Step")?.unwrap_or(1),
         final_step: list
             .i64("Final Output Step")?
             .unwrap_or(i32::MAX as i64 - 1),
-        fields,
-    })
+        variables,
+    };
+    let ext = if s.globals_only() { "h" } else { "e" };
+    s.path = out_dir.join(format!("{base}.{ext}"));
+    Ok((s, base))
 }
 
-fn variables(list: &ParamList) -> Result<Vec<Field>, DeckError> {
+fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable>, DeckError> {
     let mut out = Vec::new();
     for entry in list.entries() {
         // Peridigm ignores the boolean (spec §10.1, Appendix A.21); users expect `false` to
@@ -135,18 +251,27 @@ fn variables(list: &ParamList) -> Result<Vec<Field>, DeckError> {
                 ));
             }
         }
-        if let Some((_, f)) = fields::FIELDS
+        let name = entry.name.trim();
+        let found = fields::FIELDS
             .iter()
-            .find(|(n, _)| n.eq_ignore_ascii_case(&entry.name))
-        {
-            if !out.contains(f) {
-                out.push(*f);
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
+            .map(|(_, f)| Variable::Point(*f))
+            .or_else(|| {
+                globals::GLOBALS
+                    .iter()
+                    .find(|(n, _)| n.eq_ignore_ascii_case(name))
+                    .map(|(_, g)| Variable::Global(*g))
+            })
+            .or_else(|| computes.find(name).map(Variable::Compute));
+        if let Some(v) = found {
+            if !out.contains(&v) {
+                out.push(v);
             }
             continue;
         }
         if let Some((n, issue)) = fields::LATER_FIELDS
             .iter()
-            .find(|(n, _)| n.eq_ignore_ascii_case(&entry.name))
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
         {
             return Err(DeckError::unsupported(
                 &entry.span,
@@ -154,15 +279,19 @@ fn variables(list: &ParamList) -> Result<Vec<Field>, DeckError> {
                 format!("not yet implemented (issue {issue})"),
             ));
         }
-        let valid: Vec<String> = fields::FIELDS.iter().map(|(n, _)| n.to_string()).collect();
+        let known: Vec<&str> = fields::FIELDS
+            .iter()
+            .map(|(n, _)| *n)
+            .chain(globals::GLOBALS.iter().map(|(n, _)| *n))
+            .chain(computes.labels())
+            .collect();
         return Err(DeckError::UnknownName {
             span: entry.span.clone(),
             key: entry.name.clone(),
-            what: "output variable".into(),
+            what: "output variable (or compute-class Output Label)".into(),
             name: entry.name.clone(),
-            suggestion: crate::deck::suggest(&entry.name, fields::FIELDS.iter().map(|(n, _)| *n))
-                .map(str::to_string),
-            valid,
+            suggestion: crate::deck::suggest(name, known.iter().copied()).map(str::to_string),
+            valid: known.iter().map(|n| n.to_string()).collect(),
         });
     }
     Ok(out)
@@ -175,11 +304,14 @@ mod tests {
     fn freq(f: i64) -> OutputSettings {
         OutputSettings {
             list_name: "Output".into(),
+            span: Span::new(std::sync::Arc::from(Path::new("deck.yaml")), 1, 1),
             path: PathBuf::from("x.e"),
+            csv_path: PathBuf::from("x.csv"),
+            format: Format::Binary,
             frequency: f,
             initial_step: 1,
             final_step: i32::MAX as i64 - 1,
-            fields: vec![],
+            variables: vec![],
         }
     }
 

@@ -1,8 +1,10 @@
 //! The run: a bevy_ecs world built from the model, the solver sequence, and the outputs.
 //!
 //! Solver lists are every top-level list whose name contains `Solver`, in deck order (spec
-//! §6.1). This build runs one `Verlet` solver.
+//! §6.1). This build runs one `Verlet` solver. With `Restart`, a run that starts at the time of
+//! a saved state continues from it (see [`crate::restart`]).
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use bevy_ecs::prelude::*;
@@ -21,8 +23,10 @@ use systems::status::RunStatus;
 
 use crate::Error;
 use crate::deck::{DeckError, ParamList};
-use crate::output::exodus::ExodusOutput;
-use crate::output::{OutputSettings, output_settings};
+use crate::output::exodus::{ExodusOutput, Start};
+use crate::output::fields::FrameData;
+use crate::output::{ComputeClasses, OutputSettings, output_settings};
+use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
 pub mod verlet;
@@ -75,6 +79,8 @@ pub struct RunSummary {
     pub wall: Duration,
     /// Files written, with their frame counts.
     pub outputs: Vec<(PathBuf, usize)>,
+    /// The restart directory written at the end, if any.
+    pub restart: Option<PathBuf>,
 }
 
 /// Progress of a running solver.
@@ -88,12 +94,39 @@ pub struct Progress {
     pub time: f64,
 }
 
+/// Step k of the run is at `origin + k·dt`; a fresh run has `origin` = Initial Time and
+/// `offset` 0, a resumed one continues the timeline of the run it resumes (same values of t
+/// to the last bit when Δt is unchanged).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Timeline {
+    origin: f64,
+    offset: u64,
+}
+
+impl Timeline {
+    fn time(&self, k: u64, dt: f64) -> f64 {
+        self.origin + (self.offset + k) as f64 * dt
+    }
+}
+
+/// Restart writing of a run.
+struct RestartPlan {
+    settings: RestartSettings,
+    model_hash: [u8; 32],
+    out_dir: PathBuf,
+}
+
 /// A prepared run.
 pub struct Simulation {
     world: World,
     plan: SolverPlan,
     outputs: Vec<OutputSettings>,
     node_sets: Vec<NodeSet>,
+    computes: Arc<ComputeClasses>,
+    timeline: Timeline,
+    restart: Option<RestartPlan>,
+    resume: Option<RestartState>,
+    notes: Vec<String>,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -112,15 +145,12 @@ fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
             });
         }
     }
-    for key in ["Contact", "Compute Class Parameters", "Restart"] {
-        if deck.contains(key) {
-            let issue = if key == "Contact" { 9 } else { 5 };
-            return Err(DeckError::unsupported(
-                deck.span_of(key),
-                key,
-                format!("not yet implemented (issue {issue})"),
-            ));
-        }
+    if deck.contains("Contact") {
+        return Err(DeckError::unsupported(
+            deck.span_of("Contact"),
+            "Contact",
+            "not yet implemented (issue 9)",
+        ));
     }
     deck.bool("Verbose")?;
     Ok(())
@@ -236,13 +266,83 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let plan = solver_plan(deck, &model)?;
-        let outputs = output_settings(deck, out_dir)?;
+        let mut world = world_of(&model, &plan);
+        let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
+        let outputs = output_settings(deck, out_dir, &computes)?;
+        let mut timeline = Timeline {
+            origin: plan.initial_time,
+            offset: 0,
+        };
+        let mut notes = Vec::new();
+        let mut resume = None;
+        let restart = match restart::settings(deck)? {
+            None => None,
+            Some(settings) => {
+                let model_hash = restart::model_hash(deck, &model);
+                let (found, others) = restart::find(out_dir, plan.initial_time, plan.dt)?;
+                match found {
+                    Some(dir) => {
+                        let state = restart::read(&dir, &model_hash, &model)?;
+                        restart::restore(&mut world, &state.payload.arrays).map_err(|what| {
+                            restart::RestartError::OtherModel {
+                                path: dir.join(restart::STATE_FILE),
+                                what,
+                            }
+                        })?;
+                        let h = &state.header;
+                        timeline = if h.dt == plan.dt {
+                            Timeline {
+                                origin: h.origin,
+                                offset: h.step,
+                            }
+                        } else {
+                            Timeline {
+                                origin: h.time,
+                                offset: 0,
+                            }
+                        };
+                        notes.push(format!(
+                            "resuming from {} (t = {:?}, step {})",
+                            dir.display(),
+                            h.time,
+                            h.step
+                        ));
+                        resume = Some(state);
+                    }
+                    None if !others.is_empty() => notes.push(format!(
+                        "no restart state at the Initial Time {:?}, so the run starts afresh; saved states: {}",
+                        plan.initial_time,
+                        others
+                            .iter()
+                            .map(|(d, t)| format!("{} (t = {t:?})", d.display()))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )),
+                    None => {}
+                }
+                Some(RestartPlan {
+                    settings,
+                    model_hash,
+                    out_dir: out_dir.to_path_buf(),
+                })
+            }
+        };
         Ok(Simulation {
-            world: world_of(&model, &plan),
+            world,
             plan,
             outputs,
             node_sets: model.node_sets,
+            computes,
+            timeline,
+            restart,
+            resume,
+            notes,
         })
+    }
+
+    /// Notes for the user: a resumed restart state, or saved states that were not used.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// The solver settings.
@@ -267,26 +367,61 @@ impl Simulation {
     /// stay readable).
     pub fn run(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<RunSummary, Error> {
         let start = Instant::now();
-        let mut outputs = self
-            .outputs
-            .iter()
-            .cloned()
-            .map(|s| ExodusOutput::setup(s, &self.world, &self.node_sets))
-            .collect::<Result<Vec<_>, _>>()?;
+        let resume = self.resume.take();
+        let mut outputs = Vec::with_capacity(self.outputs.len());
+        // Streams continued after a restart skip the initial write: the run that saved the
+        // state already made it, so the counter and frames carry on as in one run.
+        let mut initial = Vec::with_capacity(self.outputs.len());
+        for s in &self.outputs {
+            let file = s
+                .path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let saved = resume.as_ref().and_then(|r| r.output(&file));
+            let (o, started) = ExodusOutput::setup(
+                s.clone(),
+                Arc::clone(&self.computes),
+                &self.world,
+                &self.node_sets,
+                saved,
+            )?;
+            if let Start::Recreated(why) = &started {
+                self.notes.push(format!(
+                    "{} is written anew rather than continued: {why}",
+                    s.path.display()
+                ));
+            }
+            initial.push(started != Start::Continued);
+            outputs.push(o);
+        }
         let plan = self.plan;
-        self.initialize_verlet();
-        self.check_status()?;
-        for o in &mut outputs {
-            o.write(&self.world, plan.initial_time)?;
+        if resume.is_none() {
+            self.initialize_verlet();
+            self.check_status()?;
+        }
+        let timeline = self.timeline;
+        let mut restart_number = match &self.restart {
+            Some(r) => Some(restart::next_number(&r.out_dir)?),
+            None => None,
+        };
+        let mut periodic: Option<PathBuf> = None;
+        {
+            let frame = FrameData::new(&self.world);
+            for (o, first) in outputs.iter_mut().zip(&initial) {
+                if *first {
+                    o.write(&frame, timeline.time(0, plan.dt))?;
+                }
+            }
         }
         for n in 0..plan.steps {
-            let t_prev = plan.initial_time + n as f64 * plan.dt;
-            let t = plan.initial_time + (n + 1) as f64 * plan.dt;
+            let t_prev = timeline.time(n, plan.dt);
+            let t = timeline.time(n + 1, plan.dt);
             *self.world.resource_mut::<SimTime>() = SimTime {
                 t,
                 t_prev,
                 dt: plan.dt,
-                step: n + 1,
+                step: timeline.offset + n + 1,
             };
             self.world.run_schedule(VerletStep);
             if let Err(e) = self.check_status() {
@@ -295,8 +430,22 @@ impl Simulation {
                 }
                 return Err(e);
             }
+            let frame = FrameData::new(&self.world);
             for o in &mut outputs {
-                o.write(&self.world, t)?;
+                o.write(&frame, t)?;
+            }
+            if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
+                && let Some(f) = r.settings.frequency
+                && (n + 1) % f == 0
+                && n + 1 < plan.steps
+            {
+                let dir = self.write_restart(*number, timeline, n + 1, &outputs)?;
+                *number += 1;
+                // Only the newest periodic state is kept (see `crate::restart`).
+                if let Some(old) = periodic.replace(dir) {
+                    std::fs::remove_dir_all(&old)
+                        .map_err(|source| restart::RestartError::Io { path: old, source })?;
+                }
             }
             progress(Progress {
                 step: n + 1,
@@ -304,10 +453,19 @@ impl Simulation {
                 time: t,
             });
         }
-        let written = outputs
-            .iter()
-            .map(|o| (o.path().to_path_buf(), o.frames()))
-            .collect();
+        let mut restart_dir = None;
+        if let Some(number) = restart_number {
+            restart_dir = Some(self.write_restart(number, timeline, plan.steps, &outputs)?);
+            if let Some(old) = periodic {
+                std::fs::remove_dir_all(&old)
+                    .map_err(|source| restart::RestartError::Io { path: old, source })?;
+            }
+        }
+        let mut written: Vec<(PathBuf, usize)> = Vec::new();
+        for o in &outputs {
+            written.push((o.path().to_path_buf(), o.frames()));
+            written.push((o.csv_path().to_path_buf(), o.frames()));
+        }
         for o in outputs {
             o.finish()?;
         }
@@ -320,7 +478,40 @@ impl Simulation {
             steps: plan.steps,
             wall: start.elapsed(),
             outputs: written,
+            restart: restart_dir,
         })
+    }
+
+    /// Writes restart directory `number` for the state after `steps` steps of this run.
+    fn write_restart(
+        &self,
+        number: u32,
+        timeline: Timeline,
+        steps: u64,
+        outputs: &[ExodusOutput],
+    ) -> Result<PathBuf, Error> {
+        let r = self
+            .restart
+            .as_ref()
+            .expect("invariant: called only with restart on");
+        let header = restart::Header {
+            code_version: env!("CARGO_PKG_VERSION").into(),
+            model_hash: r.model_hash,
+            points: self.world.resource::<components::point::PointData>().len() as u64,
+            bonds: self
+                .world
+                .resource::<components::bonds::BondFamily>()
+                .n_bonds() as u64,
+            time: timeline.time(steps, self.plan.dt),
+            origin: timeline.origin,
+            step: timeline.offset + steps,
+            dt: self.plan.dt,
+        };
+        let payload = restart::Payload {
+            arrays: restart::capture(&self.world),
+            outputs: outputs.iter().map(ExodusOutput::resume_info).collect(),
+        };
+        Ok(restart::write(&r.out_dir, number, &header, &payload)?)
     }
 
     /// Verlet initialisation (spec §6.2): model evaluation at t₀, body force b(t₀),

@@ -1,0 +1,560 @@
+//! Restart (Users Guide §3.10.1; spec §12): the complete state of a run, saved at its end (and
+//! every `Restart Frequency` steps), from which a later run of the same model continues.
+//!
+//! Where: as in Peridigm, numbered directories `restart-000001`, `restart-000002`, … in the
+//! output directory (the current directory by default), each holding `state.bin` and, for
+//! people, `currentTime.txt` (Peridigm's two lines `Current time is` / the time, here written
+//! with every digit). A new directory is numbered one past the highest present, and appears
+//! whole (it is written under a temporary name, synced, then renamed). A run writing every
+//! `Restart Frequency` steps keeps only its newest such state, plus the one at its end.
+//!
+//! When: a deck with `Restart: true` resumes from the newest saved state whose time equals
+//! the first solver's `Initial Time` (within a millionth of a step); without one it starts
+//! afresh. Peridigm requires the times to agree exactly and otherwise aborts; here a deck
+//! that starts at another time simply runs from its initial conditions (so the first run of a
+//! pair can be repeated), with a note naming the saved times.
+//!
+//! What: `state.bin` is `PDRESTRT`, the format version (u32, little-endian), the header length
+//! (u32) and header, the payload length (u64) and payload, both encoded with postcard, then the
+//! SHA-256 of everything before it. The header holds the peridigm version, a SHA-256 of the
+//! model (the deck's `Discretization`, `Materials`, `Damage Models`, `Blocks` and `Contact`
+//! lists, and the points, volumes, blocks and bond families they produced), the point and bond
+//! counts, the time, the step and the time step. The payload holds every state array of the run
+//! by name (kinematics at N, bond damage N and NP1, bond force states, LPS weighted volume and
+//! dilatation, point damage) and where each output stream stood. A file of another format
+//! version, another model, or that is damaged is a clear error; conditions (`Boundary
+//! Conditions`), the solver and the outputs may change between the runs, as in Peridigm.
+use std::fs::{self, File};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::{BondDamage, BondForces};
+use components::point::Kinematics;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use systems::damage::PointDamage;
+use systems::material::elastic::LpsState;
+
+use crate::deck::{DeckError, ParamList, Value};
+use crate::output::exodus::OutputResume;
+use crate::world::Model;
+
+/// Version of the `state.bin` layout; bump it whenever [`Header`] or [`Payload`] change.
+pub const FORMAT_VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"PDRESTRT";
+/// The state file in a restart directory.
+pub const STATE_FILE: &str = "state.bin";
+/// Peridigm's time file in a restart directory.
+pub const TIME_FILE: &str = "currentTime.txt";
+/// Deck lists whose content defines the model (see the module docs).
+const MODEL_LISTS: &[&str] = &[
+    "Discretization",
+    "Materials",
+    "Damage Models",
+    "Blocks",
+    "Contact",
+];
+
+/// What the deck asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RestartSettings {
+    /// `Restart Frequency`: also save every this many steps.
+    pub frequency: Option<u64>,
+}
+
+/// Reads `Restart`: a top-level bool, or Peridigm's list with `Restart: true` (Users Guide
+/// §3.10.1) and optionally `Restart Frequency` (steps; this build's addition). `Restart: false`
+/// turns it off (Peridigm enables restart whenever the key is present, spec §12).
+///
+/// # Errors
+/// Wrong types, unknown keys, a frequency below 1.
+pub fn settings(deck: &ParamList) -> Result<Option<RestartSettings>, DeckError> {
+    let Some(p) = deck.get("Restart") else {
+        return Ok(None);
+    };
+    match &p.value {
+        Value::Bool(b) => Ok(b.then_some(RestartSettings { frequency: None })),
+        Value::List(l) => {
+            l.check_keys(&["Restart", "Restart Frequency"])?;
+            if l.bool("Restart")? == Some(false) {
+                return Ok(None);
+            }
+            let frequency = match l.i64("Restart Frequency")? {
+                None => None,
+                Some(f) if f >= 1 => Some(f as u64),
+                Some(f) => {
+                    return Err(DeckError::invalid(
+                        l.span_of("Restart Frequency"),
+                        "Restart Frequency",
+                        format!("must be a number of steps, 1 or more, found {f}"),
+                    ));
+                }
+            };
+            Ok(Some(RestartSettings { frequency }))
+        }
+        _ => Err(DeckError::invalid(
+            &p.span,
+            "Restart",
+            "write `Restart: true`, or a `Restart` list holding `Restart: true`",
+        )),
+    }
+}
+
+/// Why a restart file cannot be used. Every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum RestartError {
+    /// The operating system refused.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// What it said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not a restart file of this program.
+    #[error("{}: not a peridigm restart file", path.display())]
+    NotRestart {
+        /// The file.
+        path: PathBuf,
+    },
+    /// Another format version.
+    #[error(
+        "{}: written in restart format version {found}, but this build (peridigm {}) reads version {FORMAT_VERSION}; repeat the earlier run with this build, or remove the directory to start afresh",
+        path.display(), env!("CARGO_PKG_VERSION")
+    )]
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// Its version.
+        found: u32,
+    },
+    /// Damaged or cut short.
+    #[error("{}: the file is damaged or incomplete ({what}); remove the directory to start afresh", path.display())]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        what: String,
+    },
+    /// Written for another model.
+    #[error(
+        "{}: this restart state was written for another model ({what}); the deck's Discretization, Materials, Damage Models, Blocks and Contact, and the mesh, must be those of the run that wrote it",
+        path.display()
+    )]
+    OtherModel {
+        /// The file.
+        path: PathBuf,
+        /// What differs.
+        what: String,
+    },
+}
+
+/// The fixed-size part of a state file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// `CARGO_PKG_VERSION` of the writer.
+    pub code_version: String,
+    /// [`model_hash`] of the model.
+    pub model_hash: [u8; 32],
+    /// Points.
+    pub points: u64,
+    /// Directed bonds.
+    pub bonds: u64,
+    /// Time of the state.
+    pub time: f64,
+    /// The run's time origin: step k is at `origin + k·dt`.
+    pub origin: f64,
+    /// Steps since the origin.
+    pub step: u64,
+    /// Time step.
+    pub dt: f64,
+}
+
+/// The state arrays and output positions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Payload {
+    /// Every state array, by name.
+    pub arrays: Vec<(String, Vec<f64>)>,
+    /// Where each output stream stood.
+    pub outputs: Vec<OutputResume>,
+}
+
+/// A state read back from a restart directory.
+#[derive(Debug, Clone)]
+pub struct RestartState {
+    /// The directory it came from.
+    pub dir: PathBuf,
+    /// The header.
+    pub header: Header,
+    /// The data.
+    pub payload: Payload,
+}
+
+impl RestartState {
+    /// Where the output stream writing `file` (a file name in the output directory) stood.
+    pub fn output(&self, file: &str) -> Option<&OutputResume> {
+        self.payload.outputs.iter().find(|o| o.file == file)
+    }
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> RestartError + '_ {
+    move |source| RestartError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// SHA-256 of what defines the model (see the module docs).
+pub fn model_hash(deck: &ParamList, model: &Model) -> [u8; 32] {
+    let mut h = Sha256::new();
+    h.update(b"peridigm model\n");
+    for name in MODEL_LISTS {
+        if let Some(p) = deck.get(name) {
+            canonical(&mut h, &p.name, &p.value);
+        }
+    }
+    let p = &model.points;
+    for x in &p.reference {
+        for c in x.to_array() {
+            h.update(c.to_le_bytes());
+        }
+    }
+    for v in &p.volume {
+        h.update(v.to_le_bytes());
+    }
+    for b in &p.block {
+        h.update(b.to_le_bytes());
+    }
+    for g in &p.global_id {
+        h.update(g.to_le_bytes());
+    }
+    for o in &model.bonds.offsets {
+        h.update((*o as u64).to_le_bytes());
+    }
+    for n in &model.bonds.neighbors {
+        h.update(n.to_le_bytes());
+    }
+    h.finalize().into()
+}
+
+/// Feeds a deck entry to the hash: names folded to lower case (deck keys are matched without
+/// regard to case), types tagged, values as the deck reader holds them, spans ignored.
+fn canonical(h: &mut Sha256, name: &str, value: &Value) {
+    h.update(name.to_ascii_lowercase().as_bytes());
+    match value {
+        Value::List(l) => {
+            h.update(b"{");
+            for e in l.entries() {
+                canonical(h, &e.name, &e.value);
+            }
+            h.update(b"}");
+        }
+        v => {
+            h.update(format!("={}:{v}\n", v.type_name()).as_bytes());
+        }
+    }
+}
+
+/// The state arrays of `world`, by name (see the module docs).
+pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
+    let flat = |v: &[DVec3]| v.iter().flat_map(|x| x.to_array()).collect::<Vec<f64>>();
+    let kin = world.resource::<Kinematics>();
+    let damage = world.resource::<BondDamage>();
+    let lps = world.resource::<LpsState>();
+    vec![
+        ("Displacement".into(), flat(&kin.displacement)),
+        ("Coordinates".into(), flat(&kin.current)),
+        ("Velocity".into(), flat(&kin.velocity)),
+        ("Acceleration".into(), flat(&kin.acceleration)),
+        ("Force_Density".into(), flat(&kin.force_density)),
+        (
+            "External_Force_Density".into(),
+            flat(&kin.external_force_density),
+        ),
+        ("Bond_Damage_N".into(), damage.n.clone()),
+        ("Bond_Damage_NP1".into(), damage.np1.clone()),
+        (
+            "Bond_Force_State".into(),
+            world.resource::<BondForces>().t.clone(),
+        ),
+        ("Weighted_Volume".into(), lps.weighted_volume.clone()),
+        ("Dilatation".into(), lps.dilatation.clone()),
+        ("Damage".into(), world.resource::<PointDamage>().0.clone()),
+    ]
+}
+
+/// Puts the arrays of `payload` into `world`; every array [`capture`] writes must be there
+/// with the length the world has.
+///
+/// # Errors
+/// A missing, unknown or wrongly sized array (the message says which).
+pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), String> {
+    let expected = capture(world);
+    for (name, _) in arrays {
+        if !expected.iter().any(|(n, _)| n == name) {
+            return Err(format!(
+                "it holds a state array this build does not know, {name}"
+            ));
+        }
+    }
+    let get = |name: &str, len: usize| -> Result<Vec<f64>, String> {
+        let (_, v) = arrays
+            .iter()
+            .find(|(n, _)| n == name)
+            .ok_or_else(|| format!("it lacks the state array {name}"))?;
+        if v.len() != len {
+            return Err(format!(
+                "its {name} holds {} values where this model has {len}",
+                v.len()
+            ));
+        }
+        Ok(v.clone())
+    };
+    let vectors = |v: Vec<f64>| -> Vec<DVec3> {
+        v.chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect()
+    };
+    let len = |name: &str| {
+        expected
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0, |(_, v)| v.len())
+    };
+    let mut kin = world.resource_mut::<Kinematics>().clone();
+    kin.displacement = vectors(get("Displacement", len("Displacement"))?);
+    kin.current = vectors(get("Coordinates", len("Coordinates"))?);
+    kin.velocity = vectors(get("Velocity", len("Velocity"))?);
+    kin.acceleration = vectors(get("Acceleration", len("Acceleration"))?);
+    kin.force_density = vectors(get("Force_Density", len("Force_Density"))?);
+    kin.external_force_density = vectors(get(
+        "External_Force_Density",
+        len("External_Force_Density"),
+    )?);
+    let damage = BondDamage {
+        n: get("Bond_Damage_N", len("Bond_Damage_N"))?,
+        np1: get("Bond_Damage_NP1", len("Bond_Damage_NP1"))?,
+    };
+    let forces = BondForces {
+        t: get("Bond_Force_State", len("Bond_Force_State"))?,
+    };
+    let lps = LpsState {
+        weighted_volume: get("Weighted_Volume", len("Weighted_Volume"))?,
+        dilatation: get("Dilatation", len("Dilatation"))?,
+    };
+    let point_damage = PointDamage(get("Damage", len("Damage"))?);
+    world.insert_resource(kin);
+    world.insert_resource(damage);
+    world.insert_resource(forces);
+    world.insert_resource(lps);
+    world.insert_resource(point_damage);
+    Ok(())
+}
+
+/// The number of a directory name `restart-NNNNNN`.
+fn number_of(name: &str) -> Option<u32> {
+    let digits = name.strip_prefix("restart-")?;
+    (digits.len() >= 6 && digits.bytes().all(|b| b.is_ascii_digit()))
+        .then(|| digits.parse().ok())
+        .flatten()
+}
+
+/// The restart directories in `dir` with their numbers, ascending.
+///
+/// # Errors
+/// `dir` cannot be listed (a missing directory has none).
+pub fn list(dir: &Path) -> Result<Vec<(u32, PathBuf)>, RestartError> {
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(io(dir)(e)),
+    };
+    let mut out = Vec::new();
+    for e in entries {
+        let e = e.map_err(io(dir))?;
+        if let Some(n) = e.file_name().to_str().and_then(number_of)
+            && e.path().is_dir()
+        {
+            out.push((n, e.path()));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// The time a restart directory's `currentTime.txt` states.
+pub fn saved_time(dir: &Path) -> Option<f64> {
+    let text = fs::read_to_string(dir.join(TIME_FILE)).ok()?;
+    text.lines().nth(1)?.trim().parse().ok()
+}
+
+/// What [`find`] found: the directory to resume from, and every other saved state with its
+/// time.
+pub type Found = (Option<PathBuf>, Vec<(PathBuf, f64)>);
+
+/// The newest restart directory in `dir` saved at `t0` (within 1e-6 `dt`), and the times of
+/// all the others (for a note when none matches).
+///
+/// # Errors
+/// `dir` cannot be listed.
+pub fn find(dir: &Path, t0: f64, dt: f64) -> Result<Found, RestartError> {
+    let mut found = None;
+    let mut others = Vec::new();
+    for (_, d) in list(dir)?.into_iter().rev() {
+        match saved_time(&d) {
+            Some(t) if found.is_none() && (t - t0).abs() <= 1e-6 * dt => found = Some(d),
+            Some(t) => others.push((d, t)),
+            None => {}
+        }
+    }
+    Ok((found, others))
+}
+
+/// Reads and checks `<dir>/state.bin`: magic, version, checksum, then the model hash and the
+/// point and bond counts against `model_hash` and `model`.
+///
+/// # Errors
+/// See [`RestartError`].
+pub fn read(
+    dir: &Path,
+    model_hash: &[u8; 32],
+    model: &Model,
+) -> Result<RestartState, RestartError> {
+    let path = dir.join(STATE_FILE);
+    let mut bytes = Vec::new();
+    File::open(&path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .map_err(io(&path))?;
+    if bytes.len() < 16 || &bytes[..8] != MAGIC {
+        return Err(RestartError::NotRestart { path });
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if version != FORMAT_VERSION {
+        return Err(RestartError::Version {
+            path,
+            found: version,
+        });
+    }
+    let corrupt = |what: &str| RestartError::Corrupt {
+        path: path.clone(),
+        what: what.into(),
+    };
+    if bytes.len() < 32 + 16 {
+        return Err(corrupt("too short"));
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 32);
+    if Sha256::digest(body).as_slice() != sum {
+        return Err(corrupt("checksum mismatch"));
+    }
+    let header_len = u32::from_le_bytes(body[12..16].try_into().expect("4 bytes")) as usize;
+    let header_end = 16 + header_len;
+    if body.len() < header_end + 8 {
+        return Err(corrupt("header length"));
+    }
+    let header: Header =
+        postcard::from_bytes(&body[16..header_end]).map_err(|e| corrupt(&e.to_string()))?;
+    let payload_len = u64::from_le_bytes(
+        body[header_end..header_end + 8]
+            .try_into()
+            .expect("8 bytes"),
+    ) as usize;
+    if body.len() != header_end + 8 + payload_len {
+        return Err(corrupt("payload length"));
+    }
+    let payload: Payload =
+        postcard::from_bytes(&body[header_end + 8..]).map_err(|e| corrupt(&e.to_string()))?;
+    let other = |what: String| RestartError::OtherModel {
+        path: path.clone(),
+        what,
+    };
+    let points = model.points.len() as u64;
+    let bonds = model.bonds.n_bonds() as u64;
+    if header.points != points || header.bonds != bonds {
+        return Err(other(format!(
+            "{} points and {} bonds, this deck has {points} and {bonds}",
+            header.points, header.bonds
+        )));
+    }
+    if &header.model_hash != model_hash {
+        return Err(other("the model hash differs".into()));
+    }
+    Ok(RestartState {
+        dir: dir.to_path_buf(),
+        header,
+        payload,
+    })
+}
+
+/// Writes a new restart directory `restart-<number>` in `dir` holding `header` and `payload`.
+///
+/// # Errors
+/// A file cannot be written.
+pub fn write(
+    dir: &Path,
+    number: u32,
+    header: &Header,
+    payload: &Payload,
+) -> Result<PathBuf, RestartError> {
+    let name = format!("restart-{number:06}");
+    let target = dir.join(&name);
+    let partial = dir.join(format!(".{name}.partial"));
+    if partial.exists() {
+        fs::remove_dir_all(&partial).map_err(io(&partial))?;
+    }
+    fs::create_dir_all(&partial).map_err(io(&partial))?;
+    let header_bytes = postcard::to_allocvec(header).expect("invariant: a header serialises");
+    let payload_bytes = postcard::to_allocvec(payload).expect("invariant: a payload serialises");
+    let mut body = Vec::with_capacity(header_bytes.len() + payload_bytes.len() + 64);
+    body.extend_from_slice(MAGIC);
+    body.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    body.extend_from_slice(&(header_bytes.len() as u32).to_le_bytes());
+    body.extend_from_slice(&header_bytes);
+    body.extend_from_slice(&(payload_bytes.len() as u64).to_le_bytes());
+    body.extend_from_slice(&payload_bytes);
+    let sum = Sha256::digest(&body);
+    body.extend_from_slice(&sum);
+    let write_synced = |path: PathBuf, bytes: &[u8]| -> Result<(), RestartError> {
+        let mut f = File::create(&path).map_err(io(&path))?;
+        f.write_all(bytes).map_err(io(&path))?;
+        f.sync_all().map_err(io(&path))
+    };
+    write_synced(partial.join(STATE_FILE), &body)?;
+    write_synced(
+        partial.join(TIME_FILE),
+        format!("Current time is\n{:?}\n", header.time).as_bytes(),
+    )?;
+    if target.exists() {
+        fs::remove_dir_all(&target).map_err(io(&target))?;
+    }
+    fs::rename(&partial, &target).map_err(io(&target))?;
+    // The rename is durable once the directory holding it is synced.
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(target)
+}
+
+/// One past the highest restart number in `dir` (1 when there is none).
+///
+/// # Errors
+/// `dir` cannot be listed.
+pub fn next_number(dir: &Path) -> Result<u32, RestartError> {
+    Ok(list(dir)?.last().map_or(1, |(n, _)| n + 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn directory_names_parse_like_peridigm_writes_them() {
+        assert_eq!(number_of("restart-000001"), Some(1));
+        assert_eq!(number_of("restart-1234567"), Some(1234567));
+        assert_eq!(number_of("restart-01"), None);
+        assert_eq!(number_of("restart-00000a"), None);
+        assert_eq!(number_of(".restart-000001.partial"), None);
+    }
+}
