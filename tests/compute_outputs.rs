@@ -97,6 +97,7 @@ const DECK: &str = r#"Peridigm:
     Output Frequency: 2
     Output Variables:
       Displacement: true
+      Density: true
       Kinetic_Energy: true
       Linear_Momentum: true
       Strain_Energy: true
@@ -225,6 +226,13 @@ fn globals_and_compute_classes_of_a_rigid_translation_are_exact() {
                 .position(|n| n == "Strain_Energy")
                 .unwrap(),
         );
+        let density = e.element_var(
+            step,
+            e.element_var_names
+                .iter()
+                .position(|n| n == "Density")
+                .unwrap(),
+        );
         let px = e.nodal_var(
             step,
             e.nodal_var_names
@@ -239,6 +247,7 @@ fn globals_and_compute_classes_of_a_rigid_translation_are_exact() {
                 (3.0, 0.5)
             };
             assert_eq!(px[i], rho * vol * -2.0);
+            assert_eq!(density[i], Some(rho));
             assert_eq!(se[i], Some(0.0));
         }
         let ke_sum: f64 = ke.iter().map(|v| v.unwrap()).sum();

@@ -307,3 +307,24 @@ fn restart_keyword_errors_name_their_place() {
     let err = run_in(dir.path(), &text).err().unwrap().to_string();
     assert!(err.contains("did you mean 'Restart Frequency'"), "{err}");
 }
+
+/// `Restart: true` at the top level works as the list does; `Restart: false` (list or bool)
+/// turns it off.
+#[test]
+fn restart_true_and_false_forms() {
+    let dir = tempfile::tempdir().unwrap();
+    run_in(
+        dir.path(),
+        &(deck("0.0", HALF, false, false) + "  Restart: false\n"),
+    )
+    .unwrap();
+    let text = deck("0.0", HALF, false, false) + "  Restart:\n    Restart: false\n";
+    run_in(dir.path(), &text).unwrap();
+    assert!(!dir.path().join("restart-000001").exists());
+    run_in(
+        dir.path(),
+        &(deck("0.0", HALF, false, false) + "  Restart: true\n"),
+    )
+    .unwrap();
+    assert!(dir.path().join("restart-000001/state.bin").is_file());
+}

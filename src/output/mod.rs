@@ -203,7 +203,7 @@ fn settings(
         return Err(DeckError::unsupported(
             list.span_of("Bond Family"),
             "Bond Family",
-            "not yet implemented (issue 5)",
+            "not yet implemented",
         ));
     }
     list.bool("Parallel Write")?;
