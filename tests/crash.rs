@@ -194,8 +194,14 @@ fn a_killed_run_leaves_every_written_frame_and_resumes_from_its_restart_state() 
         v.sort();
         v
     };
-    assert_eq!(states.len(), 1, "one periodic state: {states:?}");
-    let text = std::fs::read_to_string(states[0].join("currentTime.txt")).unwrap();
+    // One periodic state; two if the kill fell between writing a new one and removing the
+    // one before it.
+    assert!(
+        (1..=2).contains(&states.len()),
+        "periodic states: {states:?}"
+    );
+    let newest = states.last().unwrap();
+    let text = std::fs::read_to_string(newest.join("currentTime.txt")).unwrap();
     let t_saved: f64 = text.lines().nth(1).unwrap().parse().unwrap();
     let saved_step = (t_saved / DT).round() as u64;
     assert_eq!(saved_step % 100, 0);
@@ -219,4 +225,8 @@ fn a_killed_run_leaves_every_written_frame_and_resumes_from_its_restart_state() 
     for step in 0..resumed.num_steps() {
         same_frame(&resumed, &reference, step);
     }
+    // The CSV time series too: the rows written after the saved state were cut and rewritten.
+    let csv = std::fs::read_to_string(dir.path().join("crash.csv")).unwrap();
+    let csv_reference = std::fs::read_to_string(reference_dir.path().join("crash.csv")).unwrap();
+    assert_eq!(csv, csv_reference);
 }
