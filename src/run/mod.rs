@@ -145,10 +145,23 @@ fn solver_plan(deck: &ParamList, model: &Model) -> Result<SolverPlan, DeckError>
             "solver sequences are not yet implemented (issue 6)",
         ));
     }
-    let kind = PERIDIGM_SOLVERS
+    let kinds: Vec<&str> = PERIDIGM_SOLVERS
         .iter()
         .copied()
-        .find(|k| solver.contains(k));
+        .filter(|k| solver.contains(k))
+        .collect();
+    if kinds.len() > 1 {
+        return Err(DeckError::invalid(
+            solver.span_of(kinds[1]),
+            kinds[1],
+            format!(
+                "a solver list holds one solver type, but `{}` holds {}; put each in its own Solver list",
+                solver.name,
+                kinds.join(" and ")
+            ),
+        ));
+    }
+    let kind = kinds.first().copied();
     let Some(kind) = kind else {
         return Err(DeckError::invalid(
             &solver.span,

@@ -433,4 +433,64 @@ mod tests {
         assert_eq!(block_id_of("my_block_3"), Some(3));
         assert_eq!(block_id_of("block"), None);
     }
+
+    fn material(yaml_body: &str, horizon: f64) -> Result<(MaterialModel, f64), DeckError> {
+        let text = format!("Peridigm:\n  Materials:\n    M:\n{yaml_body}");
+        let deck = crate::deck::parse_yaml(&text, std::path::Path::new("m.yaml")).unwrap();
+        let m = deck
+            .req_sublist("Materials")
+            .unwrap()
+            .req_sublist("M")
+            .unwrap()
+            .clone();
+        material_model(&m, horizon)
+    }
+
+    #[test]
+    fn elastic_plane_strain_changes_only_the_bulk_modulus() {
+        let body = "      Material Model: \"Elastic\"\n      Density: 1.0\n      Young's Modulus: 10.0\n      Poisson's Ratio: 0.25\n      Plane Strain: true\n";
+        let (m, rho) = material(body, 1.0).unwrap();
+        assert_eq!(rho, 1.0);
+        // K = E/(2(1 − ν − 2ν²)) = 10/(2·0.625) = 8; G = E/(2(1 + ν)) = 4 (spec §3.0).
+        assert_eq!(
+            m,
+            MaterialModel::Elastic(ElasticParams {
+                bulk_modulus: 8.0,
+                shear_modulus: 4.0
+            })
+        );
+    }
+
+    #[test]
+    fn bond_based_constants_follow_the_fixed_poisson_ratio() {
+        let pi = std::f64::consts::PI;
+        let body = "      Material Model: \"Elastic Bond Based\"\n      Density: 1.0\n      Young's Modulus: 3.0\n";
+        let MaterialModel::ElasticBondBased(p) = material(body, 2.0).unwrap().0 else {
+            panic!()
+        };
+        // 3-D: ν = 1/4, K = 2E/3 = 2, c = 18K/(πδ⁴) (spec §3.2).
+        assert_eq!(p.bulk_modulus, 2.0);
+        assert!((p.micromodulus - 18.0 * 2.0 / (pi * 16.0)).abs() < 1e-15);
+        let planar = format!("{body}      Plane Strain: true\n      Height: 0.5\n");
+        let MaterialModel::ElasticBondBased(p) = material(&planar, 2.0).unwrap().0 else {
+            panic!()
+        };
+        // Plane strain: K = 0.8E = 2.4, c = 12K/(πhδ³).
+        assert!((p.bulk_modulus - 2.4).abs() < 1e-15);
+        assert!((p.micromodulus - 12.0 * 2.4 / (pi * 0.5 * 8.0)).abs() < 1e-14);
+        let no_height = format!("{body}      Plane Stress: true\n");
+        assert!(
+            material(&no_height, 2.0)
+                .unwrap_err()
+                .to_string()
+                .contains("Height")
+        );
+        let two = format!("{body}      Poisson's Ratio: 0.3\n");
+        assert!(
+            material(&two, 2.0)
+                .unwrap_err()
+                .to_string()
+                .contains("fixes Poisson's ratio")
+        );
+    }
 }

@@ -179,8 +179,8 @@ fn condition(
             return Err(DeckError::WrongType {
                 span: bc.span_of("Value").clone(),
                 key: "Value".into(),
-                expected: "a string expression or a double",
-                found: "an integer",
+                expected: "string expression or double",
+                found: "int",
                 hint: Some(format!(
                     "write \"{i}\" or {i}.0 (Peridigm rejects integer values too)"
                 )),

@@ -25,8 +25,8 @@ const KEYS: &[&str] = &[
     "Omit Bonds Between Blocks",
     "Horizon",
     "Compute Element-Horizon Intersections",
-    "Compute Element-Horizon Intersections Recursion Level",
-    "Compute Element-Horizon Intersections Number Of Samples",
+    "Element-Horizon Intersection Recursion Level",
+    "Element-Horizon Intersection Number Of Samples",
     "Construct Interfaces",
     "Store Exodus Mesh",
     "Verbose",
@@ -120,6 +120,8 @@ fn check_later_keys(list: &ParamList) -> Result<(), DeckError> {
     for key in [
         "Bond Filters",
         "Compute Element-Horizon Intersections",
+        "Element-Horizon Intersection Recursion Level",
+        "Element-Horizon Intersection Number Of Samples",
         "Construct Interfaces",
     ] {
         if list.contains(key) {
