@@ -7,6 +7,7 @@ use components::blocks::Blocks;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
 use systems::damage::PointDamage;
+use systems::influence::BondInfluence;
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
 use systems::material::{BlockMaterials, MaterialModel};
 
@@ -270,6 +271,7 @@ fn energy_density(world: &World) -> Vec<f64> {
     let mut w = vec![0.0; points.len()];
     stored_elastic_energy_density(
         world.resource::<BondFamily>(),
+        &world.resource::<BondInfluence>().0,
         &world.resource::<Kinematics>().current,
         &points.volume,
         &world.resource::<BondDamage>().np1,

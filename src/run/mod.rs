@@ -396,6 +396,7 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(p.clone());
     world.insert_resource(kin);
     world.insert_resource(model.bonds.clone());
+    world.insert_resource(model.influence.clone());
     world.insert_resource(BondDamage::intact(n_bonds));
     world.insert_resource(BondForces {
         t: vec![0.0; n_bonds],

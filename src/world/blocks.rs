@@ -1,9 +1,10 @@
 //! `Materials`, `Damage Models` and `Blocks`: which material, damage model and horizon each
 //! block of points has (spec §0, §1.4, §3, §4).
 //!
-//! A `Blocks` entry names its blocks in `Block Names` (space separated, `block_<N>`); an entry
-//! naming `default` covers every block of the discretization not named elsewhere. The blocks of
-//! the deck must match the discretization's exactly, as in Peridigm.
+//! A `Blocks` entry names its blocks in `Block Names` (space separated: `block_<N>`, or the
+//! names of an Exodus mesh's blocks); an entry naming `default` covers every block of the
+//! discretization not named elsewhere. The blocks of the deck must match the discretization's
+//! exactly, as in Peridigm.
 use systems::damage::critical_stretch::CriticalStretchParams;
 use systems::damage::{DamageModel, PERIDIGM_DAMAGE_MODELS, SUPPORTED_DAMAGE_MODELS};
 use systems::material::elastic::ElasticParams;
@@ -12,7 +13,40 @@ use systems::material::{
     ElasticConstants, MaterialModel, PERIDIGM_MODELS, PlaneCondition, SUPPORTED_MODELS,
 };
 
+use systems::function::Function;
+
+use super::discretization::MeshBlock;
 use crate::deck::{DeckError, ParamList, Span};
+
+/// A block horizon: a number, or a function of the reference position x, y, z (spec §1.4).
+#[derive(Debug, Clone)]
+pub enum Horizon {
+    /// The same δ for every point of the block.
+    Constant(f64),
+    /// δ(x, y, z), evaluated once at each point's reference position.
+    Function(Function),
+}
+
+/// Variables a horizon function may use, in `eval` order.
+pub const HORIZON_VARIABLES: &[&str] = &["x", "y", "z"];
+
+impl Horizon {
+    /// δ at reference position `x`.
+    pub fn at(&self, x: [f64; 3]) -> f64 {
+        match self {
+            Horizon::Constant(h) => *h,
+            Horizon::Function(f) => f.eval(&x),
+        }
+    }
+
+    /// The constant value, if the horizon is one.
+    pub fn constant(&self) -> Option<f64> {
+        match self {
+            Horizon::Constant(h) => Some(*h),
+            Horizon::Function(f) => f.constant_value(),
+        }
+    }
+}
 
 /// One entry of the `Blocks` list.
 #[derive(Debug, Clone)]
@@ -23,8 +57,10 @@ pub struct BlockEntry {
     pub material: String,
     /// Damage model entry name, if any.
     pub damage: Option<String>,
-    /// Constant horizon.
-    pub horizon: f64,
+    /// Horizon of the block's points.
+    pub horizon: Horizon,
+    /// Where the `Horizon` entry is.
+    pub horizon_span: Span,
     /// Where the entry is.
     pub span: Span,
 }
@@ -32,12 +68,16 @@ pub struct BlockEntry {
 /// A fully resolved block.
 #[derive(Debug, Clone)]
 pub struct ResolvedBlock {
-    /// `block_<id>`.
+    /// Block name as the discretization has it (`block_<id>`, or an Exodus block name).
     pub name: String,
     /// Block id.
     pub id: i64,
+    /// Index of the block in the discretization's block list.
+    pub mesh_index: usize,
     /// Horizon.
-    pub horizon: f64,
+    pub horizon: Horizon,
+    /// Where the `Horizon` entry is (for errors found when evaluating it).
+    pub horizon_span: Span,
     /// Material entry name and model.
     pub material_name: String,
     /// Material with derived constants.
@@ -55,8 +95,8 @@ const BLOCK_KEYS: &[&str] = &["Block Names", "Material", "Damage Model", "Horizo
 /// Parses the `Blocks` list.
 ///
 /// # Errors
-/// Unknown keys, a missing material, a non-positive horizon, a string (variable) horizon,
-/// which is issue 4.
+/// Unknown keys, a missing material, a non-positive constant horizon, a horizon expression that
+/// does not compile.
 pub fn block_entries(blocks: &ParamList) -> Result<Vec<BlockEntry>, DeckError> {
     let mut out = Vec::new();
     for entry in blocks.entries() {
@@ -81,24 +121,19 @@ pub fn block_entries(blocks: &ParamList) -> Result<Vec<BlockEntry>, DeckError> {
             ));
         }
         let horizon = match list.get("Horizon").map(|p| &p.value) {
-            Some(crate::deck::Value::Str(s)) => {
-                return Err(DeckError::unsupported(
-                    list.span_of("Horizon"),
-                    "Horizon (as a function)",
-                    format!(
-                        "a horizon given as a string (\"{s}\") is a variable horizon, not yet implemented (issue 4); write the number without quotes"
-                    ),
-                ));
+            // A string is a function of x, y, z (spec §1.4), even when it is a number in quotes.
+            Some(crate::deck::Value::Str(src)) => {
+                let f = Function::compile(src, HORIZON_VARIABLES).map_err(|e| {
+                    DeckError::invalid(
+                        list.span_of("Horizon"),
+                        "Horizon",
+                        format!("cannot compile \"{src}\" (a function of x, y, z): {e}"),
+                    )
+                })?;
+                Horizon::Function(f)
             }
-            _ => list.req_f64("Horizon")?,
+            _ => Horizon::Constant(list.req_positive_f64("Horizon")?),
         };
-        if !(horizon.is_finite() && horizon > 0.0) {
-            return Err(DeckError::invalid(
-                list.span_of("Horizon"),
-                "Horizon",
-                format!("must be positive, found {horizon}"),
-            ));
-        }
         let damage = match list.str("Damage Model")? {
             Some(d) if !d.eq_ignore_ascii_case("None") => Some(d.to_string()),
             _ => None,
@@ -108,6 +143,7 @@ pub fn block_entries(blocks: &ParamList) -> Result<Vec<BlockEntry>, DeckError> {
             material: list.req_str("Material")?.to_string(),
             damage,
             horizon,
+            horizon_span: list.span_of("Horizon").clone(),
             span: list.span.clone(),
         });
     }
@@ -131,20 +167,21 @@ pub fn block_id_of(name: &str) -> Option<i64> {
     name.rsplit_once('_').and_then(|(_, n)| n.parse().ok())
 }
 
-/// Resolves the deck's blocks against the discretization's block ids, in output order (deck
-/// order, then default-expanded blocks ascending).
+/// Resolves the deck's blocks against the discretization's blocks (`mesh`: name and id of
+/// each, in discretization order), in output order: deck order, then the blocks a `default`
+/// entry covers, in discretization order (spec §10.2).
 ///
 /// # Errors
 /// A deck block missing from the discretization, a discretization block without an entry,
 /// an unknown material or damage model entry, bad material parameters.
 pub fn resolve(
     entries: &[BlockEntry],
-    mesh_ids: &[i64],
+    mesh: &[MeshBlock],
     materials: &ParamList,
     damage_models: Option<&ParamList>,
     blocks_span: &Span,
 ) -> Result<Vec<ResolvedBlock>, DeckError> {
-    let mut order: Vec<(i64, &BlockEntry)> = Vec::new();
+    let mut order: Vec<(usize, &BlockEntry)> = Vec::new();
     let mut default: Option<&BlockEntry> = None;
     for e in entries {
         for n in &e.names {
@@ -152,42 +189,42 @@ pub fn resolve(
                 default = Some(e);
                 continue;
             }
-            let id = block_id_of(n)
-                .filter(|id| mesh_ids.contains(id))
+            let k = mesh
+                .iter()
+                .position(|m| m.name.eq_ignore_ascii_case(n))
                 .ok_or_else(|| {
-                    DeckError::invalid(
-                        &e.span,
-                        "Block Names",
-                        format!(
-                            "block '{n}' is not in the discretization, which has {}",
-                            mesh_ids
-                                .iter()
-                                .map(|i| format!("block_{i}"))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    )
+                    let valid: Vec<String> = mesh.iter().map(|m| m.name.clone()).collect();
+                    DeckError::UnknownName {
+                        span: e.span.clone(),
+                        key: "Block Names".into(),
+                        what: "block of the discretization".into(),
+                        name: n.clone(),
+                        suggestion: crate::deck::suggest(n, valid.iter().map(String::as_str))
+                            .map(str::to_string),
+                        valid,
+                    }
                 })?;
-            if order.iter().any(|(o, _)| *o == id) {
+            if order.iter().any(|(o, _)| *o == k) {
                 return Err(DeckError::invalid(
                     &e.span,
                     "Block Names",
                     format!("block '{n}' is named twice"),
                 ));
             }
-            order.push((id, e));
+            order.push((k, e));
         }
     }
-    for &id in mesh_ids {
-        if !order.iter().any(|(o, _)| *o == id) {
+    for (k, block) in mesh.iter().enumerate() {
+        if !order.iter().any(|(o, _)| *o == k) {
             match default {
-                Some(e) => order.push((id, e)),
+                Some(e) => order.push((k, e)),
                 None => {
                     return Err(DeckError::invalid(
                         blocks_span,
                         "Block Names",
                         format!(
-                            "block_{id} of the discretization has no entry in `Blocks` (add it to Block Names, or add a `default` entry)"
+                            "{} of the discretization has no entry in `Blocks` (add it to Block Names, or add a `default` entry)",
+                            block.name
                         ),
                     ));
                 }
@@ -196,25 +233,37 @@ pub fn resolve(
     }
     order
         .into_iter()
-        .map(|(id, e)| {
-            let mat_list = materials.sublist(&e.material)?.ok_or_else(|| unknown_entry(materials, &e.material, &e.span, "Material", "material"))?;
-            let (material, density) = material_model(mat_list, e.horizon)?;
+        .map(|(k, e)| {
+            let mat_list = materials.sublist(&e.material)?.ok_or_else(|| {
+                unknown_entry(materials, &e.material, &e.span, "Material", "material")
+            })?;
+            let (material, density) = material_model(mat_list)?;
             let damage = match &e.damage {
                 None => DamageModel::None,
                 Some(d) => {
                     let list = damage_models
                         .and_then(|dm| dm.sublist(d).ok().flatten())
                         .ok_or_else(|| match damage_models {
-                            Some(dm) => unknown_entry(dm, d, &e.span, "Damage Model", "damage model"),
-                            None => DeckError::invalid(&e.span, "Damage Model", format!("damage model '{d}' is used but the deck has no `Damage Models` list")),
+                            Some(dm) => {
+                                unknown_entry(dm, d, &e.span, "Damage Model", "damage model")
+                            }
+                            None => DeckError::invalid(
+                                &e.span,
+                                "Damage Model",
+                                format!(
+                                    "damage model '{d}' is used but the deck has no `Damage Models` list"
+                                ),
+                            ),
                         })?;
                     damage_model(list)?
                 }
             };
             Ok(ResolvedBlock {
-                name: format!("block_{id}"),
-                id,
-                horizon: e.horizon,
+                name: mesh[k].name.clone(),
+                id: mesh[k].id,
+                mesh_index: k,
+                horizon: e.horizon.clone(),
+                horizon_span: e.horizon_span.clone(),
                 material_name: e.material.clone(),
                 material,
                 density,
@@ -287,7 +336,7 @@ fn plane(list: &ParamList) -> Result<PlaneCondition, DeckError> {
 /// # Errors
 /// Unknown model names (with a suggestion), models of later issues (`Unsupported`), missing or
 /// out-of-range parameters.
-pub fn material_model(list: &ParamList, horizon: f64) -> Result<(MaterialModel, f64), DeckError> {
+pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckError> {
     let model = list
         .choice("Material Model", "material model", PERIDIGM_MODELS)?
         .ok_or_else(|| DeckError::MissingKey {
@@ -368,7 +417,6 @@ pub fn material_model(list: &ParamList, horizon: f64) -> Result<(MaterialModel, 
             let p = ElasticBondBasedParams::new(
                 constants.bulk_modulus,
                 constants.youngs_modulus,
-                horizon,
                 plane,
                 height,
             )
@@ -434,7 +482,7 @@ mod tests {
         assert_eq!(block_id_of("block"), None);
     }
 
-    fn material(yaml_body: &str, horizon: f64) -> Result<(MaterialModel, f64), DeckError> {
+    fn material(yaml_body: &str, _horizon: f64) -> Result<(MaterialModel, f64), DeckError> {
         let text = format!("Peridigm:\n  Materials:\n    M:\n{yaml_body}");
         let deck = crate::deck::parse_yaml(&text, std::path::Path::new("m.yaml")).unwrap();
         let m = deck
@@ -443,7 +491,7 @@ mod tests {
             .req_sublist("M")
             .unwrap()
             .clone();
-        material_model(&m, horizon)
+        material_model(&m)
     }
 
     #[test]
@@ -470,14 +518,14 @@ mod tests {
         };
         // 3-D: ν = 1/4, K = 2E/3 = 2, c = 18K/(πδ⁴) (spec §3.2).
         assert_eq!(p.bulk_modulus, 2.0);
-        assert!((p.micromodulus - 18.0 * 2.0 / (pi * 16.0)).abs() < 1e-15);
+        assert!((p.micromodulus(2.0) - 18.0 * 2.0 / (pi * 16.0)).abs() < 1e-15);
         let planar = format!("{body}      Plane Strain: true\n      Height: 0.5\n");
         let MaterialModel::ElasticBondBased(p) = material(&planar, 2.0).unwrap().0 else {
             panic!()
         };
         // Plane strain: K = 0.8E = 2.4, c = 12K/(πhδ³).
         assert!((p.bulk_modulus - 2.4).abs() < 1e-15);
-        assert!((p.micromodulus - 12.0 * 2.4 / (pi * 0.5 * 8.0)).abs() < 1e-14);
+        assert!((p.micromodulus(2.0) - 12.0 * 2.4 / (pi * 0.5 * 8.0)).abs() < 1e-14);
         let no_height = format!("{body}      Plane Stress: true\n");
         assert!(
             material(&no_height, 2.0)

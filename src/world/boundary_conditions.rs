@@ -26,7 +26,8 @@ pub struct BoundaryConditionDeck {
 }
 
 /// Reads the list. `point_of` maps 1-based node numbers to point indices; `n_points` sizes
-/// the `Full Domain` set.
+/// the `Full Domain` set; `mesh_sets` are the discretization's node sets (normalised names),
+/// which deck-defined sets must not duplicate (spec §8.1).
 ///
 /// # Errors
 /// Malformed entries, unknown node sets and condition types, bad coordinates, values that do
@@ -36,8 +37,12 @@ pub fn read(
     base: &Path,
     n_points: usize,
     point_of: &dyn Fn(i64) -> Option<u32>,
+    mesh_sets: Vec<NodeSet>,
 ) -> Result<BoundaryConditionDeck, DeckError> {
-    let mut out = BoundaryConditionDeck::default();
+    let mut out = BoundaryConditionDeck {
+        node_sets: mesh_sets,
+        conditions: Vec::new(),
+    };
     for entry in list.entries() {
         if entry.value.as_list().is_some() {
             continue;

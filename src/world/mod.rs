@@ -11,11 +11,13 @@ use components::bonds::BondFamily;
 use components::point::PointData;
 use systems::bc::BoundaryConditions;
 use systems::damage::{BlockDamageModels, DamageModel};
+use systems::influence::{BondInfluence, InfluenceFunction};
 use systems::material::{BlockMaterials, MaterialModel};
 
 use crate::deck::{DeckError, ParamList};
 
 pub mod blocks;
+pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod discretization;
 pub mod neighbors;
@@ -30,13 +32,15 @@ pub struct Model {
     pub points: PointData,
     /// Bond families.
     pub bonds: BondFamily,
+    /// Influence-function weight of every bond.
+    pub influence: BondInfluence,
     /// Blocks in output order.
     pub blocks: Blocks,
     /// Material per block.
     pub materials: BlockMaterials,
     /// Damage model per block.
     pub damage: BlockDamageModels,
-    /// Node sets defined in the deck.
+    /// Node sets: the mesh's, then the deck's (normalised names).
     pub node_sets: Vec<NodeSet>,
     /// Conditions in deck order.
     pub conditions: BoundaryConditions,
@@ -50,21 +54,27 @@ pub struct Model {
 pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let blocks_list = deck.req_sublist("Blocks")?;
     let entries = blocks::block_entries(blocks_list)?;
+    let disc_list = deck.req_sublist("Discretization")?;
     let horizon_of = |name: &str| -> Result<f64, DeckError> {
-        blocks::entry_for(&entries, name)
-            .map(|e| e.horizon)
-            .ok_or_else(|| {
-                DeckError::invalid(
-                    &blocks_list.span,
-                    "Block Names",
-                    format!("no entry of `Blocks` covers {name}"),
-                )
-            })
+        let e = blocks::entry_for(&entries, name).ok_or_else(|| {
+            DeckError::invalid(
+                &blocks_list.span,
+                "Block Names",
+                format!("no entry of `Blocks` covers {name}"),
+            )
+        })?;
+        e.horizon.constant().ok_or_else(|| {
+            DeckError::invalid(
+                &e.horizon_span,
+                "Horizon",
+                "PdQuickGrid builds its neighbourhoods from one constant horizon; give a number (a function of x, y, z needs a Text File or Exodus discretization)",
+            )
+        })
     };
-    let disc = discretization::discretize(deck.req_sublist("Discretization")?, base, &horizon_of)?;
+    let disc = discretization::discretize(disc_list, base, &horizon_of)?;
     let resolved = blocks::resolve(
         &entries,
-        &disc.block_ids,
+        &disc.blocks,
         deck.req_sublist("Materials")?,
         deck.sublist("Damage Models")?,
         &blocks_list.span,
@@ -72,29 +82,84 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
 
     let p = &disc.points;
     let n = p.reference.len();
-    let block_index_of_id = |id: i64| {
-        resolved
-            .iter()
-            .position(|b| b.id == id)
-            .expect("invariant: every mesh block is resolved") as u32
-    };
-    let block: Vec<u32> = p.block_id.iter().map(|&id| block_index_of_id(id)).collect();
-    let reference: Vec<DVec3> = p.reference.iter().map(|&x| DVec3::from_array(x)).collect();
-    let horizon: Vec<f64> = block
+    let mut resolved_of_mesh = vec![0u32; disc.blocks.len()];
+    for (r, b) in resolved.iter().enumerate() {
+        resolved_of_mesh[b.mesh_index] = r as u32;
+    }
+    let block: Vec<u32> = p
+        .block
         .iter()
-        .map(|&b| resolved[b as usize].horizon)
+        .map(|&m| resolved_of_mesh[m as usize])
         .collect();
+    let reference: Vec<DVec3> = p.reference.iter().map(|&x| DVec3::from_array(x)).collect();
+    let mut horizon = Vec::with_capacity(n);
+    for i in 0..n {
+        let b = &resolved[block[i] as usize];
+        let h = b.horizon.at(p.reference[i]);
+        if !(h.is_finite() && h > 0.0) {
+            let x = p.reference[i];
+            return Err(DeckError::invalid(
+                &b.horizon_span,
+                "Horizon",
+                format!(
+                    "the horizon of {} is {h} at point {} ({}, {}, {}); it must be positive",
+                    b.name,
+                    p.global_id[i] + 1,
+                    x[0],
+                    x[1],
+                    x[2]
+                ),
+            ));
+        }
+        horizon.push(h);
+    }
     let density: Vec<f64> = block
         .iter()
         .map(|&b| resolved[b as usize].density)
         .collect();
 
-    let lists = match disc.neighbors {
+    let mut lists = match disc.neighbors {
         Some(l) => l,
         None => neighbors::neighbor_lists(&p.reference, &horizon)
-            .map_err(|m| DeckError::invalid(&deck.span, "Discretization", m))?,
+            .map_err(|m| DeckError::invalid(&disc_list.span, "Discretization", m))?,
     };
+    let filters = match disc_list.sublist("Bond Filters")? {
+        Some(f) => bond_filters::read(f)?,
+        None => Vec::new(),
+    };
+    let block_index = |name: &str| -> Option<u32> {
+        resolved
+            .iter()
+            .position(|b| b.name.eq_ignore_ascii_case(name))
+            .map(|k| k as u32)
+    };
+    let omit = bond_filters::OmitBonds::read(disc_list, &block_index)?;
+    bond_filters::apply(&mut lists, &p.reference, &block, &filters, &omit);
     let bonds = BondFamily::from_lists(&lists, &reference);
+
+    let influence_name = disc_list.str("Influence Function")?.unwrap_or("One");
+    let function = InfluenceFunction::from_name(influence_name).map_err(|e| {
+        DeckError::invalid(
+            disc_list.span_of("Influence Function"),
+            "Influence Function",
+            format!(
+                "\"{influence_name}\" is neither One, Parabolic Decay nor Gaussian, and as a function of zeta and horizon it does not compile: {e}"
+            ),
+        )
+    })?;
+    let influence = BondInfluence::new(&function, &bonds, &horizon).map_err(|b| {
+        let i = bonds.owner(b);
+        DeckError::invalid(
+            disc_list.span_of("Influence Function"),
+            "Influence Function",
+            format!(
+                "\"{influence_name}\" is not finite for the bond of point {} with ζ = {} and horizon {}",
+                p.global_id[i] + 1,
+                bonds.length[b],
+                horizon[i]
+            ),
+        )
+    })?;
 
     // 1-based node numbers map to global id − 1 (spec §8.1).
     let mut by_gid: Vec<(u64, u32)> = p
@@ -111,9 +176,21 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .ok()
             .map(|k| by_gid[k].1)
     };
+    // Mesh node sets join the deck's under their upper-cased names (spec §8.1).
+    let mesh_sets: Vec<NodeSet> = disc
+        .node_sets
+        .iter()
+        .map(|s| NodeSet {
+            name: node_sets::normalize(&s.name),
+            points: s.points.clone(),
+        })
+        .collect();
     let bc = match deck.sublist("Boundary Conditions")? {
-        Some(list) => boundary_conditions::read(list, base, n, &point_of)?,
-        None => Default::default(),
+        Some(list) => boundary_conditions::read(list, base, n, &point_of, mesh_sets)?,
+        None => boundary_conditions::BoundaryConditionDeck {
+            node_sets: mesh_sets,
+            conditions: Vec::new(),
+        },
     };
 
     let mut block_points: Vec<Vec<u32>> = vec![Vec::new(); resolved.len()];
@@ -127,7 +204,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map(|(r, points)| Block {
                 name: r.name.clone(),
                 id: r.id,
-                horizon: r.horizon,
+                horizon: r.horizon.constant().unwrap_or(f64::NAN),
                 density: r.density,
                 bulk_modulus: r.material.bulk_modulus(),
                 material_name: r.material_name.clone(),
@@ -157,6 +234,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             density,
         },
         bonds,
+        influence,
         blocks,
         materials,
         damage,

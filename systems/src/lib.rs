@@ -10,6 +10,7 @@
 pub mod bc;
 pub mod damage;
 pub mod function;
+pub mod influence;
 pub mod material;
 pub mod par;
 pub mod schedule;

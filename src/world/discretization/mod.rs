@@ -7,6 +7,7 @@ use std::path::Path;
 
 use crate::deck::{DeckError, ParamList};
 
+pub mod exodus;
 pub mod quick_grid;
 pub mod text_file;
 
@@ -40,10 +41,29 @@ pub struct Points {
     pub reference: Vec<[f64; 3]>,
     /// Volumes.
     pub volume: Vec<f64>,
-    /// Mesh block id of each point (`block_<id>`).
-    pub block_id: Vec<i64>,
+    /// Index of each point's block in [`Discretized::blocks`].
+    pub block: Vec<u32>,
     /// Peridigm global id (0-based).
     pub global_id: Vec<u64>,
+}
+
+/// A block of the discretization.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshBlock {
+    /// Name: `block_<id>`, or the Exodus block name where the mesh has one (spec §1.3).
+    pub name: String,
+    /// Block id: the integer after the last `_` of the name (spec §0), else the mesh's id.
+    pub id: i64,
+}
+
+impl MeshBlock {
+    /// The block `block_<id>`.
+    pub fn numbered(id: i64) -> Self {
+        MeshBlock {
+            name: format!("block_{id}"),
+            id,
+        }
+    }
 }
 
 /// What the discretization hands to the world builder.
@@ -53,12 +73,33 @@ pub struct Discretized {
     pub points: Points,
     /// Neighbour lists if the discretization makes its own (PdQuickGrid), else `None`.
     pub neighbors: Option<Vec<Vec<u32>>>,
-    /// Block ids present in the discretization, ascending.
-    pub block_ids: Vec<i64>,
+    /// The blocks, in discretization order.
+    pub blocks: Vec<MeshBlock>,
+    /// Node sets the mesh defines (Exodus), with the mesh's names.
+    pub node_sets: Vec<crate::world::NodeSet>,
 }
 
-/// How a discretization needs its horizons: PdQuickGrid needs the horizon of `block_1` up
-/// front to build its neighbourhoods.
+impl Discretized {
+    /// Points grouped by block id: `(points, blocks)` from one block id per point, blocks in
+    /// ascending id order (Text File, spec §1.2).
+    pub fn blocks_from_ids(ids: &[i64]) -> (Vec<u32>, Vec<MeshBlock>) {
+        let mut unique: Vec<i64> = ids.to_vec();
+        unique.sort_unstable();
+        unique.dedup();
+        let index = ids
+            .iter()
+            .map(|id| {
+                unique
+                    .binary_search(id)
+                    .expect("invariant: id is in the list") as u32
+            })
+            .collect();
+        (index, unique.into_iter().map(MeshBlock::numbered).collect())
+    }
+}
+
+/// How a discretization needs its horizons: PdQuickGrid needs the constant horizon of
+/// `block_1` up front to build its neighbourhoods.
 pub type HorizonOf<'a> = &'a dyn Fn(&str) -> Result<f64, DeckError>;
 
 /// Reads the `Discretization` list and produces the points.
@@ -90,47 +131,30 @@ pub fn discretize(
     match kind {
         "PdQuickGrid" => quick_grid::discretize(list, horizon_of),
         "Text File" => text_file::discretize(list, base),
-        _ => Err(DeckError::unsupported(
-            list.span_of("Type"),
-            "Type: Exodus",
-            "Exodus meshes are not yet implemented (issue 4); use PdQuickGrid or Text File",
-        )),
+        _ => exodus::discretize(list, base),
     }
 }
 
 fn check_later_keys(list: &ParamList) -> Result<(), DeckError> {
-    if let Some(f) = list.str("Influence Function")?
-        && !f.eq_ignore_ascii_case("One")
-    {
-        return Err(DeckError::unsupported(
-            list.span_of("Influence Function"),
-            &format!("Influence Function: {f}"),
-            "only the influence function \"One\" is implemented yet (others: issue 4)",
-        ));
-    }
-    if let Some(o) = list.str("Omit Bonds Between Blocks")?
-        && !o.eq_ignore_ascii_case("None")
-    {
-        return Err(DeckError::unsupported(
-            list.span_of("Omit Bonds Between Blocks"),
-            "Omit Bonds Between Blocks",
-            "not yet implemented (issue 4)",
-        ));
-    }
     for key in [
-        "Bond Filters",
         "Compute Element-Horizon Intersections",
         "Element-Horizon Intersection Recursion Level",
         "Element-Horizon Intersection Number Of Samples",
-        "Construct Interfaces",
     ] {
         if list.contains(key) {
             return Err(DeckError::unsupported(
                 list.span_of(key),
                 key,
-                "not yet implemented (issue 4)",
+                "partial volumes (element-horizon intersections) are not implemented yet (issue 7)",
             ));
         }
+    }
+    if list.contains("Construct Interfaces") {
+        return Err(DeckError::unsupported(
+            list.span_of("Construct Interfaces"),
+            "Construct Interfaces",
+            "not implemented yet",
+        ));
     }
     Ok(())
 }

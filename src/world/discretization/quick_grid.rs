@@ -9,7 +9,7 @@
 //! point at distance 1.0 > δ = 0.51.
 use rayon::prelude::*;
 
-use super::{Discretized, HorizonOf, Points};
+use super::{Discretized, HorizonOf, MeshBlock, Points};
 use crate::deck::{DeckError, ParamList};
 
 /// Keys of `TensorProduct3DMeshGenerator` (`Type` appears in decks and is ignored by Peridigm).
@@ -76,7 +76,8 @@ pub(super) fn discretize(
     Ok(Discretized {
         points,
         neighbors: Some(neighbors),
-        block_ids: vec![1],
+        blocks: vec![MeshBlock::numbered(1)],
+        node_sets: Vec::new(),
     })
 }
 
@@ -157,7 +158,7 @@ fn tensor_product(
         }
     }
     points.volume = vec![volume; total];
-    points.block_id = vec![1; total];
+    points.block = vec![0; total];
     points.global_id = (0..total as u64).collect();
     let hw: Vec<usize> = (0..3)
         .map(|d| half_width(horizon, axes[d].0, n[d]))
@@ -240,7 +241,7 @@ fn cylinder_grid(
             }
         }
     }
-    points.block_id = vec![1; total];
+    points.block = vec![0; total];
     points.global_id = (0..total as u64).collect();
     let hr = half_width(horizon, dr, n_r);
     let ht = half_width(horizon, r_mean * d_theta, n_theta).min((n_theta - 1) / 2);

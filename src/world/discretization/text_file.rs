@@ -19,26 +19,28 @@ pub(super) fn discretize(list: &ParamList, base: &Path) -> Result<Discretized, D
             format!("cannot read the text mesh '{}': {e}", path.display()),
         )
     })?;
-    let points = parse(&text, &path)
+    let (mut points, ids) = parse(&text, &path)
         .map_err(|m| DeckError::invalid(list.span_of("Input Mesh File"), "Input Mesh File", m))?;
-    let mut block_ids = points.block_id.clone();
-    block_ids.sort_unstable();
-    block_ids.dedup();
+    let (block, blocks) = Discretized::blocks_from_ids(&ids);
+    points.block = block;
     Ok(Discretized {
         points,
         neighbors: None,
-        block_ids,
+        blocks,
+        node_sets: Vec::new(),
     })
 }
 
-/// Parses a text mesh.
+/// Parses a text mesh into its points and the block id of each (`Points::block` is left
+/// empty for the caller to fill).
 ///
 /// # Errors
 /// A message naming `path:line` for a line that is not five numbers, a block id that is not a
 /// positive integer, a non-positive or non-finite volume, a non-finite coordinate, or a file
 /// without points.
-pub fn parse(text: &str, path: &Path) -> Result<Points, String> {
+pub fn parse(text: &str, path: &Path) -> Result<(Points, Vec<i64>), String> {
     let mut points = Points::default();
+    let mut ids = Vec::new();
     for (k, raw) in text.lines().enumerate() {
         let line = raw.trim();
         if line.is_empty() || line.starts_with(['#', '/', '*']) {
@@ -74,13 +76,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Points, String> {
         }
         points.global_id.push(points.reference.len() as u64);
         points.reference.push([v[0], v[1], v[2]]);
-        points.block_id.push(v[3] as i64);
+        ids.push(v[3] as i64);
         points.volume.push(v[4]);
     }
     if points.reference.is_empty() {
         return Err(format!("{}: the text mesh holds no points", path.display()));
     }
-    Ok(points)
+    Ok((points, ids))
 }
 
 #[cfg(test)]
@@ -89,13 +91,13 @@ mod tests {
 
     #[test]
     fn parses_points_and_skips_comments() {
-        let p = parse(
+        let (p, ids) = parse(
             "# x y z b v\n\n0 0 0 1 0.5\n  1.0 2 3 2 1e-3\n* note\n",
             Path::new("m.txt"),
         )
         .unwrap();
         assert_eq!(p.reference, vec![[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]]);
-        assert_eq!(p.block_id, vec![1, 2]);
+        assert_eq!(ids, vec![1, 2]);
         assert_eq!(p.volume, vec![0.5, 1e-3]);
         assert_eq!(p.global_id, vec![0, 1]);
     }

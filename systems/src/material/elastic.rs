@@ -24,6 +24,7 @@ use components::bonds::{BondDamage, BondFamily, BondForces};
 use components::point::{Kinematics, PointData};
 
 use super::{BlockMaterials, MaterialModel};
+use crate::influence::BondInfluence;
 use crate::par;
 
 /// Derived constants of one `Elastic` block.
@@ -55,6 +56,7 @@ fn params_of(mats: &BlockMaterials, block: u32) -> Option<&ElasticParams> {
 /// m_i = Σ_j ω ζ² V_j for points where `selected(i)`, 0 elsewhere.
 pub fn weighted_volume(
     bonds: &BondFamily,
+    omega: &[f64],
     volume: &[f64],
     selected: impl Fn(usize) -> bool + Sync,
     m: &mut [f64],
@@ -66,15 +68,20 @@ pub fn weighted_volume(
         let mut sum = 0.0;
         for b in bonds.range(i) {
             let zeta = bonds.length[b];
-            sum += 1.0 * zeta * zeta * volume[bonds.neighbors[b] as usize];
+            sum += omega[b] * zeta * zeta * volume[bonds.neighbors[b] as usize];
         }
         sum
     });
 }
 
 /// θ_i = 3/m_i Σ_j (1−d_ij) ω ζ e V_j for points where `selected(i)` and m_i > 0, else 0.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a kernel takes its slices explicitly"
+)]
 pub fn dilatation(
     bonds: &BondFamily,
+    omega: &[f64],
     y: &[DVec3],
     volume: &[f64],
     damage: &[f64],
@@ -91,15 +98,20 @@ pub fn dilatation(
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
             let e = (y[j] - y[i]).length() - zeta;
-            sum += (1.0 - damage[b]) * 1.0 * zeta * e * volume[j];
+            sum += (1.0 - damage[b]) * omega[b] * zeta * e * volume[j];
         }
         3.0 * sum / m[i]
     });
 }
 
 /// Scalar force state t_ij of every bond of the points where `params(i)` is `Some`.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a kernel takes its slices explicitly"
+)]
 pub fn bond_force_states(
     bonds: &BondFamily,
+    omega: &[f64],
     y: &[DVec3],
     damage: &[f64],
     m: &[f64],
@@ -122,7 +134,8 @@ pub fn bond_force_states(
             let zeta = bonds.length[b];
             let e = (y[j] - y[i]).length() - zeta;
             let d = damage[b];
-            *t_b = (1.0 - d) * (1.0 * c_iso * zeta + (1.0 - d) * 1.0 * alpha * e);
+            let w = omega[b];
+            *t_b = (1.0 - d) * (w * c_iso * zeta + (1.0 - d) * w * alpha * e);
         }
     });
 }
@@ -134,6 +147,7 @@ pub fn bond_force_states(
 )]
 pub fn stored_elastic_energy_density(
     bonds: &BondFamily,
+    omega: &[f64],
     y: &[DVec3],
     volume: &[f64],
     damage: &[f64],
@@ -154,7 +168,7 @@ pub fn stored_elastic_energy_density(
             let zeta = bonds.length[b];
             let e = (y[j] - y[i]).length() - zeta;
             let ed = e - theta[i] * zeta / 3.0;
-            sum += (1.0 - damage[b]) * 1.0 * ed * ed * volume[j];
+            sum += (1.0 - damage[b]) * omega[b] * ed * ed * volume[j];
         }
         0.5 * p.bulk_modulus * theta[i] * theta[i] + 0.5 * alpha * sum
     });
@@ -164,6 +178,7 @@ pub fn stored_elastic_energy_density(
 pub fn initialize_elastic(
     points: Res<PointData>,
     bonds: Res<BondFamily>,
+    omega: Res<BondInfluence>,
     mats: Res<BlockMaterials>,
     mut lps: ResMut<LpsState>,
 ) {
@@ -171,15 +186,26 @@ pub fn initialize_elastic(
     lps.weighted_volume.resize(n, 0.0);
     lps.dilatation.resize(n, 0.0);
     let selected = |i: usize| params_of(&mats, points.block[i]).is_some();
-    weighted_volume(&bonds, &points.volume, selected, &mut lps.weighted_volume);
+    weighted_volume(
+        &bonds,
+        &omega.0,
+        &points.volume,
+        selected,
+        &mut lps.weighted_volume,
+    );
 }
 
 /// Model evaluation: dilatation, then the force states of every bond of `Elastic` points.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a system names every resource it reads and writes"
+)]
 pub fn compute_force_elastic(
     points: Res<PointData>,
     kin: Res<Kinematics>,
     bonds: Res<BondFamily>,
     damage: Res<BondDamage>,
+    omega: Res<BondInfluence>,
     mats: Res<BlockMaterials>,
     mut lps: ResMut<LpsState>,
     mut forces: ResMut<BondForces>,
@@ -188,6 +214,7 @@ pub fn compute_force_elastic(
     let lps = &mut *lps;
     dilatation(
         &bonds,
+        &omega.0,
         &kin.current,
         &points.volume,
         &damage.np1,
@@ -197,6 +224,7 @@ pub fn compute_force_elastic(
     );
     bond_force_states(
         &bonds,
+        &omega.0,
         &kin.current,
         &damage.np1,
         &lps.weighted_volume,
@@ -222,10 +250,19 @@ mod tests {
     fn two_point_dilatation_and_force_match_hand_values() {
         let (bonds, y, vol) = pair(0.02);
         let mut m = vec![0.0; 2];
-        weighted_volume(&bonds, &vol, |_| true, &mut m);
+        weighted_volume(&bonds, &[1.0; 2], &vol, |_| true, &mut m);
         assert_eq!(m, vec![4.0, 4.0]); // ζ² V = 2² · 1
         let mut theta = vec![0.0; 2];
-        dilatation(&bonds, &y, &vol, &[0.0, 0.0], &m, |_| true, &mut theta);
+        dilatation(
+            &bonds,
+            &[1.0; 2],
+            &y,
+            &vol,
+            &[0.0, 0.0],
+            &m,
+            |_| true,
+            &mut theta,
+        );
         // θ = 3/m · ζ e V = 3/4 · 2 · 0.02 = 0.03
         assert!((theta[0] - 0.03).abs() < 1e-15);
         let p = ElasticParams {
@@ -233,7 +270,16 @@ mod tests {
             shear_modulus: 2.0,
         };
         let mut t = vec![0.0; 2];
-        bond_force_states(&bonds, &y, &[0.0, 0.0], &m, &theta, |_| Some(p), &mut t);
+        bond_force_states(
+            &bonds,
+            &[1.0; 2],
+            &y,
+            &[0.0, 0.0],
+            &m,
+            &theta,
+            |_| Some(p),
+            &mut t,
+        );
         // α = 15·2/4 = 7.5; t = θ(3K/m − α/3)ζ + α e = 0.03(2.25 − 2.5)2 + 7.5·0.02 = 0.135
         assert!((t[0] - 0.135).abs() < 1e-14, "{}", t[0]);
         let mut f = vec![DVec3::ZERO; 2];
@@ -248,17 +294,27 @@ mod tests {
         let m = vec![4.0, 4.0];
         let d = [1.0, 1.0];
         let mut theta = vec![0.0; 2];
-        dilatation(&bonds, &y, &vol, &d, &m, |_| true, &mut theta);
+        dilatation(&bonds, &[1.0; 2], &y, &vol, &d, &m, |_| true, &mut theta);
         assert_eq!(theta, vec![0.0, 0.0]);
         let p = ElasticParams {
             bulk_modulus: 3.0,
             shear_modulus: 2.0,
         };
         let mut t = vec![1.0; 2];
-        bond_force_states(&bonds, &y, &d, &m, &theta, |_| Some(p), &mut t);
+        bond_force_states(&bonds, &[1.0; 2], &y, &d, &m, &theta, |_| Some(p), &mut t);
         assert_eq!(t, vec![0.0, 0.0]);
         let mut w = vec![1.0; 2];
-        stored_elastic_energy_density(&bonds, &y, &vol, &d, &m, &theta, |_| Some(p), &mut w);
+        stored_elastic_energy_density(
+            &bonds,
+            &[1.0; 2],
+            &y,
+            &vol,
+            &d,
+            &m,
+            &theta,
+            |_| Some(p),
+            &mut w,
+        );
         assert_eq!(w, vec![0.0, 0.0]);
     }
 }

@@ -24,20 +24,19 @@ use crate::par;
 pub struct ElasticBondBasedParams {
     /// Bulk modulus K.
     pub bulk_modulus: f64,
-    /// Micromodulus c.
-    pub micromodulus: f64,
+    /// Thickness h of a planar (`Plane Strain`/`Plane Stress`) model, `None` in 3-D.
+    pub thickness: Option<f64>,
 }
 
 impl ElasticBondBasedParams {
-    /// Constants from the bulk modulus or Young's modulus (exactly one), the block horizon δ,
-    /// the plane condition and the thickness h (required when planar).
+    /// Constants from the bulk modulus or Young's modulus (exactly one), the plane condition
+    /// and the thickness h (required when planar).
     ///
     /// # Errors
     /// A message naming the deck keyword when the constants are inconsistent.
     pub fn new(
         bulk_modulus: Option<f64>,
         youngs_modulus: Option<f64>,
-        horizon: f64,
         plane: PlaneCondition,
         height: Option<f64>,
     ) -> Result<Self, String> {
@@ -59,8 +58,8 @@ impl ElasticBondBasedParams {
         if !(k.is_finite() && k > 0.0) {
             return Err(format!("the bulk modulus must be positive, found {k}"));
         }
-        let c = match plane {
-            PlaneCondition::None => 18.0 * k / (std::f64::consts::PI * horizon.powi(4)),
+        let thickness = match plane {
+            PlaneCondition::None => None,
             _ => {
                 let h = height.ok_or_else(|| {
                     "\"Height\" (the thickness) is required with \"Plane Strain\" or \
@@ -70,19 +69,29 @@ impl ElasticBondBasedParams {
                 if !(h.is_finite() && h > 0.0) {
                     return Err(format!("\"Height\" must be positive, found {h}"));
                 }
-                12.0 * k / (std::f64::consts::PI * h * horizon.powi(3))
+                Some(h)
             }
         };
         Ok(ElasticBondBasedParams {
             bulk_modulus: k,
-            micromodulus: c,
+            thickness,
         })
+    }
+
+    /// Micromodulus c for horizon δ: 18K/(πδ⁴) in 3-D, 12K/(πhδ³) when planar (spec §3.2).
+    pub fn micromodulus(&self, horizon: f64) -> f64 {
+        match self.thickness {
+            None => 18.0 * self.bulk_modulus / (std::f64::consts::PI * horizon.powi(4)),
+            Some(h) => 12.0 * self.bulk_modulus / (std::f64::consts::PI * h * horizon.powi(3)),
+        }
     }
 }
 
-/// t_ij = ½ (1−d) c s for every bond of the points where `params(i)` is `Some`.
+/// t_ij = ½ (1−d) c s for every bond of the points where `params(i)` is `Some`, with c from
+/// the point's own horizon (a constant per block, or a function of position).
 pub fn bond_force_states(
     bonds: &BondFamily,
+    horizon: &[f64],
     y: &[DVec3],
     damage: &[f64],
     params: impl Fn(usize) -> Option<ElasticBondBasedParams> + Sync,
@@ -90,13 +99,14 @@ pub fn bond_force_states(
 ) {
     par::for_each_family_mut(&bonds.offsets, t, |i, t_i| {
         let Some(p) = params(i) else { return };
+        let c = p.micromodulus(horizon[i]);
         let first = bonds.offsets[i];
         for (k, t_b) in t_i.iter_mut().enumerate() {
             let b = first + k;
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
             let s = ((y[j] - y[i]).length() - zeta) / zeta;
-            *t_b = 0.5 * (1.0 - damage[b]) * p.micromodulus * s;
+            *t_b = 0.5 * (1.0 - damage[b]) * c * s;
         }
     });
 }
@@ -114,7 +124,14 @@ pub fn compute_force_elastic_bond_based(
         MaterialModel::ElasticBondBased(p) => Some(*p),
         _ => None,
     };
-    bond_force_states(&bonds, &kin.current, &damage.np1, params, &mut forces.t);
+    bond_force_states(
+        &bonds,
+        &points.horizon,
+        &kin.current,
+        &damage.np1,
+        params,
+        &mut forces.t,
+    );
 }
 
 #[cfg(test)]
@@ -123,21 +140,19 @@ mod tests {
 
     #[test]
     fn micromodulus_matches_spec() {
-        let p =
-            ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::None, None).unwrap();
-        assert!((p.micromodulus - 18.0 / (std::f64::consts::PI * 16.0)).abs() < 1e-15);
+        let pi = std::f64::consts::PI;
+        let p = ElasticBondBasedParams::new(Some(1.0), None, PlaneCondition::None, None).unwrap();
+        assert!((p.micromodulus(2.0) - 18.0 / (pi * 16.0)).abs() < 1e-15);
         let e = 3.0;
-        let ps =
-            ElasticBondBasedParams::new(None, Some(e), 2.0, PlaneCondition::PlaneStress, Some(0.5))
-                .unwrap();
+        let ps = ElasticBondBasedParams::new(None, Some(e), PlaneCondition::PlaneStress, Some(0.5))
+            .unwrap();
         // 9E/(π h δ³), spec §3.2
-        assert!((ps.micromodulus - 9.0 * e / (std::f64::consts::PI * 0.5 * 8.0)).abs() < 1e-14);
+        assert!((ps.micromodulus(2.0) - 9.0 * e / (pi * 0.5 * 8.0)).abs() < 1e-14);
         assert!(
-            ElasticBondBasedParams::new(Some(1.0), Some(1.0), 2.0, PlaneCondition::None, None)
-                .is_err()
+            ElasticBondBasedParams::new(Some(1.0), Some(1.0), PlaneCondition::None, None).is_err()
         );
         assert!(
-            ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::PlaneStrain, None)
+            ElasticBondBasedParams::new(Some(1.0), None, PlaneCondition::PlaneStrain, None)
                 .is_err()
         );
     }
@@ -149,13 +164,15 @@ mod tests {
         let y = vec![DVec3::ZERO, DVec3::X * 1.01];
         let p = ElasticBondBasedParams {
             bulk_modulus: 1.0,
-            micromodulus: 100.0,
+            thickness: None,
         };
+        let horizon = [2.0, 2.0];
         let mut t = vec![0.0; 2];
-        bond_force_states(&bonds, &y, &[0.0, 0.0], |_| Some(p), &mut t);
+        bond_force_states(&bonds, &horizon, &y, &[0.0, 0.0], |_| Some(p), &mut t);
         let mut f = vec![DVec3::ZERO; 2];
         super::super::force_density(&bonds, &t, &y, &[1.0, 1.0], &mut f);
-        // c s V = 100 · 0.01 · 1, equal and opposite.
-        assert!((f[0].x - 1.0).abs() < 1e-12 && (f[0] + f[1]).length() < 1e-15);
+        // c s V = c · 0.01 · 1, equal and opposite.
+        let c = p.micromodulus(2.0);
+        assert!((f[0].x - c * 0.01).abs() < 1e-12 && (f[0] + f[1]).length() < 1e-15);
     }
 }

@@ -1,0 +1,406 @@
+//! `Bond Filters` and `Omit Bonds Between Blocks`: bonds removed from the families before the
+//! run, so they are never created (Peridigm `src/io/pdneigh/BondFilter.cxx`,
+//! `Peridigm_Discretization.cpp`, `filterBonds`; spec §1.6, §1.7).
+//!
+//! **`Rectangular_Plane`**: normal n, lower-left corner r₀, bottom unit vector u_b, bottom
+//! length b, side length a, u_a = u_b × n. A bond p₀ → p₁ meets the plane at
+//! t = ((r₀ − p₀)·n)/((p₁ − p₀)·n) (no intersection when |(p₁ − p₀)·n| < 10⁻¹⁴); for
+//! 0 ≤ t ≤ 1, q = p₀ + t(p₁ − p₀), α = (q − r₀)·u_a, β = (q − r₀)·u_b, and the bond is cut iff
+//! −ε < α, α/a < 1 + ε, −ε < β, β/b < 1 + ε with ε = 10⁻¹⁵.
+//!
+//! **`Disk`**: centre c, normal n, radius R; the same t (parallel tolerance 10⁻¹⁵), cut iff
+//! |q − c|² < R² (strict).
+//!
+//! **Omit Bonds Between Blocks**: `All` keeps a bond only between points of one block; `None`
+//! (default) keeps all; beyond Peridigm, a list of block pairs `"block_1 block_2, block_2
+//! block_3"` omits only the bonds between those pairs.
+use crate::deck::{DeckError, ParamList};
+
+/// One geometric filter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BondFilter {
+    /// A rectangle in a plane.
+    RectangularPlane {
+        /// Plane normal n.
+        normal: [f64; 3],
+        /// Lower-left corner r₀.
+        corner: [f64; 3],
+        /// Bottom edge direction u_b.
+        bottom: [f64; 3],
+        /// Bottom length b.
+        bottom_length: f64,
+        /// Side length a.
+        side_length: f64,
+    },
+    /// A disk.
+    Disk {
+        /// Centre c.
+        center: [f64; 3],
+        /// Normal n.
+        normal: [f64; 3],
+        /// Radius R.
+        radius: f64,
+    },
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Where segment p₀ → p₁ meets the plane through `point` with normal `n`, if it does within
+/// the segment (0 ≤ t ≤ 1).
+fn crossing(
+    p0: [f64; 3],
+    p1: [f64; 3],
+    point: [f64; 3],
+    n: [f64; 3],
+    parallel: f64,
+) -> Option<[f64; 3]> {
+    let d = sub(p1, p0);
+    let denom = dot(d, n);
+    if denom.abs() < parallel {
+        return None;
+    }
+    let t = dot(sub(point, p0), n) / denom;
+    if !(0.0..=1.0).contains(&t) {
+        return None;
+    }
+    Some([p0[0] + t * d[0], p0[1] + t * d[1], p0[2] + t * d[2]])
+}
+
+impl BondFilter {
+    /// Whether the bond p₀ → p₁ is cut.
+    pub fn cuts(&self, p0: [f64; 3], p1: [f64; 3]) -> bool {
+        match *self {
+            BondFilter::RectangularPlane {
+                normal,
+                corner,
+                bottom,
+                bottom_length,
+                side_length,
+            } => {
+                let Some(q) = crossing(p0, p1, corner, normal, 1e-14) else {
+                    return false;
+                };
+                let eps = 1e-15;
+                let ua = cross(bottom, normal);
+                let r = sub(q, corner);
+                let (alpha, beta) = (dot(r, ua), dot(r, bottom));
+                -eps < alpha
+                    && alpha / side_length < 1.0 + eps
+                    && -eps < beta
+                    && beta / bottom_length < 1.0 + eps
+            }
+            BondFilter::Disk {
+                center,
+                normal,
+                radius,
+            } => {
+                let Some(q) = crossing(p0, p1, center, normal, 1e-15) else {
+                    return false;
+                };
+                let r = sub(q, center);
+                dot(r, r) < radius * radius
+            }
+        }
+    }
+}
+
+fn vector(list: &ParamList, prefix: &str) -> Result<[f64; 3], DeckError> {
+    let mut v = [0.0; 3];
+    for (k, c) in ["X", "Y", "Z"].iter().enumerate() {
+        v[k] = list.req_f64(&format!("{prefix}{c}"))?;
+    }
+    Ok(v)
+}
+
+fn unit(list: &ParamList, prefix: &str) -> Result<[f64; 3], DeckError> {
+    let v = vector(list, prefix)?;
+    let len = dot(v, v).sqrt();
+    if (len - 1.0).abs() > 1e-9 {
+        return Err(DeckError::invalid(
+            list.span_of(&format!("{prefix}X")),
+            &format!("{prefix}X"),
+            format!(
+                "{prefix}X/Y/Z must be a unit vector (Peridigm does not normalise it), its length is {len}"
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// Reads the `Bond Filters` list.
+///
+/// # Errors
+/// Unknown filter types or keys, missing values, non-unit or non-orthogonal vectors.
+pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
+    let mut out = Vec::new();
+    for f in list.sublists() {
+        let ty = f
+            .choice(
+                "Type",
+                "bond filter type",
+                &["Rectangular_Plane", "Disk", "Exodus Mesh"],
+            )?
+            .ok_or_else(|| DeckError::MissingKey {
+                span: f.span.clone(),
+                key: "Type".into(),
+                list_path: f.path.clone(),
+            })?;
+        match ty {
+            "Rectangular_Plane" => {
+                let mut keys = vec![
+                    "Type".to_string(),
+                    "Bottom_Length".into(),
+                    "Side_Length".into(),
+                ];
+                for p in ["Normal_", "Lower_Left_Corner_", "Bottom_Unit_Vector_"] {
+                    for c in ["X", "Y", "Z"] {
+                        keys.push(format!("{p}{c}"));
+                    }
+                }
+                f.check_keys(&keys.iter().map(String::as_str).collect::<Vec<_>>())?;
+                let normal = unit(f, "Normal_")?;
+                let bottom = unit(f, "Bottom_Unit_Vector_")?;
+                if dot(normal, bottom).abs() > 1e-9 {
+                    return Err(DeckError::invalid(
+                        f.span_of("Bottom_Unit_Vector_X"),
+                        "Bottom_Unit_Vector_X",
+                        "the bottom unit vector must be orthogonal to the normal",
+                    ));
+                }
+                out.push(BondFilter::RectangularPlane {
+                    normal,
+                    corner: vector(f, "Lower_Left_Corner_")?,
+                    bottom,
+                    bottom_length: f.req_positive_f64("Bottom_Length")?,
+                    side_length: f.req_positive_f64("Side_Length")?,
+                });
+            }
+            "Disk" => {
+                f.check_keys(&[
+                    "Type", "Center_X", "Center_Y", "Center_Z", "Normal_X", "Normal_Y", "Normal_Z",
+                    "Radius",
+                ])?;
+                out.push(BondFilter::Disk {
+                    center: vector(f, "Center_")?,
+                    normal: unit(f, "Normal_")?,
+                    radius: f.req_positive_f64("Radius")?,
+                });
+            }
+            _ => {
+                return Err(DeckError::unsupported(
+                    f.span_of("Type"),
+                    "Type: Exodus Mesh (bond filter)",
+                    "surface-mesh bond filters are not implemented yet; use Rectangular_Plane or Disk filters",
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Which block pairs keep no bonds (`Omit Bonds Between Blocks`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum OmitBonds {
+    /// Keep every bond (`None`, the default).
+    #[default]
+    None,
+    /// Keep only bonds within one block (`All`).
+    All,
+    /// Omit bonds between these pairs of block indices (either order).
+    Pairs(Vec<(u32, u32)>),
+}
+
+impl OmitBonds {
+    /// Reads the option; `block_index` maps a block name to its index.
+    ///
+    /// # Errors
+    /// A pair that is not two block names, or a name that is not a block.
+    pub fn read(
+        list: &ParamList,
+        block_index: &dyn Fn(&str) -> Option<u32>,
+    ) -> Result<Self, DeckError> {
+        let key = "Omit Bonds Between Blocks";
+        let Some(v) = list.str(key)? else {
+            return Ok(OmitBonds::None);
+        };
+        if v.trim().eq_ignore_ascii_case("None") {
+            return Ok(OmitBonds::None);
+        }
+        if v.trim().eq_ignore_ascii_case("All") {
+            return Ok(OmitBonds::All);
+        }
+        let mut pairs = Vec::new();
+        for pair in v.split([',', ';']).filter(|p| !p.trim().is_empty()) {
+            let names: Vec<&str> = pair.split_whitespace().collect();
+            if names.len() != 2 {
+                return Err(DeckError::invalid(
+                    list.span_of(key),
+                    key,
+                    format!(
+                        "expected \"None\", \"All\" or block pairs such as \"block_1 block_2, block_2 block_3\"; '{}' is not a pair",
+                        pair.trim()
+                    ),
+                ));
+            }
+            let idx = |n: &str| {
+                block_index(n).ok_or_else(|| {
+                    DeckError::invalid(
+                        list.span_of(key),
+                        key,
+                        format!("'{n}' is not a block of the discretization"),
+                    )
+                })
+            };
+            pairs.push((idx(names[0])?, idx(names[1])?));
+        }
+        Ok(OmitBonds::Pairs(pairs))
+    }
+
+    /// Whether a bond between blocks `a` and `b` is kept.
+    pub fn keeps(&self, a: u32, b: u32) -> bool {
+        match self {
+            OmitBonds::None => true,
+            OmitBonds::All => a == b,
+            OmitBonds::Pairs(p) => !p
+                .iter()
+                .any(|&(x, y)| (x == a && y == b) || (x == b && y == a)),
+        }
+    }
+}
+
+/// Removes from `lists` every bond a filter cuts or the block rule omits.
+pub fn apply(
+    lists: &mut [Vec<u32>],
+    x: &[[f64; 3]],
+    block: &[u32],
+    filters: &[BondFilter],
+    omit: &OmitBonds,
+) {
+    use rayon::prelude::*;
+    if filters.is_empty() && *omit == OmitBonds::None {
+        return;
+    }
+    lists.par_iter_mut().enumerate().for_each(|(i, list)| {
+        list.retain(|&j| {
+            let j = j as usize;
+            omit.keeps(block[i], block[j]) && !filters.iter().any(|f| f.cuts(x[i], x[j]))
+        });
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plane x = 0 restricted to the rectangle 0 ≤ y ≤ 2, 0 ≤ z ≤ 1.
+    fn rectangle() -> BondFilter {
+        BondFilter::RectangularPlane {
+            normal: [1.0, 0.0, 0.0],
+            corner: [0.0, 0.0, 0.0],
+            bottom: [0.0, 1.0, 0.0],
+            bottom_length: 2.0,
+            side_length: 1.0,
+        }
+    }
+
+    #[test]
+    fn rectangle_cuts_exactly_the_bonds_crossing_it() {
+        let f = rectangle();
+        // u_a = u_b × n = (0,1,0) × (1,0,0) = (0,0,−1): the side runs towards −z from the
+        // corner, so the rectangle spans y ∈ [0, 2], z ∈ [−1, 0].
+        assert!(f.cuts([-0.5, 1.0, -0.5], [0.5, 1.0, -0.5]));
+        assert!(
+            !f.cuts([-0.5, 1.0, 0.5], [0.5, 1.0, 0.5]),
+            "beside the rectangle"
+        );
+        assert!(
+            !f.cuts([-0.5, 2.5, -0.5], [0.5, 2.5, -0.5]),
+            "beyond its bottom edge"
+        );
+        assert!(
+            !f.cuts([0.5, 1.0, -0.5], [1.5, 1.0, -0.5]),
+            "does not reach the plane"
+        );
+        assert!(
+            !f.cuts([0.0, 0.0, -0.5], [0.0, 1.0, -0.5]),
+            "parallel to the plane"
+        );
+        // Touching the plane at an end point counts (0 ≤ t ≤ 1 inclusive).
+        assert!(f.cuts([0.0, 1.0, -0.5], [1.0, 1.0, -0.5]));
+    }
+
+    #[test]
+    fn disk_cuts_inside_its_radius_only() {
+        let f = BondFilter::Disk {
+            center: [0.0, 0.0, 0.0],
+            normal: [0.0, 0.0, 1.0],
+            radius: 1.0,
+        };
+        assert!(f.cuts([0.5, 0.0, -1.0], [0.5, 0.0, 1.0]));
+        assert!(
+            !f.cuts([1.0, 0.0, -1.0], [1.0, 0.0, 1.0]),
+            "on the rim: strict <"
+        );
+        assert!(!f.cuts([0.5, 0.0, 0.5], [0.5, 0.0, 1.0]));
+    }
+
+    #[test]
+    fn filter_removes_both_copies_of_a_crossing_bond_on_a_lattice() {
+        // A 4×4 lattice in the z = −0.5 plane; the rectangle x = 1.5, y ∈ [0, 2], z ∈ [−1, 0]
+        // separates columns x ∈ {0, 1} from {2, 3} for rows y ∈ {0, 1, 2} only.
+        let mut x = Vec::new();
+        for j in 0..4 {
+            for i in 0..4 {
+                x.push([i as f64, j as f64, -0.5]);
+            }
+        }
+        let f = BondFilter::RectangularPlane {
+            normal: [1.0, 0.0, 0.0],
+            corner: [1.5, 0.0, 0.0],
+            bottom: [0.0, 1.0, 0.0],
+            bottom_length: 2.0,
+            side_length: 1.0,
+        };
+        let mut lists: Vec<Vec<u32>> = (0..16)
+            .map(|i| (0..16).filter(|&j| j != i).map(|j| j as u32).collect())
+            .collect();
+        apply(&mut lists, &x, &[0; 16], &[f], &OmitBonds::None);
+        for i in 0..16 {
+            for j in 0..16 {
+                if i == j {
+                    continue;
+                }
+                let crosses = (x[i][0] < 1.5) != (x[j][0] < 1.5);
+                // Where the segment crosses x = 1.5, at y = y_i + (y_j − y_i)(1.5 − x_i)/(x_j − x_i).
+                let y_at = if crosses {
+                    x[i][1] + (x[j][1] - x[i][1]) * (1.5 - x[i][0]) / (x[j][0] - x[i][0])
+                } else {
+                    f64::NAN
+                };
+                let cut = crosses && y_at <= 2.0 + 1e-12;
+                assert_eq!(lists[i].contains(&(j as u32)), !cut, "bond {i}–{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn omit_bonds_between_blocks() {
+        assert!(OmitBonds::All.keeps(1, 1) && !OmitBonds::All.keeps(1, 2));
+        let p = OmitBonds::Pairs(vec![(0, 1)]);
+        assert!(!p.keeps(1, 0) && p.keeps(1, 2) && p.keeps(0, 0));
+    }
+}
