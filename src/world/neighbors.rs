@@ -21,24 +21,22 @@ pub fn neighbor_lists(points: &[[f64; 3]], horizon: &[f64]) -> Result<Vec<Vec<u3
     Ok(points
         .par_iter()
         .enumerate()
-        .map(|(i, xi)| {
+        .map_init(Vec::new, |scratch: &mut Vec<u32>, (i, xi)| {
             let d2 = horizon[i] * horizon[i];
-            let found = tree
-                .query(xi)
+            scratch.clear();
+            tree.query(xi)
                 .within::<SquaredEuclidean<f64>>(d2 * (1.0 + 1e-9) + 1e-300)
                 .unsorted()
-                .execute();
-            let mut list: Vec<u32> = found
-                .into_iter()
-                .map(|r| r.item)
-                .filter(|&j| {
+                .visit(|r| {
+                    let j = r.item;
                     let xj = points[j as usize];
                     let (dx, dy, dz) = (xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
-                    j as usize != i && dx * dx + dy * dy + dz * dz <= d2
-                })
-                .collect();
-            list.sort_unstable();
-            list
+                    if j as usize != i && dx * dx + dy * dy + dz * dz <= d2 {
+                        scratch.push(j);
+                    }
+                });
+            scratch.sort_unstable();
+            scratch.to_vec()
         })
         .collect())
 }

@@ -384,4 +384,130 @@ mod tests {
         nodes.swap(1, 3);
         assert!(hex_centroid_and_volume(nodes).is_err());
     }
+
+    use crate::exodus::{ExodusBlock, ExodusNodeSet};
+
+    /// Two unit hexes side by side along x (nodes 0..12), as an in-memory Exodus file.
+    fn two_hexes(elem_type: &str, extra_nodes: usize) -> ExodusFile {
+        let mut coords = Vec::new();
+        for z in [0.0, 1.0] {
+            for y in [0.0, 1.0] {
+                for x in [0.0, 1.0, 2.0] {
+                    coords.push([x, y, z]);
+                }
+            }
+        }
+        // Node index = x + 3y + 6z; Exodus order of a hex: bottom face counter-clockwise, then top.
+        let hex = |x0: usize| {
+            let n = |x: usize, y: usize, z: usize| x0 + x + 3 * y + 6 * z;
+            vec![
+                n(0, 0, 0),
+                n(1, 0, 0),
+                n(1, 1, 0),
+                n(0, 1, 0),
+                n(0, 0, 1),
+                n(1, 0, 1),
+                n(1, 1, 1),
+                n(0, 1, 1),
+            ]
+        };
+        let mut connectivity = Vec::new();
+        for x0 in [0, 1] {
+            connectivity.extend(hex(x0));
+            // Mid-side nodes of a HEX20 are ignored; point them anywhere (the origin).
+            connectivity.extend(std::iter::repeat_n(0, extra_nodes));
+        }
+        let mut file = ExodusFile::default();
+        file.coords = coords;
+        file.elem_num_map = vec![7, 3];
+        file.blocks = vec![ExodusBlock {
+            id: 5,
+            name: String::new(),
+            elem_type: elem_type.into(),
+            num_elems: 2,
+            nodes_per_elem: 8 + extra_nodes,
+            connectivity,
+            ..Default::default()
+        }];
+        // Node 1 = (1, 0, 0) is shared by both hexes; node 2 = (2, 0, 0) only by the second.
+        file.node_sets = vec![
+            ExodusNodeSet {
+                id: 4,
+                name: String::new(),
+                nodes: vec![1],
+            },
+            ExodusNodeSet {
+                id: 9,
+                name: "far_end".into(),
+                nodes: vec![2, 8],
+            },
+        ];
+        file
+    }
+
+    #[test]
+    fn hex20_mesh_uses_its_corner_nodes_and_element_ids() {
+        let d = from_file(&two_hexes("HEX20", 12)).unwrap();
+        assert_eq!(d.points.reference.len(), 2);
+        assert!(close(d.points.reference[0], [0.5, 0.5, 0.5], 1e-15));
+        assert!(close(d.points.reference[1], [1.5, 0.5, 0.5], 1e-15));
+        assert!(d.points.volume.iter().all(|v| (v - 1.0).abs() < 1e-15));
+        // Point id = element number − 1 (spec §1.3); an unnamed block is block_<id>.
+        assert_eq!(d.points.global_id, vec![6, 2]);
+        assert_eq!(
+            d.blocks,
+            vec![MeshBlock {
+                name: "block_5".into(),
+                id: 5
+            }]
+        );
+    }
+
+    #[test]
+    fn mesh_node_sets_take_every_element_touching_a_node() {
+        let d = from_file(&two_hexes("HEX8", 0)).unwrap();
+        assert_eq!(d.node_sets[0].name, "nodelist_4");
+        assert_eq!(
+            d.node_sets[0].points,
+            vec![0, 1],
+            "a shared node puts both elements in"
+        );
+        assert_eq!(d.node_sets[1].name, "far_end");
+        assert_eq!(d.node_sets[1].points, vec![1]);
+    }
+
+    #[test]
+    fn unsupported_element_type_names_the_block_and_type() {
+        let e = from_file(&two_hexes("WEDGE6", 0)).unwrap_err();
+        assert!(e.contains("block 'block_5'") && e.contains("WEDGE6"), "{e}");
+    }
+
+    #[test]
+    fn sphere_elements_take_their_second_attribute_as_volume() {
+        let mut file = ExodusFile::default();
+        file.coords = vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
+        file.elem_num_map = vec![1, 2];
+        file.blocks = vec![ExodusBlock {
+            id: 1,
+            name: "balls".into(),
+            elem_type: "SPHERE".into(),
+            num_elems: 2,
+            nodes_per_elem: 1,
+            connectivity: vec![0, 1],
+            num_attr: 2,
+            attributes: vec![0.1, 0.25, 0.1, 0.5],
+            ..Default::default()
+        }];
+        let d = from_file(&file).unwrap();
+        assert_eq!(d.points.reference, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+        assert_eq!(d.points.volume, vec![0.25, 0.5]);
+        // A name without a trailing number keeps the mesh's block id.
+        assert_eq!(
+            d.blocks,
+            vec![MeshBlock {
+                name: "balls".into(),
+                id: 1
+            }]
+        );
+    }
 }
