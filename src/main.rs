@@ -112,6 +112,7 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         ))
     })?;
     let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     let steps = sim.plan().steps;
     let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::hidden());
     bar.set_style(

@@ -63,8 +63,11 @@ pub struct Kinematics {
     pub velocity: Vec<DVec3>,
     /// Acceleration a = (f + b)/ρ used by the integrator.
     pub acceleration: Vec<DVec3>,
-    /// Internal force density f (force per unit volume), summed over blocks.
+    /// Force density f (force per unit volume): internal, summed over blocks, plus contact
+    /// (Peridigm's mothership `force`, output as `Force_Density`; spec §5, §9.2).
     pub force_density: Vec<DVec3>,
+    /// Contact force density f^c (already included in `force_density`).
+    pub contact_force_density: Vec<DVec3>,
     /// External (body) force density b.
     pub external_force_density: Vec<DVec3>,
 }
@@ -79,6 +82,7 @@ impl Kinematics {
             velocity: vec![DVec3::ZERO; n],
             acceleration: vec![DVec3::ZERO; n],
             force_density: vec![DVec3::ZERO; n],
+            contact_force_density: vec![DVec3::ZERO; n],
             external_force_density: vec![DVec3::ZERO; n],
         }
     }

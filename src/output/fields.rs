@@ -35,6 +35,10 @@ pub enum Field {
     ForceDensity,
     /// Body force density b.
     ExternalForceDensity,
+    /// Contact force density f^c.
+    ContactForceDensity,
+    /// f^c V.
+    ContactForce,
     /// Current coordinates y.
     Coordinates,
     /// Reference coordinates X.
@@ -75,6 +79,8 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Force", Field::Force),
     ("Force_Density", Field::ForceDensity),
     ("External_Force_Density", Field::ExternalForceDensity),
+    ("Contact_Force_Density", Field::ContactForceDensity),
+    ("Contact_Force", Field::ContactForce),
     ("Coordinates", Field::Coordinates),
     ("Model_Coordinates", Field::ModelCoordinates),
     ("Volume", Field::Volume),
@@ -114,8 +120,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Equivalent_Plastic_Strain", 7),
     ("Pals_Pressure", 7),
     ("Bond_Damage", 8),
-    ("Contact_Force", 9),
-    ("Contact_Force_Density", 9),
     ("Kinetic_Energy", 5),
     ("Strain_Energy", 5),
     ("Linear_Momentum", 5),
@@ -159,7 +163,8 @@ impl Field {
         use Field::*;
         match self {
             Displacement | Velocity | Acceleration | Force | ForceDensity
-            | ExternalForceDensity | Coordinates | ModelCoordinates => Layout::NodalVector,
+            | ExternalForceDensity | ContactForceDensity | ContactForce | Coordinates
+            | ModelCoordinates => Layout::NodalVector,
             _ => Layout::ElementScalar,
         }
     }
@@ -193,6 +198,13 @@ impl Field {
                 .collect(),
             Field::ForceDensity => kin.force_density.clone(),
             Field::ExternalForceDensity => kin.external_force_density.clone(),
+            Field::ContactForceDensity => kin.contact_force_density.clone(),
+            Field::ContactForce => kin
+                .contact_force_density
+                .iter()
+                .zip(&points.volume)
+                .map(|(f, v)| *f * *v)
+                .collect(),
             Field::Coordinates => kin.current.clone(),
             Field::ModelCoordinates => points.reference.clone(),
             _ => unreachable!("invariant: {self:?} is a scalar field"),

@@ -94,6 +94,7 @@ pub struct Simulation {
     plan: SolverPlan,
     outputs: Vec<OutputSettings>,
     node_sets: Vec<NodeSet>,
+    on_warning: Box<dyn FnMut(&str)>,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -112,9 +113,9 @@ fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
             });
         }
     }
-    for key in ["Contact", "Compute Class Parameters", "Restart"] {
+    for key in ["Compute Class Parameters", "Restart"] {
         if deck.contains(key) {
-            let issue = if key == "Contact" { 9 } else { 5 };
+            let issue = 5;
             return Err(DeckError::unsupported(
                 deck.span_of(key),
                 key,
@@ -255,7 +256,21 @@ impl Simulation {
             plan,
             outputs,
             node_sets: model.node_sets,
+            on_warning: Box::new(|_| {}),
         })
+    }
+
+    /// Where warnings found during the run go (by default nowhere); e.g. a closure printing to
+    /// standard error.
+    pub fn set_warning_handler(&mut self, handler: impl FnMut(&str) + 'static) {
+        self.on_warning = Box::new(handler);
+    }
+
+    fn report_warnings(&mut self) {
+        let warnings = std::mem::take(&mut self.world.resource_mut::<RunStatus>().warnings);
+        for w in &warnings {
+            (self.on_warning)(w);
+        }
     }
 
     /// The solver settings.
@@ -302,6 +317,7 @@ impl Simulation {
                 step: n + 1,
             };
             self.world.run_schedule(VerletStep);
+            self.report_warnings();
             if let Err(e) = self.check_status() {
                 for o in outputs {
                     o.finish()?;
@@ -412,6 +428,10 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         numerical_damping: plan.numerical_damping,
     });
     world.insert_resource(RunStatus::default());
+    world.insert_resource(systems::contact::ContactPairs::default());
+    if let Some(c) = &model.contact {
+        world.insert_resource(c.clone());
+    }
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world

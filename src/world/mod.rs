@@ -19,6 +19,7 @@ use crate::deck::{DeckError, ParamList};
 pub mod blocks;
 pub mod bond_filters;
 pub mod boundary_conditions;
+pub mod contact;
 pub mod discretization;
 pub mod neighbors;
 pub mod node_sets;
@@ -44,6 +45,8 @@ pub struct Model {
     pub node_sets: Vec<NodeSet>,
     /// Conditions in deck order.
     pub conditions: BoundaryConditions,
+    /// The `Contact` list, if the deck has one.
+    pub contact: Option<systems::contact::ContactSettings>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -217,6 +220,10 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             })
             .collect(),
     );
+    let contact = match deck.sublist("Contact")? {
+        Some(list) => Some(contact::read(list, &resolved)?),
+        None => None,
+    };
     let materials = BlockMaterials(resolved.iter().map(|r| r.material.clone()).collect());
     let damage = BlockDamageModels(
         resolved
@@ -240,5 +247,6 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         damage,
         node_sets: bc.node_sets,
         conditions: BoundaryConditions(bc.conditions),
+        contact,
     })
 }

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod bc;
+pub mod contact;
 pub mod damage;
 pub mod function;
 pub mod influence;

@@ -11,6 +11,8 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleT
 
 use crate::bc::body_force::apply_body_force;
 use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
+use crate::contact::search::{check_contact_margin, search_contact_pairs};
+use crate::contact::short_range_force::compute_contact_force;
 use crate::damage::critical_stretch::compute_damage_critical_stretch;
 use crate::material::assemble_force_density;
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
@@ -44,13 +46,15 @@ pub enum ModelEvaluationSystems {
     InternalForce,
     /// Per-point gather of the bond force states into force densities.
     Assemble,
-    /// Contact forces (not yet implemented).
+    /// Contact forces, added to the force density.
     Contact,
 }
 
 /// Phases of [`VerletStep`], in run order (spec §6.2).
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum VerletSystems {
+    /// Step 2: contact re-search every `Search Frequency` steps.
+    ContactSearch,
     /// Step 3: v += Δt/2 a.
     FirstHalfKick,
     /// Step 4: prescribed displacements through the velocity.
@@ -91,7 +95,7 @@ fn new_schedule(label: impl ScheduleLabel) -> Schedule {
 /// The initialisation schedule.
 pub fn initialize_schedule() -> Schedule {
     let mut s = new_schedule(Initialize);
-    s.add_systems(initialize_elastic);
+    s.add_systems((initialize_elastic, search_contact_pairs).chain());
     s
 }
 
@@ -119,6 +123,7 @@ pub fn model_evaluation_schedule() -> Schedule {
             .in_set(M::InternalForce),
     );
     s.add_systems(assemble_force_density.in_set(M::Assemble));
+    s.add_systems(compute_contact_force.in_set(M::Contact));
     s
 }
 
@@ -128,6 +133,7 @@ pub fn verlet_step_schedule() -> Schedule {
     let mut s = new_schedule(VerletStep);
     s.configure_sets(
         (
+            V::ContactSearch,
             V::FirstHalfKick,
             V::KinematicBcs,
             V::BodyForce,
@@ -142,11 +148,12 @@ pub fn verlet_step_schedule() -> Schedule {
             .chain(),
     );
     s.add_systems((
+        search_contact_pairs.in_set(V::ContactSearch),
         half_kick.in_set(V::FirstHalfKick),
         apply_prescribed_displacement_velocity.in_set(V::KinematicBcs),
         apply_body_force.in_set(V::BodyForce),
         apply_numerical_damping.in_set(V::NumericalDamping),
-        drift.in_set(V::Drift),
+        (drift, check_contact_margin).chain().in_set(V::Drift),
         evaluate_model.in_set(V::Evaluate),
         check_finite.in_set(V::CheckFinite),
         update_acceleration.in_set(V::Acceleration),

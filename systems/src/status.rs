@@ -17,4 +17,6 @@ pub struct NonFinite {
 pub struct RunStatus {
     /// First non-finite value found, if any.
     pub non_finite: Option<NonFinite>,
+    /// Warnings for the user, printed and cleared by the solver loop.
+    pub warnings: Vec<String>,
 }

@@ -1,0 +1,108 @@
+//! `Short Range Force` and `Time Dependent Short Range Force` contact (Peridigm
+//! `src/contact/Peridigm_ShortRangeForceContactModel.cpp`,
+//! `Peridigm_UserDefinedTimeDependentShortRangeForceContactModel.cpp`; spec §5).
+//!
+//! For a pair at distance d < r_c (strict), with n = (y_j − y_i)/d and each side's own horizon
+//! δ: τ = c (r_c − d)/δ with c = 9k/(πδ⁴). Peridigm visits the pair from both ends, each visit
+//! pushing i by −τ V_j n, so the total normal force density on i is −(τ_i + τ_j) V_j n, i.e.
+//! 18k/(πδ⁵)(r_c − d)V_j for equal horizons. Friction opposes the tangential velocity relative
+//! to the pair's centre of mass, w_i = ½(v⊥_i − v⊥_j) with v⊥ = v − (v·n)n, with magnitude
+//! μ × the normal force: −μ (τ_i + τ_j) V_j w_i/|w_i| (0 when w_i = 0).
+//!
+//! The result is written to `Contact_Force_Density` and added to the force density, which is
+//! what accelerates the points and what `Force_Density` reports (spec §5, §9.2).
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::point::{Kinematics, PointData};
+use components::time::SimTime;
+
+use super::{ContactPairs, ContactSettings};
+use crate::par;
+
+/// τ = 9k/(πδ⁴)·(r_c − d)/δ of one side of a pair.
+#[inline]
+fn tau(spring_constant: f64, contact_radius: f64, horizon: f64, d: f64) -> f64 {
+    let c = 9.0 * spring_constant / (std::f64::consts::PI * horizon.powi(4));
+    c * (contact_radius - d) / horizon
+}
+
+/// Contact force density of every point from the pair list.
+pub fn contact_force_density(
+    settings: &ContactSettings,
+    pairs: &ContactPairs,
+    t: f64,
+    points: &PointData,
+    y: &[DVec3],
+    v: &[DVec3],
+    fc: &mut [DVec3],
+) {
+    let mu: Vec<f64> = settings.models.iter().map(|m| m.friction.at(t)).collect();
+    par::fill_per_point(fc, |i| {
+        let mut sum = DVec3::ZERO;
+        for p in pairs.offsets[i]..pairs.offsets[i + 1] {
+            let j = pairs.neighbors[p] as usize;
+            let m = pairs.model[p] as usize;
+            let model = &settings.models[m];
+            let eta = y[j] - y[i];
+            let d = eta.length();
+            if !(d < model.contact_radius) || d == 0.0 {
+                continue;
+            }
+            let n = eta / d;
+            // j visits the pair too only if i is in j's list (families may be asymmetric).
+            let theirs = &pairs.neighbors[pairs.offsets[j]..pairs.offsets[j + 1]];
+            let mut both = tau(
+                model.spring_constant,
+                model.contact_radius,
+                points.horizon[i],
+                d,
+            );
+            if theirs.binary_search(&(i as u32)).is_ok() {
+                both += tau(
+                    model.spring_constant,
+                    model.contact_radius,
+                    points.horizon[j],
+                    d,
+                );
+            }
+            let normal = both * points.volume[j];
+            sum -= normal * n;
+            if mu[m] != 0.0 {
+                let perp = |w: DVec3| w - w.dot(n) * n;
+                let w = 0.5 * (perp(v[i]) - perp(v[j]));
+                let len = w.length();
+                if len > 0.0 {
+                    sum -= (mu[m] * normal / len) * w;
+                }
+            }
+        }
+        sum
+    });
+}
+
+/// Model evaluation, contact phase: f^c from the current pairs, added to the force density.
+pub fn compute_contact_force(
+    settings: Option<Res<ContactSettings>>,
+    pairs: Res<ContactPairs>,
+    time: Res<SimTime>,
+    points: Res<PointData>,
+    mut kin: ResMut<Kinematics>,
+) {
+    let Some(settings) = settings else { return };
+    if pairs.offsets.len() != points.len() + 1 {
+        return;
+    }
+    let kin = &mut *kin;
+    contact_force_density(
+        &settings,
+        &pairs,
+        time.t,
+        &points,
+        &kin.current,
+        &kin.velocity,
+        &mut kin.contact_force_density,
+    );
+    for (f, c) in kin.force_density.iter_mut().zip(&kin.contact_force_density) {
+        *f += *c;
+    }
+}
