@@ -82,7 +82,7 @@ pub fn search_contact_pairs(
     mut pairs: ResMut<ContactPairs>,
 ) {
     let Some(settings) = settings else { return };
-    let due = time.step == 0 || time.step % settings.search_frequency.max(1) == 0;
+    let due = time.step == 0 || time.step.is_multiple_of(settings.search_frequency.max(1));
     if !due && !pairs.offsets.is_empty() {
         return;
     }

@@ -45,7 +45,8 @@ pub fn contact_force_density(
             let model = &settings.models[m];
             let eta = y[j] - y[i];
             let d = eta.length();
-            if !(d < model.contact_radius) || d == 0.0 {
+            // Strict d < r_c (spec §5); NaN distances never touch.
+            if d >= model.contact_radius || d.is_nan() || d == 0.0 {
                 continue;
             }
             let n = eta / d;
