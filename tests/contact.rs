@@ -1,0 +1,130 @@
+//! Contact against closed forms: a head-on collision of two points (each a sphere of the mesh)
+//! conserves momentum and rebounds elastically; an interaction declared for two blocks leaves a
+//! third block passing through (spec §5; Users Guide §3.7).
+use std::path::Path;
+
+use peridigm::exodus::{ExodusFile, read_exodus};
+
+/// Points listed as `x block volume` on the x axis, unit density, no bonds (horizon 1 < any
+/// spacing), with the given initial x-velocities and `Interactions` body.
+fn deck(interactions: &str, velocity: &str, final_time: f64) -> String {
+    format!(
+        r#"Peridigm:
+  Discretization:
+    Type: "Text File"
+    Input Mesh File: "points.txt"
+  Materials:
+    M:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 1.0
+  Blocks:
+    All:
+      Block Names: "default"
+      Material: "M"
+      Horizon: 1.0
+  Boundary Conditions:
+    Push:
+      Type: "Initial Velocity"
+      Node Set: "Full Domain"
+      Coordinate: "x"
+      Value: "{velocity}"
+  Contact:
+    Search Radius: 5.0
+    Search Frequency: 1
+    Models:
+      Spring:
+        Contact Model: "Short Range Force"
+        Contact Radius: 2.0
+        Spring Constant: 1.0
+    Interactions:
+{interactions}
+  Solver:
+    Final Time: {final_time:?}
+    Verlet:
+      Fixed dt: 1.0e-3
+  Output:
+    Output Filename: "contact"
+    Output Frequency: 100
+    Output Variables:
+      Displacement: true
+      Velocity: true
+      Contact_Force: true
+"#
+    )
+}
+
+fn run(deck: &str, points: &str) -> ExodusFile {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("points.txt"), points).unwrap();
+    let d = peridigm::deck::parse_yaml(deck, Path::new("contact.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("{e}"));
+    sim.run(&mut |_| {}).unwrap();
+    read_exodus(&dir.path().join("contact.e")).unwrap()
+}
+
+fn nodal(f: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = f.nodal_var_names.iter().position(|n| n == name).unwrap();
+    f.nodal_var(step, k)
+}
+
+#[test]
+fn head_on_collision_conserves_momentum_and_rebounds_elastically() {
+    // Two points of volume 16 (mass 16) at x = ±2 closing at 2 m/s; contact starts at d < 2
+    // after t = 1. The pair force is linear in the overlap, F = K (r_c − d) with
+    // K = 18k V_i V_j/(πδ⁵) = 18·256/π ≈ 1467 (spec §5), a conservative spring: the points
+    // separate with their incoming speeds. Half the period √(m/2/K) π ≈ 0.23 s is resolved
+    // by 230 steps, so Verlet's energy error is O((ωΔt)²) ≈ 2e-4.
+    let d = deck(
+        "      Self:\n        First Block: \"block_1\"\n        Second Block: \"block_1\"\n        Contact Model: \"Spring\"",
+        "if (x < 0.0) { value = 1.0; } else { value = -1.0; }",
+        3.0,
+    );
+    let f = run(&d, "-2.0 0 0 1 16.0\n2.0 0 0 1 16.0\n");
+    let last = f.times.len() - 1;
+    let mut touched = false;
+    for step in 0..f.times.len() {
+        let v = nodal(&f, step, "VelocityX");
+        // Equal masses: Σ m v = 16 (v₀ + v₁) stays 0; scale |m v₀| = 16.
+        assert!(
+            (16.0 * (v[0] + v[1])).abs() < 1e-10 * 16.0,
+            "step {step}: {v:?}"
+        );
+        touched |= nodal(&f, step, "Contact_ForceX")[0] != 0.0;
+    }
+    assert!(touched, "the points met");
+    let v = nodal(&f, last, "VelocityX");
+    assert!((v[0] + 1.0).abs() < 1e-3, "rebound speed {} vs 1", v[0]);
+    assert!((v[1] - 1.0).abs() < 1e-3, "rebound speed {} vs 1", v[1]);
+}
+
+#[test]
+fn interaction_between_two_blocks_leaves_a_third_passing_through() {
+    // A (block 1) at x = 0 at rest, B (block 2) far away at x = 50, C (block 3) starts at
+    // x = −4 moving at 1 m/s through A. Only blocks 1 and 2 interact, so C passes A untouched.
+    let points = "0.0 0 0 1 1.0\n50.0 0 0 2 1.0\n-4.0 0 0 3 1.0\n";
+    let velocity = "if (x < -1.0) { value = 1.0; } else { value = 0.0; }";
+    let pair = "      Bodies:\n        First Block: \"block_1\"\n        Second Block: \"block_2\"\n        Contact Model: \"Spring\"";
+    let f = run(&deck(pair, velocity, 8.0), points);
+    let last = f.times.len() - 1;
+    let (u, v) = (
+        nodal(&f, last, "DisplacementX"),
+        nodal(&f, last, "VelocityX"),
+    );
+    // Output nodes follow block order 1, 2, 3 = input order here.
+    assert_eq!(u[0], 0.0, "A never felt C");
+    assert!(
+        (v[2] - 1.0).abs() < 1e-15 && (u[2] - f.times[last]).abs() < 1e-9,
+        "C moved freely"
+    );
+    // The same points with General Contact: C bounces off A.
+    let general = "      General Contact:\n        Contact Model: \"Spring\"";
+    let g = run(&deck(general, velocity, 8.0), points);
+    let v = nodal(&g, g.times.len() - 1, "VelocityX");
+    assert!(
+        v[0] > 0.5 && v[2] < 0.5,
+        "with general contact A is pushed and C slowed: {v:?}"
+    );
+}
