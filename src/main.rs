@@ -174,6 +174,7 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         ))
     })?;
     let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     for note in sim.notes() {
         eprintln!("note: {note}");
     }

@@ -12,6 +12,7 @@ use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
 use systems::compute::energy;
 use systems::damage::PointDamage;
+use systems::influence::BondInfluence;
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
 use systems::material::{BlockMaterials, MaterialModel};
 
@@ -39,6 +40,10 @@ pub enum Field {
     ForceDensity,
     /// Body force density b.
     ExternalForceDensity,
+    /// Contact force density f^c.
+    ContactForceDensity,
+    /// f^c V.
+    ContactForce,
     /// Current coordinates y.
     Coordinates,
     /// Reference coordinates X.
@@ -91,6 +96,8 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Force", Field::Force),
     ("Force_Density", Field::ForceDensity),
     ("External_Force_Density", Field::ExternalForceDensity),
+    ("Contact_Force_Density", Field::ContactForceDensity),
+    ("Contact_Force", Field::ContactForce),
     ("Coordinates", Field::Coordinates),
     ("Model_Coordinates", Field::ModelCoordinates),
     ("Volume", Field::Volume),
@@ -136,9 +143,32 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Equivalent_Plastic_Strain", 7),
     ("Pals_Pressure", 7),
     ("Bond_Damage", 8),
-    ("Contact_Force", 9),
-    ("Contact_Force_Density", 9),
     ("Nonlinear_Solver_Iterations", 6),
+    ("Residual", 6),
+    ("Density", 5),
+    ("Critical_Time_Step", 5),
+    ("Num_Neighbors", 5),
+    ("BC_MASK", 6),
+    ("Norm_td", 8),
+    ("Interface_Proximity", 8),
+    ("Critical_Stretch", 8),
+    ("Flux_Divergence", 7),
+    ("Concentration", 7),
+    ("Fluid_Pressure_U", 7),
+    ("Fluid_Pressure_V", 7),
+    ("Fluid_Pressure_Y", 7),
+    ("Flux", 7),
+    ("Flux_Density", 7),
+    ("Strain_Energy_Density", 5),
+    ("Tangent_Reference_Coordinates", 6),
+    ("Partial_Volume", 7),
+    ("Deviatoric_Plastic_Extension", 7),
+    ("Deviatoric_Back_Extension", 7),
+    ("Pals_Dilatation_Normalization", 7),
+    ("Pals_Deviatoric_Normalization", 7),
+    ("Pals_Lagrange_Multiplier_Dilatation", 7),
+    ("Pals_Lagrange_Multiplier_Deviatoric", 7),
+    ("Bond_Visualization", 5),
 ];
 
 impl Field {
@@ -147,8 +177,8 @@ impl Field {
         use Field::*;
         match self {
             Displacement | Velocity | Acceleration | Force | ForceDensity
-            | ExternalForceDensity | Coordinates | ModelCoordinates | LinearMomentum
-            | AngularMomentum => Layout::NodalVector,
+            | ExternalForceDensity | ContactForceDensity | ContactForce | Coordinates
+            | ModelCoordinates | LinearMomentum | AngularMomentum => Layout::NodalVector,
             _ => Layout::ElementScalar,
         }
     }
@@ -182,6 +212,13 @@ impl Field {
                 .collect(),
             Field::ForceDensity => kin.force_density.clone(),
             Field::ExternalForceDensity => kin.external_force_density.clone(),
+            Field::ContactForceDensity => kin.contact_force_density.clone(),
+            Field::ContactForce => kin
+                .contact_force_density
+                .iter()
+                .zip(&points.volume)
+                .map(|(f, v)| *f * *v)
+                .collect(),
             Field::Coordinates => kin.current.clone(),
             Field::ModelCoordinates => points.reference.clone(),
             Field::LinearMomentum => energy::linear_momentum(points, &kin.velocity),
@@ -304,6 +341,7 @@ fn strain_energy_density(world: &World) -> Vec<f64> {
     energy::strain_energy_density(
         world.resource::<PointData>(),
         world.resource::<BondFamily>(),
+        &world.resource::<BondInfluence>().0,
         &world.resource::<Kinematics>().current,
         &world.resource::<BondDamage>().np1,
         world.resource::<LpsState>(),
@@ -329,6 +367,7 @@ fn energy_density(world: &World) -> Vec<f64> {
     let mut w = vec![0.0; points.len()];
     stored_elastic_energy_density(
         world.resource::<BondFamily>(),
+        &world.resource::<BondInfluence>().0,
         &world.resource::<Kinematics>().current,
         &points.volume,
         &world.resource::<BondDamage>().np1,

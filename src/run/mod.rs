@@ -127,6 +127,7 @@ pub struct Simulation {
     restart: Option<RestartPlan>,
     resume: Option<RestartState>,
     notes: Vec<String>,
+    on_warning: Box<dyn FnMut(&str)>,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -144,13 +145,6 @@ fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
                 valid: TOP_KEYS.iter().map(|k| k.to_string()).collect(),
             });
         }
-    }
-    if deck.contains("Contact") {
-        return Err(DeckError::unsupported(
-            deck.span_of("Contact"),
-            "Contact",
-            "not yet implemented (issue 9)",
-        ));
     }
     deck.bool("Verbose")?;
     Ok(())
@@ -175,10 +169,23 @@ fn solver_plan(deck: &ParamList, model: &Model) -> Result<SolverPlan, DeckError>
             "solver sequences are not yet implemented (issue 6)",
         ));
     }
-    let kind = PERIDIGM_SOLVERS
+    let kinds: Vec<&str> = PERIDIGM_SOLVERS
         .iter()
         .copied()
-        .find(|k| solver.contains(k));
+        .filter(|k| solver.contains(k))
+        .collect();
+    if kinds.len() > 1 {
+        return Err(DeckError::invalid(
+            solver.span_of(kinds[1]),
+            kinds[1],
+            format!(
+                "a solver list holds one solver type, but `{}` holds {}; put each in its own Solver list",
+                solver.name,
+                kinds.join(" and ")
+            ),
+        ));
+    }
+    let kind = kinds.first().copied();
     let Some(kind) = kind else {
         return Err(DeckError::invalid(
             &solver.span,
@@ -337,12 +344,26 @@ impl Simulation {
             restart,
             resume,
             notes,
+            on_warning: Box::new(|_| {}),
         })
     }
 
     /// Notes for the user: a resumed restart state, or saved states that were not used.
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// Where warnings found during the run go (by default nowhere); e.g. a closure printing to
+    /// standard error.
+    pub fn set_warning_handler(&mut self, handler: impl FnMut(&str) + 'static) {
+        self.on_warning = Box::new(handler);
+    }
+
+    fn report_warnings(&mut self) {
+        let warnings = std::mem::take(&mut self.world.resource_mut::<RunStatus>().warnings);
+        for w in &warnings {
+            (self.on_warning)(w);
+        }
     }
 
     /// The solver settings.
@@ -424,6 +445,7 @@ impl Simulation {
                 step: timeline.offset + n + 1,
             };
             self.world.run_schedule(VerletStep);
+            self.report_warnings();
             if let Err(e) = self.check_status() {
                 for o in outputs {
                     o.finish()?;
@@ -574,6 +596,7 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(p.clone());
     world.insert_resource(kin);
     world.insert_resource(model.bonds.clone());
+    world.insert_resource(model.influence.clone());
     world.insert_resource(BondDamage::intact(n_bonds));
     world.insert_resource(BondForces {
         t: vec![0.0; n_bonds],
@@ -589,6 +612,10 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         numerical_damping: plan.numerical_damping,
     });
     world.insert_resource(RunStatus::default());
+    world.insert_resource(systems::contact::ContactPairs::default());
+    if let Some(c) = &model.contact {
+        world.insert_resource(c.clone());
+    }
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world

@@ -9,8 +9,10 @@
 
 pub mod bc;
 pub mod compute;
+pub mod contact;
 pub mod damage;
 pub mod function;
+pub mod influence;
 pub mod material;
 pub mod par;
 pub mod schedule;

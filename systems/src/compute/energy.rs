@@ -17,7 +17,7 @@
 //!
 //! | name | value |
 //! |---|---|
-//! | `Strain_Energy_Density` | W_i: LPS (`Elastic`) ½Kθ² + ½α Σ (1−d) ω (e − θζ/3)² V_j (spec §3.1); PMB (`Elastic Bond Based`) ¼ c Σ_j (1−d_ij) s_ij² ζ_ij V_j |
+//! | `Strain_Energy_Density` | W_i: LPS (`Elastic`) ½Kθ² + ½α Σ (1−d) ω (e − θζ/3)² V_j (spec §3.1); PMB (`Elastic Bond Based`) ¼ c_i Σ_j (1−d_ij) s_ij² ζ_ij V_j |
 //! | `Strain_Energy` | W_i V_i |
 //! | `Global_Strain_Energy` | Σ_b Σ_{i∈b} W_i V_i |
 //! | `Global_Strain_Energy_Density` | Σ W_i V_i / Σ V_i, the volume average of W |
@@ -96,6 +96,7 @@ pub fn sum_of_block_magnitudes(blocks: &Blocks, per_point: &[DVec3]) -> f64 {
 pub fn strain_energy_density(
     points: &PointData,
     bonds: &BondFamily,
+    omega: &[f64],
     current: &[DVec3],
     damage: &[f64],
     lps: &LpsState,
@@ -107,6 +108,7 @@ pub fn strain_energy_density(
     if lps.weighted_volume.len() == n && lps.dilatation.len() == n {
         stored_elastic_energy_density(
             bonds,
+            omega,
             current,
             &points.volume,
             damage,
@@ -122,6 +124,7 @@ pub fn strain_energy_density(
     let mut pmb = vec![0.0; n];
     pmb_strain_energy_density(
         bonds,
+        &points.horizon,
         current,
         &points.volume,
         damage,
