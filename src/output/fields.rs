@@ -1,12 +1,18 @@
-//! The point variables an `Output Variables` list can name, and how each is computed from the
-//! world (spec §9.2, §10.2). Vectors go out as nodal variables `NameX/Y/Z`, scalars as element
-//! variables.
+//! The point variables an `Output Variables` list (or a compute class's `Variable`) can name,
+//! and how each is computed from the world (spec §9.2, §10.2). Vectors go out as nodal
+//! variables `NameX/Y/Z`, scalars as element variables.
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
+
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::blocks::Blocks;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
+use systems::compute::energy;
 use systems::damage::PointDamage;
+use systems::influence::BondInfluence;
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
 use systems::material::{BlockMaterials, MaterialModel};
 
@@ -20,7 +26,7 @@ pub enum Layout {
 }
 
 /// A point variable this build can write.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Field {
     /// u.
     Displacement,
@@ -34,6 +40,10 @@ pub enum Field {
     ForceDensity,
     /// Body force density b.
     ExternalForceDensity,
+    /// Contact force density f^c.
+    ContactForceDensity,
+    /// f^c V.
+    ContactForce,
     /// Current coordinates y.
     Coordinates,
     /// Reference coordinates X.
@@ -64,6 +74,18 @@ pub enum Field {
     Radius,
     /// V_i + Σ_j V_j.
     NeighborhoodVolume,
+    /// ρ of the point's block.
+    Density,
+    /// ½ ρ V |v|².
+    KineticEnergy,
+    /// ρ V v.
+    LinearMomentum,
+    /// ρ V (v × y), Peridigm's order.
+    AngularMomentum,
+    /// W V for every material (not in Peridigm, see `systems::compute::energy`).
+    StrainEnergy,
+    /// W for every material (not in Peridigm).
+    StrainEnergyDensity,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -74,6 +96,8 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Force", Field::Force),
     ("Force_Density", Field::ForceDensity),
     ("External_Force_Density", Field::ExternalForceDensity),
+    ("Contact_Force_Density", Field::ContactForceDensity),
+    ("Contact_Force", Field::ContactForce),
     ("Coordinates", Field::Coordinates),
     ("Model_Coordinates", Field::ModelCoordinates),
     ("Volume", Field::Volume),
@@ -92,6 +116,12 @@ pub const FIELDS: &[(&str, Field)] = &[
     ),
     ("Radius", Field::Radius),
     ("Neighborhood_Volume", Field::NeighborhoodVolume),
+    ("Density", Field::Density),
+    ("Kinetic_Energy", Field::KineticEnergy),
+    ("Linear_Momentum", Field::LinearMomentum),
+    ("Angular_Momentum", Field::AngularMomentum),
+    ("Strain_Energy", Field::StrainEnergy),
+    ("Strain_Energy_Density", Field::StrainEnergyDensity),
 ];
 
 /// Peridigm variables this build does not write yet, with the issue that adds them.
@@ -113,18 +143,32 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Equivalent_Plastic_Strain", 7),
     ("Pals_Pressure", 7),
     ("Bond_Damage", 8),
-    ("Contact_Force", 9),
-    ("Contact_Force_Density", 9),
-    ("Kinetic_Energy", 5),
-    ("Strain_Energy", 5),
-    ("Linear_Momentum", 5),
-    ("Angular_Momentum", 5),
-    ("Global_Kinetic_Energy", 5),
-    ("Global_Strain_Energy", 5),
-    ("Global_Strain_Energy_Density", 5),
-    ("Global_Linear_Momentum", 5),
-    ("Global_Angular_Momentum", 5),
     ("Nonlinear_Solver_Iterations", 6),
+    ("Residual", 6),
+    ("Density", 5),
+    ("Critical_Time_Step", 5),
+    ("Num_Neighbors", 5),
+    ("BC_MASK", 6),
+    ("Norm_td", 8),
+    ("Interface_Proximity", 8),
+    ("Critical_Stretch", 8),
+    ("Flux_Divergence", 7),
+    ("Concentration", 7),
+    ("Fluid_Pressure_U", 7),
+    ("Fluid_Pressure_V", 7),
+    ("Fluid_Pressure_Y", 7),
+    ("Flux", 7),
+    ("Flux_Density", 7),
+    ("Strain_Energy_Density", 5),
+    ("Tangent_Reference_Coordinates", 6),
+    ("Partial_Volume", 7),
+    ("Deviatoric_Plastic_Extension", 7),
+    ("Deviatoric_Back_Extension", 7),
+    ("Pals_Dilatation_Normalization", 7),
+    ("Pals_Deviatoric_Normalization", 7),
+    ("Pals_Lagrange_Multiplier_Dilatation", 7),
+    ("Pals_Lagrange_Multiplier_Deviatoric", 7),
+    ("Bond_Visualization", 5),
 ];
 
 impl Field {
@@ -133,7 +177,8 @@ impl Field {
         use Field::*;
         match self {
             Displacement | Velocity | Acceleration | Force | ForceDensity
-            | ExternalForceDensity | Coordinates | ModelCoordinates => Layout::NodalVector,
+            | ExternalForceDensity | ContactForceDensity | ContactForce | Coordinates
+            | ModelCoordinates | LinearMomentum | AngularMomentum => Layout::NodalVector,
             _ => Layout::ElementScalar,
         }
     }
@@ -167,8 +212,17 @@ impl Field {
                 .collect(),
             Field::ForceDensity => kin.force_density.clone(),
             Field::ExternalForceDensity => kin.external_force_density.clone(),
+            Field::ContactForceDensity => kin.contact_force_density.clone(),
+            Field::ContactForce => kin
+                .contact_force_density
+                .iter()
+                .zip(&points.volume)
+                .map(|(f, v)| *f * *v)
+                .collect(),
             Field::Coordinates => kin.current.clone(),
             Field::ModelCoordinates => points.reference.clone(),
+            Field::LinearMomentum => energy::linear_momentum(points, &kin.velocity),
+            Field::AngularMomentum => energy::angular_momentum(points, &kin.velocity, &kin.current),
             _ => unreachable!("invariant: {self:?} is a scalar field"),
         }
     }
@@ -222,9 +276,77 @@ impl Field {
                             .sum::<f64>()
                 })
                 .collect(),
+            Field::Density => points.density.clone(),
+            Field::KineticEnergy => {
+                energy::kinetic_energy(points, &world.resource::<Kinematics>().velocity)
+            }
+            Field::StrainEnergyDensity => strain_energy_density(world),
+            Field::StrainEnergy => strain_energy_density(world)
+                .iter()
+                .zip(&points.volume)
+                .map(|(w, v)| w * v)
+                .collect(),
             _ => unreachable!("invariant: {self:?} is a vector field"),
         }
     }
+
+    /// The field's values, scalar or vector by its layout.
+    pub fn values(self, world: &World) -> Values {
+        match self.layout() {
+            Layout::NodalVector => Values::Vector(self.vector(world)),
+            Layout::ElementScalar => Values::Scalar(self.scalar(world)),
+        }
+    }
+}
+
+/// The values of one field over all points.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// One number per point.
+    Scalar(Vec<f64>),
+    /// One vector per point.
+    Vector(Vec<DVec3>),
+}
+
+/// The state at one output time, with each field computed at most once however many outputs
+/// and compute classes ask for it (compute classes run only when a frame is written, spec §9.1).
+pub struct FrameData<'w> {
+    /// The world holding the state.
+    pub world: &'w World,
+    cache: RefCell<HashMap<Field, Rc<Values>>>,
+}
+
+impl<'w> FrameData<'w> {
+    /// A frame of `world`'s current state.
+    pub fn new(world: &'w World) -> Self {
+        FrameData {
+            world,
+            cache: RefCell::new(HashMap::new()),
+        }
+    }
+
+    /// The values of `field`, computed on first use.
+    pub fn values(&self, field: Field) -> Rc<Values> {
+        if let Some(v) = self.cache.borrow().get(&field) {
+            return Rc::clone(v);
+        }
+        let v = Rc::new(field.values(self.world));
+        self.cache.borrow_mut().insert(field, Rc::clone(&v));
+        v
+    }
+}
+
+/// W_i of every point and material (`Strain_Energy_Density`, see `systems::compute::energy`).
+fn strain_energy_density(world: &World) -> Vec<f64> {
+    energy::strain_energy_density(
+        world.resource::<PointData>(),
+        world.resource::<BondFamily>(),
+        &world.resource::<BondInfluence>().0,
+        &world.resource::<Kinematics>().current,
+        &world.resource::<BondDamage>().np1,
+        world.resource::<LpsState>(),
+        world.resource::<BlockMaterials>(),
+    )
 }
 
 fn lps(world: &World) -> &LpsState {
@@ -245,6 +367,7 @@ fn energy_density(world: &World) -> Vec<f64> {
     let mut w = vec![0.0; points.len()];
     stored_elastic_energy_density(
         world.resource::<BondFamily>(),
+        &world.resource::<BondInfluence>().0,
         &world.resource::<Kinematics>().current,
         &points.volume,
         &world.resource::<BondDamage>().np1,

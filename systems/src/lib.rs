@@ -8,8 +8,11 @@
 #![warn(missing_docs)]
 
 pub mod bc;
+pub mod compute;
+pub mod contact;
 pub mod damage;
 pub mod function;
+pub mod influence;
 pub mod material;
 pub mod par;
 pub mod schedule;

@@ -34,4 +34,6 @@ pub struct RunStatus {
     pub non_finite: Option<NonFinite>,
     /// First non-finite condition value found, if any.
     pub bad_condition: Option<BadConditionValue>,
+    /// Warnings for the user, printed and cleared by the solver loop.
+    pub warnings: Vec<String>,
 }

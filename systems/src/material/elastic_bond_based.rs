@@ -24,20 +24,19 @@ use crate::par;
 pub struct ElasticBondBasedParams {
     /// Bulk modulus K.
     pub bulk_modulus: f64,
-    /// Micromodulus c.
-    pub micromodulus: f64,
+    /// Thickness h of a planar (`Plane Strain`/`Plane Stress`) model, `None` in 3-D.
+    pub thickness: Option<f64>,
 }
 
 impl ElasticBondBasedParams {
-    /// Constants from the bulk modulus or Young's modulus (exactly one), the block horizon δ,
-    /// the plane condition and the thickness h (required when planar).
+    /// Constants from the bulk modulus or Young's modulus (exactly one), the plane condition
+    /// and the thickness h (required when planar).
     ///
     /// # Errors
     /// A message naming the deck keyword when the constants are inconsistent.
     pub fn new(
         bulk_modulus: Option<f64>,
         youngs_modulus: Option<f64>,
-        horizon: f64,
         plane: PlaneCondition,
         height: Option<f64>,
     ) -> Result<Self, String> {
@@ -59,8 +58,8 @@ impl ElasticBondBasedParams {
         if !(k.is_finite() && k > 0.0) {
             return Err(format!("the bulk modulus must be positive, found {k}"));
         }
-        let c = match plane {
-            PlaneCondition::None => 18.0 * k / (std::f64::consts::PI * horizon.powi(4)),
+        let thickness = match plane {
+            PlaneCondition::None => None,
             _ => {
                 let h = height.ok_or_else(|| {
                     "\"Height\" (the thickness) is required with \"Plane Strain\" or \
@@ -70,19 +69,29 @@ impl ElasticBondBasedParams {
                 if !(h.is_finite() && h > 0.0) {
                     return Err(format!("\"Height\" must be positive, found {h}"));
                 }
-                12.0 * k / (std::f64::consts::PI * h * horizon.powi(3))
+                Some(h)
             }
         };
         Ok(ElasticBondBasedParams {
             bulk_modulus: k,
-            micromodulus: c,
+            thickness,
         })
+    }
+
+    /// Micromodulus c for horizon δ: 18K/(πδ⁴) in 3-D, 12K/(πhδ³) when planar (spec §3.2).
+    pub fn micromodulus(&self, horizon: f64) -> f64 {
+        match self.thickness {
+            None => 18.0 * self.bulk_modulus / (std::f64::consts::PI * horizon.powi(4)),
+            Some(h) => 12.0 * self.bulk_modulus / (std::f64::consts::PI * h * horizon.powi(3)),
+        }
     }
 }
 
-/// t_ij = ½ (1−d) c s for every bond of the points where `params(i)` is `Some`.
+/// t_ij = ½ (1−d) c s for every bond of the points where `params(i)` is `Some`, with c from
+/// the point's own horizon (a constant per block, or a function of position).
 pub fn bond_force_states(
     bonds: &BondFamily,
+    horizon: &[f64],
     y: &[DVec3],
     damage: &[f64],
     params: impl Fn(usize) -> Option<ElasticBondBasedParams> + Sync,
@@ -90,14 +99,40 @@ pub fn bond_force_states(
 ) {
     par::for_each_family_mut(&bonds.offsets, t, |i, t_i| {
         let Some(p) = params(i) else { return };
+        let c = p.micromodulus(horizon[i]);
         let first = bonds.offsets[i];
         for (k, t_b) in t_i.iter_mut().enumerate() {
             let b = first + k;
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
             let s = ((y[j] - y[i]).length() - zeta) / zeta;
-            *t_b = 0.5 * (1.0 - damage[b]) * p.micromodulus * s;
+            *t_b = 0.5 * (1.0 - damage[b]) * c * s;
         }
+    });
+}
+
+/// W_i = ¼ c_i Σ_j (1−d_ij) s_ij² ζ_ij V_j (c_i from the point's own horizon, as its force
+/// states use) for the points where `params(i)` is `Some`, 0 elsewhere: the strain energy density whose volume integral Σ W_i V_i has the PMB force as
+/// its negative gradient (derivation in `compute::energy`).
+pub fn pmb_strain_energy_density(
+    bonds: &BondFamily,
+    horizon: &[f64],
+    y: &[DVec3],
+    volume: &[f64],
+    damage: &[f64],
+    params: impl Fn(usize) -> Option<ElasticBondBasedParams> + Sync,
+    w: &mut [f64],
+) {
+    par::fill_per_point(w, |i| {
+        let Some(p) = params(i) else { return 0.0 };
+        let mut sum = 0.0;
+        for b in bonds.range(i) {
+            let j = bonds.neighbors[b] as usize;
+            let zeta = bonds.length[b];
+            let s = ((y[j] - y[i]).length() - zeta) / zeta;
+            sum += (1.0 - damage[b]) * s * s * zeta * volume[j];
+        }
+        0.25 * p.micromodulus(horizon[i]) * sum
     });
 }
 
@@ -114,7 +149,14 @@ pub fn compute_force_elastic_bond_based(
         MaterialModel::ElasticBondBased(p) => Some(*p),
         _ => None,
     };
-    bond_force_states(&bonds, &kin.current, &damage.np1, params, &mut forces.t);
+    bond_force_states(
+        &bonds,
+        &points.horizon,
+        &kin.current,
+        &damage.np1,
+        params,
+        &mut forces.t,
+    );
 }
 
 #[cfg(test)]
@@ -123,21 +165,19 @@ mod tests {
 
     #[test]
     fn micromodulus_matches_spec() {
-        let p =
-            ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::None, None).unwrap();
-        assert!((p.micromodulus - 18.0 / (std::f64::consts::PI * 16.0)).abs() < 1e-15);
+        let pi = std::f64::consts::PI;
+        let p = ElasticBondBasedParams::new(Some(1.0), None, PlaneCondition::None, None).unwrap();
+        assert!((p.micromodulus(2.0) - 18.0 / (pi * 16.0)).abs() < 1e-15);
         let e = 3.0;
-        let ps =
-            ElasticBondBasedParams::new(None, Some(e), 2.0, PlaneCondition::PlaneStress, Some(0.5))
-                .unwrap();
+        let ps = ElasticBondBasedParams::new(None, Some(e), PlaneCondition::PlaneStress, Some(0.5))
+            .unwrap();
         // 9E/(π h δ³), spec §3.2
-        assert!((ps.micromodulus - 9.0 * e / (std::f64::consts::PI * 0.5 * 8.0)).abs() < 1e-14);
+        assert!((ps.micromodulus(2.0) - 9.0 * e / (pi * 0.5 * 8.0)).abs() < 1e-14);
         assert!(
-            ElasticBondBasedParams::new(Some(1.0), Some(1.0), 2.0, PlaneCondition::None, None)
-                .is_err()
+            ElasticBondBasedParams::new(Some(1.0), Some(1.0), PlaneCondition::None, None).is_err()
         );
         assert!(
-            ElasticBondBasedParams::new(Some(1.0), None, 2.0, PlaneCondition::PlaneStrain, None)
+            ElasticBondBasedParams::new(Some(1.0), None, PlaneCondition::PlaneStrain, None)
                 .is_err()
         );
     }
@@ -149,13 +189,60 @@ mod tests {
         let y = vec![DVec3::ZERO, DVec3::X * 1.01];
         let p = ElasticBondBasedParams {
             bulk_modulus: 1.0,
-            micromodulus: 100.0,
+            thickness: None,
         };
+        let horizon = [2.0, 2.0];
         let mut t = vec![0.0; 2];
-        bond_force_states(&bonds, &y, &[0.0, 0.0], |_| Some(p), &mut t);
+        bond_force_states(&bonds, &horizon, &y, &[0.0, 0.0], |_| Some(p), &mut t);
         let mut f = vec![DVec3::ZERO; 2];
         super::super::force_density(&bonds, &t, &y, &[1.0, 1.0], &mut f);
-        // c s V = 100 · 0.01 · 1, equal and opposite.
-        assert!((f[0].x - 1.0).abs() < 1e-12 && (f[0] + f[1]).length() < 1e-15);
+        // c s V = c · 0.01 · 1, equal and opposite.
+        let c = p.micromodulus(2.0);
+        assert!((f[0].x - c * 0.01).abs() < 1e-12 && (f[0] + f[1]).length() < 1e-15);
+    }
+    /// The PMB force is −∂E/∂y of E = Σ W_i V_i: a central difference of E over a small move
+    /// of one point of a stretched, partly damaged triangle matches the force on it to 1e-7
+    /// relative (the O(h²) error of the difference, h = 1e-6).
+    #[test]
+    fn force_is_the_negative_gradient_of_the_strain_energy() {
+        let x = vec![DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.9, 0.2)];
+        let bonds = BondFamily::from_lists(&[vec![1, 2], vec![0, 2], vec![0, 1]], &x);
+        let vol = [1.0, 2.0, 0.5];
+        // One copy of the 0–2 bond is broken: the pair keeps half its stiffness.
+        let d = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        let p = ElasticBondBasedParams {
+            bulk_modulus: 100.0,
+            thickness: None,
+        };
+        // Different horizons, so the two copies of a bond have different micromoduli.
+        let horizon = [1.5, 2.0, 1.8];
+        let y0 = vec![
+            DVec3::new(0.01, -0.02, 0.0),
+            DVec3::new(1.03, 0.01, -0.01),
+            DVec3::new(0.28, 0.95, 0.22),
+        ];
+        let energy = |y: &[DVec3]| {
+            let mut w = vec![0.0; 3];
+            pmb_strain_energy_density(&bonds, &horizon, y, &vol, &d, |_| Some(p), &mut w);
+            w.iter().zip(&vol).map(|(w, v)| w * v).sum::<f64>()
+        };
+        let mut t = vec![0.0; 6];
+        bond_force_states(&bonds, &horizon, &y0, &d, |_| Some(p), &mut t);
+        let mut f = vec![DVec3::ZERO; 3];
+        super::super::force_density(&bonds, &t, &y0, &vol, &mut f);
+        let h = 1e-6;
+        for c in 0..3 {
+            let mut plus = y0.clone();
+            let mut minus = y0.clone();
+            plus[0][c] += h;
+            minus[0][c] -= h;
+            let de = (energy(&plus) - energy(&minus)) / (2.0 * h);
+            let force = f[0][c] * vol[0];
+            assert!(
+                (force + de).abs() <= 1e-7 * force.abs().max(1e-3),
+                "component {c}: force {force}, -dE/dy {}",
+                -de
+            );
+        }
     }
 }
