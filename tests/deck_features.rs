@@ -345,3 +345,14 @@ fn compare_exit_codes_say_pass_fail_and_error() {
     assert!(String::from_utf8_lossy(&fail.stdout).contains("VelocityX"));
     assert_eq!(compare(&a.path().join("missing.e")).status.code(), Some(2));
 }
+
+#[test]
+fn substituted_whole_number_is_a_valid_value() {
+    // `{V0}` with V0 = 2 substitutes the integer 2, which stands for the double 2.0 where a
+    // value is expected (issue 3: accept and convert).
+    let bc = "    Push:\n      Type: \"Initial Velocity\"\n      Node Set: \"Full Domain\"\n      Coordinate: \"x\"\n      Value: {V0}";
+    let deck = format!("#{{V0 = 2}}\n{}", line_deck(bc, SOLVER, OUTPUT));
+    let (dir, r) = run_yaml(&deck, &[]);
+    r.unwrap();
+    assert_eq!(nodal(&read(&dir, "out.e"), 0, "VelocityX"), vec![2.0; 4]);
+}

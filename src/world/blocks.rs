@@ -127,7 +127,10 @@ pub fn block_entries(blocks: &ParamList) -> Result<Vec<BlockEntry>, DeckError> {
                     DeckError::invalid(
                         list.span_of("Horizon"),
                         "Horizon",
-                        format!("cannot compile \"{src}\" (a function of x, y, z): {e}"),
+                        format!(
+                            "a horizon is a function of x, y, z: {}",
+                            crate::deck::error::expression_message(src, &e.message, e.line, e.col)
+                        ),
                     )
                 })?;
                 Horizon::Function(f)

@@ -180,6 +180,8 @@ fn condition(
         // A number is its own expression. Peridigm rounds it to 6 significant digits first
         // (spec §8.2, Appendix A.23); we keep every digit the user wrote.
         Some(Value::Double(v)) => format!("{v:e}"),
+        // A whole number that came from `{expr}` substitution stands for a double (issue 3).
+        Some(Value::Int(i)) if bc.substituted("Value") => format!("{i}.0"),
         Some(Value::Int(i)) => {
             return Err(DeckError::WrongType {
                 span: bc.span_of("Value").clone(),

@@ -165,7 +165,10 @@ fn model(m: &ParamList) -> Result<ShortRangeForce, DeckError> {
                 DeckError::invalid(
                     m.span_of("Friction Coefficient"),
                     "Friction Coefficient",
-                    format!("cannot compile \"{src}\" (a function of t): {e}"),
+                    format!(
+                        "a time-dependent friction coefficient is a function of t: {}",
+                        crate::deck::error::expression_message(src, &e.message, e.line, e.col)
+                    ),
                 )
             })?;
             Friction::OfTime(f)

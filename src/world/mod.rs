@@ -146,7 +146,8 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             disc_list.span_of("Influence Function"),
             "Influence Function",
             format!(
-                "\"{influence_name}\" is neither One, Parabolic Decay nor Gaussian, and as a function of zeta and horizon it does not compile: {e}"
+                "\"{influence_name}\" is neither One, Parabolic Decay nor Gaussian, so it is read as a function of zeta and horizon: {}",
+                crate::deck::error::expression_message(influence_name, &e.message, e.line, e.col)
             ),
         )
     })?;
