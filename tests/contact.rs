@@ -128,3 +128,146 @@ fn interaction_between_two_blocks_leaves_a_third_passing_through() {
         "with general contact A is pushed and C slowed: {v:?}"
     );
 }
+
+#[test]
+fn block_sliding_on_a_plate_decelerates_at_mu_g() {
+    // A point (the block, mass ρV = 1e-6 kg) slides at 1 m/s over a fixed plate of points
+    // 0.01 apart, pressed down by gravity g = 10 (a body force density −ρg). Friction opposes
+    // the sliding with μ times the normal force (spec §5), so v_x falls at μg = 3 m/s².
+    // The block starts at the height where the contact force carries its weight, so it barely
+    // bounces; contact radius 0.2 with a penetration of about 2 % keeps the pair normals within
+    // ~11° of vertical, where Σ|F_n| and |Σ F_n| differ by under 1 %.
+    let (s, rc, k, delta, mu, g): (f64, f64, f64, f64, f64, f64) =
+        (0.01, 0.2, 1.0e-3, 0.009, 0.3, 10.0);
+    let (x0, y0) = (0.1, 0.15);
+    let v_plate = s * s * s;
+    let plate: Vec<[f64; 2]> = (0..45)
+        .flat_map(|i| (0..30).map(move |j| [i as f64 * s, j as f64 * s]))
+        .collect();
+    // Normal force density on the block from the plate at height h: Σ 18k/(πδ⁵)(r_c − d)V_j h/d.
+    let lift = |h: f64| -> f64 {
+        plate
+            .iter()
+            .map(|p| {
+                let d = ((p[0] - x0).powi(2) + (p[1] - y0).powi(2) + h * h).sqrt();
+                if d < rc {
+                    18.0 * k / (std::f64::consts::PI * delta.powi(5)) * (rc - d) * v_plate * h / d
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    };
+    let (mut lo, mut hi) = (0.5 * rc, rc);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if lift(mid) > g { lo = mid } else { hi = mid }
+    }
+    let h = 0.5 * (lo + hi);
+    assert!(rc - h < 0.05 * rc, "penetration {} of r_c", (rc - h) / rc);
+    let mut mesh = String::new();
+    for p in &plate {
+        mesh.push_str(&format!("{} {} 0.0 1 {v_plate:e}\n", p[0], p[1]));
+    }
+    mesh.push_str(&format!("{x0} {y0} {h:e} 2 1.0e-6\n"));
+    let deck = format!(
+        r#"Peridigm:
+  Discretization:
+    Type: "Text File"
+    Input Mesh File: "points.txt"
+  Materials:
+    M:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 1.0
+  Blocks:
+    All:
+      Block Names: "default"
+      Material: "M"
+      Horizon: {delta}
+  Boundary Conditions:
+    Plate Node Set: "plate.txt"
+    Block Node Set: "{block}"
+    Slide:
+      Type: "Initial Velocity"
+      Node Set: "Block Node Set"
+      Coordinate: "x"
+      Value: "1.0"
+    Weight:
+      Type: "Body Force"
+      Node Set: "Block Node Set"
+      Coordinate: "z"
+      Value: "-{g:?}"
+    Fix X:
+      Type: "Prescribed Displacement"
+      Node Set: "Plate Node Set"
+      Coordinate: "x"
+      Value: "0.0"
+    Fix Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Plate Node Set"
+      Coordinate: "y"
+      Value: "0.0"
+    Fix Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Plate Node Set"
+      Coordinate: "z"
+      Value: "0.0"
+  Contact:
+    Search Radius: 0.3
+    Search Frequency: 50
+    Models:
+      Rubbing:
+        Contact Model: "Short Range Force"
+        Contact Radius: {rc}
+        Spring Constant: {k:e}
+        Friction Coefficient: {mu}
+    Interactions:
+      Block On Plate:
+        First Block: "block_1"
+        Second Block: "block_2"
+        Contact Model: "Rubbing"
+  Solver:
+    Final Time: 0.3
+    Verlet:
+      Fixed dt: 1.0e-4
+  Output:
+    Output Filename: "contact"
+    Output Frequency: 100
+    Output Variables:
+      Velocity: true
+"#,
+        block = plate.len() + 1
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("points.txt"), mesh).unwrap();
+    let ids: Vec<String> = (1..=plate.len()).map(|i| i.to_string()).collect();
+    std::fs::write(dir.path().join("plate.txt"), ids.join("\n")).unwrap();
+    let d = peridigm::deck::parse_yaml(&deck, Path::new("slide.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("{e}"));
+    sim.run(&mut |_| {}).unwrap();
+    let f = read_exodus(&dir.path().join("contact.e")).unwrap();
+    let block = plate.len();
+    // Least-squares slope of v_x(t) over the frames where the block still slides.
+    let samples: Vec<(f64, f64)> = (1..f.times.len())
+        .map(|s| (f.times[s], nodal(&f, s, "VelocityX")[block]))
+        .filter(|&(_, v)| v > 0.1)
+        .collect();
+    assert!(samples.len() >= 10, "{samples:?}");
+    let n = samples.len() as f64;
+    let (mt, mv) = (
+        samples.iter().map(|s| s.0).sum::<f64>() / n,
+        samples.iter().map(|s| s.1).sum::<f64>() / n,
+    );
+    let slope = samples.iter().map(|s| (s.0 - mt) * (s.1 - mv)).sum::<f64>()
+        / samples.iter().map(|s| (s.0 - mt).powi(2)).sum::<f64>();
+    eprintln!("deceleration {} vs μg = {}", -slope, mu * g);
+    assert!(
+        (-slope - mu * g).abs() < 0.02 * mu * g,
+        "deceleration {} vs μg = {}",
+        -slope,
+        mu * g
+    );
+}
