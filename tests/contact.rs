@@ -129,16 +129,11 @@ fn interaction_between_two_blocks_leaves_a_third_passing_through() {
     );
 }
 
-#[test]
-fn block_sliding_on_a_plate_decelerates_at_mu_g() {
-    // A point (the block, mass ρV = 1e-6 kg) slides at 1 m/s over a fixed plate of points
-    // 0.01 apart, pressed down by gravity g = 10 (a body force density −ρg). Friction opposes
-    // the sliding with μ times the normal force (spec §5), so v_x falls at μg = 3 m/s².
-    // The block starts at the height where the contact force carries its weight, so it barely
-    // bounces; contact radius 0.2 with a penetration of about 2 % keeps the pair normals within
-    // ~11° of vertical, where Σ|F_n| and |Σ F_n| differ by under 1 %.
-    let (s, rc, k, delta, mu, g): (f64, f64, f64, f64, f64, f64) =
-        (0.01, 0.2, 1.0e-3, 0.009, 0.3, 10.0);
+/// Slides the block of `block_sliding_on_a_plate_decelerates_at_mu_g` with the given contact
+/// model type and friction entry; returns (t, v_x) of the block at every frame after the first.
+fn slide(model_type: &str, friction: &str) -> Vec<(f64, f64)> {
+    // Plate spacing s, contact radius, spring constant, horizon (below s: no bonds), gravity.
+    let (s, rc, k, delta, g): (f64, f64, f64, f64, f64) = (0.01, 0.2, 1.0e-3, 0.009, 10.0);
     let (x0, y0) = (0.1, 0.15);
     let v_plate = s * s * s;
     let plate: Vec<[f64; 2]> = (0..45)
@@ -219,10 +214,10 @@ fn block_sliding_on_a_plate_decelerates_at_mu_g() {
     Search Frequency: 50
     Models:
       Rubbing:
-        Contact Model: "Short Range Force"
+        Contact Model: "{model_type}"
         Contact Radius: {rc}
         Spring Constant: {k:e}
-        Friction Coefficient: {mu}
+        Friction Coefficient: {friction}
     Interactions:
       Block On Plate:
         First Block: "block_1"
@@ -250,24 +245,56 @@ fn block_sliding_on_a_plate_decelerates_at_mu_g() {
     sim.run(&mut |_| {}).unwrap();
     let f = read_exodus(&dir.path().join("contact.e")).unwrap();
     let block = plate.len();
-    // Least-squares slope of v_x(t) over the frames where the block still slides.
-    let samples: Vec<(f64, f64)> = (1..f.times.len())
+    (1..f.times.len())
         .map(|s| (f.times[s], nodal(&f, s, "VelocityX")[block]))
+        .collect()
+}
+
+/// Least-squares slope of v over t.
+fn slope(samples: &[(f64, f64)]) -> f64 {
+    let n = samples.len() as f64;
+    let mt = samples.iter().map(|s| s.0).sum::<f64>() / n;
+    let mv = samples.iter().map(|s| s.1).sum::<f64>() / n;
+    samples.iter().map(|s| (s.0 - mt) * (s.1 - mv)).sum::<f64>()
+        / samples.iter().map(|s| (s.0 - mt).powi(2)).sum::<f64>()
+}
+
+#[test]
+fn block_sliding_on_a_plate_decelerates_at_mu_g() {
+    // A point (the block, mass ρV = 1e-6 kg) slides at 1 m/s over a fixed plate of points
+    // 0.01 apart, pressed down by gravity g = 10 (a body force density −ρg). Friction opposes
+    // the sliding with μ times the normal force (spec §5), so v_x falls at μg = 3 m/s².
+    // The block starts at the height where the contact force carries its weight, so it barely
+    // bounces; contact radius 0.2 with a penetration of about 2 % keeps the pair normals within
+    // ~11° of vertical, where Σ|F_n| and |Σ F_n| differ by under 1 %.
+    let samples: Vec<(f64, f64)> = slide("Short Range Force", "0.3")
+        .into_iter()
         .filter(|&(_, v)| v > 0.1)
         .collect();
     assert!(samples.len() >= 10, "{samples:?}");
-    let n = samples.len() as f64;
-    let (mt, mv) = (
-        samples.iter().map(|s| s.0).sum::<f64>() / n,
-        samples.iter().map(|s| s.1).sum::<f64>() / n,
+    let a = -slope(&samples);
+    eprintln!("deceleration {a} vs μg = 3");
+    assert!((a - 3.0).abs() < 0.02 * 3.0, "deceleration {a} vs μg = 3");
+}
+
+#[test]
+fn time_dependent_friction_switches_on_when_the_function_says() {
+    // μ(t) = 0 until t = 0.1, then 0.3: the block coasts, then decelerates at μg = 3 m/s².
+    let v = slide(
+        "Time Dependent Short Range Force",
+        "\"if (t < 0.1) { value = 0.0; } else { value = 0.3; }\"",
     );
-    let slope = samples.iter().map(|s| (s.0 - mt) * (s.1 - mv)).sum::<f64>()
-        / samples.iter().map(|s| (s.0 - mt).powi(2)).sum::<f64>();
-    eprintln!("deceleration {} vs μg = {}", -slope, mu * g);
+    let before: Vec<(f64, f64)> = v.iter().copied().filter(|&(t, _)| t < 0.095).collect();
+    let after: Vec<(f64, f64)> = v
+        .iter()
+        .copied()
+        .filter(|&(t, v)| t > 0.105 && v > 0.1)
+        .collect();
     assert!(
-        (-slope - mu * g).abs() < 0.02 * mu * g,
-        "deceleration {} vs μg = {}",
-        -slope,
-        mu * g
+        slope(&before).abs() < 0.01,
+        "coasting: slope {}",
+        slope(&before)
     );
+    let a = -slope(&after);
+    assert!((a - 3.0).abs() < 0.02 * 3.0, "deceleration {a} vs μg = 3");
 }
