@@ -446,12 +446,13 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
         return Err(DeckError::unsupported(
             list.span_of("Damage Model"),
             &format!("Damage Model: {model}"),
-            "not yet implemented (issue 8); this build has Critical Stretch",
+            "not yet implemented (issue 8); this build has Critical Stretch and Time Dependent Critical Stretch",
         ));
     }
     list.check_keys(&[
         "Damage Model",
         "Critical Stretch",
+        "Time Dependent Critical Stretch",
         "Thermal Expansion Coefficient",
     ])?;
     if list.contains("Thermal Expansion Coefficient") {
@@ -460,6 +461,25 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
             "Thermal Expansion Coefficient",
             "thermal strain is not yet implemented (issue 7)",
         ));
+    }
+    if model == "Time Dependent Critical Stretch" {
+        let key = "Time Dependent Critical Stretch";
+        let src = list.req_str(key)?;
+        let f = Function::compile(
+            src,
+            systems::damage::time_dependent_critical_stretch::VARIABLES,
+        )
+        .map_err(|e| {
+            DeckError::invalid(
+                list.span_of(key),
+                key,
+                format!(
+                    "a critical stretch is a function of t: {}",
+                    crate::deck::error::expression_message(src, &e.message, e.line, e.col)
+                ),
+            )
+        })?;
+        return Ok(DamageModel::TimeDependentCriticalStretch(f));
     }
     let sc = list.req_f64("Critical Stretch")?;
     if !(sc.is_finite() && sc > 0.0) {

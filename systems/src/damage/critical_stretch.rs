@@ -12,6 +12,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
+use components::time::SimTime;
 
 use super::{BlockDamageModels, DamageModel, PointDamage};
 use crate::par;
@@ -63,6 +64,7 @@ pub fn point_damage(bonds: &BondFamily, d: &[f64], out: &mut [f64]) {
 /// Model evaluation, damage phase: breaks bonds of `Critical Stretch` blocks and updates the
 /// point damage of every point.
 pub fn compute_damage_critical_stretch(
+    time: Res<SimTime>,
     points: Res<PointData>,
     kin: Res<Kinematics>,
     bonds: Res<BondFamily>,
@@ -70,10 +72,20 @@ pub fn compute_damage_critical_stretch(
     mut damage: ResMut<BondDamage>,
     mut point: ResMut<PointDamage>,
 ) {
-    let params = |i: usize| match &models.0[points.block[i] as usize] {
-        DamageModel::CriticalStretch(p) => Some(*p),
-        DamageModel::None => None,
-    };
+    // A time-dependent critical stretch is evaluated once per evaluation, at the time of the
+    // state being computed, in every solver (spec §4.3; Peridigm does so in Verlet only).
+    let at_t: Vec<Option<CriticalStretchParams>> = models
+        .0
+        .iter()
+        .map(|m| match m {
+            DamageModel::CriticalStretch(p) => Some(*p),
+            DamageModel::TimeDependentCriticalStretch(f) => Some(CriticalStretchParams {
+                critical_stretch: f.eval(&[time.t]),
+            }),
+            DamageModel::None => None,
+        })
+        .collect();
+    let params = |i: usize| at_t[points.block[i] as usize];
     let damage = &mut *damage;
     break_bonds(&bonds, &kin.current, &damage.n, params, &mut damage.np1);
     point.0.resize(points.len(), 0.0);

@@ -6,6 +6,7 @@
 use bevy_ecs::prelude::*;
 
 pub mod critical_stretch;
+pub mod time_dependent_critical_stretch;
 
 /// Every damage model name Peridigm (and the DLR fork) knows, for did-you-mean messages.
 pub const PERIDIGM_DAMAGE_MODELS: &[&str] = &[
@@ -19,15 +20,18 @@ pub const PERIDIGM_DAMAGE_MODELS: &[&str] = &[
 ];
 
 /// The damage models this build implements.
-pub const SUPPORTED_DAMAGE_MODELS: &[&str] = &["Critical Stretch"];
+pub const SUPPORTED_DAMAGE_MODELS: &[&str] =
+    &["Critical Stretch", "Time Dependent Critical Stretch"];
 
 /// The damage model of one block.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum DamageModel {
     /// No damage: bonds never break.
     None,
     /// `Critical Stretch` (spec §4.1).
     CriticalStretch(critical_stretch::CriticalStretchParams),
+    /// `Time Dependent Critical Stretch`: s_c = f(t) (spec §4.3).
+    TimeDependentCriticalStretch(crate::function::Function),
 }
 
 /// The damage model of every block, indexed by block index.
