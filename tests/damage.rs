@@ -2,29 +2,9 @@
 //! Users Guide §3.4.3): a constant function reproduces the Critical Stretch gold, and the
 //! guide's switching function breaks no bond while s_c = 50 and both bond pairs once s_c drops
 //! to 0.015 (their stretch then is about 0.0196, just below the peak 0.019999 of spec §4.1).
-use std::path::PathBuf;
+mod common;
 
-fn case() -> Option<PathBuf> {
-    let dir = std::env::var_os("PERIDIGM_CASES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../shared/peridigm-cases"
-            ))
-        });
-    let case = dir.join("BondBreakingInitialVelocity");
-    if case.is_dir() {
-        return Some(case);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "the Peridigm cases are missing at {}",
-        dir.display()
-    );
-    eprintln!("skipped: no Peridigm cases at {}", dir.display());
-    None
-}
+use std::path::PathBuf;
 
 /// Runs the case's deck with its critical stretch replaced by `function`; returns the output.
 fn run(case: &std::path::Path, function: &str) -> (tempfile::TempDir, PathBuf) {
@@ -48,7 +28,9 @@ fn run(case: &std::path::Path, function: &str) -> (tempfile::TempDir, PathBuf) {
 
 #[test]
 fn constant_time_dependent_critical_stretch_reproduces_the_gold() {
-    let Some(case) = case() else { return };
+    let Some(case) = common::case("BondBreakingInitialVelocity") else {
+        return;
+    };
     let (_dir, out) = run(&case, "0.02");
     let report = peridigm::compare::compare_files(
         &out,
@@ -64,7 +46,9 @@ fn constant_time_dependent_critical_stretch_reproduces_the_gold() {
 
 #[test]
 fn switching_critical_stretch_breaks_bonds_only_after_the_switch() {
-    let Some(case) = case() else { return };
+    let Some(case) = common::case("BondBreakingInitialVelocity") else {
+        return;
+    };
     let (_dir, out) = run(
         &case,
         "if(t &lt;= 4.0e-5){ value = 50.0; } else { value = 0.015; }",

@@ -9,33 +9,12 @@
 //! Upstream looks mesh node sets up by their mesh names (`nodelist_11`); a deck-defined set
 //! needs "Node Set" in its name, so the test names them `Node Set 11` and rewrites the deck's
 //! references to match. Skips when the shared cases are absent (fails under CI=true).
+mod common;
+
 use std::fmt::Write;
-use std::path::PathBuf;
 use std::process::Command;
 
 use peridigm::exodus::read_exodus;
-
-fn case_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("PERIDIGM_CASES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../shared/peridigm-cases"
-            ))
-        });
-    let case = dir.join("WaveInBar_MultiBlock");
-    if case.is_dir() {
-        return Some(case);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "the Peridigm cases are missing at {} (set PERIDIGM_CASES)",
-        dir.display()
-    );
-    eprintln!("skipped: no Peridigm cases at {}", dir.display());
-    None
-}
 
 /// The gold's points as a Text File mesh (`x y z block volume`, one line per node in id
 /// order), and its `NODELIST_<id>` node sets as `(id, "node ids…")`.
@@ -111,7 +90,9 @@ fn run(dir: &std::path::Path, deck_name: &str, deck: &str, mesh: &str) {
 
 #[test]
 fn wave_in_bar_multiblock_globals_match_the_gold() {
-    let Some(case) = case_dir() else { return };
+    let Some(case) = common::case("WaveInBar_MultiBlock") else {
+        return;
+    };
     let gold = read_exodus(&case.join("WaveInBar_MultiBlock_gold.e")).unwrap();
     let (mesh, node_sets) = rendition(&gold);
     let mut sets = String::new();
@@ -170,7 +151,9 @@ fn wave_in_bar_multiblock_globals_match_the_gold() {
 /// the same values, and the nodal variables must pass the case's `.comp`.
 #[test]
 fn elastic_bond_based_3d_reaction_forces_match_the_gold() {
-    let Some(case) = case_dir() else { return };
+    let Some(case) = common::case("WaveInBar_MultiBlock") else {
+        return;
+    };
     let case = case.with_file_name("ElasticBondBased3D");
     let gold = read_exodus(&case.join("ElasticBondBased3D_gold.e")).unwrap();
     let (mesh, node_sets) = rendition(&gold);

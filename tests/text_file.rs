@@ -5,34 +5,15 @@
 //! Why they are the same problem: PdQuickGrid 2×1×1 on [−2, 2]×[−½, ½]² puts points at x = ±1
 //! with volume 2·1·1 = 2 (spec §1.1), and the text-file search keeps |ξ| = 2 ≤ δ = 2 (inclusive,
 //! spec §1.5), so each point has the other as its only neighbour, as in the quick grid.
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn case_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("PERIDIGM_CASES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../shared/peridigm-cases"
-            ))
-        });
-    let case = dir.join("Compression_2x1x1");
-    if case.is_dir() {
-        return Some(case);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "the Peridigm cases are missing at {} (set PERIDIGM_CASES)",
-        dir.display()
-    );
-    eprintln!("skipped: no Peridigm cases at {}", dir.display());
-    None
-}
+use std::process::Command;
 
 #[test]
 fn text_file_mesh_reproduces_the_compression_2x1x1_gold() {
-    let Some(case) = case_dir() else { return };
+    let Some(case) = common::case("Compression_2x1x1") else {
+        return;
+    };
     let original = std::fs::read_to_string(case.join("Compression_2x1x1.yaml")).unwrap();
     let start = original.find("  Discretization:").unwrap();
     let end = original.find("  Materials:").unwrap();
