@@ -1,4 +1,6 @@
 //! Blocks: groups of points sharing a material, a damage model and a horizon (spec §0, §1.4).
+//! The horizon of each point is `PointData::horizon` (a block's horizon may vary with position),
+//! and the material itself is `systems::material::BlockMaterials`.
 use bevy_ecs::prelude::*;
 
 /// One Peridigm block (`block_<N>`).
@@ -8,16 +10,12 @@ pub struct Block {
     pub name: String,
     /// Block id: the integer after the last `_` of the name (spec §0).
     pub id: i64,
-    /// Constant horizon δ of the block.
-    pub horizon: f64,
     /// Material density ρ.
     pub density: f64,
     /// Bulk modulus K of the block material (used by the critical time step, spec §6.3).
     pub bulk_modulus: f64,
     /// Name of the material entry in the deck.
     pub material_name: String,
-    /// Deck name of the material model (`Elastic`, `Elastic Bond Based`).
-    pub material_model: &'static str,
     /// Name of the damage-model entry in the deck, if any.
     pub damage_name: Option<String>,
     /// Point indices of the block, ascending.

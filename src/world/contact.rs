@@ -39,6 +39,17 @@ pub fn read(list: &ParamList, blocks: &[ResolvedBlock]) -> Result<ContactSetting
     for m in models_list.sublists() {
         models.push(model(m)?);
     }
+    if models.len() > systems::contact::short_range_force::MAX_MODELS {
+        return Err(DeckError::invalid(
+            &models_list.span,
+            "Models",
+            format!(
+                "defines {} contact models; at most {} are supported",
+                models.len(),
+                systems::contact::short_range_force::MAX_MODELS
+            ),
+        ));
+    }
     if models.is_empty() {
         return Err(DeckError::invalid(
             &models_list.span,

@@ -12,7 +12,7 @@ use components::point::PointData;
 use systems::bc::BoundaryConditions;
 use systems::damage::{BlockDamageModels, DamageModel};
 use systems::influence::{BondInfluence, InfluenceFunction};
-use systems::material::{BlockMaterials, MaterialModel};
+use systems::material::BlockMaterials;
 
 use crate::deck::{DeckError, ParamList};
 
@@ -208,14 +208,9 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map(|(r, points)| Block {
                 name: r.name.clone(),
                 id: r.id,
-                horizon: r.horizon.constant().unwrap_or(f64::NAN),
                 density: r.density,
                 bulk_modulus: r.material.bulk_modulus(),
                 material_name: r.material_name.clone(),
-                material_model: match r.material {
-                    MaterialModel::Elastic(_) => "Elastic",
-                    MaterialModel::ElasticBondBased(_) => "Elastic Bond Based",
-                },
                 damage_name: r.damage_name.clone(),
                 points,
             })

@@ -158,11 +158,9 @@ mod tests {
         let block = |name: &str, id, p| Block {
             name: name.into(),
             id,
-            horizon: 1.5,
             density: 1.0,
             bulk_modulus: 1.0,
             material_name: "m".into(),
-            material_model: "Elastic",
             damage_name: None,
             points: vec![p],
         };

@@ -19,6 +19,9 @@ use components::time::SimTime;
 use super::{ContactPairs, ContactSettings};
 use crate::par;
 
+/// The most contact models a deck may define (checked when the deck is read).
+pub const MAX_MODELS: usize = 64;
+
 /// τ = 9k/(πδ⁴)·(r_c − d)/δ of one side of a pair.
 #[inline]
 fn tau(spring_constant: f64, contact_radius: f64, horizon: f64, d: f64) -> f64 {
@@ -36,7 +39,12 @@ pub fn contact_force_density(
     v: &[DVec3],
     fc: &mut [DVec3],
 ) {
-    let mu: Vec<f64> = settings.models.iter().map(|m| m.friction.at(t)).collect();
+    // μ(t) of each model, evaluated once per evaluation; models are few, so a small
+    // fixed-capacity array avoids allocating inside the step.
+    let mut mu = [0.0; MAX_MODELS];
+    for (slot, m) in mu.iter_mut().zip(&settings.models) {
+        *slot = m.friction.at(t);
+    }
     par::fill_per_point(fc, |i| {
         let mut sum = DVec3::ZERO;
         for p in pairs.offsets[i]..pairs.offsets[i + 1] {

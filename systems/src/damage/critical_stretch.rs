@@ -63,6 +63,10 @@ pub fn point_damage(bonds: &BondFamily, d: &[f64], out: &mut [f64]) {
 
 /// Model evaluation, damage phase: breaks bonds of `Critical Stretch` blocks and updates the
 /// point damage of every point.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a system names every resource it reads and writes"
+)]
 pub fn compute_damage_critical_stretch(
     time: Res<SimTime>,
     points: Res<PointData>,
@@ -71,20 +75,19 @@ pub fn compute_damage_critical_stretch(
     models: Res<BlockDamageModels>,
     mut damage: ResMut<BondDamage>,
     mut point: ResMut<PointDamage>,
+    mut at_t: Local<Vec<Option<CriticalStretchParams>>>,
 ) {
     // A time-dependent critical stretch is evaluated once per evaluation, at the time of the
     // state being computed, in every solver (spec §4.3; Peridigm does so in Verlet only).
-    let at_t: Vec<Option<CriticalStretchParams>> = models
-        .0
-        .iter()
-        .map(|m| match m {
-            DamageModel::CriticalStretch(p) => Some(*p),
-            DamageModel::TimeDependentCriticalStretch(f) => Some(CriticalStretchParams {
-                critical_stretch: f.eval(&[time.t]),
-            }),
-            DamageModel::None => None,
-        })
-        .collect();
+    // One entry per block, refilled each evaluation (kept between steps: no allocation).
+    at_t.clear();
+    at_t.extend(models.0.iter().map(|m| match m {
+        DamageModel::CriticalStretch(p) => Some(*p),
+        DamageModel::TimeDependentCriticalStretch(f) => Some(CriticalStretchParams {
+            critical_stretch: f.eval(&[time.t]),
+        }),
+        DamageModel::None => None,
+    }));
     let params = |i: usize| at_t[points.block[i] as usize];
     let damage = &mut *damage;
     break_bonds(&bonds, &kin.current, &damage.n, params, &mut damage.np1);
