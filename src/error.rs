@@ -29,6 +29,29 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
+    /// An implicit or quasi-static step did not converge (spec §6.6 step 6).
+    #[error(
+        "solver {solver}: step {step} (t = {time:e}) did not converge: residual {residual:e} after \
+         {iterations} iterations, tolerance {tolerance:e}{detail}. Frames written so far are kept. \
+         Use more load steps, a larger \"Maximum Solver Iterations\", or an \
+         \"Adaptive Load-Stepping\" list to halve failing steps."
+    )]
+    NotConverged {
+        /// Solver list name and type.
+        solver: String,
+        /// Step number within the solver (1-based).
+        step: u64,
+        /// The step's target time.
+        time: f64,
+        /// Iterations done.
+        iterations: u32,
+        /// Final residual measure.
+        residual: f64,
+        /// The tolerance.
+        tolerance: f64,
+        /// Further detail, e.g. a failed linear solve (with a leading space), or empty.
+        detail: String,
+    },
     /// A boundary or initial condition's value is NaN or infinite at a point.
     #[error(
         "boundary condition '{condition}' is {value} at point {point} (x = {}, y = {}, z = {}) at \
@@ -73,7 +96,7 @@ impl Error {
             Error::Deck(DeckError::Unsupported { .. }) => 3,
             Error::Deck(_) | Error::Compare(_) | Error::Other(_) | Error::BadCondition { .. } => 2,
             Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,
-            Error::NonFinite { .. } => 1,
+            Error::NonFinite { .. } | Error::NotConverged { .. } => 1,
         }
     }
 }

@@ -18,6 +18,8 @@ use systems::material::elastic::LpsState;
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
 use systems::solver::PERIDIGM_SOLVERS;
 use systems::solver::critical_time_step::critical_time_step;
+use systems::solver::implicit::{self as implicit_solver, ImplicitParams};
+use systems::solver::quasi_static::{self, QuasiStaticParams};
 use systems::solver::verlet::VerletParams;
 use systems::status::RunStatus;
 
@@ -29,8 +31,10 @@ use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
+pub mod implicit;
 pub mod verlet;
 
+use implicit::SolverSwitches;
 use verlet::VerletSettings;
 
 /// Top-level keys of a deck (spec §11 and the Users Guide); lists named `…Solver…` and
@@ -120,6 +124,7 @@ struct RestartPlan {
 pub struct Simulation {
     world: World,
     plan: SolverPlan,
+    solvers: Vec<SolverSpec>,
     outputs: Vec<OutputSettings>,
     node_sets: Vec<NodeSet>,
     computes: Arc<ComputeClasses>,
@@ -150,25 +155,73 @@ fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
     Ok(())
 }
 
-fn solver_plan(deck: &ParamList, model: &Model) -> Result<SolverPlan, DeckError> {
-    let solvers: Vec<&ParamList> = deck
-        .sublists()
-        .filter(|l| l.name.contains("Solver"))
-        .collect();
-    let Some(solver) = solvers.first() else {
-        return Err(DeckError::MissingKey {
-            span: deck.span.clone(),
-            key: "Solver".into(),
-            list_path: deck.path.clone(),
-        });
-    };
-    if solvers.len() > 1 {
-        return Err(DeckError::unsupported(
-            &solvers[1].span,
-            &solvers[1].name,
-            "solver sequences are not yet implemented (issue 6)",
-        ));
+/// What one solver list runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SolverKind {
+    /// Explicit velocity Verlet with Δt, N steps and numerical damping.
+    Verlet {
+        /// Δt.
+        dt: f64,
+        /// N = ⌊(t_f − t₀)/Δt⌋.
+        steps: u64,
+        /// `Numerical Damping`.
+        numerical_damping: f64,
+    },
+    /// Load-stepped Newton (spec §6.6).
+    QuasiStatic(QuasiStaticParams),
+    /// Newmark-β (spec §6.5).
+    Implicit(ImplicitParams),
+}
+
+/// One solver of the sequence (spec §6.1): every top-level list whose name contains `Solver`,
+/// in deck order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverSpec {
+    /// The list's name (`Solver`, `Solver1`, …).
+    pub name: String,
+    /// `Initial Time`.
+    pub initial_time: f64,
+    /// `Final Time`.
+    pub final_time: f64,
+    /// What it runs.
+    pub kind: SolverKind,
+}
+
+impl SolverSpec {
+    /// Steps (or load steps) it takes.
+    pub fn steps(&self) -> u64 {
+        match &self.kind {
+            SolverKind::Verlet { steps, .. } => *steps,
+            SolverKind::QuasiStatic(p) => p.times.len().saturating_sub(1) as u64,
+            SolverKind::Implicit(p) => p.steps,
+        }
     }
+}
+
+const SOLVER_KEYS: &[&str] = &[
+    "Verbose",
+    "Initial Time",
+    "Final Time",
+    "Verlet",
+    "QuasiStatic",
+    "NOXQuasiStatic",
+    "Implicit",
+    "ImplicitDiffusion",
+    "Peridigm Preconditioner",
+    "Disable Heuristics",
+    "Initialize Predictor From Previous Solver",
+    "Jacobian Diagnostics",
+    "Solve For Displacement",
+    "Solve For Temperature",
+    "Solve For Concentration",
+    "Solve For Pressure",
+];
+
+fn solver_spec(
+    solver: &ParamList,
+    critical: (f64, usize),
+    notes: &mut Vec<String>,
+) -> Result<SolverSpec, DeckError> {
     let kinds: Vec<&str> = PERIDIGM_SOLVERS
         .iter()
         .copied()
@@ -185,8 +238,7 @@ fn solver_plan(deck: &ParamList, model: &Model) -> Result<SolverPlan, DeckError>
             ),
         ));
     }
-    let kind = kinds.first().copied();
-    let Some(kind) = kind else {
+    let Some(kind) = kinds.first().copied() else {
         return Err(DeckError::invalid(
             &solver.span,
             &solver.name,
@@ -196,44 +248,60 @@ fn solver_plan(deck: &ParamList, model: &Model) -> Result<SolverPlan, DeckError>
             ),
         ));
     };
-    if kind != "Verlet" {
-        return Err(DeckError::unsupported(
-            solver.span_of(kind),
-            kind,
-            "not yet implemented (issue 6); this build has Verlet",
-        ));
-    }
-    let solver_keys: &[&str] = &[
-        "Verbose",
-        "Initial Time",
-        "Final Time",
-        "Verlet",
-        "QuasiStatic",
-        "NOXQuasiStatic",
-        "Implicit",
-        "ImplicitDiffusion",
-        "Peridigm Preconditioner",
-        "Disable Heuristics",
-        "Initialize Predictor From Previous Solver",
-        "Jacobian Diagnostics",
-        "Solve For Displacement",
-        "Solve For Temperature",
-        "Solve For Concentration",
-        "Solve For Pressure",
-    ];
-    solver.check_keys(solver_keys)?;
-    for key in &solver_keys[8..] {
-        if solver.contains(key) {
+    solver.check_keys(SOLVER_KEYS)?;
+    for key in ["Jacobian Diagnostics", "Peridigm Preconditioner"] {
+        if solver.contains(key) && kind != "NOXQuasiStatic" {
             return Err(DeckError::unsupported(
                 solver.span_of(key),
                 key,
-                "an implicit-solver option, not yet implemented (issue 6)",
+                "not implemented for this solver type",
+            ));
+        }
+    }
+    if solver.bool("Solve For Displacement")? == Some(false) {
+        return Err(DeckError::unsupported(
+            solver.span_of("Solve For Displacement"),
+            "Solve For Displacement",
+            "only displacement degrees of freedom are implemented",
+        ));
+    }
+    for key in [
+        "Solve For Temperature",
+        "Solve For Concentration",
+        "Solve For Pressure",
+    ] {
+        if solver.bool(key)? == Some(true) {
+            return Err(DeckError::unsupported(
+                solver.span_of(key),
+                key,
+                "only displacement degrees of freedom are implemented",
             ));
         }
     }
     solver.bool("Verbose")?;
+    let switches = SolverSwitches {
+        disable_heuristics: solver.bool("Disable Heuristics")?.unwrap_or(false),
+        initialize_predictor: solver
+            .bool("Initialize Predictor From Previous Solver")?
+            .unwrap_or(false),
+    };
+    for key in [
+        "Disable Heuristics",
+        "Initialize Predictor From Previous Solver",
+    ] {
+        if solver.contains(key) && !matches!(kind, "QuasiStatic" | "NOXQuasiStatic") {
+            return Err(DeckError::unsupported(
+                solver.span_of(key),
+                key,
+                "acts only on the QuasiStatic and NOXQuasiStatic solvers",
+            ));
+        }
+    }
     let t0 = solver.f64("Initial Time")?.unwrap_or(0.0);
-    let tf = solver.f64("Final Time")?.unwrap_or(1.0);
+    let tf = match kind {
+        "Verlet" => solver.f64("Final Time")?.unwrap_or(1.0),
+        _ => solver.req_f64("Final Time")?,
+    };
     if !(t0.is_finite() && tf.is_finite() && tf >= t0) {
         return Err(DeckError::invalid(
             solver.span_of("Final Time"),
@@ -241,27 +309,94 @@ fn solver_plan(deck: &ParamList, model: &Model) -> Result<SolverPlan, DeckError>
             format!("must be finite and not before the Initial Time ({t0}), found {tf}"),
         ));
     }
-    let settings = VerletSettings::from_deck(solver.req_sublist("Verlet")?)?;
-    let critical = critical_time_step(&model.points, &model.bonds, &model.blocks);
-    let dt = settings.time_step(critical.0);
-    let steps = ((tf - t0) / dt).floor();
-    if !(dt.is_finite() && dt > 0.0) || steps > i32::MAX as f64 {
-        return Err(DeckError::invalid(
-            solver.span_of("Verlet"),
-            "Verlet",
-            format!(
-                "the time step {dt:e} gives {steps:e} steps to reach {tf}; give a \"Fixed dt\" (the points may have no bonds, so no stable time step exists)"
-            ),
-        ));
-    }
-    Ok(SolverPlan {
+    let kind = match kind {
+        "Verlet" => {
+            let settings = VerletSettings::from_deck(solver.req_sublist("Verlet")?)?;
+            let dt = settings.time_step(critical.0);
+            let steps = ((tf - t0) / dt).floor();
+            if !(dt.is_finite() && dt > 0.0) || steps > i32::MAX as f64 {
+                return Err(DeckError::invalid(
+                    solver.span_of("Verlet"),
+                    "Verlet",
+                    format!(
+                        "the time step {dt:e} gives {steps:e} steps to reach {tf}; give a \"Fixed dt\" (the points may have no bonds, so no stable time step exists)"
+                    ),
+                ));
+            }
+            SolverKind::Verlet {
+                dt,
+                steps: steps as u64,
+                numerical_damping: settings.numerical_damping,
+            }
+        }
+        "QuasiStatic" => {
+            let (params, more) =
+                implicit::quasi_static(solver.req_sublist("QuasiStatic")?, t0, tf, switches)?;
+            notes.extend(more);
+            SolverKind::QuasiStatic(params)
+        }
+        "Implicit" => SolverKind::Implicit(implicit::implicit(
+            solver.req_sublist("Implicit")?,
+            t0,
+            tf,
+        )?),
+        other => {
+            return Err(DeckError::unsupported(
+                solver.span_of(other),
+                other,
+                "not implemented; this build has Verlet, QuasiStatic and Implicit",
+            ));
+        }
+    };
+    Ok(SolverSpec {
+        name: solver.name.clone(),
         initial_time: t0,
         final_time: tf,
-        dt,
-        steps: steps as u64,
-        numerical_damping: settings.numerical_damping,
-        critical_dt: critical,
+        kind,
     })
+}
+
+/// The solver sequence and the summary plan of its first solver.
+fn solver_plans(
+    deck: &ParamList,
+    model: &Model,
+    notes: &mut Vec<String>,
+) -> Result<(Vec<SolverSpec>, SolverPlan), DeckError> {
+    let lists: Vec<&ParamList> = deck
+        .sublists()
+        .filter(|l| l.name.contains("Solver"))
+        .collect();
+    if lists.is_empty() {
+        return Err(DeckError::MissingKey {
+            span: deck.span.clone(),
+            key: "Solver".into(),
+            list_path: deck.path.clone(),
+        });
+    }
+    let critical = critical_time_step(&model.points, &model.bonds, &model.blocks);
+    let mut specs = Vec::with_capacity(lists.len());
+    for l in &lists {
+        specs.push(solver_spec(l, critical, notes)?);
+    }
+    let first = &specs[0];
+    let (dt, numerical_damping) = match &first.kind {
+        SolverKind::Verlet {
+            dt,
+            numerical_damping,
+            ..
+        } => (*dt, *numerical_damping),
+        SolverKind::QuasiStatic(p) => (p.times.get(1).map_or(0.0, |t| t - p.times[0]), 0.0),
+        SolverKind::Implicit(p) => (p.dt, 0.0),
+    };
+    let plan = SolverPlan {
+        initial_time: first.initial_time,
+        final_time: specs.last().map_or(first.final_time, |s| s.final_time),
+        dt,
+        steps: specs.iter().map(SolverSpec::steps).sum(),
+        numerical_damping,
+        critical_dt: critical,
+    };
+    Ok((specs, plan))
 }
 
 impl Simulation {
@@ -272,7 +407,8 @@ impl Simulation {
     pub fn prepare(deck: &ParamList, base: &Path, out_dir: &Path) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
-        let plan = solver_plan(deck, &model)?;
+        let mut notes = Vec::new();
+        let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
         let outputs = output_settings(deck, out_dir, &computes)?;
@@ -280,10 +416,17 @@ impl Simulation {
             origin: plan.initial_time,
             offset: 0,
         };
-        let mut notes = Vec::new();
         let mut resume = None;
         let restart = match restart::settings(deck)? {
             None => None,
+            Some(_) if solvers.len() > 1 || !matches!(solvers[0].kind, SolverKind::Verlet { .. }) => {
+                return Err(DeckError::unsupported(
+                    &deck.span_of("Restart").clone(),
+                    "Restart",
+                    "restart is implemented for a single Verlet solver only",
+                )
+                .into());
+            }
             Some(settings) => {
                 let model_hash = restart::model_hash(deck, &model);
                 let (found, others) = restart::find(out_dir, plan.initial_time, plan.dt)?;
@@ -337,6 +480,7 @@ impl Simulation {
         let sim = Simulation {
             world,
             plan,
+            solvers,
             outputs,
             node_sets: model.node_sets,
             computes,
@@ -420,63 +564,75 @@ impl Simulation {
             outputs.push(o);
         }
         let plan = self.plan;
-        if resume.is_none() {
-            self.initialize_verlet();
-            self.check_status()?;
-        }
         let timeline = self.timeline;
         let mut restart_number = match &self.restart {
             Some(r) => Some(restart::next_number(&r.out_dir)?),
             None => None,
         };
         let mut periodic: Option<PathBuf> = None;
-        {
-            let frame = FrameData::new(&self.world);
-            for (o, first) in outputs.iter_mut().zip(&initial) {
-                if *first {
-                    o.write(&frame, timeline.time(0, plan.dt))?;
+        let mut done: u64 = 0;
+        let solvers = self.solvers.clone();
+        for (index, spec) in solvers.iter().enumerate() {
+            // Each solver writes a frame of its initial state (spec §6.1); a resumed
+            // stream already has it.
+            let first_write = |outputs: &mut Vec<ExodusOutput>, world: &World, t: f64| {
+                let frame = FrameData::new(world);
+                for (o, first) in outputs.iter_mut().zip(&initial) {
+                    if index > 0 || *first {
+                        o.write(&frame, t)?;
+                    }
                 }
-            }
-        }
-        for n in 0..plan.steps {
-            let t_prev = timeline.time(n, plan.dt);
-            let t = timeline.time(n + 1, plan.dt);
-            *self.world.resource_mut::<SimTime>() = SimTime {
-                t,
-                t_prev,
-                dt: plan.dt,
-                step: timeline.offset + n + 1,
+                Ok::<(), Error>(())
             };
-            self.world.run_schedule(VerletStep);
-            self.report_warnings();
-            if let Err(e) = self.check_status() {
+            let result = match &spec.kind {
+                SolverKind::Verlet {
+                    dt,
+                    steps,
+                    numerical_damping,
+                } => {
+                    self.world.insert_resource(VerletParams {
+                        numerical_damping: *numerical_damping,
+                    });
+                    if resume.is_none() || index > 0 {
+                        self.initialize_verlet(spec.initial_time, *dt);
+                        self.check_status()?;
+                    }
+                    let timeline = if index == 0 {
+                        timeline
+                    } else {
+                        Timeline {
+                            origin: spec.initial_time,
+                            offset: 0,
+                        }
+                    };
+                    first_write(&mut outputs, &self.world, timeline.time(0, *dt))?;
+                    self.run_verlet(
+                        *dt,
+                        *steps,
+                        timeline,
+                        &mut outputs,
+                        &mut restart_number,
+                        &mut periodic,
+                        done,
+                        progress,
+                    )
+                }
+                SolverKind::QuasiStatic(params) => {
+                    first_write(&mut outputs, &self.world, spec.initial_time)?;
+                    self.run_quasi_static(spec, params, &mut outputs, done, progress)
+                }
+                SolverKind::Implicit(params) => {
+                    first_write(&mut outputs, &self.world, spec.initial_time)?;
+                    self.run_implicit(spec, params, &mut outputs, done, progress)
+                }
+            };
+            if let Err(e) = result {
                 for o in outputs {
                     o.finish()?;
                 }
                 return Err(e);
             }
-            let frame = FrameData::new(&self.world);
-            for o in &mut outputs {
-                o.write(&frame, t)?;
-            }
-            if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
-                && let Some(f) = r.settings.frequency
-                && (n + 1) % f == 0
-                && n + 1 < plan.steps
-            {
-                let dir = self.write_restart(*number, timeline, n + 1, &outputs)?;
-                *number += 1;
-                // Only the newest periodic state is kept (see `crate::restart`).
-                if let Some(old) = periodic.replace(dir) {
-                    std::fs::remove_dir_all(&old)
-                        .map_err(|source| restart::RestartError::Io { path: old, source })?;
-                }
-            }
-            progress(Progress {
-                step: n + 1,
-                steps: plan.steps,
-                time: t,
-            });
+            done += spec.steps();
         }
         let mut restart_dir = None;
         if let Some(number) = restart_number {
@@ -505,6 +661,194 @@ impl Simulation {
             outputs: written,
             restart: restart_dir,
         })
+    }
+
+    /// The steps of one Verlet solver after its initial write.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the loop's state is threaded through explicitly"
+    )]
+    fn run_verlet(
+        &mut self,
+        dt: f64,
+        steps: u64,
+        timeline: Timeline,
+        outputs: &mut [ExodusOutput],
+        restart_number: &mut Option<u32>,
+        periodic: &mut Option<PathBuf>,
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        for n in 0..steps {
+            let t_prev = timeline.time(n, dt);
+            let t = timeline.time(n + 1, dt);
+            *self.world.resource_mut::<SimTime>() = SimTime {
+                t,
+                t_prev,
+                dt,
+                step: timeline.offset + n + 1,
+            };
+            self.world.run_schedule(VerletStep);
+            self.report_warnings();
+            self.check_status()?;
+            let frame = FrameData::new(&self.world);
+            for o in outputs.iter_mut() {
+                o.write(&frame, t)?;
+            }
+            if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
+                && let Some(f) = r.settings.frequency
+                && (n + 1) % f == 0
+                && n + 1 < steps
+            {
+                let dir = self.write_restart(*number, timeline, n + 1, outputs)?;
+                *number += 1;
+                // Only the newest periodic state is kept (see `crate::restart`).
+                if let Some(old) = periodic.replace(dir) {
+                    std::fs::remove_dir_all(&old)
+                        .map_err(|source| restart::RestartError::Io { path: old, source })?;
+                }
+            }
+            progress(Progress {
+                step: done + n + 1,
+                steps: self.plan.steps,
+                time: t,
+            });
+        }
+        Ok(())
+    }
+
+    /// The load steps of one QuasiStatic solver after its initial write.
+    fn run_quasi_static(
+        &mut self,
+        spec: &SolverSpec,
+        params: &QuasiStaticParams,
+        outputs: &mut [ExodusOutput],
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        let total = self.plan.steps;
+        let mut warnings = Vec::new();
+        let result = quasi_static::run(
+            &mut self.world,
+            params,
+            &mut |world: &mut World, r: &quasi_static::StepReport| -> Result<(), Error> {
+                let frame = FrameData::new(world);
+                for o in outputs.iter_mut() {
+                    o.write(&frame, r.time)?;
+                }
+                progress(Progress {
+                    step: done + r.step,
+                    steps: total,
+                    time: r.time,
+                });
+                Ok(())
+            },
+            &mut |w| warnings.push(w),
+        );
+        for w in &warnings {
+            (self.on_warning)(w);
+        }
+        self.report_warnings();
+        match result {
+            Ok(_) => Ok(()),
+            Err(quasi_static::QuasiStaticError::Callback(e)) => Err(e),
+            Err(quasi_static::QuasiStaticError::NonFinite) => {
+                self.check_status()?;
+                Err(self.non_finite_force())
+            }
+            Err(quasi_static::QuasiStaticError::NotConverged {
+                step,
+                time,
+                iteration,
+                residual,
+                tolerance,
+                detail,
+            }) => Err(Error::NotConverged {
+                solver: format!("{} (QuasiStatic)", spec.name),
+                step,
+                time,
+                iterations: iteration,
+                residual,
+                tolerance,
+                detail: detail.map(|d| format!(" ({d})")).unwrap_or_default(),
+            }),
+        }
+    }
+
+    /// The steps of one Implicit solver after its initial write.
+    fn run_implicit(
+        &mut self,
+        spec: &SolverSpec,
+        params: &ImplicitParams,
+        outputs: &mut [ExodusOutput],
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        let total = self.plan.steps;
+        let mut warnings = Vec::new();
+        let result = implicit_solver::run(
+            &mut self.world,
+            params,
+            &mut |world: &mut World, r: &implicit_solver::StepReport| -> Result<(), Error> {
+                let frame = FrameData::new(world);
+                for o in outputs.iter_mut() {
+                    o.write(&frame, r.time)?;
+                }
+                progress(Progress {
+                    step: done + r.step,
+                    steps: total,
+                    time: r.time,
+                });
+                Ok(())
+            },
+            &mut |w| warnings.push(w),
+        );
+        for w in &warnings {
+            (self.on_warning)(w);
+        }
+        self.report_warnings();
+        match result {
+            Ok(_) => Ok(()),
+            Err(implicit_solver::ImplicitError::Callback(e)) => Err(e),
+            Err(implicit_solver::ImplicitError::NonFinite) => {
+                self.check_status()?;
+                Err(self.non_finite_force())
+            }
+            Err(implicit_solver::ImplicitError::NotConverged {
+                step,
+                time,
+                iteration,
+                residual,
+                tolerance,
+                detail,
+            }) => Err(Error::NotConverged {
+                solver: format!("{} (Implicit)", spec.name),
+                step,
+                time,
+                iterations: iteration,
+                residual,
+                tolerance,
+                detail: detail.map(|d| format!(" ({d})")).unwrap_or_default(),
+            }),
+        }
+    }
+
+    /// The error for a force that is not finite after an implicit step.
+    fn non_finite_force(&self) -> Error {
+        let points = self.world.resource::<components::point::PointData>();
+        let kin = self.world.resource::<Kinematics>();
+        let point = kin
+            .force_density
+            .iter()
+            .position(|f| !f.is_finite())
+            .unwrap_or(0);
+        Error::NonFinite {
+            step: self.world.resource::<SimTime>().step,
+            point: points.global_id.get(point).copied().unwrap_or(0) + 1,
+            field: "Force_Density",
+            dt: self.plan.dt,
+            critical_dt: self.plan.critical_dt.0,
+        }
     }
 
     /// Writes restart directory `number` for the state after `steps` steps of this run.
@@ -541,12 +885,11 @@ impl Simulation {
 
     /// Verlet initialisation (spec §6.2): model evaluation at t₀, body force b(t₀),
     /// a = (f + b)/ρ.
-    fn initialize_verlet(&mut self) {
-        let t0 = self.plan.initial_time;
+    fn initialize_verlet(&mut self, t0: f64, dt: f64) {
         *self.world.resource_mut::<SimTime>() = SimTime {
             t: t0,
             t_prev: t0,
-            dt: self.plan.dt,
+            dt,
             step: 0,
         };
         self.world.run_schedule(ModelEvaluation);

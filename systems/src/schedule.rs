@@ -7,7 +7,10 @@
 //! §6.2. Parallelism lives inside the kernels (rayon over points), not between systems, so every
 //! schedule runs on the single-threaded executor and every set is chained.
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::schedule::{
+    LogLevel, ScheduleBuildSettings, ScheduleConfigs, ScheduleLabel, SingleThreadedExecutor,
+};
+use bevy_ecs::system::ScheduleSystem;
 
 use crate::bc::body_force::apply_body_force;
 use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
@@ -28,6 +31,11 @@ pub struct Initialize;
 /// One model evaluation on the current (NP1) positions.
 #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
 pub struct ModelEvaluation;
+
+/// The material force states alone at the current positions (no damage, no assembly, no
+/// contact): what the finite-difference tangent probes (`solver::tangent`).
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct InternalForceProbe;
 
 /// One velocity-Verlet step n → n+1.
 #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
@@ -99,6 +107,22 @@ pub fn initialize_schedule() -> Schedule {
     s
 }
 
+/// The material systems, in the order both [`ModelEvaluation`] and [`InternalForceProbe`]
+/// run them. Materials write disjoint bonds (each its own blocks' points) of one table;
+/// chained so the executor never has to decide between them.
+fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
+    (compute_force_elastic, compute_force_elastic_bond_based)
+        .chain()
+        .into_configs()
+}
+
+/// The finite-difference probe schedule: the materials only.
+pub fn internal_force_probe_schedule() -> Schedule {
+    let mut s = new_schedule(InternalForceProbe);
+    s.add_systems(internal_force_systems());
+    s
+}
+
 /// The model-evaluation schedule.
 pub fn model_evaluation_schedule() -> Schedule {
     use ModelEvaluationSystems as M;
@@ -117,11 +141,7 @@ pub fn model_evaluation_schedule() -> Schedule {
     s.add_systems(compute_damage_critical_stretch.in_set(M::Damage));
     // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
     // the executor never has to decide between them.
-    s.add_systems(
-        (compute_force_elastic, compute_force_elastic_bond_based)
-            .chain()
-            .in_set(M::InternalForce),
-    );
+    s.add_systems(internal_force_systems().in_set(M::InternalForce));
     s.add_systems(assemble_force_density.in_set(M::Assemble));
     s.add_systems(compute_contact_force.in_set(M::Contact));
     s
@@ -168,6 +188,7 @@ pub fn add_schedules(world: &mut World) {
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());
     world.add_schedule(verlet_step_schedule());
+    world.add_schedule(internal_force_probe_schedule());
 }
 
 #[cfg(test)]
@@ -181,6 +202,7 @@ mod tests {
             initialize_schedule(),
             model_evaluation_schedule(),
             verlet_step_schedule(),
+            internal_force_probe_schedule(),
         ] {
             s.initialize(&mut world)
                 .expect("schedule builds with ambiguity detection on");

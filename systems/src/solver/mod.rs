@@ -1,6 +1,12 @@
-//! Time integrators (spec §6). Each solver is one module holding its parameters and the systems
-//! of its step; the order of those systems is written in `crate::schedule`.
+//! Time integrators and static solvers (spec §6). Each solver is one module holding its
+//! parameters and the systems or loop of its step; the order of systems is written in
+//! `crate::schedule`.
 pub mod critical_time_step;
+pub mod implicit;
+pub mod newton;
+pub mod quasi_static;
+pub mod sparse;
+pub mod tangent;
 pub mod verlet;
 
 /// The solver types Peridigm knows (spec §6.1), checked in this order.

@@ -1,0 +1,237 @@
+//! Deck settings of the `QuasiStatic` and `Implicit` solver lists (spec §6.5, §6.6; Users
+//! Guide §3.9.3–3.9.5).
+use systems::solver::implicit::ImplicitParams;
+use systems::solver::quasi_static::{AdaptiveLoadStepping, QuasiStaticParams, Tolerance};
+
+use crate::deck::{DeckError, ParamList};
+
+const QUASI_STATIC_KEYS: &[&str] = &[
+    "Number of Load Steps",
+    "Time Steps",
+    "Maximum Solver Iterations",
+    "Relative Tolerance",
+    "Absolute Tolerance",
+    "Damped Newton Diagonal Scale Factor",
+    "Damped Newton Diagonal Shift Factor",
+    "Belos Linear Solver",
+    "Belos Maximum Iterations",
+    "Belos Relative Tolerance",
+    "Belos Print Status",
+    "Adaptive Load-Stepping",
+    "Verbose",
+];
+
+const ADAPTIVE_KEYS: &[&str] = &[
+    "Maximum load step reductions in one step",
+    "Maximum total load step reductions",
+    "Reduce all remaining load steps",
+    "Adaptive output frequency",
+    "Switch to Verlet",
+];
+
+const IMPLICIT_KEYS: &[&str] = &[
+    "Fixed dt",
+    "Beta",
+    "Gamma",
+    "Absolute Tolerance",
+    "Maximum Solver Iterations",
+    "Verbose",
+];
+
+/// Solver-level switches of the implicit solvers (spec §6.1).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolverSwitches {
+    /// `Disable Heuristics`.
+    pub disable_heuristics: bool,
+    /// `Initialize Predictor From Previous Solver`.
+    pub initialize_predictor: bool,
+}
+
+/// Load-step times t₀ … t_N from `Number of Load Steps` (t_k = t₀ + k(t_f − t₀)/N, in that
+/// order, spec §6.6) or an explicit `Time Steps` list.
+pub fn load_steps(list: &ParamList, t0: f64, tf: f64) -> Result<Vec<f64>, DeckError> {
+    match (list.get("Number of Load Steps"), list.get("Time Steps")) {
+        (Some(_), Some(_)) => Err(DeckError::invalid(
+            list.span_of("Time Steps"),
+            "Time Steps",
+            "give either \"Number of Load Steps\" or \"Time Steps\", not both",
+        )),
+        (Some(_), None) => {
+            let n = list.req_i64("Number of Load Steps")?;
+            if !(1..=i32::MAX as i64).contains(&n) {
+                return Err(DeckError::invalid(
+                    list.span_of("Number of Load Steps"),
+                    "Number of Load Steps",
+                    format!("must be a positive whole number, found {n}"),
+                ));
+            }
+            Ok((0..=n)
+                .map(|k| t0 + (k as f64 * (tf - t0)) / n as f64)
+                .collect())
+        }
+        (None, Some(_)) => {
+            let text = list.req_str("Time Steps")?;
+            let mut times = Vec::new();
+            for word in text.split_whitespace() {
+                let t: f64 = word.parse().map_err(|_| {
+                    DeckError::invalid(
+                        list.span_of("Time Steps"),
+                        "Time Steps",
+                        format!("`{word}` is not a number; give times separated by spaces"),
+                    )
+                })?;
+                if !t.is_finite() || times.last().is_some_and(|&p| t <= p) {
+                    return Err(DeckError::invalid(
+                        list.span_of("Time Steps"),
+                        "Time Steps",
+                        "the times must be finite and increasing",
+                    ));
+                }
+                times.push(t);
+            }
+            if times.len() < 2 {
+                return Err(DeckError::invalid(
+                    list.span_of("Time Steps"),
+                    "Time Steps",
+                    "needs the start time and at least one more time",
+                ));
+            }
+            Ok(times)
+        }
+        (None, None) => Err(DeckError::MissingKey {
+            span: list.span.clone(),
+            key: "Number of Load Steps".into(),
+            list_path: list.path.clone(),
+        }),
+    }
+}
+
+fn positive_int(list: &ParamList, key: &str, default: i64) -> Result<u32, DeckError> {
+    let v = list.i64(key)?.unwrap_or(default);
+    if !(1..=u32::MAX as i64).contains(&v) {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!("must be a positive whole number, found {v}"),
+        ));
+    }
+    Ok(v as u32)
+}
+
+/// Reads a `QuasiStatic` list. Returns the parameters and notes for the user (Belos keys
+/// that the direct solve makes moot).
+pub fn quasi_static(
+    list: &ParamList,
+    t0: f64,
+    tf: f64,
+    switches: SolverSwitches,
+) -> Result<(QuasiStaticParams, Vec<String>), DeckError> {
+    list.check_keys(QUASI_STATIC_KEYS)?;
+    list.bool("Verbose")?;
+    let times = load_steps(list, t0, tf)?;
+    let tolerance = match (
+        list.positive_f64("Absolute Tolerance")?,
+        list.positive_f64("Relative Tolerance")?,
+    ) {
+        (Some(_), Some(_)) => {
+            return Err(DeckError::invalid(
+                list.span_of("Absolute Tolerance"),
+                "Absolute Tolerance",
+                "give either \"Relative Tolerance\" or \"Absolute Tolerance\", not both",
+            ));
+        }
+        (Some(a), None) => Tolerance::Absolute(a),
+        (None, r) => Tolerance::Relative(r.unwrap_or(1.0e-6)),
+    };
+    let mut notes = Vec::new();
+    list.choice(
+        "Belos Linear Solver",
+        "linear solver",
+        &["BlockCG", "BlockGMRES"],
+    )?;
+    list.positive_f64("Belos Relative Tolerance")?;
+    list.i64("Belos Maximum Iterations")?;
+    list.bool("Belos Print Status")?;
+    for key in &QUASI_STATIC_KEYS[7..11] {
+        if list.contains(key) {
+            notes.push(format!(
+                "{}: \"{key}\" is accepted but has no effect: the linear solves are a sparse \
+                 direct LU (conjugate gradients above {} unknowns)",
+                list.span_of(key),
+                systems::solver::sparse::DIRECT_LIMIT
+            ));
+        }
+    }
+    let adaptive = match list.sublist("Adaptive Load-Stepping")? {
+        None => None,
+        Some(a) => {
+            a.check_keys(ADAPTIVE_KEYS)?;
+            for key in &ADAPTIVE_KEYS[2..] {
+                if a.contains(key) {
+                    return Err(DeckError::unsupported(
+                        a.span_of(key),
+                        key,
+                        "not implemented; failed load steps are halved within the two limits",
+                    ));
+                }
+            }
+            let count = |key: &str| -> Result<u32, DeckError> {
+                let v = a.req_i64(key)?;
+                u32::try_from(v).map_err(|_| {
+                    DeckError::invalid(
+                        a.span_of(key),
+                        key,
+                        format!("must be a whole number ≥ 0, found {v}"),
+                    )
+                })
+            };
+            Some(AdaptiveLoadStepping {
+                max_in_one_step: count(ADAPTIVE_KEYS[0])?,
+                max_total: count(ADAPTIVE_KEYS[1])?,
+            })
+        }
+    };
+    Ok((
+        QuasiStaticParams {
+            times,
+            max_iterations: positive_int(list, "Maximum Solver Iterations", 10)?,
+            tolerance,
+            damped_scale: list
+                .positive_f64("Damped Newton Diagonal Scale Factor")?
+                .unwrap_or(1.0001),
+            damped_shift: list
+                .f64("Damped Newton Diagonal Shift Factor")?
+                .unwrap_or(1.0e-5),
+            disable_heuristics: switches.disable_heuristics,
+            initialize_predictor: switches.initialize_predictor,
+            adaptive,
+        },
+        notes,
+    ))
+}
+
+/// Reads an `Implicit` list.
+pub fn implicit(list: &ParamList, t0: f64, tf: f64) -> Result<ImplicitParams, DeckError> {
+    list.check_keys(IMPLICIT_KEYS)?;
+    list.bool("Verbose")?;
+    let dt = list.req_positive_f64("Fixed dt")?;
+    let steps = ((tf - t0) / dt).floor();
+    if !(dt.is_finite() && steps <= i32::MAX as f64) {
+        return Err(DeckError::invalid(
+            list.span_of("Fixed dt"),
+            "Fixed dt",
+            format!("gives {steps:e} steps to reach {tf}"),
+        ));
+    }
+    let beta = list.positive_f64("Beta")?.unwrap_or(0.25);
+    let gamma = list.positive_f64("Gamma")?.unwrap_or(0.5);
+    Ok(ImplicitParams {
+        initial_time: t0,
+        dt,
+        steps: steps as u64,
+        beta,
+        gamma,
+        tolerance: list.positive_f64("Absolute Tolerance")?.unwrap_or(1.0e-6),
+        max_iterations: positive_int(list, "Maximum Solver Iterations", 10)?,
+    })
+}

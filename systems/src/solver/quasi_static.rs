@@ -1,0 +1,416 @@
+//! `QuasiStatic`: load-stepped Newton–Raphson for static equilibrium f + b = 0 (Peridigm
+//! `src/core/Peridigm.cpp`, `executeQuasiStatic`, `computeQuasiStaticResidual`,
+//! `quasiStaticsLineSearch`, `quasiStaticsDampTangent`; spec §6.6).
+//!
+//! Load step k, t_{k−1} → t_k, Δt = t_k − t_{k−1}:
+//! 1. Δu = 0 except the prescribed increments; body force b(t_k); y = X + u + Δu, v = Δu/Δt.
+//! 2. R = (f + b)V with prescribed rows zeroed; the convergence measure is Peridigm's
+//!    ‖R‖₂ + 20‖R‖∞; a relative tolerance is scaled by the reaction ‖fV‖₂ on the prescribed
+//!    unknowns at that first state.
+//! 3. While the measure exceeds the tolerance and at most `Maximum Solver Iterations` times:
+//!    a direction p — the previous step's converged velocity times Δt on the first iteration
+//!    of every step after the first (no solve; "heuristics"), else the solution of
+//!    (−K)p = R with K the tangent, prescribed rows and columns replaced (spec §6.9) — then a
+//!    step length from Peridigm's line search, Δu += αp.
+//! 4. A measure under 100 × tolerance is accepted with a warning; above, the step fails.
+//!
+//! Differences from Peridigm: the linear solve is a sparse direct LU for up to
+//! `sparse::DIRECT_LIMIT` unknowns (Belos CG with relative tolerance 10⁻⁴ in Peridigm), so
+//! Newton converges in fewer iterations and the result is converged at least as tightly; a step
+//! that fails ends the run with an error naming the step, iteration and residual (Peridigm
+//! prints "Aborting analysis" and returns normally), unless `Adaptive Load-Stepping` halves it.
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::BondDamage;
+use components::point::Kinematics;
+
+use super::newton::{self, TangentCache};
+use super::sparse::{self, BlockMatrix};
+use crate::status::RunStatus;
+
+/// A relative or absolute convergence tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tolerance {
+    /// Multiplied by the reaction norm of each step.
+    Relative(f64),
+    /// Used as it is.
+    Absolute(f64),
+}
+
+/// `Adaptive Load-Stepping`: halve a failed step, within limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AdaptiveLoadStepping {
+    /// `Maximum load step reductions in one step`.
+    pub max_in_one_step: u32,
+    /// `Maximum total load step reductions`.
+    pub max_total: u32,
+}
+
+/// Settings of a `QuasiStatic` list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuasiStaticParams {
+    /// t₀, t₁, …, t_N.
+    pub times: Vec<f64>,
+    /// `Maximum Solver Iterations` (10).
+    pub max_iterations: u32,
+    /// `Relative Tolerance` (10⁻⁶) or `Absolute Tolerance`.
+    pub tolerance: Tolerance,
+    /// `Damped Newton Diagonal Scale Factor` s₁ (1.0001).
+    pub damped_scale: f64,
+    /// `Damped Newton Diagonal Shift Factor` s₂ (10⁻⁵).
+    pub damped_shift: f64,
+    /// Solver-level `Disable Heuristics`: no predictor, no line search, no damped retry.
+    pub disable_heuristics: bool,
+    /// Solver-level `Initialize Predictor From Previous Solver`.
+    pub initialize_predictor: bool,
+    /// Halving of failed steps, if asked for.
+    pub adaptive: Option<AdaptiveLoadStepping>,
+}
+
+/// One accepted load step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Load step number within this solver (1-based).
+    pub step: u64,
+    /// t_k.
+    pub time: f64,
+    /// Newton iterations done.
+    pub iterations: u32,
+    /// Final convergence measure ‖R‖₂ + 20‖R‖∞.
+    pub residual: f64,
+    /// The tolerance it was compared with.
+    pub tolerance: f64,
+}
+
+/// Why a quasi-static solve stopped.
+#[derive(Debug)]
+pub enum QuasiStaticError<E> {
+    /// A load step did not converge.
+    NotConverged {
+        /// Load step number (1-based).
+        step: u64,
+        /// t_k.
+        time: f64,
+        /// Iterations done.
+        iteration: u32,
+        /// Final measure.
+        residual: f64,
+        /// Tolerance.
+        tolerance: f64,
+        /// What else went wrong (a failed linear solve), if anything.
+        detail: Option<String>,
+    },
+    /// A force or condition became NaN or infinite (see [`RunStatus`]).
+    NonFinite,
+    /// The per-step callback failed (output).
+    Callback(E),
+}
+
+/// Peridigm's convergence measure ‖R‖₂ + 20‖R‖∞.
+pub fn measure(r: &[f64]) -> f64 {
+    sparse::norm2(r) + 20.0 * r.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+/// State carried between the load steps of one solver.
+struct Stepper<'a> {
+    params: &'a QuasiStaticParams,
+    prescribed: Vec<bool>,
+    cache: TangentCache,
+    predictor: Vec<DVec3>,
+    r: Vec<f64>,
+    on_warning: &'a mut dyn FnMut(String),
+}
+
+/// The result of one attempted step.
+enum Attempt {
+    Converged(StepReport),
+    Failed {
+        iteration: u32,
+        residual: f64,
+        tolerance: f64,
+        detail: Option<String>,
+    },
+}
+
+impl Stepper<'_> {
+    fn norm_at(&mut self, world: &mut World, du: &[DVec3], dt: f64) -> f64 {
+        newton::evaluate_at(world, du, dt);
+        newton::residual(world, &self.prescribed, &mut self.r);
+        let m = measure(&self.r);
+        if m.is_finite() { m } else { f64::INFINITY }
+    }
+
+    /// Peridigm's `quasiStaticsLineSearch` (spec §6.6): leaves the world evaluated at
+    /// neither trial; the caller re-evaluates at the chosen length.
+    fn line_search(
+        &mut self,
+        world: &mut World,
+        du: &[DVec3],
+        p: &[f64],
+        dt: f64,
+        norm0: f64,
+    ) -> f64 {
+        if norm0 == 0.0 {
+            return 0.0;
+        }
+        let trial = |s: &mut Self, world: &mut World, alpha: f64| {
+            let mut d = du.to_vec();
+            newton::add_scaled(&mut d, p, alpha);
+            s.norm_at(world, &d, dt)
+        };
+        // Secant estimate of the zero of p·R(Δu + αp).
+        let eps = 1.0e-4;
+        newton::evaluate_at(world, du, dt);
+        newton::residual(world, &self.prescribed, &mut self.r);
+        let s0 = sparse::dot(p, &self.r);
+        let _ = trial(self, world, eps);
+        let s1 = sparse::dot(p, &self.r);
+        let mut candidates = Vec::with_capacity(8);
+        let secant = -eps * s0 / (s1 - s0);
+        if secant.is_finite() && secant > -0.1 && secant < 10.0 {
+            candidates.push(secant);
+        }
+        candidates.extend_from_slice(&[0.1, 0.2, 0.3, 0.5, 0.75, 1.0]);
+        let mut best = (f64::INFINITY, 1.0);
+        let mut tried: Vec<(f64, f64)> = Vec::new();
+        for &a in &candidates {
+            let n = trial(self, world, a);
+            tried.push((a, n));
+            if n < best.0 {
+                best = (n, a);
+            }
+        }
+        if best.0 < 0.98 * norm0 {
+            return best.1;
+        }
+        let mut second: Vec<f64> = (1..=25).map(|k| 0.002 * k as f64).collect();
+        second.extend((6..=20).map(|k| 0.01 * k as f64));
+        second.extend([0.25, 0.30, 0.35, 0.40, 0.45, 0.50]);
+        second.extend([0.75, 1.0, 1.5, 2.0, 5.0, 10.0]);
+        for &a in &second {
+            let n = trial(self, world, a);
+            tried.push((a, n));
+            if n < best.0 {
+                best = (n, a);
+            }
+        }
+        if best.0 < 0.9999 * norm0 {
+            return best.1;
+        }
+        // Nothing reduces the residual: take the length whose increase is closest to +10 %.
+        tried
+            .iter()
+            .filter(|(_, n)| n.is_finite())
+            .min_by(|x, y| {
+                let dx = (x.1 / norm0 - 1.1).abs();
+                let dy = (y.1 / norm0 - 1.1).abs();
+                dx.total_cmp(&dy)
+            })
+            .map_or(1.0, |&(a, _)| a)
+    }
+
+    /// Solves (−K)p = R, damping the diagonal first if `damped`.
+    fn direction(
+        &mut self,
+        world: &mut World,
+        dt: f64,
+        damped: bool,
+    ) -> Result<Vec<f64>, sparse::LinearSolveError> {
+        let mut k = self.cache.assemble(world, dt);
+        k.apply_kinematic_bcs(&self.prescribed);
+        k.scale(-1.0);
+        if damped {
+            self.damp(&mut k);
+        }
+        sparse::solve(&k, &self.r, 1.0e-10)
+    }
+
+    /// diag ← s₁ diag + s₂ ‖s₁ diag‖∞ (`quasiStaticsDampTangent`).
+    fn damp(&self, k: &mut BlockMatrix) {
+        let d = k.diagonal();
+        let s1 = self.params.damped_scale;
+        let inf = d.iter().fold(0.0_f64, |m, v| m.max((s1 * v).abs()));
+        let add: Vec<f64> = d
+            .iter()
+            .map(|v| (s1 - 1.0) * v + self.params.damped_shift * inf)
+            .collect();
+        k.add_to_diagonal(&add);
+    }
+
+    /// One load step t_prev → t (step number `step`); on success u and the predictor are
+    /// updated (the caller outputs and accepts the state).
+    fn attempt(&mut self, world: &mut World, step: u64, t: f64, t_prev: f64) -> Attempt {
+        let dt = t - t_prev;
+        newton::set_time(world, t, t_prev, step);
+        let mut du = newton::prescribed_increments(world, t, t_prev);
+        newton::apply_body_force(world, t);
+        let mut norm = self.norm_at(world, &du, dt);
+        let tolerance = match self.params.tolerance {
+            Tolerance::Absolute(tol) => tol,
+            Tolerance::Relative(tol) => tol * newton::reaction_norm(world, &self.prescribed),
+        };
+        let use_predictor = (step > 1 || self.params.initialize_predictor)
+            && !self.params.disable_heuristics;
+        let mut iteration = 1;
+        let mut detail = None;
+        while norm > tolerance && iteration <= self.params.max_iterations {
+            let p: Vec<f64> = if iteration == 1 && use_predictor {
+                let mut p = Vec::with_capacity(self.r.len());
+                for (i, v) in self.predictor.iter().enumerate() {
+                    for c in 0..3 {
+                        p.push(if self.prescribed[3 * i + c] { 0.0 } else { v[c] * dt });
+                    }
+                }
+                p
+            } else {
+                // Damped Newton only after 50 iterations, or as the retry of a failed solve.
+                let damped = iteration > 50;
+                match self.direction(world, dt, damped) {
+                    Ok(p) => p,
+                    Err(e) if !self.params.disable_heuristics && !damped => {
+                        newton::evaluate_at(world, &du, dt);
+                        newton::residual(world, &self.prescribed, &mut self.r);
+                        match self.direction(world, dt, true) {
+                            Ok(p) => p,
+                            Err(e2) => {
+                                detail = Some(format!("{e}; damped retry: {e2}"));
+                                norm = 1.0e50;
+                                break;
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        detail = Some(e.to_string());
+                        norm = 1.0e50;
+                        break;
+                    }
+                }
+            };
+            let alpha = if self.params.disable_heuristics {
+                1.0
+            } else {
+                self.line_search(world, &du, &p, dt, norm)
+            };
+            newton::add_scaled(&mut du, &p, alpha);
+            norm = self.norm_at(world, &du, dt);
+            iteration += 1;
+        }
+        let iterations = iteration - 1;
+        if norm > tolerance {
+            if norm < 100.0 * tolerance {
+                (self.on_warning)(format!(
+                    "load step {step} (t = {t:e}): residual {norm:e} above the tolerance \
+                     {tolerance:e} after {iterations} iterations, but within 100 × tolerance: \
+                     accepted"
+                ));
+            } else {
+                return Attempt::Failed {
+                    iteration: iterations,
+                    residual: norm,
+                    tolerance,
+                    detail,
+                };
+            }
+        }
+        // Accept: u += Δu, y = X + u, predictor = v = Δu/Δt.
+        let mut kin = world.resource_mut::<Kinematics>();
+        for (i, d) in du.iter().enumerate() {
+            kin.displacement[i] += *d;
+            self.predictor[i] = if dt > 0.0 { *d / dt } else { DVec3::ZERO };
+        }
+        Attempt::Converged(StepReport {
+            step,
+            time: t,
+            iterations,
+            residual: norm,
+            tolerance,
+        })
+    }
+}
+
+/// Runs the load steps of `params` on `world`, calling `on_step` after every accepted step
+/// (before the state N ← NP1 swap, as Peridigm writes output there) and `on_warning` with
+/// messages for the user.
+///
+/// # Errors
+/// A step that does not converge (after halving, with adaptive load stepping), a non-finite
+/// force, or an error from `on_step`.
+pub fn run<E>(
+    world: &mut World,
+    params: &QuasiStaticParams,
+    on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
+    on_warning: &mut dyn FnMut(String),
+) -> Result<u64, QuasiStaticError<E>> {
+    let n = world.resource::<components::point::PointData>().len();
+    let predictor = if params.initialize_predictor {
+        world.resource::<Kinematics>().velocity.clone()
+    } else {
+        vec![DVec3::ZERO; n]
+    };
+    let mut s = Stepper {
+        params,
+        prescribed: newton::prescribed_mask(world),
+        cache: TangentCache::new(world),
+        predictor,
+        r: Vec::with_capacity(3 * n),
+        on_warning,
+    };
+    let mut times: std::collections::VecDeque<f64> = params.times.iter().copied().collect();
+    let Some(mut t_prev) = times.pop_front() else {
+        return Ok(0);
+    };
+    let mut step = 0;
+    let (mut reductions_total, mut reductions_here) = (0, 0);
+    while let Some(&t) = times.front() {
+        let number = step + 1;
+        match s.attempt(world, number, t, t_prev) {
+            Attempt::Converged(report) => {
+                if !newton::forces_finite(world)
+                    || world.resource::<RunStatus>().bad_condition.is_some()
+                {
+                    return Err(QuasiStaticError::NonFinite);
+                }
+                on_step(world, &report).map_err(QuasiStaticError::Callback)?;
+                world.resource_mut::<BondDamage>().accept_step();
+                times.pop_front();
+                t_prev = t;
+                step = number;
+                reductions_here = 0;
+            }
+            Attempt::Failed {
+                iteration,
+                residual,
+                tolerance,
+                detail,
+            } => {
+                if world.resource::<RunStatus>().bad_condition.is_some() {
+                    return Err(QuasiStaticError::NonFinite);
+                }
+                if let Some(a) = params.adaptive
+                    && reductions_here < a.max_in_one_step
+                    && reductions_total < a.max_total
+                {
+                    reductions_here += 1;
+                    reductions_total += 1;
+                    let mid = t_prev + 0.5 * (t - t_prev);
+                    (s.on_warning)(format!(
+                        "load step {number} (t = {t:e}) did not converge (residual {residual:e}, \
+                         tolerance {tolerance:e}); halving it: next step to t = {mid:e}"
+                    ));
+                    times.push_front(mid);
+                    continue;
+                }
+                return Err(QuasiStaticError::NotConverged {
+                    step: number,
+                    time: t,
+                    iteration,
+                    residual,
+                    tolerance,
+                    detail,
+                });
+            }
+        }
+    }
+    // Leave the world at the accepted state: y = X + u, forces evaluated there.
+    Ok(step)
+}

@@ -1,0 +1,594 @@
+//! Sparse tangent matrices in 3×3-block CSR form and the linear solves of the implicit solvers.
+//!
+//! Row point i holds the 3×3 blocks K_ip for the points p it couples to (sorted ascending); the
+//! degree of freedom (i, d) is the scalar unknown 3i + d. The pattern comes from the bond
+//! families (see `tangent`), so it is fixed for a run and shared between assemblies.
+//!
+//! Linear solves: a sparse direct LU with an AMD fill-reducing ordering from the `rsparse` crate
+//! (a port of Davis' CSparse) up to [`DIRECT_LIMIT`] unknowns, and above that conjugate gradients
+//! with a block-Jacobi (3×3) preconditioner, which suits the symmetric positive definite −K of
+//! a stable elastic body. No dense matrices are formed.
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+/// Largest number of unknowns solved with the direct LU.
+pub const DIRECT_LIMIT: usize = 30_000;
+
+/// The coupled points of every row point, in CSR form.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BlockPattern {
+    /// `offsets[i]..offsets[i+1]` index `cols` for row point i.
+    pub offsets: Vec<usize>,
+    /// Column point of each block, ascending within a row.
+    pub cols: Vec<u32>,
+}
+
+impl BlockPattern {
+    /// Number of row points.
+    pub fn n_points(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Number of 3×3 blocks.
+    pub fn n_blocks(&self) -> usize {
+        self.cols.len()
+    }
+
+    /// Index into the block arrays of block (i, p), if it is in the pattern.
+    #[inline]
+    pub fn find(&self, i: usize, p: usize) -> Option<usize> {
+        let row = &self.cols[self.offsets[i]..self.offsets[i + 1]];
+        row.binary_search(&(p as u32))
+            .ok()
+            .map(|k| self.offsets[i] + k)
+    }
+}
+
+/// A 3N × 3N matrix of 3×3 blocks (row-major within a block) on a [`BlockPattern`].
+#[derive(Debug, Clone)]
+pub struct BlockMatrix {
+    /// The shared pattern.
+    pub pattern: Arc<BlockPattern>,
+    /// One row-major 3×3 block per pattern entry.
+    pub values: Vec<[f64; 9]>,
+}
+
+impl BlockMatrix {
+    /// The zero matrix on `pattern`.
+    pub fn zeros(pattern: Arc<BlockPattern>) -> Self {
+        let n = pattern.n_blocks();
+        BlockMatrix {
+            pattern,
+            values: vec![[0.0; 9]; n],
+        }
+    }
+
+    /// Number of scalar rows (3N).
+    pub fn dim(&self) -> usize {
+        3 * self.pattern.n_points()
+    }
+
+    /// Entry (r, c) of the scalar matrix (0 outside the pattern).
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        match self.pattern.find(r / 3, c / 3) {
+            Some(k) => self.values[k][3 * (r % 3) + c % 3],
+            None => 0.0,
+        }
+    }
+
+    /// y = A x, each row summed in column order (independent of the thread count).
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let p = &*self.pattern;
+        y.par_chunks_mut(3)
+            .with_min_len(256)
+            .enumerate()
+            .for_each(|(i, yi)| {
+                let mut s = [0.0; 3];
+                for k in p.offsets[i]..p.offsets[i + 1] {
+                    let c = 3 * p.cols[k] as usize;
+                    let b = &self.values[k];
+                    for (d, sd) in s.iter_mut().enumerate() {
+                        *sd += b[3 * d] * x[c] + b[3 * d + 1] * x[c + 1] + b[3 * d + 2] * x[c + 2];
+                    }
+                }
+                yi.copy_from_slice(&s);
+            });
+    }
+
+    /// The scalar diagonal.
+    pub fn diagonal(&self) -> Vec<f64> {
+        let p = &*self.pattern;
+        let mut d = vec![0.0; self.dim()];
+        for i in 0..p.n_points() {
+            if let Some(k) = p.find(i, i) {
+                for c in 0..3 {
+                    d[3 * i + c] = self.values[k][4 * c];
+                }
+            }
+        }
+        d
+    }
+
+    /// Every entry multiplied by `s`.
+    pub fn scale(&mut self, s: f64) {
+        for b in &mut self.values {
+            for v in b {
+                *v *= s;
+            }
+        }
+    }
+
+    /// Adds `s` to every diagonal entry.
+    pub fn add_to_diagonal(&mut self, s: &[f64]) {
+        let p = Arc::clone(&self.pattern);
+        for i in 0..p.n_points() {
+            if let Some(k) = p.find(i, i) {
+                for c in 0..3 {
+                    self.values[k][4 * c] += s[3 * i + c];
+                }
+            }
+        }
+    }
+
+    /// Kinematic boundary conditions (Peridigm
+    /// `applyKinematicBC_InsertZerosAndSetDiagonal`, spec §6.9): the rows and columns of the
+    /// prescribed unknowns are zeroed and their diagonal set to −(1/3N) Σ_k |K_kk|, the
+    /// negated mean absolute diagonal taken before zeroing.
+    pub fn apply_kinematic_bcs(&mut self, prescribed: &[bool]) {
+        let diag = self.diagonal();
+        let n = diag.len().max(1);
+        let mean = diag.iter().map(|v| v.abs()).sum::<f64>() / n as f64;
+        let p = Arc::clone(&self.pattern);
+        for i in 0..p.n_points() {
+            for k in p.offsets[i]..p.offsets[i + 1] {
+                let j = p.cols[k] as usize;
+                let b = &mut self.values[k];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        if prescribed[3 * i + r] || prescribed[3 * j + c] {
+                            b[3 * r + c] = if i == j && r == c { -mean } else { 0.0 };
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The scalar matrix in compressed-column form for `rsparse` (entries of exact zero kept,
+    /// so the symbolic pattern is that of the bond families).
+    fn to_csc(&self) -> rsparse::data::Sprs<f64> {
+        // Row-major blocks of row point i, column point p: the scalar column 3p + c holds the
+        // entries (3i + r, 3p + c). Build by columns from the transposed pattern.
+        let p = &*self.pattern;
+        let n = self.dim();
+        let mut col_count = vec![0usize; n];
+        for &c in &p.cols {
+            for d in 0..3 {
+                col_count[3 * c as usize + d] += 3;
+            }
+        }
+        let mut colp = vec![0isize; n + 1];
+        for c in 0..n {
+            colp[c + 1] = colp[c] + col_count[c] as isize;
+        }
+        let nnz = colp[n] as usize;
+        let mut next: Vec<usize> = colp[..n].iter().map(|&v| v as usize).collect();
+        let mut rows = vec![0usize; nnz];
+        let mut vals = vec![0.0; nnz];
+        for i in 0..p.n_points() {
+            for k in p.offsets[i]..p.offsets[i + 1] {
+                let cp = 3 * p.cols[k] as usize;
+                for c in 0..3 {
+                    for r in 0..3 {
+                        let at = next[cp + c];
+                        rows[at] = 3 * i + r;
+                        vals[at] = self.values[k][3 * r + c];
+                        next[cp + c] += 1;
+                    }
+                }
+            }
+        }
+        rsparse::data::Sprs {
+            nzmax: nnz,
+            m: n,
+            n,
+            p: colp,
+            i: rows,
+            x: vals,
+        }
+    }
+}
+
+/// Why a linear solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinearSolveError {
+    /// The LU factorisation met a zero pivot.
+    #[error("the tangent matrix is singular (LU factorisation failed: {0})")]
+    Singular(String),
+    /// CG did not reach its tolerance.
+    #[error(
+        "conjugate gradients did not converge in {iterations} iterations (relative residual {residual:e})"
+    )]
+    NotConverged {
+        /// Iterations done.
+        iterations: usize,
+        /// ‖r‖/‖b‖ reached.
+        residual: f64,
+    },
+    /// A value became NaN or infinite.
+    #[error("the linear solve produced a non-finite value")]
+    NonFinite,
+}
+
+/// Solves A x = b: direct LU up to [`DIRECT_LIMIT`] unknowns, else block-Jacobi CG to
+/// relative residual `cg_tolerance`.
+pub fn solve(a: &BlockMatrix, b: &[f64], cg_tolerance: f64) -> Result<Vec<f64>, LinearSolveError> {
+    if a.dim() <= DIRECT_LIMIT {
+        solve_direct(a, b)
+    } else {
+        let pre = BlockJacobi::new(a);
+        let mut x = vec![0.0; b.len()];
+        conjugate_gradient(
+            |v, out| a.mul_vec(v, out),
+            |r, z| pre.apply(r, z),
+            b,
+            &mut x,
+            cg_tolerance,
+            10 * b.len().max(10),
+        )?;
+        Ok(x)
+    }
+}
+
+/// Sparse LU with partial pivoting and an AMD ordering of A + Aᵀ (`rsparse::lusol`).
+pub fn solve_direct(a: &BlockMatrix, b: &[f64]) -> Result<Vec<f64>, LinearSolveError> {
+    let csc = a.to_csc();
+    let mut x = b.to_vec();
+    rsparse::lusol(&csc, &mut x, 1, 1.0)
+        .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(LinearSolveError::Singular("a zero pivot".into()))
+    }
+}
+
+/// The inverses of the 3×3 diagonal blocks (identity where a block is singular).
+#[derive(Debug, Clone)]
+pub struct BlockJacobi {
+    inv: Vec<[f64; 9]>,
+}
+
+impl BlockJacobi {
+    /// Inverts the diagonal blocks of `a`.
+    pub fn new(a: &BlockMatrix) -> Self {
+        let p = &*a.pattern;
+        let inv = (0..p.n_points())
+            .map(|i| {
+                p.find(i, i)
+                    .and_then(|k| invert3(&a.values[k]))
+                    .unwrap_or([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
+            })
+            .collect();
+        BlockJacobi { inv }
+    }
+
+    /// z = M⁻¹ r.
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        for (i, m) in self.inv.iter().enumerate() {
+            let (a, b, c) = (r[3 * i], r[3 * i + 1], r[3 * i + 2]);
+            z[3 * i] = m[0] * a + m[1] * b + m[2] * c;
+            z[3 * i + 1] = m[3] * a + m[4] * b + m[5] * c;
+            z[3 * i + 2] = m[6] * a + m[7] * b + m[8] * c;
+        }
+    }
+}
+
+/// The inverse of a row-major 3×3 matrix, `None` if it is singular.
+pub fn invert3(m: &[f64; 9]) -> Option<[f64; 9]> {
+    let c00 = m[4] * m[8] - m[5] * m[7];
+    let c01 = m[5] * m[6] - m[3] * m[8];
+    let c02 = m[3] * m[7] - m[4] * m[6];
+    let det = m[0] * c00 + m[1] * c01 + m[2] * c02;
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let s = 1.0 / det;
+    Some([
+        c00 * s,
+        (m[2] * m[7] - m[1] * m[8]) * s,
+        (m[1] * m[5] - m[2] * m[4]) * s,
+        c01 * s,
+        (m[0] * m[8] - m[2] * m[6]) * s,
+        (m[2] * m[3] - m[0] * m[5]) * s,
+        c02 * s,
+        (m[1] * m[6] - m[0] * m[7]) * s,
+        (m[0] * m[4] - m[1] * m[3]) * s,
+    ])
+}
+
+/// Dot product in index order.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Euclidean norm.
+pub fn norm2(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Preconditioned conjugate gradients (Hestenes–Stiefel) from the initial `x`, stopping when
+/// ‖r‖ ≤ `tolerance` ‖b‖. Returns the iterations done.
+pub fn conjugate_gradient(
+    mul: impl Fn(&[f64], &mut [f64]),
+    precondition: impl Fn(&[f64], &mut [f64]),
+    b: &[f64],
+    x: &mut [f64],
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<usize, LinearSolveError> {
+    let n = b.len();
+    let b_norm = norm2(b);
+    if b_norm == 0.0 {
+        x.fill(0.0);
+        return Ok(0);
+    }
+    let mut r = vec![0.0; n];
+    mul(x, &mut r);
+    for (ri, bi) in r.iter_mut().zip(b) {
+        *ri = bi - *ri;
+    }
+    let mut z = vec![0.0; n];
+    precondition(&r, &mut z);
+    let mut p = z.clone();
+    let mut q = vec![0.0; n];
+    let mut rz = dot(&r, &z);
+    for it in 0..max_iterations {
+        let rn = norm2(&r);
+        if !rn.is_finite() {
+            return Err(LinearSolveError::NonFinite);
+        }
+        if rn <= tolerance * b_norm {
+            return Ok(it);
+        }
+        mul(&p, &mut q);
+        let pq = dot(&p, &q);
+        if pq == 0.0 || !pq.is_finite() {
+            return Err(LinearSolveError::NotConverged {
+                iterations: it,
+                residual: rn / b_norm,
+            });
+        }
+        let alpha = rz / pq;
+        for k in 0..n {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * q[k];
+        }
+        precondition(&r, &mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for k in 0..n {
+            p[k] = z[k] + beta * p[k];
+        }
+    }
+    let rn = norm2(&r);
+    if rn <= tolerance * b_norm {
+        Ok(max_iterations)
+    } else {
+        Err(LinearSolveError::NotConverged {
+            iterations: max_iterations,
+            residual: rn / b_norm,
+        })
+    }
+}
+
+/// Restarted GMRES(m) with right preconditioning from the initial `x`, stopping when the
+/// residual estimate falls to `tolerance` ‖b‖ (the inexact Newton solves of `NOXQuasiStatic`,
+/// whose AztecOO default is GMRES with relative tolerance 10⁻⁴). Returns the iterations done.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "operator, preconditioner and stopping rule are all explicit"
+)]
+pub fn gmres(
+    mul: &mut dyn FnMut(&[f64], &mut [f64]),
+    precondition: &dyn Fn(&[f64], &mut [f64]),
+    b: &[f64],
+    x: &mut [f64],
+    tolerance: f64,
+    restart: usize,
+    max_iterations: usize,
+    work: &mut Vec<f64>,
+) -> Result<usize, LinearSolveError> {
+    let n = b.len();
+    let b_norm = norm2(b);
+    if b_norm == 0.0 {
+        x.fill(0.0);
+        return Ok(0);
+    }
+    let m = restart.max(1);
+    let mut total = 0;
+    let mut tmp = vec![0.0; n];
+    let mut z = vec![0.0; n];
+    loop {
+        // r = b − A x
+        mul(x, &mut tmp);
+        let r: Vec<f64> = b.iter().zip(&tmp).map(|(bi, ai)| bi - ai).collect();
+        let beta = norm2(&r);
+        if !beta.is_finite() {
+            return Err(LinearSolveError::NonFinite);
+        }
+        if beta <= tolerance * b_norm {
+            return Ok(total);
+        }
+        if total >= max_iterations {
+            return Err(LinearSolveError::NotConverged {
+                iterations: total,
+                residual: beta / b_norm,
+            });
+        }
+        work.clear();
+        work.extend(r.iter().map(|v| v / beta));
+        let mut h = vec![vec![0.0; m]; m + 1];
+        let (mut cs, mut sn) = (vec![0.0; m], vec![0.0; m]);
+        let mut g = vec![0.0; m + 1];
+        g[0] = beta;
+        let mut k_done = 0;
+        for k in 0..m {
+            precondition(&work[k * n..(k + 1) * n], &mut z);
+            mul(&z, &mut tmp);
+            // Modified Gram–Schmidt.
+            for j in 0..=k {
+                let v = &work[j * n..(j + 1) * n];
+                let hj = dot(&tmp, v);
+                h[j][k] = hj;
+                for (t, vi) in tmp.iter_mut().zip(v) {
+                    *t -= hj * vi;
+                }
+            }
+            let hn = norm2(&tmp);
+            h[k + 1][k] = hn;
+            for j in 0..k {
+                let t = cs[j] * h[j][k] + sn[j] * h[j + 1][k];
+                h[j + 1][k] = -sn[j] * h[j][k] + cs[j] * h[j + 1][k];
+                h[j][k] = t;
+            }
+            let d = (h[k][k] * h[k][k] + h[k + 1][k] * h[k + 1][k]).sqrt();
+            if d == 0.0 {
+                k_done = k;
+                break;
+            }
+            cs[k] = h[k][k] / d;
+            sn[k] = h[k + 1][k] / d;
+            h[k][k] = d;
+            h[k + 1][k] = 0.0;
+            g[k + 1] = -sn[k] * g[k];
+            g[k] *= cs[k];
+            total += 1;
+            k_done = k + 1;
+            let converged = g[k + 1].abs() <= tolerance * b_norm;
+            if converged || hn == 0.0 || total >= max_iterations {
+                break;
+            }
+            work.extend(tmp.iter().map(|v| v / hn));
+        }
+        // Back substitution for y, then x += M⁻¹ V y.
+        let mut y = vec![0.0; k_done];
+        for i in (0..k_done).rev() {
+            let mut s = g[i];
+            for j in i + 1..k_done {
+                s -= h[i][j] * y[j];
+            }
+            y[i] = s / h[i][i];
+        }
+        tmp.fill(0.0);
+        for (j, yj) in y.iter().enumerate() {
+            for (t, v) in tmp.iter_mut().zip(&work[j * n..(j + 1) * n]) {
+                *t += yj * v;
+            }
+        }
+        precondition(&tmp, &mut z);
+        for (xi, zi) in x.iter_mut().zip(&z) {
+            *xi += zi;
+        }
+        if k_done == 0 {
+            return Err(LinearSolveError::NotConverged {
+                iterations: total,
+                residual: 1.0,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1-D chain of `n` points coupled to their neighbours, isotropic in each block.
+    fn chain(n: usize) -> BlockMatrix {
+        let mut offsets = vec![0];
+        let mut cols = Vec::new();
+        for i in 0..n {
+            for p in i.saturating_sub(1)..(i + 2).min(n) {
+                cols.push(p as u32);
+            }
+            offsets.push(cols.len());
+        }
+        let pattern = Arc::new(BlockPattern { offsets, cols });
+        let mut a = BlockMatrix::zeros(Arc::clone(&pattern));
+        for i in 0..n {
+            for k in pattern.offsets[i]..pattern.offsets[i + 1] {
+                let v = if pattern.cols[k] as usize == i { 4.0 } else { -1.0 };
+                a.values[k] = [v, 0.1, 0.0, 0.1, v, 0.0, 0.0, 0.0, v];
+            }
+        }
+        a
+    }
+
+    fn residual(a: &BlockMatrix, x: &[f64], b: &[f64]) -> f64 {
+        let mut ax = vec![0.0; b.len()];
+        a.mul_vec(x, &mut ax);
+        ax.iter().zip(b).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn direct_cg_and_gmres_solve_the_same_system() {
+        let a = chain(20);
+        let b: Vec<f64> = (0..60).map(|k| (k as f64 * 0.37).sin()).collect();
+        let x = solve_direct(&a, &b).unwrap();
+        assert!(residual(&a, &x, &b) < 1e-12);
+        let pre = BlockJacobi::new(&a);
+        let mut y = vec![0.0; 60];
+        conjugate_gradient(
+            |v, o| a.mul_vec(v, o),
+            |r, z| pre.apply(r, z),
+            &b,
+            &mut y,
+            1e-13,
+            500,
+        )
+        .unwrap();
+        assert!(residual(&a, &y, &b) < 1e-11);
+        let mut w = vec![0.0; 60];
+        let mut work = Vec::new();
+        gmres(
+            &mut |v, o| a.mul_vec(v, o),
+            &|r, z| pre.apply(r, z),
+            &b,
+            &mut w,
+            1e-13,
+            7,
+            500,
+            &mut work,
+        )
+        .unwrap();
+        assert!(residual(&a, &w, &b) < 1e-11);
+    }
+
+    #[test]
+    fn kinematic_bcs_zero_rows_and_columns_and_set_the_mean_diagonal() {
+        let mut a = chain(3);
+        let mut fixed = vec![false; 9];
+        fixed[4] = true;
+        a.apply_kinematic_bcs(&fixed);
+        assert_eq!(a.get(4, 4), -4.0);
+        assert_eq!(a.get(4, 3), 0.0);
+        assert_eq!(a.get(3, 4), 0.0);
+        assert_eq!(a.get(1, 4), 0.0);
+        assert_eq!(a.get(0, 1), 0.1);
+    }
+
+    #[test]
+    fn invert3_inverts() {
+        let m = [2.0, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 4.0];
+        let inv = invert3(&m).unwrap();
+        for r in 0..3 {
+            for c in 0..3 {
+                let v: f64 = (0..3).map(|k| m[3 * r + k] * inv[3 * k + c]).sum();
+                assert!((v - if r == c { 1.0 } else { 0.0 }).abs() < 1e-14);
+            }
+        }
+        assert!(invert3(&[0.0; 9]).is_none());
+    }
+}

@@ -1,0 +1,474 @@
+//! The tangent stiffness K = ∂(f V)/∂y of the internal force (spec §6.9): its sparsity from the
+//! bond families, the analytic tangent of `Elastic` and `Elastic Bond Based`, and a
+//! finite-difference tangent for any material, probed with graph colouring.
+//!
+//! Every material writes the scalar force state t_b of each bond b = (o → j) it owns, and the
+//! bond adds g_b V_j to f_o and −g_b V_o to f_j with g_b = t_b M_b (M the unit vector from y_o
+//! to y_j; see `material`). For an ordinary state-based model g_b depends only on the owner's
+//! family S_o = {o} ∪ H_o, so K is the sum over owners of dense blocks on S_o: row r couples
+//! to S_r and to S_o of every o with r ∈ H_o (two hops). A bond-based model's g_b depends on
+//! y_o and y_j only, so its rows couple to one hop.
+//!
+//! **Finite differences with colouring.** Peridigm builds a one-point problem per point and
+//! perturbs each of its degrees of freedom in turn (`Material::computeJacobian`). Here columns
+//! p and q get different colours whenever some family S_o holds both, i.e. whenever q is in
+//! row p's pattern (a distance-2 colouring of the owner–family graph). Perturbing every point
+//! of one colour at once changes each g_b through exactly one perturbed point, so one pair of
+//! whole-model force evaluations (±ε, central differences as Peridigm) gives one column of
+//! every owner's block: 6 × (number of colours) evaluations in all instead of 6N.
+//!
+//! Every row is assembled by one task in a fixed order (a gather over the bonds that touch
+//! the row point), so the matrix does not depend on the thread count.
+use std::sync::Arc;
+
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily, BondForces, NO_REVERSE};
+use components::point::{Kinematics, PointData};
+
+use super::sparse::{BlockMatrix, BlockPattern};
+use crate::influence::BondInfluence;
+use crate::material::elastic::LpsState;
+use crate::material::{BlockMaterials, MaterialModel};
+use crate::par;
+use crate::schedule::InternalForceProbe;
+
+/// Whether the model's bond forces depend on the owner's whole family (state-based) or only on
+/// the two ends of the bond (bond-based). Unknown models count as state-based.
+fn couples_family(model: &MaterialModel) -> bool {
+    !matches!(model, MaterialModel::ElasticBondBased(_))
+}
+
+/// The bonds b = (o → r) held by other points o that act on point r: the reverse copies of
+/// r's own bonds and r's incoming-only bonds, with their owners.
+fn incoming_bonds(bonds: &BondFamily, r: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+    bonds
+        .range(r)
+        .filter_map(move |b| {
+            let rev = bonds.reverse[b];
+            (rev != NO_REVERSE).then(|| (rev as usize, bonds.neighbors[b] as usize))
+        })
+        .chain(
+            bonds
+                .incoming(r)
+                .iter()
+                .map(move |&b| (b as usize, bonds.owner(b as usize))),
+        )
+}
+
+/// The block sparsity of K (see module docs). `state_based(o)` says whether owner o's bond
+/// forces couple its whole family.
+pub fn pattern(bonds: &BondFamily, state_based: impl Fn(usize) -> bool) -> BlockPattern {
+    let n = bonds.n_points();
+    let mut offsets = Vec::with_capacity(n + 1);
+    offsets.push(0);
+    let mut cols: Vec<u32> = Vec::new();
+    let mut row: Vec<u32> = Vec::new();
+    let family = |o: usize, row: &mut Vec<u32>| {
+        row.push(o as u32);
+        row.extend(bonds.neighbors[bonds.range(o)].iter().copied());
+    };
+    for r in 0..n {
+        row.clear();
+        family(r, &mut row);
+        for (_, o) in incoming_bonds(bonds, r) {
+            if state_based(o) {
+                family(o, &mut row);
+            } else {
+                row.push(o as u32);
+            }
+        }
+        row.sort_unstable();
+        row.dedup();
+        cols.extend_from_slice(&row);
+        offsets.push(cols.len());
+    }
+    BlockPattern { offsets, cols }
+}
+
+/// The pattern of the world's bond families and materials.
+pub fn pattern_of(world: &World) -> BlockPattern {
+    let points = world.resource::<PointData>();
+    let mats = world.resource::<BlockMaterials>();
+    pattern(world.resource::<BondFamily>(), |o| {
+        couples_family(&mats.0[points.block[o] as usize])
+    })
+}
+
+/// A greedy distance-2 colouring: colour[p] is the smallest colour that no column of row p's
+/// pattern already has. Returns the colours and their number.
+pub fn colouring(pattern: &BlockPattern) -> (Vec<u32>, usize) {
+    let n = pattern.n_points();
+    let mut colour = vec![u32::MAX; n];
+    let mut used: Vec<usize> = Vec::new();
+    let mut count = 0;
+    for p in 0..n {
+        let row = &pattern.cols[pattern.offsets[p]..pattern.offsets[p + 1]];
+        for &q in row {
+            let c = colour[q as usize];
+            if c != u32::MAX {
+                if used.len() <= c as usize {
+                    used.resize(c as usize + 1, usize::MAX);
+                }
+                used[c as usize] = p;
+            }
+        }
+        let c = (0..).find(|&c| used.get(c).is_none_or(|&m| m != p)).unwrap_or(0);
+        colour[p] = c as u32;
+        count = count.max(c + 1);
+    }
+    (colour, count)
+}
+
+/// Whether [`assemble_analytic`] covers every material of the world.
+pub fn analytic_available(world: &World) -> bool {
+    world.resource::<BlockMaterials>().0.iter().all(|m| {
+        matches!(
+            m,
+            MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_)
+        )
+    })
+}
+
+fn outer(a: DVec3, b: DVec3, s: f64) -> [f64; 9] {
+    [
+        s * a.x * b.x,
+        s * a.x * b.y,
+        s * a.x * b.z,
+        s * a.y * b.x,
+        s * a.y * b.y,
+        s * a.y * b.z,
+        s * a.z * b.x,
+        s * a.z * b.y,
+        s * a.z * b.z,
+    ]
+}
+
+#[inline]
+fn add_scaled(dst: &mut [f64; 9], src: &[f64; 9], s: f64) {
+    for (d, v) in dst.iter_mut().zip(src) {
+        *d += s * v;
+    }
+}
+
+/// ∂g_b/∂y_p for bond b = (o → j) of an analytic model, passed to `emit(p, block)` for every p
+/// it depends on (LPS: Silling et al. 2007 with Peridigm's force state of `elastic.cxx`; PMB:
+/// Silling 2000).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a kernel takes its slices explicitly"
+)]
+fn bond_jacobian(
+    b: usize,
+    o: usize,
+    bonds: &BondFamily,
+    points: &PointData,
+    y: &[DVec3],
+    damage: &[f64],
+    omega: &[f64],
+    lps: &LpsState,
+    mats: &BlockMaterials,
+    emit: &mut dyn FnMut(usize, &[f64; 9]),
+) {
+    let j = bonds.neighbors[b] as usize;
+    let eta = y[j] - y[o];
+    let len = eta.length();
+    if len == 0.0 {
+        return;
+    }
+    let m_dir = eta / len;
+    let zeta = bonds.length[b];
+    let d = damage[b];
+    // P = (I − M⊗M)/|η|, the derivative of M with respect to y_j.
+    let mut proj = outer(m_dir, m_dir, -1.0 / len);
+    for k in 0..3 {
+        proj[4 * k] += 1.0 / len;
+    }
+    match &mats.0[points.block[o] as usize] {
+        MaterialModel::Elastic(p) => {
+            let m = lps.weighted_volume[o];
+            if m == 0.0 {
+                return;
+            }
+            let w = omega[b];
+            let alpha = 15.0 * p.shear_modulus / m;
+            let c1 = 3.0 * p.bulk_modulus / m - alpha / 3.0;
+            let theta = lps.dilatation[o];
+            let e = len - zeta;
+            let t = (1.0 - d) * (w * theta * c1 * zeta + (1.0 - d) * w * alpha * e);
+            let a = (1.0 - d) * w * c1 * zeta;
+            let dev = (1.0 - d) * (1.0 - d) * w * alpha;
+            // ∂θ_o/∂y_k = (3/m)(1−d_ok) ω_ok ζ_ok V_k M_ok, and −Σ_k of those for y_o.
+            let mut grad_sum = DVec3::ZERO;
+            for bk in bonds.range(o) {
+                let k = bonds.neighbors[bk] as usize;
+                let ek = y[k] - y[o];
+                let lk = ek.length();
+                if lk == 0.0 {
+                    continue;
+                }
+                let wk = 3.0 / m
+                    * (1.0 - damage[bk])
+                    * omega[bk]
+                    * bonds.length[bk]
+                    * points.volume[k]
+                    * (ek / lk);
+                grad_sum += wk;
+                let mut blk = outer(m_dir, wk, a);
+                if k == j {
+                    add_scaled(&mut blk, &outer(m_dir, m_dir, dev), 1.0);
+                    add_scaled(&mut blk, &proj, t);
+                }
+                emit(k, &blk);
+            }
+            let mut blk = outer(m_dir, grad_sum, -a);
+            add_scaled(&mut blk, &outer(m_dir, m_dir, dev), -1.0);
+            add_scaled(&mut blk, &proj, -t);
+            emit(o, &blk);
+        }
+        MaterialModel::ElasticBondBased(p) => {
+            let c = p.micromodulus(points.horizon[o]);
+            let s = (len - zeta) / zeta;
+            let t = 0.5 * (1.0 - d) * c * s;
+            let mut blk = outer(m_dir, m_dir, 0.5 * (1.0 - d) * c / zeta);
+            add_scaled(&mut blk, &proj, t);
+            emit(j, &blk);
+            let neg = blk.map(|v| -v);
+            emit(o, &neg);
+        }
+        #[allow(
+            unreachable_patterns,
+            reason = "models added later have no analytic tangent; they use the FD tangent"
+        )]
+        _ => {}
+    }
+}
+
+/// The analytic tangent at the world's current state (the last model evaluation's dilatation
+/// and damage), for worlds where [`analytic_available`] holds.
+pub fn assemble_analytic(world: &World, pattern: &Arc<BlockPattern>) -> BlockMatrix {
+    let points = world.resource::<PointData>();
+    let bonds = world.resource::<BondFamily>();
+    let kin = world.resource::<Kinematics>();
+    let damage = &world.resource::<BondDamage>().np1;
+    let omega = &world.resource::<BondInfluence>().0;
+    let lps = world.resource::<LpsState>();
+    let mats = world.resource::<BlockMaterials>();
+    let y = &kin.current;
+    let mut k = BlockMatrix::zeros(Arc::clone(pattern));
+    let pat = &**pattern;
+    par::for_each_family_mut(&pat.offsets, &mut k.values, |r, row| {
+        let first = pat.offsets[r];
+        let cols = &pat.cols[first..pat.offsets[r + 1]];
+        let vr = points.volume[r];
+        let mut add = |p: usize, blk: &[f64; 9], s: f64| {
+            if let Ok(at) = cols.binary_search(&(p as u32)) {
+                add_scaled(&mut row[at], blk, s);
+            }
+        };
+        for b in bonds.range(r) {
+            let s = vr * points.volume[bonds.neighbors[b] as usize];
+            bond_jacobian(
+                b,
+                r,
+                bonds,
+                points,
+                y,
+                damage,
+                omega,
+                lps,
+                mats,
+                &mut |p, blk| add(p, blk, s),
+            );
+        }
+        for (b, o) in incoming_bonds(bonds, r) {
+            let s = -vr * points.volume[o];
+            bond_jacobian(
+                b,
+                o,
+                bonds,
+                points,
+                y,
+                damage,
+                omega,
+                lps,
+                mats,
+                &mut |p, blk| add(p, blk, s),
+            );
+        }
+    });
+    k
+}
+
+/// Peridigm's default `Finite Difference Probe Length`: 10⁻⁶ r_min, r_min = min_i (3V_i/4π)^⅓.
+pub fn default_probe_length(points: &PointData) -> f64 {
+    let r_min = points
+        .volume
+        .iter()
+        .map(|v| (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt())
+        .fold(f64::INFINITY, f64::min);
+    if r_min.is_finite() {
+        1.0e-6 * r_min
+    } else {
+        1.0e-6
+    }
+}
+
+/// g_b = t_b M_b for every bond at positions `y`.
+fn bond_vectors(bonds: &BondFamily, t: &[f64], y: &[DVec3], g: &mut [DVec3]) {
+    par::for_each_family_mut(&bonds.offsets, g, |o, g_o| {
+        for (k, gb) in g_o.iter_mut().enumerate() {
+            let b = bonds.offsets[o] + k;
+            let eta = y[bonds.neighbors[b] as usize] - y[o];
+            let l = eta.length();
+            *gb = if l == 0.0 || t[b] == 0.0 {
+                DVec3::ZERO
+            } else {
+                t[b] * (eta / l)
+            };
+        }
+    });
+}
+
+/// The finite-difference tangent at the world's current state: central differences of the
+/// bond force vectors with probe length `epsilon`, every point of one colour of `colours`
+/// perturbed at once (see module docs; `colours` must be a distance-2 colouring of `pattern`,
+/// such as [`colouring`], or every point its own colour). Velocities are probed with ε/Δt
+/// together with positions, as Peridigm does, so rate-dependent models see v = Δu/Δt.
+/// Only the materials run (schedule [`InternalForceProbe`]): damage stays as evaluated.
+pub fn assemble_finite_difference(
+    world: &mut World,
+    pattern: &Arc<BlockPattern>,
+    colours: &[u32],
+    n_colours: usize,
+    epsilon: f64,
+    dt: f64,
+) -> BlockMatrix {
+    let n_bonds = world.resource::<BondFamily>().n_bonds();
+    let n = colours.len();
+    let mut k = BlockMatrix::zeros(Arc::clone(pattern));
+    let (y0, v0) = {
+        let kin = world.resource::<Kinematics>();
+        (kin.current.clone(), kin.velocity.clone())
+    };
+    let dv = if dt > 0.0 && dt.is_finite() {
+        epsilon / dt
+    } else {
+        0.0
+    };
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_colours];
+    for (p, &c) in colours.iter().enumerate() {
+        members[c as usize].push(p as u32);
+    }
+    let mut g_plus = vec![DVec3::ZERO; n_bonds];
+    let mut g_minus = vec![DVec3::ZERO; n_bonds];
+    let mut perturbed_of_owner = vec![u32::MAX; n];
+    for (c, pts) in members.iter().enumerate() {
+        if pts.is_empty() {
+            continue;
+        }
+        {
+            let bonds = world.resource::<BondFamily>();
+            par::fill_per_point(&mut perturbed_of_owner, |o| {
+                if colours[o] as usize == c {
+                    return o as u32;
+                }
+                bonds.neighbors[bonds.range(o)]
+                    .iter()
+                    .copied()
+                    .find(|&q| colours[q as usize] as usize == c)
+                    .unwrap_or(u32::MAX)
+            });
+        }
+        for d in 0..3 {
+            for (sign, g) in [(1.0, &mut g_plus), (-1.0, &mut g_minus)] {
+                {
+                    let mut kin = world.resource_mut::<Kinematics>();
+                    for &p in pts {
+                        kin.current[p as usize][d] = y0[p as usize][d] + sign * epsilon;
+                        kin.velocity[p as usize][d] = v0[p as usize][d] + sign * dv;
+                    }
+                }
+                world.run_schedule(InternalForceProbe);
+                let bonds = world.resource::<BondFamily>();
+                let t = &world.resource::<BondForces>().t;
+                let y = &world.resource::<Kinematics>().current;
+                bond_vectors(bonds, t, y, g);
+            }
+            {
+                let mut kin = world.resource_mut::<Kinematics>();
+                for &p in pts {
+                    kin.current[p as usize][d] = y0[p as usize][d];
+                    kin.velocity[p as usize][d] = v0[p as usize][d];
+                }
+            }
+            let points = world.resource::<PointData>();
+            let bonds = world.resource::<BondFamily>();
+            let pat = &**pattern;
+            let inv = 1.0 / (2.0 * epsilon);
+            let (gp, gm, owner_p) = (&g_plus, &g_minus, &perturbed_of_owner);
+            par::for_each_family_mut(&pat.offsets, &mut k.values, |r, row| {
+                let first = pat.offsets[r];
+                let cols = &pat.cols[first..pat.offsets[r + 1]];
+                let vr = points.volume[r];
+                let mut add = |p: u32, dg: DVec3, s: f64| {
+                    if p == u32::MAX {
+                        return;
+                    }
+                    if let Ok(at) = cols.binary_search(&p) {
+                        let blk = &mut row[at];
+                        blk[d] += s * dg.x;
+                        blk[3 + d] += s * dg.y;
+                        blk[6 + d] += s * dg.z;
+                    }
+                };
+                let p_own = owner_p[r];
+                for b in bonds.range(r) {
+                    let j = bonds.neighbors[b] as usize;
+                    add(p_own, (gp[b] - gm[b]) * inv, vr * points.volume[j]);
+                }
+                for (b, o) in incoming_bonds(bonds, r) {
+                    add(owner_p[o], (gp[b] - gm[b]) * inv, -vr * points.volume[o]);
+                }
+            });
+        }
+    }
+    // Leave the material state as it was at the unperturbed positions.
+    world.run_schedule(InternalForceProbe);
+    k
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colouring_separates_every_pair_in_a_row() {
+        // A chain 0-1-2-3-4-5 with one-neighbour families.
+        let x: Vec<DVec3> = (0..6).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+        let lists: Vec<Vec<u32>> = (0..6u32)
+            .map(|i| {
+                [i.wrapping_sub(1), i + 1]
+                    .into_iter()
+                    .filter(|&j| j < 6)
+                    .collect()
+            })
+            .collect();
+        let bonds = BondFamily::from_lists(&lists, &x);
+        let p = pattern(&bonds, |_| true);
+        // Two hops: row 2 couples to 0..=4.
+        assert_eq!(&p.cols[p.offsets[2]..p.offsets[3]], &[0, 1, 2, 3, 4]);
+        let (c, n) = colouring(&p);
+        for r in 0..6 {
+            let row = &p.cols[p.offsets[r]..p.offsets[r + 1]];
+            for (a, &i) in row.iter().enumerate() {
+                for &j in &row[a + 1..] {
+                    assert_ne!(c[i as usize], c[j as usize], "row {r}: {i} and {j}");
+                }
+            }
+        }
+        assert_eq!(n, 5);
+        let pb = pattern(&bonds, |_| false);
+        assert_eq!(&pb.cols[pb.offsets[2]..pb.offsets[3]], &[1, 2, 3]);
+    }
+}
