@@ -164,7 +164,7 @@ pub fn run<E>(
             let rho: Vec<f64> = (0..3 * n).map(|k| density[k / 3]).collect();
             j.add_to_diagonal(&rho);
             let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
-            match sparse::solve(&j, &rhs, 1.0e-10) {
+            match sparse::solve(&j, &rhs, 1.0e-12) {
                 Ok(d) => newton::add_scaled(&mut u, &d, 1.0),
                 Err(e) => {
                     detail = Some(e.to_string());

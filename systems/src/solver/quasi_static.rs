@@ -14,9 +14,9 @@
 //!    step length from Peridigm's line search, Δu += αp.
 //! 4. A measure under 100 × tolerance is accepted with a warning; above, the step fails.
 //!
-//! Differences from Peridigm: the linear solve is a sparse direct LU for up to
-//! `sparse::DIRECT_LIMIT` unknowns (Belos CG with relative tolerance 10⁻⁴ in Peridigm), so
-//! Newton converges in fewer iterations and the result is converged at least as tightly; a step
+//! Differences from Peridigm: the linear solve is block-Jacobi CG to relative residual 10⁻¹²
+//! (Belos CG without preconditioner to 10⁻⁴ in Peridigm), so Newton converges in fewer
+//! iterations and the result is converged at least as tightly; a step
 //! that fails ends the run with an error naming the step, iteration and residual (Peridigm
 //! prints "Aborting analysis" and returns normally), unless `Adaptive Load-Stepping` halves it.
 use bevy_ecs::prelude::*;
@@ -222,7 +222,7 @@ impl Stepper<'_> {
         if damped {
             self.damp(&mut k);
         }
-        sparse::solve(&k, &self.r, 1.0e-10)
+        sparse::solve(&k, &self.r, 1.0e-12)
     }
 
     /// diag ← s₁ diag + s₂ ‖s₁ diag‖∞ (`quasiStaticsDampTangent`).

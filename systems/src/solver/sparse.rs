@@ -4,15 +4,17 @@
 //! degree of freedom (i, d) is the scalar unknown 3i + d. The pattern comes from the bond
 //! families (see `tangent`), so it is fixed for a run and shared between assemblies.
 //!
-//! Linear solves: a sparse direct LU with an AMD fill-reducing ordering from the `rsparse` crate
-//! (a port of Davis' CSparse) up to [`DIRECT_LIMIT`] unknowns, and above that conjugate gradients
-//! with a block-Jacobi (3×3) preconditioner, which suits the symmetric positive definite −K of
-//! a stable elastic body. No dense matrices are formed.
+//! Linear solves: conjugate gradients with a block-Jacobi (3×3) preconditioner, which suits the
+//! symmetric positive definite −K of a stable body (Peridigm solves with Belos CG, without a
+//! preconditioner); where CG breaks down, a sparse direct LU with an AMD fill-reducing ordering
+//! from the `rsparse` crate (a port of Davis' CSparse) for up to [`DIRECT_LIMIT`] unknowns. GMRES
+//! for the non-symmetric Jacobians of `NOXQuasiStatic`. No dense matrices are formed.
 use std::sync::Arc;
 
 use rayon::prelude::*;
 
-/// Largest number of unknowns solved with the direct LU.
+/// Largest number of unknowns the direct LU takes over when CG fails (its fill grows fast
+/// with the two-hop pattern of state-based models).
 pub const DIRECT_LIMIT: usize = 30_000;
 
 /// The coupled points of every row point, in CSR form.
@@ -221,23 +223,23 @@ pub enum LinearSolveError {
     NonFinite,
 }
 
-/// Solves A x = b: direct LU up to [`DIRECT_LIMIT`] unknowns, else block-Jacobi CG to
-/// relative residual `cg_tolerance`.
+/// Solves A x = b for the symmetric positive definite matrices of the implicit solvers:
+/// block-Jacobi conjugate gradients to relative residual `cg_tolerance`, and, where CG fails
+/// (an indefinite tangent) on a system of at most [`DIRECT_LIMIT`] unknowns, the direct LU.
 pub fn solve(a: &BlockMatrix, b: &[f64], cg_tolerance: f64) -> Result<Vec<f64>, LinearSolveError> {
-    if a.dim() <= DIRECT_LIMIT {
-        solve_direct(a, b)
-    } else {
-        let pre = BlockJacobi::new(a);
-        let mut x = vec![0.0; b.len()];
-        conjugate_gradient(
-            |v, out| a.mul_vec(v, out),
-            |r, z| pre.apply(r, z),
-            b,
-            &mut x,
-            cg_tolerance,
-            10 * b.len().max(10),
-        )?;
-        Ok(x)
+    let pre = BlockJacobi::new(a);
+    let mut x = vec![0.0; b.len()];
+    match conjugate_gradient(
+        |v, out| a.mul_vec(v, out),
+        |r, z| pre.apply(r, z),
+        b,
+        &mut x,
+        cg_tolerance,
+        10 * b.len().max(10),
+    ) {
+        Ok(_) => Ok(x),
+        Err(_) if a.dim() <= DIRECT_LIMIT => solve_direct(a, b),
+        Err(e) => Err(e),
     }
 }
 
