@@ -19,6 +19,8 @@ pub enum GlobalQuantity {
     StrainEnergy,
     /// Σ W V / Σ V (not registered upstream).
     StrainEnergyDensity,
+    /// Newton iterations of the last `NOXQuasiStatic` load step (spec §6.7).
+    NonlinearSolverIterations,
 }
 
 /// Deck name → quantity.
@@ -30,6 +32,10 @@ pub const GLOBALS: &[(&str, GlobalQuantity)] = &[
     (
         "Global_Strain_Energy_Density",
         GlobalQuantity::StrainEnergyDensity,
+    ),
+    (
+        "Nonlinear_Solver_Iterations",
+        GlobalQuantity::NonlinearSolverIterations,
     ),
 ];
 
@@ -66,6 +72,10 @@ impl GlobalQuantity {
                     energy::sum_by_block(blocks, v)
                 }) / total
             }
+            GlobalQuantity::NonlinearSolverIterations => frame
+                .world
+                .get_resource::<systems::solver::NonlinearSolverIterations>()
+                .map_or(0.0, |n| f64::from(n.0)),
         }
     }
 }

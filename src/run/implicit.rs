@@ -1,6 +1,7 @@
-//! Deck settings of the `QuasiStatic` and `Implicit` solver lists (spec §6.5, §6.6; Users
-//! Guide §3.9.3–3.9.5).
+//! Deck settings of the `QuasiStatic`, `NOXQuasiStatic` and `Implicit` solver lists (spec
+//! §6.5–6.7; Users Guide §3.9.3–3.9.6).
 use systems::solver::implicit::ImplicitParams;
+use systems::solver::nox_quasi_static::{JacobianOperator, LineSearch, NoxParams, Preconditioner};
 use systems::solver::quasi_static::{AdaptiveLoadStepping, QuasiStaticParams, Tolerance};
 
 use crate::deck::{DeckError, ParamList};
@@ -233,5 +234,174 @@ pub fn implicit(list: &ParamList, t0: f64, tf: f64) -> Result<ImplicitParams, De
         gamma,
         tolerance: list.positive_f64("Absolute Tolerance")?.unwrap_or(1.0e-6),
         max_iterations: positive_int(list, "Maximum Solver Iterations", 10)?,
+    })
+}
+
+const NOX_KEYS: &[&str] = &[
+    "Nonlinear Solver",
+    "Number of Load Steps",
+    "Time Steps",
+    "Max Solver Iterations",
+    "Relative Tolerance",
+    "Absolute Tolerance",
+    "Max Age Of Prec",
+    "Preconditioner Reuse Policy",
+    "Direction",
+    "Line Search",
+    "Verbose",
+];
+
+const LINEAR_SOLVER_KEYS: &[&str] = &[
+    "Jacobian Operator",
+    "Preconditioner",
+    "Tolerance",
+    "Max Iterations",
+    "Size of Krylov Subspace",
+    "Aztec Solver",
+];
+
+/// Reads a `NOXQuasiStatic` list; `peridigm_preconditioner` is the solver-level
+/// `Peridigm Preconditioner` (`Full Tangent` by default).
+pub fn nox_quasi_static(
+    list: &ParamList,
+    t0: f64,
+    tf: f64,
+    switches: SolverSwitches,
+    peridigm_preconditioner: Option<&'static str>,
+) -> Result<NoxParams, DeckError> {
+    list.check_keys(NOX_KEYS)?;
+    list.bool("Verbose")?;
+    if let Some(s) = list.choice(
+        "Nonlinear Solver",
+        "nonlinear solver",
+        &["Line Search Based", "Inexact Trust Region Based"],
+    )? && s != "Line Search Based"
+    {
+        return Err(DeckError::unsupported(
+            list.span_of("Nonlinear Solver"),
+            s,
+            "only the \"Line Search Based\" NOX solver is implemented",
+        ));
+    }
+    if let Some(p) = list.choice(
+        "Preconditioner Reuse Policy",
+        "preconditioner reuse policy",
+        &["Reuse"],
+    )? {
+        let _ = p;
+    }
+    let times = load_steps(list, t0, tf)?;
+    let tolerance = match (
+        list.positive_f64("Absolute Tolerance")?,
+        list.positive_f64("Relative Tolerance")?,
+    ) {
+        (Some(_), Some(_)) => {
+            return Err(DeckError::invalid(
+                list.span_of("Absolute Tolerance"),
+                "Absolute Tolerance",
+                "give either \"Relative Tolerance\" or \"Absolute Tolerance\", not both",
+            ));
+        }
+        (Some(a), None) => Tolerance::Absolute(a),
+        (None, r) => Tolerance::Relative(r.unwrap_or(1.0e-6)),
+    };
+    let direction = list.req_sublist("Direction")?;
+    direction.check_keys(&["Method", "Newton", "Nonlinear CG"])?;
+    let method = direction.req_str("Method")?;
+    if !method.eq_ignore_ascii_case("Newton") {
+        return Err(DeckError::unsupported(
+            direction.span_of("Method"),
+            method,
+            "only the \"Newton\" direction is implemented",
+        ));
+    }
+    let mut jacobian = JacobianOperator::Assembled;
+    let mut preconditioner = Preconditioner::None;
+    let (mut linear_tolerance, mut linear_max_iterations, mut krylov_size) = (1.0e-4, 400, 300);
+    if let Some(newton) = direction.sublist("Newton")? {
+        newton.check_keys(&["Linear Solver", "Forcing Term Method"])?;
+        if newton.contains("Forcing Term Method") {
+            return Err(DeckError::unsupported(
+                newton.span_of("Forcing Term Method"),
+                "Forcing Term Method",
+                "the linear tolerance is the constant \"Tolerance\"",
+            ));
+        }
+        if let Some(ls) = newton.sublist("Linear Solver")? {
+            ls.check_keys(LINEAR_SOLVER_KEYS)?;
+            if ls.choice(
+                "Jacobian Operator",
+                "Jacobian operator",
+                &["Matrix-Free", "Have Jacobian"],
+            )? == Some("Matrix-Free")
+            {
+                jacobian = JacobianOperator::MatrixFree;
+            }
+            ls.choice("Aztec Solver", "Aztec solver", &["GMRES"])?;
+            let pre = ls.choice(
+                "Preconditioner",
+                "preconditioner",
+                &["None", "AztecOO", "User Defined"],
+            )?;
+            preconditioner = match (pre, jacobian) {
+                (None | Some("None"), _) => Preconditioner::None,
+                (Some("AztecOO"), JacobianOperator::Assembled) => Preconditioner::Block3x3,
+                (Some("User Defined" | "AztecOO"), JacobianOperator::MatrixFree) => {
+                    match peridigm_preconditioner {
+                        Some("Block 3x3") => Preconditioner::Block3x3,
+                        Some("None") => Preconditioner::None,
+                        _ => Preconditioner::FullTangent,
+                    }
+                }
+                (Some(p), _) => {
+                    return Err(DeckError::invalid(
+                        ls.span_of("Preconditioner"),
+                        "Preconditioner",
+                        format!(
+                            "\"{p}\" does not go with this Jacobian operator: use \"AztecOO\" with \
+                             an assembled Jacobian, \"User Defined\" with \"Matrix-Free\" (the \
+                             Peridigm Preconditioner), or \"None\""
+                        ),
+                    ));
+                }
+            };
+            if let Some(t) = ls.positive_f64("Tolerance")? {
+                linear_tolerance = t;
+            }
+            if let Some(m) = ls.i64("Max Iterations")? {
+                linear_max_iterations = m.max(1) as usize;
+            }
+            if let Some(m) = ls.i64("Size of Krylov Subspace")? {
+                krylov_size = m.max(1) as usize;
+            }
+        }
+    }
+    let line_search = match list.sublist("Line Search")? {
+        None => LineSearch::FullStep,
+        Some(l) => {
+            l.check_keys(&["Method"])?;
+            match l.choice(
+                "Method",
+                "line search",
+                &["Full Step", "Polynomial", "Backtrack"],
+            )? {
+                Some("Polynomial") => LineSearch::Polynomial,
+                Some("Backtrack") => LineSearch::Backtrack,
+                _ => LineSearch::FullStep,
+            }
+        }
+    };
+    Ok(NoxParams {
+        times,
+        max_iterations: positive_int(list, "Max Solver Iterations", 50)?,
+        tolerance,
+        jacobian,
+        preconditioner,
+        line_search,
+        linear_tolerance,
+        linear_max_iterations,
+        krylov_size,
+        max_age_of_prec: positive_int(list, "Max Age Of Prec", 200)?,
+        initialize_predictor: switches.initialize_predictor,
     })
 }

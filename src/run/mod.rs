@@ -18,7 +18,9 @@ use systems::material::elastic::LpsState;
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
 use systems::solver::PERIDIGM_SOLVERS;
 use systems::solver::critical_time_step::critical_time_step;
+use systems::solver::NonlinearSolverIterations;
 use systems::solver::implicit::{self as implicit_solver, ImplicitParams};
+use systems::solver::nox_quasi_static::{self, NoxParams};
 use systems::solver::quasi_static::{self, QuasiStaticParams};
 use systems::solver::verlet::VerletParams;
 use systems::status::RunStatus;
@@ -171,6 +173,8 @@ pub enum SolverKind {
     QuasiStatic(QuasiStaticParams),
     /// Newmark-β (spec §6.5).
     Implicit(ImplicitParams),
+    /// NOX-style line-search Newton (spec §6.7).
+    NoxQuasiStatic(NoxParams),
 }
 
 /// One solver of the sequence (spec §6.1): every top-level list whose name contains `Solver`,
@@ -194,6 +198,7 @@ impl SolverSpec {
             SolverKind::Verlet { steps, .. } => *steps,
             SolverKind::QuasiStatic(p) => p.times.len().saturating_sub(1) as u64,
             SolverKind::Implicit(p) => p.steps,
+            SolverKind::NoxQuasiStatic(p) => p.times.len().saturating_sub(1) as u64,
         }
     }
 }
@@ -249,14 +254,24 @@ fn solver_spec(
         ));
     };
     solver.check_keys(SOLVER_KEYS)?;
-    for key in ["Jacobian Diagnostics", "Peridigm Preconditioner"] {
-        if solver.contains(key) && kind != "NOXQuasiStatic" {
-            return Err(DeckError::unsupported(
-                solver.span_of(key),
-                key,
-                "not implemented for this solver type",
-            ));
-        }
+    if solver.contains("Jacobian Diagnostics") {
+        return Err(DeckError::unsupported(
+            solver.span_of("Jacobian Diagnostics"),
+            "Jacobian Diagnostics",
+            "not implemented",
+        ));
+    }
+    let peridigm_preconditioner = solver.choice(
+        "Peridigm Preconditioner",
+        "Peridigm preconditioner",
+        &["Full Tangent", "Block 3x3", "None"],
+    )?;
+    if solver.contains("Peridigm Preconditioner") && kind != "NOXQuasiStatic" {
+        return Err(DeckError::unsupported(
+            solver.span_of("Peridigm Preconditioner"),
+            "Peridigm Preconditioner",
+            "acts only on the NOXQuasiStatic solver",
+        ));
     }
     if solver.bool("Solve For Displacement")? == Some(false) {
         return Err(DeckError::unsupported(
@@ -335,6 +350,13 @@ fn solver_spec(
             notes.extend(more);
             SolverKind::QuasiStatic(params)
         }
+        "NOXQuasiStatic" => SolverKind::NoxQuasiStatic(implicit::nox_quasi_static(
+            solver.req_sublist("NOXQuasiStatic")?,
+            t0,
+            tf,
+            switches,
+            peridigm_preconditioner,
+        )?),
         "Implicit" => SolverKind::Implicit(implicit::implicit(
             solver.req_sublist("Implicit")?,
             t0,
@@ -344,7 +366,7 @@ fn solver_spec(
             return Err(DeckError::unsupported(
                 solver.span_of(other),
                 other,
-                "not implemented; this build has Verlet, QuasiStatic and Implicit",
+                "not implemented; this build has Verlet, QuasiStatic, NOXQuasiStatic and Implicit",
             ));
         }
     };
@@ -387,6 +409,7 @@ fn solver_plans(
         } => (*dt, *numerical_damping),
         SolverKind::QuasiStatic(p) => (p.times.get(1).map_or(0.0, |t| t - p.times[0]), 0.0),
         SolverKind::Implicit(p) => (p.dt, 0.0),
+        SolverKind::NoxQuasiStatic(p) => (p.times.get(1).map_or(0.0, |t| t - p.times[0]), 0.0),
     };
     let plan = SolverPlan {
         initial_time: first.initial_time,
@@ -625,6 +648,10 @@ impl Simulation {
                     first_write(&mut outputs, &self.world, spec.initial_time)?;
                     self.run_implicit(spec, params, &mut outputs, done, progress)
                 }
+                SolverKind::NoxQuasiStatic(params) => {
+                    first_write(&mut outputs, &self.world, spec.initial_time)?;
+                    self.run_nox(spec, params, &mut outputs, done, progress)
+                }
             };
             if let Err(e) = result {
                 for o in outputs {
@@ -833,6 +860,59 @@ impl Simulation {
         }
     }
 
+    /// The load steps of one NOXQuasiStatic solver after its initial write.
+    fn run_nox(
+        &mut self,
+        spec: &SolverSpec,
+        params: &NoxParams,
+        outputs: &mut [ExodusOutput],
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        let total = self.plan.steps;
+        let result = nox_quasi_static::run(
+            &mut self.world,
+            params,
+            &mut |world: &mut World, r: &nox_quasi_static::StepReport| -> Result<(), Error> {
+                let frame = FrameData::new(world);
+                for o in outputs.iter_mut() {
+                    o.write(&frame, r.time)?;
+                }
+                progress(Progress {
+                    step: done + r.step,
+                    steps: total,
+                    time: r.time,
+                });
+                Ok(())
+            },
+        );
+        self.report_warnings();
+        match result {
+            Ok(_) => Ok(()),
+            Err(nox_quasi_static::NoxError::Callback(e)) => Err(e),
+            Err(nox_quasi_static::NoxError::NonFinite) => {
+                self.check_status()?;
+                Err(self.non_finite_force())
+            }
+            Err(nox_quasi_static::NoxError::NotConverged {
+                step,
+                time,
+                iteration,
+                residual,
+                tolerance,
+                detail,
+            }) => Err(Error::NotConverged {
+                solver: format!("{} (NOXQuasiStatic)", spec.name),
+                step,
+                time,
+                iterations: iteration,
+                residual,
+                tolerance,
+                detail: detail.map(|d| format!(" ({d})")).unwrap_or_default(),
+            }),
+        }
+    }
+
     /// The error for a force that is not finite after an implicit step.
     fn non_finite_force(&self) -> Error {
         let points = self.world.resource::<components::point::PointData>();
@@ -977,6 +1057,7 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         ..RunStatus::default()
     });
     world.insert_resource(systems::contact::ContactPairs::default());
+    world.insert_resource(NonlinearSolverIterations::default());
     if let Some(c) = &model.contact {
         world.insert_resource(c.clone());
     }

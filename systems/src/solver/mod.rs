@@ -4,6 +4,7 @@
 pub mod critical_time_step;
 pub mod implicit;
 pub mod newton;
+pub mod nox_quasi_static;
 pub mod quasi_static;
 pub mod sparse;
 pub mod tangent;
@@ -17,3 +18,8 @@ pub const PERIDIGM_SOLVERS: &[&str] = &[
     "Implicit",
     "ImplicitDiffusion",
 ];
+
+/// Nonlinear iterations of the last load step of `NOXQuasiStatic` (Peridigm's global output
+/// `Nonlinear_Solver_Iterations`; 0 before the first step and for the other solvers).
+#[derive(bevy_ecs::prelude::Resource, Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct NonlinearSolverIterations(pub u32);

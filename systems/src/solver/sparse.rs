@@ -243,16 +243,63 @@ pub fn solve(a: &BlockMatrix, b: &[f64], cg_tolerance: f64) -> Result<Vec<f64>, 
     }
 }
 
-/// Sparse LU with partial pivoting and an AMD ordering of A + Aᵀ (`rsparse::lusol`).
+/// Sparse LU with partial pivoting and an AMD ordering of A + Aᵀ ([`LuFactors`]).
 pub fn solve_direct(a: &BlockMatrix, b: &[f64]) -> Result<Vec<f64>, LinearSolveError> {
-    let csc = a.to_csc();
-    let mut x = b.to_vec();
-    rsparse::lusol(&csc, &mut x, 1, 1.0)
-        .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
+    let mut x = vec![0.0; b.len()];
+    LuFactors::new(a)?.solve(b, &mut x);
     if x.iter().all(|v| v.is_finite()) {
         Ok(x)
     } else {
         Err(LinearSolveError::Singular("a zero pivot".into()))
+    }
+}
+
+/// A sparse LU factorisation P A Q = L U (`rsparse::sqr` with an AMD ordering of A + Aᵀ, then
+/// `rsparse::lu` with partial pivoting), kept for repeated solves.
+pub struct LuFactors {
+    symbolic: rsparse::data::Symb,
+    numeric: rsparse::data::Nmrc<f64>,
+    n: usize,
+}
+
+impl LuFactors {
+    /// Factorises `a`.
+    ///
+    /// # Errors
+    /// A zero pivot.
+    pub fn new(a: &BlockMatrix) -> Result<Self, LinearSolveError> {
+        let csc = a.to_csc();
+        let mut symbolic = rsparse::sqr(&csc, 1, false);
+        let numeric = rsparse::lu(&csc, &mut symbolic, 1.0)
+            .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
+        Ok(LuFactors {
+            symbolic,
+            numeric,
+            n: a.dim(),
+        })
+    }
+
+    /// x = A⁻¹ b.
+    pub fn solve(&self, b: &[f64], x: &mut [f64]) {
+        let mut w = vec![0.0; self.n];
+        match &self.numeric.pinv {
+            Some(p) => {
+                for k in 0..self.n {
+                    w[p[k] as usize] = b[k];
+                }
+            }
+            None => w.copy_from_slice(b),
+        }
+        rsparse::lsolve(&self.numeric.l, &mut w);
+        rsparse::usolve(&self.numeric.u, &mut w);
+        match &self.symbolic.q {
+            Some(q) => {
+                for k in 0..self.n {
+                    x[q[k] as usize] = w[k];
+                }
+            }
+            None => x.copy_from_slice(&w),
+        }
     }
 }
 

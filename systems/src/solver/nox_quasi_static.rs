@@ -1,0 +1,449 @@
+//! `NOXQuasiStatic`: load-stepped, line-search-based inexact Newton for static equilibrium, in
+//! the way Peridigm drives Trilinos NOX (`src/core/Peridigm.cpp`, `executeNOXQuasiStatic`,
+//! `evaluateNOX`, `computePreconditioner`; spec §6.7).
+//!
+//! Per load step the unknown is the increment x = Δu, zero on prescribed unknowns: the
+//! prescribed increments are added to u first (with v_BC = Δu_BC/Δt), the initial guess is the
+//! previous step's velocity times Δt. F(x) = (f + b)V at y = X + u + x, v = x/Δt + v_BC, with
+//! prescribed rows zeroed; the Jacobian is the tangent K (spec §6.9, not negated). Newton
+//! directions solve J d = −F by GMRES to relative residual `Tolerance` (NOX's 10⁻⁴), with J
+//! the assembled tangent or, `Matrix-Free`, the directional difference
+//! (F(x + δv) − F(x))/δ, δ = λ(λ + ‖x‖/‖v‖), λ = 10⁻⁶ (NOX `Epetra::MatrixFree`), with
+//! ‖δv‖ ≥ λ² so that preconditioned (small) vectors still probe above rounding. The step
+//! length is full (`Full Step`), halved (`Backtrack`), or from the `Polynomial` line search
+//! (Armijo sufficient decrease with quadratic interpolation, clamped to [0.1, 0.5] of the
+//! previous length; NOX's defaults). Converged when ‖F‖₂ ≤ tolerance, relative tolerances
+//! multiplied by the reaction ‖fV‖₂ at y = X + u; otherwise the run fails (as in Peridigm).
+//!
+//! Preconditioners: `Peridigm Preconditioner: "Full Tangent"` (default) preconditions with the
+//! assembled tangent (its sparse LU; an inner block-Jacobi CG solve above
+//! `sparse::DIRECT_LIMIT` unknowns), `"Block 3x3"` with the inverses of its
+//! 3×3 diagonal blocks, `"None"` not at all; the `AztecOO` preconditioner of an assembled
+//! Newton solve is block Jacobi here (AztecOO's incomplete factorisations are not reproduced).
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::BondDamage;
+use components::point::Kinematics;
+
+use super::newton::{self, TangentCache};
+use super::quasi_static::Tolerance;
+use super::sparse::{self, BlockJacobi, BlockMatrix, LuFactors};
+use super::NonlinearSolverIterations;
+use crate::status::RunStatus;
+
+/// How the Newton direction's linear system is formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JacobianOperator {
+    /// The assembled tangent.
+    Assembled,
+    /// Jacobian-free directional differences of F.
+    MatrixFree,
+}
+
+/// The preconditioner of the GMRES solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preconditioner {
+    /// None.
+    None,
+    /// Inverses of the 3×3 diagonal blocks of the tangent.
+    Block3x3,
+    /// The full tangent (solved by inner CG).
+    FullTangent,
+}
+
+/// Step-length rules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineSearch {
+    /// α = 1.
+    FullStep,
+    /// Halve from 1 until ‖F‖ decreases.
+    Backtrack,
+    /// Armijo with quadratic interpolation.
+    Polynomial,
+}
+
+/// Settings of a `NOXQuasiStatic` list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoxParams {
+    /// t₀ … t_N.
+    pub times: Vec<f64>,
+    /// `Max Solver Iterations` (50).
+    pub max_iterations: u32,
+    /// `Relative Tolerance` (10⁻⁶) or `Absolute Tolerance`.
+    pub tolerance: Tolerance,
+    /// The Jacobian operator.
+    pub jacobian: JacobianOperator,
+    /// The preconditioner.
+    pub preconditioner: Preconditioner,
+    /// The line search.
+    pub line_search: LineSearch,
+    /// GMRES relative tolerance (`Tolerance`, 10⁻⁴).
+    pub linear_tolerance: f64,
+    /// GMRES iterations (`Max Iterations`, 400).
+    pub linear_max_iterations: usize,
+    /// GMRES restart (`Size of Krylov Subspace`, 300).
+    pub krylov_size: usize,
+    /// `Max Age Of Prec` (200): Newton iterations a preconditioner is reused for.
+    pub max_age_of_prec: u32,
+    /// Solver-level `Initialize Predictor From Previous Solver`.
+    pub initialize_predictor: bool,
+}
+
+/// One accepted load step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Load step number (1-based).
+    pub step: u64,
+    /// t_k.
+    pub time: f64,
+    /// Nonlinear iterations.
+    pub iterations: u32,
+    /// Final ‖F‖₂.
+    pub residual: f64,
+    /// Tolerance.
+    pub tolerance: f64,
+}
+
+/// Why a NOX solve stopped.
+#[derive(Debug)]
+pub enum NoxError<E> {
+    /// A load step did not converge (fatal in Peridigm too).
+    NotConverged {
+        /// Load step (1-based).
+        step: u64,
+        /// t_k.
+        time: f64,
+        /// Iterations done.
+        iteration: u32,
+        /// ‖F‖₂.
+        residual: f64,
+        /// Tolerance.
+        tolerance: f64,
+        /// What else failed, if anything.
+        detail: Option<String>,
+    },
+    /// A force or condition became NaN or infinite.
+    NonFinite,
+    /// The per-step callback failed.
+    Callback(E),
+}
+
+/// A preconditioner built from the tangent K.
+enum Prec {
+    /// Inverses of K's 3×3 diagonal blocks.
+    Block(BlockJacobi),
+    /// K itself, factorised.
+    Lu(LuFactors),
+    /// K itself, applied by CG on −K (above the direct-solve size), with block Jacobi as
+    /// the fallback.
+    Cg(BlockMatrix, BlockJacobi, BlockJacobi),
+}
+
+impl Prec {
+    fn new(k: BlockMatrix, kind: Preconditioner) -> Self {
+        if kind == Preconditioner::FullTangent {
+            if k.dim() <= sparse::DIRECT_LIMIT
+                && let Ok(lu) = LuFactors::new(&k)
+            {
+                return Prec::Lu(lu);
+            }
+            let bj = BlockJacobi::new(&k);
+            let mut neg = k;
+            neg.scale(-1.0);
+            let neg_bj = BlockJacobi::new(&neg);
+            return Prec::Cg(neg, neg_bj, bj);
+        }
+        Prec::Block(BlockJacobi::new(&k))
+    }
+
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match self {
+            Prec::Block(bj) => bj.apply(r, z),
+            Prec::Lu(lu) => lu.solve(r, z),
+            Prec::Cg(neg, neg_bj, bj) => {
+                // Solve K z = r as (−K) z = −r.
+                let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
+                z.fill(0.0);
+                if sparse::conjugate_gradient(
+                    |v, o| neg.mul_vec(v, o),
+                    |a, b| neg_bj.apply(a, b),
+                    &rhs,
+                    z,
+                    1.0e-8,
+                    10 * r.len(),
+                )
+                .is_err()
+                {
+                    bj.apply(r, z);
+                }
+            }
+        }
+    }
+}
+
+struct Problem<'a> {
+    prescribed: &'a [bool],
+    base_velocity: &'a [DVec3],
+    dt: f64,
+    r: Vec<f64>,
+}
+
+impl Problem<'_> {
+    /// F(x) into `self.r`; returns ‖F‖₂ (∞ if not finite).
+    fn eval(&mut self, world: &mut World, x: &[DVec3]) -> f64 {
+        let dt = self.dt;
+        world.resource_scope(|world, mut kin: Mut<Kinematics>| {
+            let points = world.resource::<components::point::PointData>();
+            let kin = &mut *kin;
+            for i in 0..points.len() {
+                kin.current[i] = points.reference[i] + kin.displacement[i] + x[i];
+                kin.velocity[i] = self.base_velocity[i]
+                    + if dt > 0.0 { x[i] / dt } else { DVec3::ZERO };
+            }
+        });
+        world.run_schedule(crate::schedule::ModelEvaluation);
+        newton::residual(world, self.prescribed, &mut self.r);
+        let n = sparse::norm2(&self.r);
+        if n.is_finite() { n } else { f64::INFINITY }
+    }
+}
+
+fn flat(v: &[DVec3]) -> Vec<f64> {
+    v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
+}
+
+/// Runs the load steps, calling `on_step` after each (before the state swap).
+///
+/// # Errors
+/// See [`NoxError`].
+pub fn run<E>(
+    world: &mut World,
+    params: &NoxParams,
+    on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
+) -> Result<u64, NoxError<E>> {
+    let n = world.resource::<components::point::PointData>().len();
+    let prescribed = newton::prescribed_mask(world);
+    let cache = TangentCache::new(world);
+    let mut predictor = if params.initialize_predictor {
+        world.resource::<Kinematics>().velocity.clone()
+    } else {
+        vec![DVec3::ZERO; n]
+    };
+    let mut prec: Option<Prec> = None;
+    let mut prec_age = 0;
+    let mut work = Vec::new();
+    for (k, w) in params.times.windows(2).enumerate() {
+        let step = k as u64 + 1;
+        let (t_prev, t) = (w[0], w[1]);
+        let dt = t - t_prev;
+        newton::set_time(world, t, t_prev, step);
+        let du_bc = newton::prescribed_increments(world, t, t_prev);
+        newton::apply_body_force(world, t);
+        let v_bc: Vec<DVec3> = du_bc
+            .iter()
+            .map(|d| if dt > 0.0 { *d / dt } else { DVec3::ZERO })
+            .collect();
+        {
+            let mut kin = world.resource_mut::<Kinematics>();
+            for (u, d) in kin.displacement.iter_mut().zip(&du_bc) {
+                *u += *d;
+            }
+        }
+        let mut pb = Problem {
+            prescribed: &prescribed,
+            base_velocity: &v_bc,
+            dt,
+            r: Vec::with_capacity(3 * n),
+        };
+        let zero = vec![DVec3::ZERO; n];
+        pb.eval(world, &zero);
+        let tolerance = match params.tolerance {
+            Tolerance::Absolute(a) => a,
+            Tolerance::Relative(r) => r * newton::reaction_norm(world, &prescribed),
+        };
+        let mut x: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let mut v = predictor[i] * dt;
+                for c in 0..3 {
+                    if prescribed[3 * i + c] {
+                        v[c] = 0.0;
+                    }
+                }
+                v
+            })
+            .collect();
+        let mut norm = pb.eval(world, &x);
+        let mut iteration = 0;
+        let mut detail = None;
+        while norm > tolerance && iteration < params.max_iterations {
+            // The tangent at the current iterate (Newton) or the preconditioner (matrix-free,
+            // refreshed after `Max Age Of Prec` iterations).
+            let assembled = match params.jacobian {
+                JacobianOperator::Assembled => {
+                    let mut kt = cache.assemble(world, dt);
+                    kt.apply_kinematic_bcs(&prescribed);
+                    Some(kt)
+                }
+                JacobianOperator::MatrixFree => None,
+            };
+            if params.preconditioner != Preconditioner::None
+                && (prec.is_none() || prec_age >= params.max_age_of_prec)
+            {
+                let kt = match &assembled {
+                    Some(kt) => kt.clone(),
+                    None => {
+                        let mut kt = cache.assemble(world, dt);
+                        kt.apply_kinematic_bcs(&prescribed);
+                        kt
+                    }
+                };
+                prec = Some(Prec::new(kt, params.preconditioner));
+                prec_age = 0;
+            }
+            prec_age += 1;
+            let f0 = pb.r.clone();
+            let rhs: Vec<f64> = f0.iter().map(|v| -v).collect();
+            let xf = flat(&x);
+            let x_norm = sparse::norm2(&xf);
+            let precondition = |r: &[f64], z: &mut [f64]| match &prec {
+                Some(p) if params.preconditioner != Preconditioner::None => p.apply(r, z),
+                _ => z.copy_from_slice(r),
+            };
+            let mut d = vec![0.0; 3 * n];
+            let solved = match (&params.jacobian, &assembled) {
+                (JacobianOperator::Assembled, Some(kt)) => sparse::gmres(
+                    &mut |v, o| kt.mul_vec(v, o),
+                    &precondition,
+                    &rhs,
+                    &mut d,
+                    params.linear_tolerance,
+                    params.krylov_size,
+                    params.linear_max_iterations,
+                    &mut work,
+                ),
+                _ => {
+                    let mut jv = |v: &[f64], o: &mut [f64]| {
+                        let vn = sparse::norm2(v);
+                        if vn == 0.0 {
+                            o.fill(0.0);
+                            return;
+                        }
+                        // NOX's δ, but never a perturbation ‖δv‖ below λ² (NOX's own size for
+                        // x = 0 and a unit v): a preconditioned v can be tiny, and then
+                        // NOX's δv vanishes in rounding.
+                        let lambda = 1.0e-6;
+                        let delta =
+                            (lambda * (lambda + x_norm / vn)).max(lambda * lambda / vn);
+                        let mut xp = x.clone();
+                        newton::add_scaled(&mut xp, v, delta);
+                        pb.eval(world, &xp);
+                        for (k, ok) in o.iter_mut().enumerate() {
+                            *ok = (pb.r[k] - f0[k]) / delta;
+                        }
+                    };
+                    sparse::gmres(
+                        &mut jv,
+                        &precondition,
+                        &rhs,
+                        &mut d,
+                        params.linear_tolerance,
+                        params.krylov_size,
+                        params.linear_max_iterations,
+                        &mut work,
+                    )
+                }
+            };
+            // NOX goes on with the iterate GMRES reached when it stops short.
+            if let Err(sparse::LinearSolveError::NonFinite) = solved {
+                detail = Some("the linear solve produced a non-finite value".to_string());
+                break;
+            }
+            let f0_norm = sparse::norm2(&f0);
+            let alpha_norm = match params.line_search {
+                LineSearch::FullStep => {
+                    let mut xn = x.clone();
+                    newton::add_scaled(&mut xn, &d, 1.0);
+                    (1.0, pb.eval(world, &xn))
+                }
+                LineSearch::Backtrack => {
+                    let mut alpha = 1.0;
+                    loop {
+                        let mut xn = x.clone();
+                        newton::add_scaled(&mut xn, &d, alpha);
+                        let nn = pb.eval(world, &xn);
+                        if nn < f0_norm || alpha < 1.0e-12 {
+                            break (alpha, nn);
+                        }
+                        alpha *= 0.5;
+                    }
+                }
+                LineSearch::Polynomial => {
+                    // φ(α) = ½‖F(x + αd)‖², φ'(0) ≈ −‖F‖² (the Newton slope).
+                    let phi0 = 0.5 * f0_norm * f0_norm;
+                    let slope = -f0_norm * f0_norm;
+                    let mut alpha = 1.0;
+                    let mut tries = 0;
+                    loop {
+                        let mut xn = x.clone();
+                        newton::add_scaled(&mut xn, &d, alpha);
+                        let nn = pb.eval(world, &xn);
+                        let phi = 0.5 * nn * nn;
+                        tries += 1;
+                        if phi <= phi0 + 1.0e-4 * alpha * slope || tries >= 100 || alpha < 1.0e-12
+                        {
+                            break (alpha, nn);
+                        }
+                        let q = -slope * alpha * alpha / (2.0 * (phi - phi0 - slope * alpha));
+                        alpha = if q.is_finite() {
+                            q.clamp(0.1 * alpha, 0.5 * alpha)
+                        } else {
+                            0.5 * alpha
+                        };
+                    }
+                }
+            };
+            newton::add_scaled(&mut x, &d, alpha_norm.0);
+            norm = pb.eval(world, &x);
+            if std::env::var_os("PD_DEBUG").is_some() {
+                eprintln!("nox it {iteration}: alpha {} norm {norm:e} tol {tolerance:e} linear {solved:?}", alpha_norm.0);
+            }
+            iteration += 1;
+        }
+        if world.resource::<RunStatus>().bad_condition.is_some() || !newton::forces_finite(world)
+        {
+            return Err(NoxError::NonFinite);
+        }
+        world.resource_mut::<NonlinearSolverIterations>().0 = iteration;
+        if norm > tolerance {
+            return Err(NoxError::NotConverged {
+                step,
+                time: t,
+                iteration,
+                residual: norm,
+                tolerance,
+                detail,
+            });
+        }
+        {
+            let mut kin = world.resource_mut::<Kinematics>();
+            for i in 0..n {
+                kin.displacement[i] += x[i];
+                predictor[i] = if dt > 0.0 { x[i] / dt } else { DVec3::ZERO } + v_bc[i];
+                kin.velocity[i] = predictor[i];
+            }
+        }
+        on_step(
+            world,
+            &StepReport {
+                step,
+                time: t,
+                iterations: iteration,
+                residual: norm,
+                tolerance,
+            },
+        )
+        .map_err(NoxError::Callback)?;
+        world.resource_mut::<BondDamage>().accept_step();
+    }
+    Ok(params.times.len().saturating_sub(1) as u64)
+}
