@@ -51,7 +51,9 @@ impl TangentCache {
         };
         let (colours, n_colours) = match kind {
             TangentKind::Analytic => (Vec::new(), 0),
-            TangentKind::ColouredFiniteDifference => tangent::colouring(&pattern),
+            TangentKind::ColouredFiniteDifference => {
+                tangent::colouring(world.resource::<components::bonds::BondFamily>())
+            }
         };
         TangentCache {
             pattern,

@@ -95,9 +95,16 @@ pub fn pattern_of(world: &World) -> BlockPattern {
     })
 }
 
-/// A greedy distance-2 colouring: colour[p] is the smallest colour that no column of row p's
-/// pattern already has. Returns the colours and their number.
-pub fn colouring(pattern: &BlockPattern) -> (Vec<u32>, usize) {
+/// A greedy distance-2 colouring of the bond graph: colour[p] is the smallest colour that no
+/// point of p's two-hop neighbourhood already has, so no family S_o holds two points of one
+/// colour, whatever the material (the finite-difference tangent attributes each bond's change
+/// to the one perturbed point of its owner's family). Returns the colours and their number.
+pub fn colouring(bonds: &BondFamily) -> (Vec<u32>, usize) {
+    colour_rows(&pattern(bonds, |_| true))
+}
+
+/// Greedy colouring in which the columns of every row of `pattern` get distinct colours.
+fn colour_rows(pattern: &BlockPattern) -> (Vec<u32>, usize) {
     let n = pattern.n_points();
     let mut colour = vec![u32::MAX; n];
     let mut used: Vec<usize> = Vec::new();
@@ -332,8 +339,8 @@ fn bond_vectors(bonds: &BondFamily, t: &[f64], y: &[DVec3], g: &mut [DVec3]) {
 
 /// The finite-difference tangent at the world's current state: central differences of the
 /// bond force vectors with probe length `epsilon`, every point of one colour of `colours`
-/// perturbed at once (see module docs; `colours` must be a distance-2 colouring of `pattern`,
-/// such as [`colouring`], or every point its own colour). Velocities are probed with ε/Δt
+/// perturbed at once (see module docs; `colours` must be a distance-2 colouring of the bond
+/// graph, such as [`colouring`], or every point its own colour). Velocities are probed with ε/Δt
 /// together with positions, as Peridigm does, so rate-dependent models see v = Δu/Δt.
 /// Only the materials run (schedule [`InternalForceProbe`]): damage stays as evaluated.
 pub fn assemble_finite_difference(
@@ -458,7 +465,7 @@ mod tests {
         let p = pattern(&bonds, |_| true);
         // Two hops: row 2 couples to 0..=4.
         assert_eq!(&p.cols[p.offsets[2]..p.offsets[3]], &[0, 1, 2, 3, 4]);
-        let (c, n) = colouring(&p);
+        let (c, n) = colouring(&bonds);
         for r in 0..6 {
             let row = &p.cols[p.offsets[r]..p.offsets[r + 1]];
             for (a, &i) in row.iter().enumerate() {

@@ -1,0 +1,348 @@
+//! The implicit and quasi-static solvers against closed forms and against each other: the
+//! analytic tangents against finite differences (coloured and point by point), a static bar
+//! whose interior strain is the applied strain, an explicit and a quasi-static run of the same
+//! slow loading, and failure to converge (spec §6.5–6.7, §6.9).
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::BondDamage;
+use components::point::{Kinematics, PointData};
+use peridigm::exodus::{ExodusFile, read_exodus};
+use systems::schedule::ModelEvaluation;
+use systems::solver::sparse::BlockMatrix;
+use systems::solver::tangent;
+
+fn grid(nx: usize, ny: usize, nz: usize, horizon: f64) -> String {
+    format!(
+        r#"  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: {nx}.0
+      Y Length: {ny}.0
+      Z Length: {nz}.0
+      Number Points X: {nx}
+      Number Points Y: {ny}
+      Number Points Z: {nz}
+  Blocks:
+    B:
+      Block Names: "block_1"
+      Material: "M"
+      Horizon: {horizon}
+"#
+    )
+}
+
+const ELASTIC: &str = r#"  Materials:
+    M:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 0.6
+"#;
+
+const BOND_BASED: &str = r#"  Materials:
+    M:
+      Material Model: "Elastic Bond Based"
+      Density: 1.0
+      Bulk Modulus: 1.0
+"#;
+
+fn prepare(text: &str, dir: &std::path::Path) -> peridigm::run::Simulation {
+    let deck = peridigm::deck::parse_yaml(text, std::path::Path::new("implicit.yaml")).unwrap();
+    peridigm::run::Simulation::prepare(&deck, dir, dir).unwrap()
+}
+
+fn run(text: &str) -> (ExodusFile, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(text, dir.path());
+    sim.run(&mut |_| {}).unwrap();
+    (read_exodus(&dir.path().join("run.e")).unwrap(), dir)
+}
+
+fn nodal(file: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = file.nodal_var_names.iter().position(|n| n == name).unwrap();
+    file.nodal_var(step, k)
+}
+
+const OUTPUT: &str = r#"  Output:
+    Output Filename: "run"
+    Output Frequency: 1
+    Output Variables:
+      Displacement: true
+      Velocity: true
+"#;
+
+/// A world on a 4×3×3 grid with δ = 1.75, deformed by a smooth nonlinear field and with some
+/// bonds broken or half damaged, evaluated there.
+fn deformed_world(material: &str) -> (World, tempfile::TempDir) {
+    let text = format!(
+        "Peridigm:\n{}{}  Solver:\n    Final Time: 1.0\n    QuasiStatic:\n      Number of Load Steps: 1\n{OUTPUT}",
+        grid(4, 3, 3, 1.75),
+        material
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(&text, dir.path());
+    let mut world = std::mem::take(sim.world_mut());
+    {
+        let reference = world.resource::<PointData>().reference.clone();
+        let mut kin = world.resource_mut::<Kinematics>();
+        for (i, x) in reference.iter().enumerate() {
+            let u = DVec3::new(
+                0.01 * x.x * x.y + 0.003 * (x.z * 1.3).sin(),
+                -0.02 * x.y + 0.004 * x.x * x.x,
+                0.015 * x.z * x.x - 0.002 * x.y,
+            );
+            kin.displacement[i] = u;
+            kin.current[i] = *x + u;
+        }
+    }
+    {
+        let mut d = world.resource_mut::<BondDamage>();
+        for b in (0..d.np1.len()).step_by(7) {
+            d.np1[b] = if b % 2 == 0 { 1.0 } else { 0.5 };
+        }
+        d.n = d.np1.clone();
+    }
+    world.run_schedule(ModelEvaluation);
+    (world, dir)
+}
+
+fn max_abs(k: &BlockMatrix) -> f64 {
+    k.values
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+fn max_diff(a: &BlockMatrix, b: &BlockMatrix) -> f64 {
+    a.values
+        .iter()
+        .flatten()
+        .zip(b.values.iter().flatten())
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+fn check_tangents(material: &str) {
+    let (mut world, _dir) = deformed_world(material);
+    let pattern = std::sync::Arc::new(tangent::pattern_of(&world));
+    let analytic = tangent::assemble_analytic(&world, &pattern);
+    let (colours, n_colours) =
+        tangent::colouring(world.resource::<components::bonds::BondFamily>());
+    let n = colours.len();
+    assert!(n_colours < n, "{n_colours} colours for {n} points");
+    let eps = 1.0e-6;
+    let coloured =
+        tangent::assemble_finite_difference(&mut world, &pattern, &colours, n_colours, eps, 1.0);
+    let one_by_one: Vec<u32> = (0..n as u32).collect();
+    let pointwise =
+        tangent::assemble_finite_difference(&mut world, &pattern, &one_by_one, n, eps, 1.0);
+    let scale = max_abs(&analytic);
+    assert!(scale > 0.0);
+    let d_fd = max_diff(&analytic, &coloured) / scale;
+    let d_col = max_diff(&coloured, &pointwise) / scale;
+    eprintln!(
+        "{} colours for {n} points; analytic vs coloured FD {d_fd:e}, coloured vs point-by-point FD {d_col:e} (relative to max |K| = {scale:e})",
+        n_colours
+    );
+    // Central differences with ε = 1e-6: truncation O(ε²), rounding O(1e-16/ε).
+    assert!(d_fd < 1e-7, "analytic vs FD: {d_fd:e}");
+    // Colouring changes nothing but rounding.
+    assert!(d_col < 1e-8, "coloured vs point by point: {d_col:e}");
+}
+
+#[test]
+fn elastic_analytic_tangent_matches_finite_differences() {
+    check_tangents(ELASTIC);
+}
+
+#[test]
+fn bond_based_analytic_tangent_matches_finite_differences() {
+    check_tangents(BOND_BASED);
+}
+
+/// A chain of 30 points along x with δ = 2.5 (two neighbours each side); u_x = ε x on the 4
+/// points at each end, y and z held: every free point has two hops of full families, so the
+/// linear field is the exact discrete equilibrium.
+fn bar_deck(material: &str, strain: f64) -> String {
+    format!(
+        r#"Peridigm:
+{}{}  Boundary Conditions:
+    Left Node Set: "1 2 3 4"
+    Right Node Set: "27 28 29 30"
+    Left X:
+      Type: "Prescribed Displacement"
+      Node Set: "Left Node Set"
+      Coordinate: "x"
+      Value: "{strain}*x*t"
+    Right X:
+      Type: "Prescribed Displacement"
+      Node Set: "Right Node Set"
+      Coordinate: "x"
+      Value: "{strain}*x*t"
+    Hold Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "y"
+      Value: "0.0"
+    Hold Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "z"
+      Value: "0.0"
+  Solver:
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 2
+      Relative Tolerance: 1.0e-12
+{OUTPUT}"#,
+        grid(30, 1, 1, 2.5),
+        material
+    )
+}
+
+fn check_static_bar(material: &str) {
+    let strain = 1.0e-3;
+    let (file, _dir) = run(&bar_deck(material, strain));
+    let last = file.times.len() - 1;
+    let ux = nodal(&file, last, "DisplacementX");
+    let mut worst = 0.0_f64;
+    for i in 4..25 {
+        // Points are 1 apart.
+        let e = ux[i + 1] - ux[i];
+        worst = worst.max((e - strain).abs() / strain);
+    }
+    eprintln!("interior strain: worst relative error {worst:e}");
+    assert!(worst < 1e-8, "interior strain off by {worst:e}");
+}
+
+#[test]
+fn static_bar_interior_strain_is_the_applied_strain_elastic() {
+    check_static_bar(ELASTIC);
+}
+
+#[test]
+fn static_bar_interior_strain_is_the_applied_strain_bond_based() {
+    check_static_bar(BOND_BASED);
+}
+
+/// A 10×2×2 bar, min-x face fixed, max-x face pulled to U by a cosine ramp over T = 2000
+/// (about 100 periods of its lowest mode), then the final displacements compared.
+fn slow_pull(solver: &str) -> Vec<f64> {
+    let text = format!(
+        r#"Peridigm:
+{}{}  Boundary Conditions:
+    Min X Node Set: "1 11 21 31"
+    Max X Node Set: "10 20 30 40"
+    Fix X:
+      Type: "Prescribed Displacement"
+      Node Set: "Min X Node Set"
+      Coordinate: "x"
+      Value: "0.0"
+    Fix Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Min X Node Set"
+      Coordinate: "y"
+      Value: "0.0"
+    Fix Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Min X Node Set"
+      Coordinate: "z"
+      Value: "0.0"
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Max X Node Set"
+      Coordinate: "x"
+      Value: "0.005*(1.0-cos(3.141592653589793*t/2000.0))"
+  Solver:
+    Final Time: 2000.0
+{solver}
+  Output:
+    Output Filename: "run"
+    Output Frequency: 100000
+    Output Variables:
+      Displacement: true
+"#,
+        grid(10, 2, 2, 1.75),
+        ELASTIC
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(&text, dir.path());
+    sim.run(&mut |_| {}).unwrap();
+    sim.world().resource::<Kinematics>().displacement.iter().map(|u| u.x).collect()
+}
+
+#[test]
+fn explicit_and_quasi_static_agree_on_a_slow_pull() {
+    let qs = slow_pull("    QuasiStatic:\n      Number of Load Steps: 4\n      Relative Tolerance: 1.0e-10\n");
+    let ex = slow_pull("    Verlet:\n      Safety Factor: 0.5\n");
+    let mut worst = 0.0_f64;
+    for i in 0..qs.len() {
+        if qs[i].abs() > 1e-4 {
+            worst = worst.max((ex[i] - qs[i]).abs() / qs[i].abs());
+        }
+    }
+    eprintln!("explicit vs quasi-static final u_x: worst relative difference {worst:e}");
+    assert!(worst < 0.01, "explicit and quasi-static differ by {worst:e}");
+}
+
+fn pull_in_one_step(max_iterations: u32, extra: &str) -> String {
+    format!(
+        r#"Peridigm:
+{}{}  Boundary Conditions:
+    Min X Node Set: "1 5 9 13"
+    Max X Node Set: "4 8 12 16"
+    Fix:
+      Type: "Prescribed Displacement"
+      Node Set: "Min X Node Set"
+      Coordinate: "x"
+      Value: "0.0"
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Max X Node Set"
+      Coordinate: "x"
+      Value: "0.6*t"
+  Solver:
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 1
+      Maximum Solver Iterations: {max_iterations}
+      Relative Tolerance: 1.0e-9
+{extra}
+{OUTPUT}"#,
+        grid(4, 2, 2, 1.75),
+        ELASTIC
+    )
+}
+
+#[test]
+fn a_load_step_that_does_not_converge_is_an_error_and_keeps_the_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(&pull_in_one_step(1, ""), dir.path());
+    let err = sim.run(&mut |_| {}).unwrap_err();
+    let msg = err.to_string();
+    eprintln!("{msg}");
+    assert_eq!(err.exit_code(), 1);
+    assert!(msg.contains("step 1") && msg.contains("residual") && msg.contains("1 iterations"));
+    let file = read_exodus(&dir.path().join("run.e")).unwrap();
+    assert_eq!(file.times, vec![0.0]);
+}
+
+#[test]
+fn adaptive_load_stepping_halves_the_failing_step() {
+    let extra = "      Adaptive Load-Stepping:\n        Maximum load step reductions in one step: 6\n        Maximum total load step reductions: 20";
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(&pull_in_one_step(2, extra), dir.path());
+    let warnings = std::rc::Rc::new(std::cell::RefCell::new(Vec::<String>::new()));
+    let w = std::rc::Rc::clone(&warnings);
+    sim.set_warning_handler(move |m| w.borrow_mut().push(m.to_string()));
+    sim.run(&mut |_| {}).unwrap();
+    let file = read_exodus(&dir.path().join("run.e")).unwrap();
+    assert!(file.times.len() > 2, "{:?}", file.times);
+    assert_eq!(*file.times.last().unwrap(), 1.0);
+    let ux = nodal(&file, file.times.len() - 1, "DisplacementX");
+    assert!((ux[3] - 0.6).abs() < 1e-12);
+    assert!(warnings.borrow().iter().any(|w| w.contains("halving")));
+}
