@@ -228,9 +228,23 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
             bar.set_draw_target(ProgressDrawTarget::stderr());
             shown = true;
         }
-        if shown && (p.step % 16 == 0 || p.step == p.steps) {
+        if let (Some(n), true) = (p.newton, p.verbose) {
+            bar.suspend(|| {
+                eprintln!(
+                    "step {}/{}: t = {:e}, {} iterations, residual {:e} (tolerance {:e})",
+                    p.step, p.steps, p.time, n.iterations, n.residual, n.tolerance
+                )
+            });
+        }
+        if shown && (p.step % 16 == 0 || p.step == p.steps || p.newton.is_some()) {
             bar.set_position(p.step);
-            bar.set_message(format!("{:.6e}", p.time));
+            match p.newton {
+                Some(n) => bar.set_message(format!(
+                    "{:.6e}, {} iterations, residual {:.3e}",
+                    p.time, n.iterations, n.residual
+                )),
+                None => bar.set_message(format!("{:.6e}", p.time)),
+            }
         }
     });
     bar.finish_and_clear();

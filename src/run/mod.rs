@@ -98,6 +98,21 @@ pub struct Progress {
     pub steps: u64,
     /// Simulation time reached.
     pub time: f64,
+    /// For implicit and quasi-static steps: Newton iterations, final residual and tolerance.
+    pub newton: Option<NewtonProgress>,
+    /// Whether the solver list asks for `Verbose` output.
+    pub verbose: bool,
+}
+
+/// How the Newton iterations of one implicit or quasi-static step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonProgress {
+    /// Iterations (linear solves or predictor steps) done.
+    pub iterations: u32,
+    /// The final residual measure.
+    pub residual: f64,
+    /// The tolerance it was compared with.
+    pub tolerance: f64,
 }
 
 /// Step k of the run is at `origin + k·dt`; a fresh run has `origin` = Initial Time and
@@ -189,6 +204,8 @@ pub struct SolverSpec {
     pub final_time: f64,
     /// What it runs.
     pub kind: SolverKind,
+    /// `Verbose`.
+    pub verbose: bool,
 }
 
 impl SolverSpec {
@@ -293,7 +310,7 @@ fn solver_spec(
             ));
         }
     }
-    solver.bool("Verbose")?;
+    let verbose = solver.bool("Verbose")?.unwrap_or(false);
     let switches = SolverSwitches {
         disable_heuristics: solver.bool("Disable Heuristics")?.unwrap_or(false),
         initialize_predictor: solver
@@ -375,6 +392,7 @@ fn solver_spec(
         initial_time: t0,
         final_time: tf,
         kind,
+        verbose,
     })
 }
 
@@ -739,6 +757,8 @@ impl Simulation {
                 step: done + n + 1,
                 steps: self.plan.steps,
                 time: t,
+                newton: None,
+                verbose: false,
             });
         }
         Ok(())
@@ -767,6 +787,12 @@ impl Simulation {
                     step: done + r.step,
                     steps: total,
                     time: r.time,
+                    newton: Some(NewtonProgress {
+                        iterations: r.iterations,
+                        residual: r.residual,
+                        tolerance: r.tolerance,
+                    }),
+                    verbose: spec.verbose,
                 });
                 Ok(())
             },
@@ -825,6 +851,12 @@ impl Simulation {
                     step: done + r.step,
                     steps: total,
                     time: r.time,
+                    newton: Some(NewtonProgress {
+                        iterations: r.iterations,
+                        residual: r.residual,
+                        tolerance: params.tolerance,
+                    }),
+                    verbose: spec.verbose,
                 });
                 Ok(())
             },
@@ -882,6 +914,12 @@ impl Simulation {
                     step: done + r.step,
                     steps: total,
                     time: r.time,
+                    newton: Some(NewtonProgress {
+                        iterations: r.iterations,
+                        residual: r.residual,
+                        tolerance: r.tolerance,
+                    }),
+                    verbose: spec.verbose,
                 });
                 Ok(())
             },

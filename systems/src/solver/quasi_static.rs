@@ -80,6 +80,12 @@ pub struct StepReport {
     pub residual: f64,
     /// The tolerance it was compared with.
     pub tolerance: f64,
+    /// Time spent assembling tangents in this step.
+    pub assembly_time: std::time::Duration,
+    /// Time spent in linear solves in this step.
+    pub solve_time: std::time::Duration,
+    /// Model evaluations in this step (line-search trials included).
+    pub evaluations: u32,
 }
 
 /// Why a quasi-static solve stopped.
@@ -119,6 +125,9 @@ struct Stepper<'a> {
     predictor: Vec<DVec3>,
     r: Vec<f64>,
     on_warning: &'a mut dyn FnMut(String),
+    assembly_time: std::time::Duration,
+    solve_time: std::time::Duration,
+    evaluations: u32,
 }
 
 /// The result of one attempted step.
@@ -134,6 +143,7 @@ enum Attempt {
 
 impl Stepper<'_> {
     fn norm_at(&mut self, world: &mut World, du: &[DVec3], dt: f64) -> f64 {
+        self.evaluations += 1;
         newton::evaluate_at(world, du, dt);
         newton::residual(world, &self.prescribed, &mut self.r);
         let m = measure(&self.r);
@@ -160,6 +170,7 @@ impl Stepper<'_> {
         };
         // Secant estimate of the zero of p·R(Δu + αp).
         let eps = 1.0e-4;
+        self.evaluations += 1;
         newton::evaluate_at(world, du, dt);
         newton::residual(world, &self.prescribed, &mut self.r);
         let s0 = sparse::dot(p, &self.r);
@@ -216,13 +227,18 @@ impl Stepper<'_> {
         dt: f64,
         damped: bool,
     ) -> Result<Vec<f64>, sparse::LinearSolveError> {
+        let start = std::time::Instant::now();
         let mut k = self.cache.assemble(world, dt);
         k.apply_kinematic_bcs(&self.prescribed);
         k.scale(-1.0);
         if damped {
             self.damp(&mut k);
         }
-        sparse::solve(&k, &self.r, 1.0e-12)
+        let assembled = std::time::Instant::now();
+        self.assembly_time += assembled - start;
+        let p = sparse::solve(&k, &self.r, 1.0e-12);
+        self.solve_time += assembled.elapsed();
+        p
     }
 
     /// diag ← s₁ diag + s₂ ‖s₁ diag‖∞ (`quasiStaticsDampTangent`).
@@ -241,6 +257,9 @@ impl Stepper<'_> {
     /// updated (the caller outputs and accepts the state).
     fn attempt(&mut self, world: &mut World, step: u64, t: f64, t_prev: f64) -> Attempt {
         let dt = t - t_prev;
+        self.assembly_time = std::time::Duration::ZERO;
+        self.solve_time = std::time::Duration::ZERO;
+        self.evaluations = 0;
         newton::set_time(world, t, t_prev, step);
         let mut du = newton::prescribed_increments(world, t, t_prev);
         newton::apply_body_force(world, t);
@@ -324,6 +343,9 @@ impl Stepper<'_> {
             iterations,
             residual: norm,
             tolerance,
+            assembly_time: self.assembly_time,
+            solve_time: self.solve_time,
+            evaluations: self.evaluations,
         })
     }
 }
@@ -354,6 +376,9 @@ pub fn run<E>(
         predictor,
         r: Vec::with_capacity(3 * n),
         on_warning,
+        assembly_time: std::time::Duration::ZERO,
+        solve_time: std::time::Duration::ZERO,
+        evaluations: 0,
     };
     let mut times: std::collections::VecDeque<f64> = params.times.iter().copied().collect();
     let Some(mut t_prev) = times.pop_front() else {
