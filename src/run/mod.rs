@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use bevy_ecs::prelude::*;
-use components::bonds::{BondDamage, BondForces};
+use components::bonds::BondForces;
 use components::point::{BlockIndex, Kinematics, PointId, ReferencePosition, Volume};
 use components::time::SimTime;
 use systems::bc::body_force::set_body_force;
@@ -615,7 +615,9 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(kin);
     world.insert_resource(model.bonds.clone());
     world.insert_resource(model.influence.clone());
-    world.insert_resource(BondDamage::intact(n_bonds));
+    world.insert_resource(model.bond_damage.clone());
+    world.insert_resource(model.damage_display.clone());
+    world.insert_resource(systems::damage::interface_aware::RankDeficientNodes::default());
     world.insert_resource(BondForces {
         t: vec![0.0; n_bonds],
     });

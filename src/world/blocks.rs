@@ -5,8 +5,11 @@
 //! names of an Exodus mesh's blocks); an entry naming `default` covers every block of the
 //! discretization not named elsewhere. The blocks of the deck must match the discretization's
 //! exactly, as in Peridigm.
+use systems::damage::critical_energy::{CriticalEnergyParams, EnergyCriterion};
 use systems::damage::critical_stretch::CriticalStretchParams;
-use systems::damage::{DamageModel, PERIDIGM_DAMAGE_MODELS, SUPPORTED_DAMAGE_MODELS};
+use systems::damage::{
+    DamageModel, DamageWeighting, PERIDIGM_DAMAGE_MODELS, SUPPORTED_DAMAGE_MODELS,
+};
 use systems::material::elastic::ElasticParams;
 use systems::material::elastic_bond_based::ElasticBondBasedParams;
 use systems::material::{
@@ -15,6 +18,7 @@ use systems::material::{
 
 use systems::function::Function;
 
+use super::bond_filters::{self, BondFilter};
 use super::discretization::MeshBlock;
 use crate::deck::{DeckError, ParamList, Span};
 
@@ -88,6 +92,21 @@ pub struct ResolvedBlock {
     pub damage_name: Option<String>,
     /// Damage model.
     pub damage: DamageModel,
+    /// How the block's point `Damage` weights bonds.
+    pub damage_weighting: DamageWeighting,
+    /// The `Bond Filters` of an `Initial Damage` model.
+    pub initial_damage_filters: Vec<BondFilter>,
+}
+
+/// A damage-model entry as read: the model and what the world builder needs besides.
+#[derive(Debug, Clone)]
+pub struct DamageEntry {
+    /// The model.
+    pub model: DamageModel,
+    /// `Damage Weighting`.
+    pub weighting: DamageWeighting,
+    /// `Bond Filters` of `Initial Damage`.
+    pub filters: Vec<BondFilter>,
 }
 
 const BLOCK_KEYS: &[&str] = &["Block Names", "Material", "Damage Model", "Horizon"];
@@ -242,7 +261,11 @@ pub fn resolve(
             })?;
             let (material, density) = material_model(mat_list)?;
             let damage = match &e.damage {
-                None => DamageModel::None,
+                None => DamageEntry {
+                    model: DamageModel::None,
+                    weighting: DamageWeighting::Count,
+                    filters: Vec::new(),
+                },
                 Some(d) => {
                     let list = damage_models
                         .and_then(|dm| dm.sublist(d).ok().flatten())
@@ -258,7 +281,20 @@ pub fn resolve(
                                 ),
                             ),
                         })?;
-                    damage_model(list)?
+                    let entry = damage_model(list)?;
+                    if matches!(entry.model, DamageModel::CriticalEnergy(_))
+                        && !matches!(material, MaterialModel::Elastic(_))
+                    {
+                        return Err(DeckError::invalid(
+                            &e.span,
+                            "Damage Model",
+                            format!(
+                                "Critical Energy damage needs the Elastic material (it uses its dilatation and moduli, Users Guide §3.4.5), but {} uses '{}'",
+                                mesh[k].name, e.material
+                            ),
+                        ));
+                    }
+                    entry
                 }
             };
             Ok(ResolvedBlock {
@@ -271,7 +307,9 @@ pub fn resolve(
                 material,
                 density,
                 damage_name: e.damage.clone(),
-                damage,
+                damage: damage.model,
+                damage_weighting: damage.weighting,
+                initial_damage_filters: damage.filters,
             })
         })
         .collect()
@@ -433,8 +471,9 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
 /// Builds a damage model from its `Damage Models` entry.
 ///
 /// # Errors
-/// Unknown model names, models of later issues (`Unsupported`), a non-positive critical stretch.
-pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
+/// Unknown model names, models that are not supported (`Unsupported`), parameters a model does
+/// not use, non-positive critical values.
+pub fn damage_model(list: &ParamList) -> Result<DamageEntry, DeckError> {
     let model = list
         .choice("Damage Model", "damage model", PERIDIGM_DAMAGE_MODELS)?
         .ok_or_else(|| DeckError::MissingKey {
@@ -446,14 +485,44 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
         return Err(DeckError::unsupported(
             list.span_of("Damage Model"),
             &format!("Damage Model: {model}"),
-            "not yet implemented (issue 8); this build has Critical Stretch and Time Dependent Critical Stretch",
+            "the spec (§4.5) does not define it beyond its parameter names, so it cannot be reproduced; this build has Critical Stretch, Time Dependent Critical Stretch, Interface Aware, Critical Energy and Initial Damage",
         ));
+    }
+    let weighting = match list.choice("Damage Weighting", "damage weighting", &["Count", "Volume"])? {
+        None => {
+            if model == "Critical Energy" {
+                DamageWeighting::Volume
+            } else {
+                DamageWeighting::Count
+            }
+        }
+        Some("Volume") => DamageWeighting::Volume,
+        Some(_) => DamageWeighting::Count,
+    };
+    let entry = |model: DamageModel| DamageEntry {
+        model,
+        weighting,
+        filters: Vec::new(),
+    };
+    match model {
+        "Critical Energy" => return Ok(entry(DamageModel::CriticalEnergy(critical_energy(list)?))),
+        "Initial Damage" => {
+            list.check_keys(&["Damage Model", "Bond Filters", "Damage Weighting"])?;
+            let filters = bond_filters::read(list.req_sublist("Bond Filters")?)?;
+            return Ok(DamageEntry {
+                model: DamageModel::InitialDamage,
+                weighting,
+                filters,
+            });
+        }
+        _ => {}
     }
     list.check_keys(&[
         "Damage Model",
         "Critical Stretch",
         "Time Dependent Critical Stretch",
         "Thermal Expansion Coefficient",
+        "Damage Weighting",
     ])?;
     if list.contains("Thermal Expansion Coefficient") {
         return Err(DeckError::unsupported(
@@ -479,7 +548,7 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
                 ),
             )
         })?;
-        return Ok(DamageModel::TimeDependentCriticalStretch(f));
+        return Ok(entry(DamageModel::TimeDependentCriticalStretch(f)));
     }
     let sc = list.req_f64("Critical Stretch")?;
     if !(sc.is_finite() && sc > 0.0) {
@@ -489,9 +558,115 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
             format!("must be positive, found {sc}"),
         ));
     }
-    Ok(DamageModel::CriticalStretch(CriticalStretchParams {
+    let params = CriticalStretchParams {
         critical_stretch: sc,
+    };
+    Ok(entry(if model == "Interface Aware" {
+        DamageModel::InterfaceAware(params)
+    } else {
+        DamageModel::CriticalStretch(params)
     }))
+}
+
+/// The parameters of a `Critical Energy` entry (Users Guide §3.4.5, spec §4.7).
+fn critical_energy(list: &ParamList) -> Result<CriticalEnergyParams, DeckError> {
+    list.check_keys(&[
+        "Damage Model",
+        "Critical Energy Tension",
+        "Critical Energy Compression",
+        "Critical Energy Shear",
+        "Critical Energy",
+        "Type",
+        "Energy Criterion",
+        "Power Law",
+        "Separated",
+        "Plane Stress",
+        "Plane Strain",
+        "Thickness",
+        "Only Tension",
+        "Rot Sym",
+        "Thermal Expansion Coefficient",
+        "Damage Weighting",
+    ])?;
+    if list.contains("Critical Energy") {
+        return Err(DeckError::invalid(
+            list.span_of("Critical Energy"),
+            "Critical Energy",
+            "give the energy release rate as `Critical Energy Tension` (and optionally `Critical Energy Compression`, `Critical Energy Shear`); the DLR fork reads a plain `Critical Energy` but then leaves the criterion undefined",
+        ));
+    }
+    if list.contains("Thermal Expansion Coefficient") {
+        return Err(DeckError::unsupported(
+            list.span_of("Thermal Expansion Coefficient"),
+            "Thermal Expansion Coefficient (Critical Energy)",
+            "the DLR fork reads it but never applies it (spec §4.7), so there is no reference behaviour to reproduce",
+        ));
+    }
+    let tension = Some(list.req_positive_f64("Critical Energy Tension")?);
+    let compression = list.positive_f64("Critical Energy Compression")?;
+    let shear = list.positive_f64("Critical Energy Shear")?;
+    let by_type = list
+        .choice(
+            "Type",
+            "critical energy type",
+            &["Energy Criterion", "Power Law", "Separated"],
+        )?
+        .map(|t| match t {
+            "Power Law" => EnergyCriterion::PowerLaw,
+            "Separated" => EnergyCriterion::Separated,
+            _ => EnergyCriterion::Energy,
+        });
+    // The fork's selector booleans; the last true one in this order wins (spec §4.7).
+    let mut by_flags = None;
+    for (key, c) in [
+        ("Energy Criterion", EnergyCriterion::Energy),
+        ("Power Law", EnergyCriterion::PowerLaw),
+        ("Separated", EnergyCriterion::Separated),
+    ] {
+        if list.bool(key)? == Some(true) {
+            by_flags = Some((key, c));
+        }
+    }
+    let criterion = match (by_type, by_flags) {
+        (Some(t), Some((key, f))) if t != f => {
+            return Err(DeckError::invalid(
+                list.span_of(key),
+                key,
+                "contradicts `Type`; give the criterion once, as `Type`",
+            ));
+        }
+        (Some(t), _) => t,
+        (None, Some((_, f))) => f,
+        (None, None) => EnergyCriterion::Energy,
+    };
+    let plane_stress = list.bool("Plane Stress")?.unwrap_or(false);
+    let plane_strain = list.bool("Plane Strain")?.unwrap_or(false);
+    let plane = match (plane_stress, plane_strain) {
+        (true, true) => {
+            return Err(DeckError::invalid(
+                list.span_of("Plane Strain"),
+                "Plane Strain",
+                "a model is either plane stress or plane strain, not both",
+            ));
+        }
+        (true, false) => PlaneCondition::PlaneStress,
+        (false, true) => PlaneCondition::PlaneStrain,
+        (false, false) => PlaneCondition::None,
+    };
+    let thickness = match plane {
+        PlaneCondition::None => list.positive_f64("Thickness")?.unwrap_or(1.0),
+        _ => list.req_positive_f64("Thickness")?,
+    };
+    Ok(CriticalEnergyParams {
+        tension,
+        compression,
+        shear,
+        criterion,
+        plane,
+        thickness,
+        only_tension: list.bool("Only Tension")?.unwrap_or(false),
+        rot_sym: list.positive_f64("Rot Sym")?,
+    })
 }
 
 #[cfg(test)]

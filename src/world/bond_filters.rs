@@ -146,8 +146,22 @@ fn unit(list: &ParamList, prefix: &str) -> Result<[f64; 3], DeckError> {
 /// # Errors
 /// Unknown filter types or keys, missing values, non-unit or non-orthogonal vectors.
 pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
+    Ok(read_with_display(list)?
+        .into_iter()
+        .map(|(f, _)| f)
+        .collect())
+}
+
+/// Reads the `Bond Filters` list of a discretization, with each filter's `Show As Damage`
+/// (default false): whether the bonds it removes count as broken in the point `Damage`, so a
+/// pre-crack shows in the output.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_with_display(list: &ParamList) -> Result<Vec<(BondFilter, bool)>, DeckError> {
     let mut out = Vec::new();
     for f in list.sublists() {
+        let shown = f.bool("Show As Damage")?.unwrap_or(false);
         let ty = f
             .choice(
                 "Type",
@@ -163,6 +177,7 @@ pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
             "Rectangular_Plane" => {
                 let mut keys = vec![
                     "Type".to_string(),
+                    "Show As Damage".into(),
                     "Bottom_Length".into(),
                     "Side_Length".into(),
                 ];
@@ -181,24 +196,33 @@ pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
                         "the bottom unit vector must be orthogonal to the normal",
                     ));
                 }
-                out.push(BondFilter::RectangularPlane {
+                let filter = BondFilter::RectangularPlane {
                     normal,
                     corner: vector(f, "Lower_Left_Corner_")?,
                     bottom,
                     bottom_length: f.req_positive_f64("Bottom_Length")?,
                     side_length: f.req_positive_f64("Side_Length")?,
-                });
+                };
+                out.push((filter, shown));
             }
             "Disk" => {
                 f.check_keys(&[
-                    "Type", "Center_X", "Center_Y", "Center_Z", "Normal_X", "Normal_Y", "Normal_Z",
+                    "Type",
+                    "Center_X",
+                    "Center_Y",
+                    "Center_Z",
+                    "Normal_X",
+                    "Normal_Y",
+                    "Normal_Z",
                     "Radius",
+                    "Show As Damage",
                 ])?;
-                out.push(BondFilter::Disk {
+                let filter = BondFilter::Disk {
                     center: vector(f, "Center_")?,
                     normal: unit(f, "Normal_")?,
                     radius: f.req_positive_f64("Radius")?,
-                });
+                };
+                out.push((filter, shown));
             }
             _ => {
                 return Err(DeckError::unsupported(
@@ -282,24 +306,54 @@ impl OmitBonds {
     }
 }
 
-/// Removes from `lists` every bond a filter cuts or the block rule omits.
+/// Removes from `lists` every bond a filter cuts or the block rule omits. Returns, per point,
+/// the count and the neighbour volume of the bonds removed by filters shown as damage (empty
+/// when no filter is).
 pub fn apply(
     lists: &mut [Vec<u32>],
     x: &[[f64; 3]],
+    volume: &[f64],
     block: &[u32],
-    filters: &[BondFilter],
+    filters: &[(BondFilter, bool)],
     omit: &OmitBonds,
-) {
+) -> Vec<[f64; 2]> {
     use rayon::prelude::*;
+    let any_shown = filters.iter().any(|&(_, shown)| shown);
+    let mut precrack = if any_shown {
+        vec![[0.0; 2]; lists.len()]
+    } else {
+        Vec::new()
+    };
     if filters.is_empty() && *omit == OmitBonds::None {
-        return;
+        return precrack;
+    }
+    let shown_of = |i: usize, j: usize| {
+        filters
+            .iter()
+            .any(|(f, shown)| *shown && f.cuts(x[i], x[j]))
+    };
+    if any_shown {
+        precrack
+            .par_iter_mut()
+            .zip(lists.par_iter())
+            .enumerate()
+            .for_each(|(i, (pre, list))| {
+                for &j in list {
+                    let j = j as usize;
+                    if omit.keeps(block[i], block[j]) && shown_of(i, j) {
+                        pre[0] += 1.0;
+                        pre[1] += volume[j];
+                    }
+                }
+            });
     }
     lists.par_iter_mut().enumerate().for_each(|(i, list)| {
         list.retain(|&j| {
             let j = j as usize;
-            omit.keeps(block[i], block[j]) && !filters.iter().any(|f| f.cuts(x[i], x[j]))
+            omit.keeps(block[i], block[j]) && !filters.iter().any(|(f, _)| f.cuts(x[i], x[j]))
         });
     });
+    precrack
 }
 
 #[cfg(test)]
@@ -378,7 +432,17 @@ mod tests {
         let mut lists: Vec<Vec<u32>> = (0..16)
             .map(|i| (0..16).filter(|&j| j != i).map(|j| j as u32).collect())
             .collect();
-        apply(&mut lists, &x, &[0; 16], &[f], &OmitBonds::None);
+        let before = lists.clone();
+        let pre = apply(&mut lists, &x, &[1.0; 16], &[0; 16], &[(f.clone(), false)], &OmitBonds::None);
+        assert!(pre.is_empty(), "no filter is shown as damage");
+        // Shown as damage: the removed bonds are counted per point.
+        let mut shown = before.clone();
+        let pre = apply(&mut shown, &x, &[2.0; 16], &[0; 16], &[(f, true)], &OmitBonds::None);
+        assert_eq!(shown, lists);
+        for i in 0..16 {
+            let removed = (before[i].len() - lists[i].len()) as f64;
+            assert_eq!(pre[i], [removed, 2.0 * removed]);
+        }
         for i in 0..16 {
             for j in 0..16 {
                 if i == j {

@@ -7,10 +7,10 @@ use std::path::Path;
 
 use components::DVec3;
 use components::blocks::{Block, Blocks};
-use components::bonds::BondFamily;
+use components::bonds::{BondDamage, BondFamily};
 use components::point::PointData;
 use systems::bc::BoundaryConditions;
-use systems::damage::{BlockDamageModels, DamageModel};
+use systems::damage::{BlockDamageModels, DamageDisplay, DamageModel};
 use systems::influence::{BondInfluence, InfluenceFunction};
 use systems::material::BlockMaterials;
 
@@ -41,6 +41,10 @@ pub struct Model {
     pub materials: BlockMaterials,
     /// Damage model per block.
     pub damage: BlockDamageModels,
+    /// Bond damage at the start: `Initial Damage` bonds broken, all others intact.
+    pub bond_damage: BondDamage,
+    /// How point `Damage` is reported.
+    pub damage_display: DamageDisplay,
     /// Node sets: the mesh's, then the deck's (normalised names).
     pub node_sets: Vec<NodeSet>,
     /// Conditions in deck order.
@@ -127,7 +131,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map_err(|m| DeckError::invalid(&disc_list.span, "Discretization", m))?,
     };
     let filters = match disc_list.sublist("Bond Filters")? {
-        Some(f) => bond_filters::read(f)?,
+        Some(f) => bond_filters::read_with_display(f)?,
         None => Vec::new(),
     };
     let block_index = |name: &str| -> Option<u32> {
@@ -137,8 +141,35 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map(|k| k as u32)
     };
     let omit = bond_filters::OmitBonds::read(disc_list, &block_index)?;
-    bond_filters::apply(&mut lists, &p.reference, &block, &filters, &omit);
+    let precrack = bond_filters::apply(
+        &mut lists,
+        &p.reference,
+        &p.volume,
+        &block,
+        &filters,
+        &omit,
+    );
     let bonds = BondFamily::from_lists(&lists, &reference);
+    let mut bond_damage = BondDamage::intact(bonds.n_bonds());
+    for (k, r) in resolved.iter().enumerate() {
+        if r.initial_damage_filters.is_empty() {
+            continue;
+        }
+        systems::damage::initial_damage::mark_initial_damage(
+            &bonds,
+            |i| block[i] == k as u32,
+            |i, j| {
+                r.initial_damage_filters
+                    .iter()
+                    .any(|f| f.cuts(p.reference[i], p.reference[j]))
+            },
+            &mut bond_damage,
+        );
+    }
+    let damage_display = DamageDisplay {
+        weighting: resolved.iter().map(|r| r.damage_weighting).collect(),
+        precrack,
+    };
 
     let influence_name = disc_list.str("Influence Function")?.unwrap_or("One");
     let function = InfluenceFunction::from_name(influence_name).map_err(|e| {
@@ -241,6 +272,8 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         blocks,
         materials,
         damage,
+        bond_damage,
+        damage_display,
         node_sets: bc.node_sets,
         conditions: BoundaryConditions(bc.conditions),
         contact,

@@ -13,7 +13,12 @@ use crate::bc::body_force::apply_body_force;
 use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
 use crate::contact::search::{check_contact_margin, search_contact_pairs};
 use crate::contact::short_range_force::compute_contact_force;
-use crate::damage::critical_stretch::compute_damage_critical_stretch;
+use crate::damage::critical_energy::break_bonds_critical_energy;
+use crate::damage::critical_stretch::break_bonds_critical_stretch;
+use crate::damage::interface_aware::{
+    break_bonds_interface_aware, disconnect_rank_deficient_points, hold_rank_deficient_points,
+};
+use crate::damage::{begin_damage, point_damage};
 use crate::material::assemble_force_density;
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
@@ -57,7 +62,7 @@ pub enum VerletSystems {
     ContactSearch,
     /// Step 3: v += Δt/2 a.
     FirstHalfKick,
-    /// Step 4: prescribed displacements through the velocity.
+    /// Step 4: prescribed displacements (and `RANK_DEFICIENT_NODES`) through the velocity.
     KinematicBcs,
     /// Step 5: body forces b(t).
     BodyForce,
@@ -114,7 +119,20 @@ pub fn model_evaluation_schedule() -> Schedule {
         )
             .chain(),
     );
-    s.add_systems(compute_damage_critical_stretch.in_set(M::Damage));
+    // Each model breaks bonds of its own blocks' points; rank deficiency is judged once every
+    // model has broken what it breaks, and point damage last.
+    s.add_systems(
+        (
+            begin_damage,
+            break_bonds_critical_stretch,
+            break_bonds_interface_aware,
+            break_bonds_critical_energy,
+            disconnect_rank_deficient_points,
+            point_damage,
+        )
+            .chain()
+            .in_set(M::Damage),
+    );
     // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
     // the executor never has to decide between them.
     s.add_systems(
@@ -150,7 +168,12 @@ pub fn verlet_step_schedule() -> Schedule {
     s.add_systems((
         search_contact_pairs.in_set(V::ContactSearch),
         half_kick.in_set(V::FirstHalfKick),
-        apply_prescribed_displacement_velocity.in_set(V::KinematicBcs),
+        (
+            apply_prescribed_displacement_velocity,
+            hold_rank_deficient_points,
+        )
+            .chain()
+            .in_set(V::KinematicBcs),
         apply_body_force.in_set(V::BodyForce),
         apply_numerical_damping.in_set(V::NumericalDamping),
         (drift, check_contact_margin).chain().in_set(V::Drift),

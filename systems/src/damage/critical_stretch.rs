@@ -4,17 +4,16 @@
 //! `src/damage/Peridigm_CriticalStretchDamageModel.cpp`; spec §4.1 (checked there against the
 //! BondBreakingInitialVelocity gold).
 //!
-//! Each evaluation starts from the last accepted damage (d^{NP1} ← d^N) and sets
-//! d_ij ← max(d_ij, [s_ij > s_c]) with s = (|η| − ζ)/ζ: strict `>`, tension only. Point damage is
-//! the unweighted count average D_i = Σ_j d_ij / N_i (0 without bonds), as Peridigm computes it
-//! (spec §4, Appendix A.2).
+//! d_ij ← max(d_ij, [s_ij > s_c]) with s = (|η| − ζ)/ζ: strict `>`, tension only. The bonds
+//! start from the last accepted damage ([`super::begin_damage`]) and point damage is computed
+//! by [`super::point_damage`].
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
-use super::{BlockDamageModels, DamageModel, PointDamage};
+use super::{BlockDamageModels, DamageModel};
 use crate::par;
 
 /// Parameters of one `Critical Stretch` model.
@@ -24,18 +23,16 @@ pub struct CriticalStretchParams {
     pub critical_stretch: f64,
 }
 
-/// Updates `d_np1` (initialised from `d_n`) of every bond of the points where `params(i)` is
-/// `Some`; bonds of other points keep `d_n`.
+/// Breaks, in `d`, every bond of the points where `params(i)` is `Some` whose stretch exceeds
+/// the critical stretch; other bonds keep their value.
 pub fn break_bonds(
     bonds: &BondFamily,
     y: &[DVec3],
-    d_n: &[f64],
     params: impl Fn(usize) -> Option<CriticalStretchParams> + Sync,
-    d_np1: &mut [f64],
+    d: &mut [f64],
 ) {
-    par::for_each_family_mut(&bonds.offsets, d_np1, |i, d_i| {
+    par::for_each_family_mut(&bonds.offsets, d, |i, d_i| {
         let first = bonds.offsets[i];
-        d_i.copy_from_slice(&d_n[first..first + d_i.len()]);
         let Some(p) = params(i) else { return };
         for (k, d) in d_i.iter_mut().enumerate() {
             let b = first + k;
@@ -49,32 +46,15 @@ pub fn break_bonds(
     });
 }
 
-/// D_i = Σ_j d_ij / N_i, 0 for points without bonds.
-pub fn point_damage(bonds: &BondFamily, d: &[f64], out: &mut [f64]) {
-    par::fill_per_point(out, |i| {
-        let r = bonds.range(i);
-        if r.is_empty() {
-            return 0.0;
-        }
-        let n = r.len() as f64;
-        d[r].iter().sum::<f64>() / n
-    });
-}
-
-/// Model evaluation, damage phase: breaks bonds of `Critical Stretch` blocks and updates the
-/// point damage of every point.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "a system names every resource it reads and writes"
-)]
-pub fn compute_damage_critical_stretch(
+/// Damage phase: breaks bonds of `Critical Stretch` and `Time Dependent Critical Stretch`
+/// blocks.
+pub fn break_bonds_critical_stretch(
     time: Res<SimTime>,
     points: Res<PointData>,
     kin: Res<Kinematics>,
     bonds: Res<BondFamily>,
     models: Res<BlockDamageModels>,
     mut damage: ResMut<BondDamage>,
-    mut point: ResMut<PointDamage>,
     mut at_t: Local<Vec<Option<CriticalStretchParams>>>,
 ) {
     // A time-dependent critical stretch is evaluated once per evaluation, at the time of the
@@ -86,13 +66,13 @@ pub fn compute_damage_critical_stretch(
         DamageModel::TimeDependentCriticalStretch(f) => Some(CriticalStretchParams {
             critical_stretch: f.eval(&[time.t]),
         }),
-        DamageModel::None => None,
+        _ => None,
     }));
+    if at_t.iter().all(Option::is_none) {
+        return;
+    }
     let params = |i: usize| at_t[points.block[i] as usize];
-    let damage = &mut *damage;
-    break_bonds(&bonds, &kin.current, &damage.n, params, &mut damage.np1);
-    point.0.resize(points.len(), 0.0);
-    point_damage(&bonds, &damage.np1, &mut point.0);
+    break_bonds(&bonds, &kin.current, params, &mut damage.np1);
 }
 
 #[cfg(test)]
@@ -109,13 +89,14 @@ mod tests {
             critical_stretch: 0.5,
         };
         let mut d = vec![0.0; 4];
-        break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
+        break_bonds(&bonds, &y, |_| Some(p), &mut d);
         assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0]);
         let y = vec![DVec3::ZERO, DVec3::X * 1.5000001, DVec3::X * 1.6];
-        break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
+        break_bonds(&bonds, &y, |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 1.0, 0.0, 0.0]);
-        let mut pd = vec![0.0; 3];
-        point_damage(&bonds, &d, &mut pd);
+        let pd: Vec<f64> = (0..3)
+            .map(|i| super::super::damage_of_point(&bonds, &d, &[1.0; 3], Default::default(), [0.0; 2], i))
+            .collect();
         assert_eq!(pd, vec![1.0, 0.5, 0.0]);
     }
 
@@ -126,8 +107,8 @@ mod tests {
         let p = CriticalStretchParams {
             critical_stretch: 0.01,
         };
-        let mut d = vec![0.0; 2];
-        break_bonds(&bonds, &x, &[1.0, 0.0], |_| Some(p), &mut d);
+        let mut d = vec![1.0, 0.0];
+        break_bonds(&bonds, &x, |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 0.0]);
     }
 }

@@ -1,0 +1,359 @@
+//! Damage models beyond Critical Stretch, run end to end (Users Guide §3.4, spec §4):
+//! Critical Energy breaking bonds at the strain its energy formula predicts, Interface Aware
+//! disconnecting rank-deficient points, Initial Damage and pre-cracks shown as damage, and the
+//! analytic bond-breaking speed with a Time Dependent Critical Stretch.
+mod common;
+
+use std::path::{Path, PathBuf};
+
+/// Runs a YAML deck in a temporary directory; returns the directory and the output file.
+fn run_yaml(deck: &str, output: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(deck, Path::new("deck.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("{e}"));
+    sim.run(&mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.path().join(format!("{output}.e"));
+    (dir, out)
+}
+
+fn element_var(f: &peridigm::exodus::ExodusFile, name: &str, step: usize) -> Vec<f64> {
+    let k = f
+        .element_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("{name} not in {:?}", f.element_var_names));
+    f.element_var(step, k).into_iter().map(|v| v.unwrap()).collect()
+}
+
+fn nodal_var(f: &peridigm::exodus::ExodusFile, name: &str, step: usize) -> Vec<f64> {
+    let k = f
+        .nodal_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("{name} not in {:?}", f.nodal_var_names));
+    f.nodal_var(step, k)
+}
+
+/// A 7×7×7 unit lattice centred at the origin, δ = 1.5 (18 neighbours inside), every point
+/// driven by u = t·x (isotropic strain ε = t), with a Critical Energy model.
+fn expansion_deck(damage: &str) -> String {
+    format!(
+        r#"
+Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: -3.5
+      Y Origin: -3.5
+      Z Origin: -3.5
+      X Length: 7.0
+      Y Length: 7.0
+      Z Length: 7.0
+      Number Points X: 7
+      Number Points Y: 7
+      Number Points Z: 7
+  Materials:
+    Solid:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 100.0
+      Shear Modulus: 60.0
+  Damage Models:
+    Energy:
+{damage}
+  Blocks:
+    All:
+      Block Names: "block_1"
+      Material: "Solid"
+      Damage Model: "Energy"
+      Horizon: 1.5
+  Boundary Conditions:
+    Stretch X:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "x"
+      Value: "t*x"
+    Stretch Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "y"
+      Value: "t*y"
+    Stretch Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "z"
+      Value: "t*z"
+  Solver:
+    Initial Time: 0.0
+    Final Time: 0.06
+    Verlet:
+      Fixed dt: 1.0e-4
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "expansion"
+    Output Frequency: 2
+    Output Variables:
+      Damage: true
+      Dilatation: true
+"#
+    )
+}
+
+#[test]
+fn critical_energy_breaks_bonds_at_the_predicted_strain() {
+    // The centre point and its neighbours have complete families: m = 6·1² + 12·(√2)² = 30.
+    // Under isotropic strain ε, θ = 3ε and a bond of length ζ stores (spec §4.7)
+    // W = 2·9(K/m)·εζ·εζ, so it breaks once W > G_t q, q = 8/(π δ⁴):
+    // ε_c(ζ) = sqrt(G_t q m / (18 K ζ²)). The diagonal bonds (ζ = √2) go first.
+    let g_t = 0.6;
+    let (k, m, delta) = (100.0f64, 30.0f64, 1.5f64);
+    let q = 8.0 / (std::f64::consts::PI * delta.powi(4));
+    let eps_c = |zeta: f64| (g_t * q * m / (18.0 * k * zeta * zeta)).sqrt();
+    let damage = format!(
+        "      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: {g_t}\n      Type: \"Energy Criterion\"\n"
+    );
+    let (_dir, out) = run_yaml(&expansion_deck(&damage), "expansion");
+    let f = peridigm::exodus::read_exodus(&out).unwrap();
+    let centre = 3 + 3 * 7 + 3 * 49;
+    let first = (0..f.num_steps())
+        .find(|&s| element_var(&f, "Damage", s)[centre] > 0.0)
+        .expect("the centre point's bonds break");
+    let (eps_before, eps_at) = (f.times[first - 1], f.times[first]);
+    let predicted = eps_c(2f64.sqrt());
+    println!(
+        "centre breaks between ε = {eps_before} and {eps_at}; predicted ε_c = {predicted:.6}"
+    );
+    assert!(eps_before <= predicted && predicted <= eps_at + 1e-12);
+    assert!((eps_at / predicted - 1.0).abs() < 0.02);
+    // At that frame the 12 diagonal bonds are broken and the 6 face bonds (ε_c(1) = √2 ε_c(√2))
+    // hold: volume-weighted damage 12/18 with unit volumes.
+    let d = element_var(&f, "Damage", first)[centre];
+    assert!((d - 12.0 / 18.0).abs() < 1e-12, "D = {d}");
+}
+
+#[test]
+fn critical_energy_damage_weighting_can_be_the_count() {
+    // The same run with count weighting gives the same centre damage (all volumes are 1) but
+    // exercises the option; an unknown weighting is an error naming the choices.
+    let damage = "      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n      Damage Weighting: \"Count\"\n";
+    let (_dir, out) = run_yaml(&expansion_deck(damage), "expansion");
+    let f = peridigm::exodus::read_exodus(&out).unwrap();
+    let last = element_var(&f, "Damage", f.num_steps() - 1);
+    assert!((last[3 + 3 * 7 + 3 * 49] - 12.0 / 18.0).abs() < 1e-12);
+    let bad = expansion_deck("      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n      Damage Weighting: \"Mass\"\n");
+    let d = peridigm::deck::parse_yaml(&bad, Path::new("deck.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .err()
+        .expect("unknown weighting is rejected")
+        .to_string();
+    assert!(err.contains("Damage Weighting") && err.contains("Volume"), "{err}");
+}
+
+#[test]
+fn critical_energy_needs_the_elastic_material() {
+    let deck = expansion_deck("      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n")
+        .replace("Material Model: \"Elastic\"", "Material Model: \"Elastic Bond Based\"")
+        .replace("      Shear Modulus: 60.0\n", "");
+    let d = peridigm::deck::parse_yaml(&deck, Path::new("deck.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .err()
+        .expect("Critical Energy on a bond-based material is rejected")
+        .to_string();
+    assert!(err.contains("needs the Elastic material"), "{err}");
+}
+
+/// BondBreakingInitialVelocity with its damage model replaced.
+fn bbiv_with(case: &Path, damage: &str, velocities: Option<[f64; 2]>) -> (tempfile::TempDir, PathBuf) {
+    let mut deck = std::fs::read_to_string(case.join("BondBreakingInitialVelocity.xml")).unwrap();
+    let old = "<Parameter name=\"Damage Model\" type=\"string\" value=\"Critical Stretch\"/>\n\t  <Parameter name=\"Critical Stretch\" type=\"double\" value=\"0.02\"/>";
+    assert!(deck.contains(old));
+    deck = deck.replace(old, damage);
+    if let Some([slow, fast]) = velocities {
+        deck = deck
+            .replace("\"-244.939\"", &format!("\"{}\"", -slow))
+            .replace("\"244.939\"", &format!("\"{slow}\""))
+            .replace("\"-244.959\"", &format!("\"{}\"", -fast))
+            .replace("\"244.959\"", &format!("\"{fast}\""));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_xml(&deck, Path::new("bbiv.xml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("{e}"));
+    sim.run(&mut |_| {}).unwrap();
+    let out = dir.path().join("BondBreakingInitialVelocity.e");
+    (dir, out)
+}
+
+#[test]
+fn time_dependent_critical_stretch_breaks_at_the_analytic_speed() {
+    // Two points joined by one LPS bond (m = ζ²V, θ = 3s, no deviatoric part) moving apart at
+    // ±v store 9Ks²V at the turning point and had ρVv² of kinetic energy, so the bond reaches
+    // stretch s_c exactly when v = 3 s_c sqrt(K/ρ) (the case's 244.949 m/s for s_c = 0.02).
+    // With s_c(t) = 0.015 the analytic speed is 183.712 m/s: the pair launched 1e-4 below it
+    // survives, the pair 1e-4 above it breaks.
+    let Some(case) = common::case("BondBreakingInitialVelocity") else {
+        return;
+    };
+    let v_c = 3.0 * 0.015 * (130.0e9f64 / 7800.0).sqrt();
+    assert!((v_c - 183.712).abs() < 1e-3);
+    let damage = "<Parameter name=\"Damage Model\" type=\"string\" value=\"Time Dependent Critical Stretch\"/>\n\t  <Parameter name=\"Time Dependent Critical Stretch\" type=\"string\" value=\"if (t &lt; 1.0) { value = 0.015; } else { value = 1.0; }\"/>";
+    let (_dir, out) = bbiv_with(&case, damage, Some([v_c * (1.0 - 1e-4), v_c * (1.0 + 1e-4)]));
+    let f = peridigm::exodus::read_exodus(&out).unwrap();
+    let last = element_var(&f, "Damage", f.num_steps() - 1);
+    // Points 1 and 3 carry the slower pair, 2 and 4 the faster (as in the case).
+    assert_eq!(last, vec![0.0, 1.0, 0.0, 1.0]);
+}
+
+#[test]
+fn interface_aware_disconnects_and_holds_rank_deficient_points() {
+    // Every point of BondBreakingInitialVelocity has one bond, so Interface Aware takes all
+    // four out at the first evaluation (at most two intact bonds, spec §4.4): damage 1 and no
+    // motion at all, although they were launched at 245 m/s.
+    let Some(case) = common::case("BondBreakingInitialVelocity") else {
+        return;
+    };
+    let damage = "<Parameter name=\"Damage Model\" type=\"string\" value=\"Interface Aware\"/>\n\t  <Parameter name=\"Critical Stretch\" type=\"double\" value=\"0.02\"/>";
+    let (_dir, out) = bbiv_with(&case, damage, None);
+    let f = peridigm::exodus::read_exodus(&out).unwrap();
+    for s in 1..f.num_steps() {
+        assert_eq!(element_var(&f, "Damage", s), vec![1.0; 4], "frame {s}");
+        for c in ["DisplacementX", "DisplacementY", "DisplacementZ"] {
+            assert!(
+                nodal_var(&f, c, s).iter().all(|&u| u == 0.0),
+                "{c} frame {s}"
+            );
+        }
+    }
+}
+
+/// A 12×6×1 plate of unit cells cut at x = 0 over its lower half, with δ = 2.
+fn plate_deck(damage: &str, filter_extra: &str, in_discretization: bool) -> String {
+    let filter = format!(
+        r#"
+      Notch:
+        Type: "Rectangular_Plane"
+        Normal_X: 1.0
+        Normal_Y: 0.0
+        Normal_Z: 0.0
+        Lower_Left_Corner_X: 0.0
+        Lower_Left_Corner_Y: -3.0
+        Lower_Left_Corner_Z: 1.0
+        Bottom_Unit_Vector_X: 0.0
+        Bottom_Unit_Vector_Y: 1.0
+        Bottom_Unit_Vector_Z: 0.0
+        Bottom_Length: 3.0
+        Side_Length: 2.0
+{filter_extra}"#
+    );
+    let (disc_filters, damage_filters) = if in_discretization {
+        (format!("    Bond Filters:{filter}"), String::new())
+    } else {
+        (String::new(), format!("      Bond Filters:{}", filter.replace("\n      ", "\n        ")))
+    };
+    format!(
+        r#"
+Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: -6.0
+      Y Origin: -3.0
+      Z Origin: -0.5
+      X Length: 12.0
+      Y Length: 6.0
+      Z Length: 1.0
+      Number Points X: 12
+      Number Points Y: 6
+      Number Points Z: 1
+{disc_filters}
+  Materials:
+    Solid:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 0.6
+  Damage Models:
+    D:
+{damage}{damage_filters}
+  Blocks:
+    All:
+      Block Names: "block_1"
+      Material: "Solid"
+      Damage Model: "D"
+      Horizon: 2.0
+  Solver:
+    Initial Time: 0.0
+    Final Time: 1.0
+    Verlet:
+      Fixed dt: 0.1
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "plate"
+    Output Frequency: 10
+    Output Variables:
+      Damage: true
+      Number_Of_Neighbors: true
+"#
+    )
+}
+
+#[test]
+fn initial_damage_and_precracks_shown_as_damage_agree() {
+    // Initial Damage keeps the cut bonds (broken) in the families; a discretization filter with
+    // `Show As Damage` removes them but counts them as broken. Both report the same Damage; the
+    // neighbour counts differ by exactly the cut bonds.
+    let (_a, initial) = run_yaml(
+        &plate_deck("      Damage Model: \"Initial Damage\"\n", "", false),
+        "plate",
+    );
+    let (_b, shown) = run_yaml(
+        &plate_deck(
+            "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 10.0\n",
+            "        Show As Damage: true\n",
+            true,
+        ),
+        "plate",
+    );
+    let (_c, hidden) = run_yaml(
+        &plate_deck(
+            "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 10.0\n",
+            "",
+            true,
+        ),
+        "plate",
+    );
+    let (fi, fs, fh) = (
+        peridigm::exodus::read_exodus(&initial).unwrap(),
+        peridigm::exodus::read_exodus(&shown).unwrap(),
+        peridigm::exodus::read_exodus(&hidden).unwrap(),
+    );
+    let last = fi.num_steps() - 1;
+    let (di, ds, dh) = (
+        element_var(&fi, "Damage", last),
+        element_var(&fs, "Damage", last),
+        element_var(&fh, "Damage", last),
+    );
+    let (ni, ns) = (
+        element_var(&fi, "Number_Of_Neighbors", last),
+        element_var(&fs, "Number_Of_Neighbors", last),
+    );
+    let mut cut_points = 0;
+    for p in 0..di.len() {
+        assert!((di[p] - ds[p]).abs() < 1e-15, "point {p}: {} vs {}", di[p], ds[p]);
+        assert_eq!(dh[p], 0.0, "a hidden filter shows nothing");
+        let cut = ni[p] - ns[p];
+        assert!((di[p] - cut / ni[p]).abs() < 1e-15);
+        if cut > 0.0 {
+            cut_points += 1;
+            // Only points within one horizon of the plane x = 0 and below y = 0 lose bonds.
+            let x = fi.coords[p];
+            assert!(x[0].abs() < 2.0 && x[1] < 2.0, "point at {x:?}");
+        }
+    }
+    assert!(cut_points >= 8, "{cut_points} points next to the notch");
+}
