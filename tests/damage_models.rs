@@ -357,3 +357,29 @@ fn initial_damage_and_precracks_shown_as_damage_agree() {
     }
     assert!(cut_points >= 8, "{cut_points} points next to the notch");
 }
+
+#[test]
+fn critical_stretch_can_be_given_as_an_energy_release_rate_expression() {
+    // Users Guide eq. 3.2 (state based): with G₀c = 0.0216, K = 100, G = 60, δ = 1.5,
+    // s_c = sqrt(0.0216/([180 + 0.31640625·0] · 1.5)) = 0.008944 (K − 5G/3 = 0). The deck gives it
+    // through deck variables; the run must break exactly what a literal s_c breaks.
+    let literal = (0.0216f64 / (180.0 * 1.5)).sqrt();
+    let expr = "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: {critical_stretch_state_based(G0C, KB, GS, DELTA)}\n";
+    let with_vars = format!(
+        "#{{G0C = 0.0216}}\n#{{KB = 100.0}}\n#{{GS = 60.0}}\n#{{DELTA = 1.5}}\n{}",
+        expansion_deck(expr)
+    );
+    let (_a, a) = run_yaml(&with_vars, "expansion");
+    let lit = format!("      Damage Model: \"Critical Stretch\"\n      Critical Stretch: {literal:e}\n");
+    let (_b, b) = run_yaml(&expansion_deck(&lit), "expansion");
+    let (fa, fb) = (
+        peridigm::exodus::read_exodus(&a).unwrap(),
+        peridigm::exodus::read_exodus(&b).unwrap(),
+    );
+    let last = fa.num_steps() - 1;
+    let da = element_var(&fa, "Damage", last);
+    assert_eq!(da, element_var(&fb, "Damage", last));
+    // ε = 0.06 > s_c: every bond is broken by the end; at ε = 0.0088 (frame 44) none is.
+    assert!(da.iter().all(|&d| d == 1.0));
+    assert!(element_var(&fa, "Damage", 44).iter().all(|&d| d == 0.0));
+}

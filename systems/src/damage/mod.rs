@@ -14,6 +14,7 @@ use components::point::PointData;
 
 pub mod critical_energy;
 pub mod critical_stretch;
+pub mod energy_release;
 pub mod initial_damage;
 pub mod interface_aware;
 pub mod time_dependent_critical_stretch;

@@ -11,6 +11,7 @@
 //! literals and are folded at compile time (the language has no string values).
 
 use super::special;
+use crate::damage::energy_release as er;
 use std::f64::consts::PI;
 
 /// Distribution of a random builtin.
@@ -126,7 +127,8 @@ fn juldayhms(a: &[f64]) -> f64 {
 }
 
 /// Every builtin, sorted as in Table 2.5 (plus a few C `math.h` extras:
-/// `cbrt`, `expm1`, `log2`, `tgamma`, `trunc`, `round`).
+/// `cbrt`, `expm1`, `log2`, `tgamma`, `trunc`, `round`, and the critical stretch from an energy
+/// release rate of Table 2.3, `critical_stretch_*`, see [`crate::damage::energy_release`]).
 pub(crate) static BUILTINS: &[Builtin] = &[
     b("abs", 1, Imp::F1(f64::abs)),
     b("acos", 1, Imp::F1(f64::acos)),
@@ -145,6 +147,31 @@ pub(crate) static BUILTINS: &[Builtin] = &[
     b("cos", 1, Imp::F1(f64::cos)),
     b("cosd", 1, Imp::F1(|x| d2r(x).cos())),
     b("cosh", 1, Imp::F1(f64::cosh)),
+    b(
+        "critical_stretch_bond_based",
+        3,
+        Imp::FN(|a| er::critical_stretch_bond_based(a[0], a[1], a[2])),
+    ),
+    b(
+        "critical_stretch_bond_based_1d",
+        3,
+        Imp::FN(|a| er::critical_stretch_bond_based_1d(a[0], a[1], a[2])),
+    ),
+    b(
+        "critical_stretch_bond_based_2d",
+        3,
+        Imp::FN(|a| er::critical_stretch_bond_based_2d(a[0], a[1], a[2])),
+    ),
+    b(
+        "critical_stretch_state_based",
+        4,
+        Imp::FN(|a| er::critical_stretch_state_based(a[0], a[1], a[2], a[3])),
+    ),
+    b(
+        "critical_stretch_state_based_2d",
+        4,
+        Imp::FN(|a| er::critical_stretch_state_based_2d(a[0], a[1], a[2], a[3])),
+    ),
     b("d2r", 1, Imp::F1(d2r)),
     b("dim", 2, Imp::F2(dim)),
     b("dist", 4, Imp::FN(dist)),
