@@ -383,3 +383,66 @@ fn critical_stretch_can_be_given_as_an_energy_release_rate_expression() {
     assert!(da.iter().all(|&d| d == 1.0));
     assert!(element_var(&fa, "Damage", 44).iter().all(|&d| d == 0.0));
 }
+
+#[test]
+fn bond_damage_output_shows_which_bond_broke() {
+    // BondBreakingInitialVelocity: bond 2–4 breaks, bond 1–3 survives (spec §4.1). The bond
+    // files hold one line per physical bond; the last frame shows exactly that.
+    let Some(case) = common::case("BondBreakingInitialVelocity") else {
+        return;
+    };
+    let deck = std::fs::read_to_string(case.join("BondBreakingInitialVelocity.xml"))
+        .unwrap()
+        .replace(
+            "<Parameter name=\"Damage\" type=\"bool\" value=\"true\"/>",
+            "<Parameter name=\"Damage\" type=\"bool\" value=\"true\"/>\n\t<Parameter name=\"Bond_Damage\" type=\"bool\" value=\"true\"/>",
+        );
+    assert!(deck.contains("Bond_Damage"));
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_xml(&deck, Path::new("bbiv.xml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
+    sim.run(&mut |_| {}).unwrap();
+    let pvd = dir.path().join("BondBreakingInitialVelocity_bonds.pvd");
+    let text = std::fs::read_to_string(&pvd).unwrap();
+    let frames: Vec<&str> = text.lines().filter(|l| l.contains("<DataSet")).collect();
+    assert_eq!(frames.len(), 9, "one bond file per Exodus frame");
+    let last = dir
+        .path()
+        .join("BondBreakingInitialVelocity_bonds")
+        .join("000008.vtp");
+    let doc = std::fs::read(&last).unwrap();
+    let head = String::from_utf8_lossy(&doc[..doc.windows(4).position(|w| w == b"   _").unwrap()]).into_owned();
+    assert!(head.contains("NumberOfPoints=\"4\"") && head.contains("NumberOfLines=\"2\""), "{head}");
+    // Appended blocks: points (4·3 f64), connectivity (4 i64), offsets (2 i64), damage (2 f64).
+    let data = &doc[doc.windows(4).position(|w| w == b"   _").unwrap() + 4..];
+    let block = |k: usize| -> &[u8] {
+        let mut at = 0;
+        for _ in 0..k {
+            let len = u64::from_le_bytes(data[at..at + 8].try_into().unwrap()) as usize;
+            at += 8 + len;
+        }
+        let len = u64::from_le_bytes(data[at..at + 8].try_into().unwrap()) as usize;
+        &data[at + 8..at + 8 + len]
+    };
+    let ints: Vec<i64> = block(1)
+        .chunks(8)
+        .map(|c| i64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let damage: Vec<f64> = block(3)
+        .chunks(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    // Points 1–3 and 2–4 (0-based 0–2 and 1–3).
+    assert_eq!(ints, vec![0, 2, 1, 3]);
+    assert_eq!(damage, vec![0.0, 1.0]);
+    // VTK's own reader (what ParaView uses) agrees, when the CI's Python with vtk is there.
+    if let Some(python) = std::env::var_os("PERIDIGM_VTK_PYTHON") {
+        let script = format!(
+            "import vtk\nr = vtk.vtkXMLPolyDataReader()\nr.SetFileName({:?})\nr.Update()\no = r.GetOutput()\na = o.GetCellData().GetArray('Bond_Damage')\nprint(o.GetNumberOfPoints(), o.GetNumberOfLines(), [a.GetValue(k) for k in range(a.GetNumberOfTuples())])\n",
+            last.to_str().unwrap()
+        );
+        let out = std::process::Command::new(python).arg("-c").arg(script).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "4 2 [0.0, 1.0]");
+    }
+}

@@ -49,6 +49,8 @@ pub struct ExodusOutput {
     /// Compute classes the stream does not list: they go to the CSV only.
     csv_only: Vec<usize>,
     counter: i64,
+    /// `Bond_Damage`: the bond files.
+    bonds: Option<super::bonds_vtp::BondOutput>,
 }
 
 impl ExodusOutput {
@@ -80,6 +82,14 @@ impl ExodusOutput {
         for &k in &csv_only {
             csv_names.extend(computes.0[k].names());
         }
+        let wants_bonds = settings.variables.contains(&Variable::BondDamage);
+        let bonds_of = |keep: usize| -> Result<_, OutputError> {
+            if wants_bonds {
+                Ok(Some(super::bonds_vtp::BondOutput::create(&settings.path, keep)?))
+            } else {
+                Ok(None)
+            }
+        };
         let mut start = Start::New;
         if let Some(r) = resume {
             let frames = r.frames as usize;
@@ -87,6 +97,7 @@ impl ExodusOutput {
                 Ok(writer) if writer.frames_written() == frames => {
                     match CsvSeries::reopen(&settings.csv_path, &csv_names, frames)? {
                         Some(csv) => {
+                            let bonds = bonds_of(frames)?;
                             let out = ExodusOutput {
                                 settings,
                                 computes,
@@ -94,6 +105,7 @@ impl ExodusOutput {
                                 csv,
                                 csv_only,
                                 counter: r.counter,
+                                bonds,
                             };
                             return Ok((out, Start::Continued));
                         }
@@ -116,6 +128,7 @@ impl ExodusOutput {
         }
         let writer = ExodusWriter::create(&settings.path, &mesh, &vars)?;
         let csv = CsvSeries::create(&settings.csv_path, &csv_names)?;
+        let bonds = bonds_of(0)?;
         let out = ExodusOutput {
             settings,
             computes,
@@ -123,6 +136,7 @@ impl ExodusOutput {
             csv,
             csv_only,
             counter: 0,
+            bonds,
         };
         Ok((out, start))
     }
@@ -152,7 +166,11 @@ impl ExodusOutput {
                 },
                 Variable::Global(g) => globals.push(g.value(frame)),
                 Variable::Compute(k) => globals.extend(self.computes.0[*k].evaluate(frame)),
+                Variable::BondDamage => {}
             }
+        }
+        if let Some(b) = &mut self.bonds {
+            b.write(frame.world, t)?;
         }
         let nodal: Vec<&[f64]> = nodal.iter().map(Vec::as_slice).collect();
         let element: Vec<&[f64]> = element.iter().map(Vec::as_slice).collect();
@@ -279,6 +297,7 @@ fn layout(
             }
             Variable::Global(g) => vars.global.push(g.name().to_string()),
             Variable::Compute(k) => vars.global.extend(computes.0[*k].names()),
+            Variable::BondDamage => {}
         }
     }
     (mesh, vars)

@@ -142,7 +142,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Von_Mises_Stress", 7),
     ("Equivalent_Plastic_Strain", 7),
     ("Pals_Pressure", 7),
-    ("Bond_Damage", 8),
     ("Nonlinear_Solver_Iterations", 6),
     ("Residual", 6),
     ("Density", 5),

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::deck::{DeckError, ParamList, Span, Value};
 
+pub mod bonds_vtp;
 pub mod compute;
 pub mod csv;
 pub mod exodus;
@@ -56,6 +57,8 @@ pub enum Variable {
     Global(GlobalQuantity),
     /// The compute class of this index in [`ComputeClasses`].
     Compute(usize),
+    /// `Bond_Damage`: the bonds, written beside the Exodus file (see [`bonds_vtp`]).
+    BondDamage,
 }
 
 /// `Output Format`.
@@ -252,6 +255,12 @@ fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable
             }
         }
         let name = entry.name.trim();
+        if name.eq_ignore_ascii_case("Bond_Damage") {
+            if !out.contains(&Variable::BondDamage) {
+                out.push(Variable::BondDamage);
+            }
+            continue;
+        }
         let found = fields::FIELDS
             .iter()
             .find(|(n, _)| n.eq_ignore_ascii_case(name))
@@ -284,6 +293,7 @@ fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable
             .map(|(n, _)| *n)
             .chain(globals::GLOBALS.iter().map(|(n, _)| *n))
             .chain(computes.labels())
+            .chain(["Bond_Damage"])
             .collect();
         return Err(DeckError::UnknownName {
             span: entry.span.clone(),
