@@ -15,6 +15,7 @@ pub mod output;
 pub mod plot;
 pub mod restart;
 pub mod run;
+pub mod snapshot;
 pub mod world;
 
 pub use error::Error;

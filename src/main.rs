@@ -57,6 +57,40 @@ enum Command {
     /// Draws a line plot of CSV columns (e.g. the `<output>.csv` time series of a run) as PNG
     /// or SVG: `peridigm plot run.csv Gage_DisplacementY Reaction_ForceY`.
     Plot(PlotArgs),
+    /// Draws one frame of an Exodus file, each point coloured by a variable, as PNG or SVG:
+    /// `peridigm snapshot plate.e Damage` (last frame, x–y plane).
+    Snapshot(SnapshotArgs),
+}
+
+#[derive(Args, Debug)]
+struct SnapshotArgs {
+    /// The Exodus file.
+    file: PathBuf,
+    /// The point variable (an element variable such as Damage, or a nodal one such as
+    /// DisplacementX).
+    variable: String,
+    /// The frame, counted from 0 (default: the last).
+    #[arg(long)]
+    step: Option<usize>,
+    /// The plane to draw.
+    #[arg(long, value_enum, default_value_t = peridigm::snapshot::Plane::Xy)]
+    plane: peridigm::snapshot::Plane,
+    /// Draw points at their displaced positions.
+    #[arg(long)]
+    deformed: bool,
+    /// Colour range MIN MAX (default: the frame's range).
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], allow_negative_numbers = true)]
+    range: Option<Vec<f64>>,
+    /// The picture to write, `.png` or `.svg` (default: `<file stem>-<VARIABLE>.png` next to
+    /// the file).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 1000)]
+    width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 700)]
+    height: u32,
 }
 
 #[derive(Args, Debug)]
@@ -109,6 +143,7 @@ fn main() -> ExitCode {
         }) => convert(&deck, output.as_deref()),
         Some(Command::Run(args)) => run(args),
         Some(Command::Plot(args)) => plot(args),
+        Some(Command::Snapshot(args)) => snapshot(args),
         None => run(cli.run),
     };
     match result {
@@ -181,6 +216,34 @@ fn plot(args: PlotArgs) -> Result<ExitCode, peridigm::Error> {
         series.y_names.join(", "),
         series.x_name,
         series.points.len(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn snapshot(args: SnapshotArgs) -> Result<ExitCode, peridigm::Error> {
+    let out = args.output.clone().unwrap_or_else(|| {
+        let stem = args
+            .file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "snapshot".into());
+        args.file
+            .with_file_name(format!("{stem}-{}.png", args.variable))
+    });
+    let req = peridigm::snapshot::SnapshotRequest {
+        file: args.file,
+        variable: args.variable,
+        step: args.step,
+        plane: args.plane,
+        deformed: args.deformed,
+        range: args.range.map(|r| (r[0], r[1])),
+        size: (args.width.max(200), args.height.max(150)),
+    };
+    let (lo, hi) = peridigm::snapshot::snapshot(&req, &out)?;
+    println!(
+        "peridigm: drew {} (colour range {lo:e} to {hi:e}) to {}",
+        req.variable,
         out.display()
     );
     Ok(ExitCode::SUCCESS)

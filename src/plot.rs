@@ -12,7 +12,8 @@ use plotters::style::FontStyle;
 
 /// The bundled font (see `assets/fonts/LICENSE-DejaVu.txt`).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans-subset.ttf");
-const FONT_NAME: &str = "sans-serif";
+/// Family name the bundled font is registered under.
+pub(crate) const FONT_NAME: &str = "sans-serif";
 /// Colours of the series, in order (the Tableau 10 palette).
 pub const COLOURS: &[RGBColor] = &[
     RGBColor(31, 119, 180),
@@ -173,12 +174,7 @@ fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// # Errors
 /// Another extension, or the file cannot be written.
 pub fn plot(series: &Series, out: &Path, width: u32, height: u32) -> Result<PlotLayout, PlotError> {
-    static REGISTER: Once = Once::new();
-    REGISTER.call_once(|| {
-        // The bundled font parses (checked by the plot tests); if it ever did not, text would
-        // be missing from the picture, never the data.
-        let _ = plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT);
-    });
+    register_font();
     let draw_err = |message: String| PlotError::Draw {
         path: out.to_path_buf(),
         message,
@@ -204,6 +200,16 @@ pub fn plot(series: &Series, out: &Path, width: u32, height: u32) -> Result<Plot
             "name the picture *.png or *.svg (the extension picks the format)".into(),
         )),
     }
+}
+
+/// Registers the bundled font once per process.
+pub(crate) fn register_font() {
+    static REGISTER: Once = Once::new();
+    REGISTER.call_once(|| {
+        // The bundled font parses (checked by the plot tests); if it ever did not, text would
+        // be missing from the picture, never the data.
+        let _ = plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT);
+    });
 }
 
 fn draw<DB: DrawingBackend>(

@@ -23,7 +23,10 @@ fn element_var(f: &peridigm::exodus::ExodusFile, name: &str, step: usize) -> Vec
         .iter()
         .position(|n| n == name)
         .unwrap_or_else(|| panic!("{name} not in {:?}", f.element_var_names));
-    f.element_var(step, k).into_iter().map(|v| v.unwrap()).collect()
+    f.element_var(step, k)
+        .into_iter()
+        .map(|v| v.unwrap())
+        .collect()
 }
 
 fn nodal_var(f: &peridigm::exodus::ExodusFile, name: &str, step: usize) -> Vec<f64> {
@@ -122,9 +125,7 @@ fn critical_energy_breaks_bonds_at_the_predicted_strain() {
         .expect("the centre point's bonds break");
     let (eps_before, eps_at) = (f.times[first - 1], f.times[first]);
     let predicted = eps_c(2f64.sqrt());
-    println!(
-        "centre breaks between ε = {eps_before} and {eps_at}; predicted ε_c = {predicted:.6}"
-    );
+    println!("centre breaks between ε = {eps_before} and {eps_at}; predicted ε_c = {predicted:.6}");
     assert!(eps_before <= predicted && predicted <= eps_at + 1e-12);
     assert!((eps_at / predicted - 1.0).abs() < 0.02);
     // At that frame the 12 diagonal bonds are broken and the 6 face bonds (ε_c(1) = √2 ε_c(√2))
@@ -142,21 +143,31 @@ fn critical_energy_damage_weighting_can_be_the_count() {
     let f = peridigm::exodus::read_exodus(&out).unwrap();
     let last = element_var(&f, "Damage", f.num_steps() - 1);
     assert!((last[3 + 3 * 7 + 3 * 49] - 12.0 / 18.0).abs() < 1e-12);
-    let bad = expansion_deck("      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n      Damage Weighting: \"Mass\"\n");
+    let bad = expansion_deck(
+        "      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n      Damage Weighting: \"Mass\"\n",
+    );
     let d = peridigm::deck::parse_yaml(&bad, Path::new("deck.yaml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let err = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
         .err()
         .expect("unknown weighting is rejected")
         .to_string();
-    assert!(err.contains("Damage Weighting") && err.contains("Volume"), "{err}");
+    assert!(
+        err.contains("Damage Weighting") && err.contains("Volume"),
+        "{err}"
+    );
 }
 
 #[test]
 fn critical_energy_needs_the_elastic_material() {
-    let deck = expansion_deck("      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n")
-        .replace("Material Model: \"Elastic\"", "Material Model: \"Elastic Bond Based\"")
-        .replace("      Shear Modulus: 60.0\n", "");
+    let deck = expansion_deck(
+        "      Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 0.6\n",
+    )
+    .replace(
+        "Material Model: \"Elastic\"",
+        "Material Model: \"Elastic Bond Based\"",
+    )
+    .replace("      Shear Modulus: 60.0\n", "");
     let d = peridigm::deck::parse_yaml(&deck, Path::new("deck.yaml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let err = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
@@ -167,7 +178,11 @@ fn critical_energy_needs_the_elastic_material() {
 }
 
 /// BondBreakingInitialVelocity with its damage model replaced.
-fn bbiv_with(case: &Path, damage: &str, velocities: Option<[f64; 2]>) -> (tempfile::TempDir, PathBuf) {
+fn bbiv_with(
+    case: &Path,
+    damage: &str,
+    velocities: Option<[f64; 2]>,
+) -> (tempfile::TempDir, PathBuf) {
     let mut deck = std::fs::read_to_string(case.join("BondBreakingInitialVelocity.xml")).unwrap();
     let old = "<Parameter name=\"Damage Model\" type=\"string\" value=\"Critical Stretch\"/>\n\t  <Parameter name=\"Critical Stretch\" type=\"double\" value=\"0.02\"/>";
     assert!(deck.contains(old));
@@ -201,7 +216,11 @@ fn time_dependent_critical_stretch_breaks_at_the_analytic_speed() {
     let v_c = 3.0 * 0.015 * (130.0e9f64 / 7800.0).sqrt();
     assert!((v_c - 183.712).abs() < 1e-3);
     let damage = "<Parameter name=\"Damage Model\" type=\"string\" value=\"Time Dependent Critical Stretch\"/>\n\t  <Parameter name=\"Time Dependent Critical Stretch\" type=\"string\" value=\"if (t &lt; 1.0) { value = 0.015; } else { value = 1.0; }\"/>";
-    let (_dir, out) = bbiv_with(&case, damage, Some([v_c * (1.0 - 1e-4), v_c * (1.0 + 1e-4)]));
+    let (_dir, out) = bbiv_with(
+        &case,
+        damage,
+        Some([v_c * (1.0 - 1e-4), v_c * (1.0 + 1e-4)]),
+    );
     let f = peridigm::exodus::read_exodus(&out).unwrap();
     let last = element_var(&f, "Damage", f.num_steps() - 1);
     // Points 1 and 3 carry the slower pair, 2 and 4 the faster (as in the case).
@@ -252,7 +271,13 @@ fn plate_deck(damage: &str, filter_extra: &str, in_discretization: bool) -> Stri
     let (disc_filters, damage_filters) = if in_discretization {
         (format!("    Bond Filters:{filter}"), String::new())
     } else {
-        (String::new(), format!("      Bond Filters:{}", filter.replace("\n      ", "\n        ")))
+        (
+            String::new(),
+            format!(
+                "      Bond Filters:{}",
+                filter.replace("\n      ", "\n        ")
+            ),
+        )
     };
     format!(
         r#"
@@ -344,7 +369,12 @@ fn initial_damage_and_precracks_shown_as_damage_agree() {
     );
     let mut cut_points = 0;
     for p in 0..di.len() {
-        assert!((di[p] - ds[p]).abs() < 1e-15, "point {p}: {} vs {}", di[p], ds[p]);
+        assert!(
+            (di[p] - ds[p]).abs() < 1e-15,
+            "point {p}: {} vs {}",
+            di[p],
+            ds[p]
+        );
         assert_eq!(dh[p], 0.0, "a hidden filter shows nothing");
         let cut = ni[p] - ns[p];
         assert!((di[p] - cut / ni[p]).abs() < 1e-15);
@@ -370,7 +400,8 @@ fn critical_stretch_can_be_given_as_an_energy_release_rate_expression() {
         expansion_deck(expr)
     );
     let (_a, a) = run_yaml(&with_vars, "expansion");
-    let lit = format!("      Damage Model: \"Critical Stretch\"\n      Critical Stretch: {literal:e}\n");
+    let lit =
+        format!("      Damage Model: \"Critical Stretch\"\n      Critical Stretch: {literal:e}\n");
     let (_b, b) = run_yaml(&expansion_deck(&lit), "expansion");
     let (fa, fb) = (
         peridigm::exodus::read_exodus(&a).unwrap(),
@@ -411,8 +442,12 @@ fn bond_damage_output_shows_which_bond_broke() {
         .join("BondBreakingInitialVelocity_bonds")
         .join("000008.vtp");
     let doc = std::fs::read(&last).unwrap();
-    let head = String::from_utf8_lossy(&doc[..doc.windows(4).position(|w| w == b"   _").unwrap()]).into_owned();
-    assert!(head.contains("NumberOfPoints=\"4\"") && head.contains("NumberOfLines=\"2\""), "{head}");
+    let head = String::from_utf8_lossy(&doc[..doc.windows(4).position(|w| w == b"   _").unwrap()])
+        .into_owned();
+    assert!(
+        head.contains("NumberOfPoints=\"4\"") && head.contains("NumberOfLines=\"2\""),
+        "{head}"
+    );
     // Appended blocks: points (4·3 f64), connectivity (4 i64), offsets (2 i64), damage (2 f64).
     let data = &doc[doc.windows(4).position(|w| w == b"   _").unwrap() + 4..];
     let block = |k: usize| -> &[u8] {
@@ -441,8 +476,149 @@ fn bond_damage_output_shows_which_bond_broke() {
             "import vtk\nr = vtk.vtkXMLPolyDataReader()\nr.SetFileName({:?})\nr.Update()\no = r.GetOutput()\na = o.GetCellData().GetArray('Bond_Damage')\nprint(o.GetNumberOfPoints(), o.GetNumberOfLines(), [a.GetValue(k) for k in range(a.GetNumberOfTuples())])\n",
             last.to_str().unwrap()
         );
-        let out = std::process::Command::new(python).arg("-c").arg(script).output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "4 2 [0.0, 1.0]");
+        let out = std::process::Command::new(python)
+            .arg("-c")
+            .arg(script)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout).trim(),
+            "4 2 [0.0, 1.0]"
+        );
     }
+}
+
+/// A 60 × 30 single-layer plate (unit spacing, δ = 3.015) with an edge notch cut by a bond
+/// filter in the plane y = 0 from the left edge to x = −22, pulled apart in y by its top and
+/// bottom three rows (mode I): a
+/// slow ramp to a far-field strain of 0.003 (below the critical stretch 0.005), then held, so
+/// only the notch tip, where the strain concentrates, starts a crack.
+fn notched_plate_deck() -> String {
+    let (nx, ny) = (60usize, 30usize);
+    let row_ids = |rows: std::ops::Range<usize>| -> String {
+        rows.flat_map(|j| (0..nx).map(move |i| (j * nx + i + 1).to_string()))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    format!(
+        r#"
+Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: -30.0
+      Y Origin: -15.0
+      Z Origin: -0.5
+      X Length: 60.0
+      Y Length: 30.0
+      Z Length: 1.0
+      Number Points X: {nx}
+      Number Points Y: {ny}
+      Number Points Z: 1
+    Bond Filters:
+      Notch:
+        Type: "Rectangular_Plane"
+        Normal_X: 0.0
+        Normal_Y: 1.0
+        Normal_Z: 0.0
+        Lower_Left_Corner_X: -31.0
+        Lower_Left_Corner_Y: 0.0
+        Lower_Left_Corner_Z: -1.0
+        Bottom_Unit_Vector_X: 1.0
+        Bottom_Unit_Vector_Y: 0.0
+        Bottom_Unit_Vector_Z: 0.0
+        Bottom_Length: 9.0
+        Side_Length: 2.0
+        Show As Damage: true
+  Materials:
+    Solid:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 0.6
+  Damage Models:
+    Brittle:
+      Damage Model: "Critical Stretch"
+      Critical Stretch: 0.005
+  Blocks:
+    Plate:
+      Block Names: "block_1"
+      Material: "Solid"
+      Damage Model: "Brittle"
+      Horizon: 3.015
+  Boundary Conditions:
+    Bottom Node Set: "{bottom}"
+    Top Node Set: "{top}"
+    Pull Down:
+      Type: "Prescribed Displacement"
+      Node Set: "Bottom Node Set"
+      Coordinate: "y"
+      Value: "if (t < 72.0) {{ value = -0.0005*t; }} else {{ value = -0.036; }}"
+    Pull Up:
+      Type: "Prescribed Displacement"
+      Node Set: "Top Node Set"
+      Coordinate: "y"
+      Value: "if (t < 72.0) {{ value = 0.0005*t; }} else {{ value = 0.036; }}"
+  Solver:
+    Initial Time: 0.0
+    Final Time: 400.0
+    Verlet:
+      Safety Factor: 0.8
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "notched_plate"
+    Output Frequency: 100
+    Output Variables:
+      Displacement: true
+      Damage: true
+"#,
+        bottom = row_ids(0..3),
+        top = row_ids(ny - 3..ny)
+    )
+}
+
+#[test]
+fn notched_plate_breaks_along_the_notch_plane() {
+    let (_dir, out) = run_yaml(&notched_plate_deck(), "notched_plate");
+    let f = peridigm::exodus::read_exodus(&out).unwrap();
+    let last = f.num_steps() - 1;
+    let damage = element_var(&f, "Damage", last);
+    let png = Path::new(env!("CARGO_TARGET_TMPDIR")).join("notched_plate_damage.png");
+    // The picture first, so a failing run can be looked at.
+    let req = peridigm::snapshot::SnapshotRequest {
+        file: out.clone(),
+        variable: "Damage".into(),
+        step: None,
+        plane: peridigm::snapshot::Plane::Xy,
+        deformed: true,
+        range: Some((0.0, 1.0)),
+        size: (1000, 560),
+    };
+    peridigm::snapshot::snapshot(&req, &png).unwrap();
+    println!("damage field: {}", png.display());
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let delta = 3.015;
+    let mut crack_tip = f64::NEG_INFINITY;
+    for (p, &d) in damage.iter().enumerate() {
+        let x = f.coords[p];
+        if d > 0.3 {
+            assert!(
+                x[1].abs() <= delta,
+                "damage {d} at ({}, {}), farther than one horizon from the notch plane",
+                x[0],
+                x[1]
+            );
+            crack_tip = crack_tip.max(x[0]);
+        }
+    }
+    // The crack ran from the notch tip (x = −22) across the plate.
+    println!("crack tip at x = {crack_tip}");
+    assert!(crack_tip > 20.0, "crack reached x = {crack_tip}");
 }

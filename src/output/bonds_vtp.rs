@@ -91,7 +91,9 @@ impl BondOutput {
 }
 
 /// Each physical bond once: (i, j, bond index on i's side, the reverse copy if any).
-fn physical_bonds(bonds: &BondFamily) -> impl Iterator<Item = (usize, usize, usize, Option<usize>)> + '_ {
+fn physical_bonds(
+    bonds: &BondFamily,
+) -> impl Iterator<Item = (usize, usize, usize, Option<usize>)> + '_ {
     (0..bonds.n_points()).flat_map(move |i| {
         bonds.range(i).filter_map(move |b| {
             let j = bonds.neighbors[b] as usize;
@@ -220,7 +222,10 @@ mod tests {
 
     #[test]
     fn collection_round_trips() {
-        let frames = vec![(0.0, "a/000000.vtp".to_string()), (1.5e-3, "a/000001.vtp".into())];
+        let frames = vec![
+            (0.0, "a/000000.vtp".to_string()),
+            (1.5e-3, "a/000001.vtp".into()),
+        ];
         assert_eq!(parse_collection(&collection(&frames)), frames);
     }
 }

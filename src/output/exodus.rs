@@ -85,7 +85,10 @@ impl ExodusOutput {
         let wants_bonds = settings.variables.contains(&Variable::BondDamage);
         let bonds_of = |keep: usize| -> Result<_, OutputError> {
             if wants_bonds {
-                Ok(Some(super::bonds_vtp::BondOutput::create(&settings.path, keep)?))
+                Ok(Some(super::bonds_vtp::BondOutput::create(
+                    &settings.path,
+                    keep,
+                )?))
             } else {
                 Ok(None)
             }

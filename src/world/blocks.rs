@@ -488,17 +488,18 @@ pub fn damage_model(list: &ParamList) -> Result<DamageEntry, DeckError> {
             "the spec (§4.5) does not define it beyond its parameter names, so it cannot be reproduced; this build has Critical Stretch, Time Dependent Critical Stretch, Interface Aware, Critical Energy and Initial Damage",
         ));
     }
-    let weighting = match list.choice("Damage Weighting", "damage weighting", &["Count", "Volume"])? {
-        None => {
-            if model == "Critical Energy" {
-                DamageWeighting::Volume
-            } else {
-                DamageWeighting::Count
+    let weighting =
+        match list.choice("Damage Weighting", "damage weighting", &["Count", "Volume"])? {
+            None => {
+                if model == "Critical Energy" {
+                    DamageWeighting::Volume
+                } else {
+                    DamageWeighting::Count
+                }
             }
-        }
-        Some("Volume") => DamageWeighting::Volume,
-        Some(_) => DamageWeighting::Count,
-    };
+            Some("Volume") => DamageWeighting::Volume,
+            Some(_) => DamageWeighting::Count,
+        };
     let entry = |model: DamageModel| DamageEntry {
         model,
         weighting,

@@ -433,11 +433,25 @@ mod tests {
             .map(|i| (0..16).filter(|&j| j != i).map(|j| j as u32).collect())
             .collect();
         let before = lists.clone();
-        let pre = apply(&mut lists, &x, &[1.0; 16], &[0; 16], &[(f.clone(), false)], &OmitBonds::None);
+        let pre = apply(
+            &mut lists,
+            &x,
+            &[1.0; 16],
+            &[0; 16],
+            &[(f.clone(), false)],
+            &OmitBonds::None,
+        );
         assert!(pre.is_empty(), "no filter is shown as damage");
         // Shown as damage: the removed bonds are counted per point.
         let mut shown = before.clone();
-        let pre = apply(&mut shown, &x, &[2.0; 16], &[0; 16], &[(f, true)], &OmitBonds::None);
+        let pre = apply(
+            &mut shown,
+            &x,
+            &[2.0; 16],
+            &[0; 16],
+            &[(f, true)],
+            &OmitBonds::None,
+        );
         assert_eq!(shown, lists);
         for i in 0..16 {
             let removed = (before[i].len() - lists[i].len()) as f64;

@@ -141,14 +141,8 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map(|k| k as u32)
     };
     let omit = bond_filters::OmitBonds::read(disc_list, &block_index)?;
-    let precrack = bond_filters::apply(
-        &mut lists,
-        &p.reference,
-        &p.volume,
-        &block,
-        &filters,
-        &omit,
-    );
+    let precrack =
+        bond_filters::apply(&mut lists, &p.reference, &p.volume, &block, &filters, &omit);
     let bonds = BondFamily::from_lists(&lists, &reference);
     let mut bond_damage = BondDamage::intact(bonds.n_bonds());
     for (k, r) in resolved.iter().enumerate() {

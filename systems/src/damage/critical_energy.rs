@@ -97,7 +97,11 @@ fn split(p: &CriticalEnergyParams, end: &BondEnd, zeta: f64, e: f64) -> (f64, f6
             4.0 * end.g_hat / (3.0 * end.k_hat + 4.0 * end.g_hat),
             8.0 * end.g_hat,
         ),
-        PlaneCondition::PlaneStrain => (6.0 * end.k_hat - 2.0 * end.g_hat, 2.0 / 3.0, 8.0 * end.g_hat),
+        PlaneCondition::PlaneStrain => (
+            6.0 * end.k_hat - 2.0 * end.g_hat,
+            2.0 / 3.0,
+            8.0 * end.g_hat,
+        ),
     };
     let e_iso = gamma * end.theta * zeta / 3.0;
     let e_dev = e - e_iso;
@@ -171,7 +175,11 @@ pub fn break_bonds_critical_energy(
         DamageModel::CriticalEnergy(p) => Some(p),
         _ => None,
     };
-    if !models.0.iter().any(|m| matches!(m, DamageModel::CriticalEnergy(_))) {
+    if !models
+        .0
+        .iter()
+        .any(|m| matches!(m, DamageModel::CriticalEnergy(_)))
+    {
         return;
     }
     // K/m and G/m of a point of an `Elastic` block (the world builder checks that every
@@ -179,9 +187,7 @@ pub fn break_bonds_critical_energy(
     let moduli = |i: usize| -> Option<(f64, f64)> {
         let m = lps.weighted_volume.get(i).copied().unwrap_or(0.0);
         match &mats.0[points.block[i] as usize] {
-            MaterialModel::Elastic(e) if m > 0.0 => {
-                Some((e.bulk_modulus / m, e.shear_modulus / m))
-            }
+            MaterialModel::Elastic(e) if m > 0.0 => Some((e.bulk_modulus / m, e.shear_modulus / m)),
             _ => None,
         }
     };

@@ -95,7 +95,16 @@ mod tests {
         break_bonds(&bonds, &y, |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 1.0, 0.0, 0.0]);
         let pd: Vec<f64> = (0..3)
-            .map(|i| super::super::damage_of_point(&bonds, &d, &[1.0; 3], Default::default(), [0.0; 2], i))
+            .map(|i| {
+                super::super::damage_of_point(
+                    &bonds,
+                    &d,
+                    &[1.0; 3],
+                    Default::default(),
+                    [0.0; 2],
+                    i,
+                )
+            })
             .collect();
         assert_eq!(pd, vec![1.0, 0.5, 0.0]);
     }

@@ -50,7 +50,12 @@ fn critical_stretch_of_block(model: &DamageModel) -> f64 {
 }
 
 /// Breaks, in `d`, the over-stretched bonds of points with `s_c[i] > 0` (see module docs).
-pub fn break_bonds(bonds: &BondFamily, y: &[DVec3], s_c: impl Fn(usize) -> f64 + Sync, d: &mut [f64]) {
+pub fn break_bonds(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    s_c: impl Fn(usize) -> f64 + Sync,
+    d: &mut [f64],
+) {
     par::for_each_family_mut(&bonds.offsets, d, |i, d_i| {
         let sc_i = s_c(i);
         if sc_i <= 0.0 {
@@ -100,7 +105,11 @@ pub fn break_bonds_interface_aware(
     models: Res<BlockDamageModels>,
     mut damage: ResMut<BondDamage>,
 ) {
-    if !models.0.iter().any(|m| matches!(m, DamageModel::InterfaceAware(_))) {
+    if !models
+        .0
+        .iter()
+        .any(|m| matches!(m, DamageModel::InterfaceAware(_)))
+    {
         return;
     }
     let s_c = |i: usize| critical_stretch_of_block(&models.0[points.block[i] as usize]);
@@ -116,7 +125,11 @@ pub fn disconnect_rank_deficient_points(
     mut damage: ResMut<BondDamage>,
     mut deficient: ResMut<RankDeficientNodes>,
 ) {
-    if !models.0.iter().any(|m| matches!(m, DamageModel::InterfaceAware(_))) {
+    if !models
+        .0
+        .iter()
+        .any(|m| matches!(m, DamageModel::InterfaceAware(_)))
+    {
         return;
     }
     let aware = |i: usize| {
@@ -155,10 +168,7 @@ pub fn disconnect_rank_deficient_points(
 
 /// Verlet step 4, after the prescribed displacements: a disconnected point's displacement
 /// increment is zero (spec §8.2), imposed through its velocity.
-pub fn hold_rank_deficient_points(
-    deficient: Res<RankDeficientNodes>,
-    mut kin: ResMut<Kinematics>,
-) {
+pub fn hold_rank_deficient_points(deficient: Res<RankDeficientNodes>, mut kin: ResMut<Kinematics>) {
     for &i in &deficient.points {
         kin.velocity[i as usize] = DVec3::ZERO;
     }
@@ -185,13 +195,7 @@ mod tests {
 
     #[test]
     fn two_intact_or_collinear_bonds_are_rank_deficient() {
-        let x = vec![
-            DVec3::ZERO,
-            DVec3::X,
-            DVec3::X * 2.0,
-            -DVec3::X,
-            DVec3::Y,
-        ];
+        let x = vec![DVec3::ZERO, DVec3::X, DVec3::X * 2.0, -DVec3::X, DVec3::Y];
         let bonds = BondFamily::from_lists(&[vec![1, 2, 3, 4], vec![], vec![], vec![], vec![]], &x);
         assert!(!is_rank_deficient(&bonds, &x, &[0.0; 4], 0));
         // Only the three bonds along x are intact: collinear.
