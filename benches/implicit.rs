@@ -1,6 +1,9 @@
-//! The quasi-static solver on a 50×32×32 bar (51,200 points, `Elastic`, horizon 1.5 spacings):
-//! one whole load step (Newton iterations with line search and block-Jacobi CG; the iteration
-//! count is printed), and the tangent assembly, analytic and by coloured finite differences.
+//! The quasi-static solver on a 50×32×32 bar (51,200 points, `Elastic`, horizon 1.5 spacings,
+//! pulled 0.1 % at one end): one whole load step timed once with its counters (Newton
+//! iterations, tangent and linear-solve time; too slow for criterion's ten samples), the
+//! analytic tangent assembly and one model evaluation under criterion, the coloured
+//! finite-difference tangent timed once; a whole load step of a 25×16×16 bar (6,400 points)
+//! under criterion.
 //! Finite differences probing one point at a time (what Peridigm does, in whole-model form)
 //! are measured on a 10×10×10 cube next to the coloured ones there; their cost grows as N², so
 //! the 51,200-point figure is extrapolated from it (×(51200/1000)²).
@@ -118,35 +121,56 @@ fn params() -> QuasiStaticParams {
     }
 }
 
+/// One load step of the bar, returning its report.
+fn solve_once(nx: usize, ny: usize, nz: usize) -> quasi_static::StepReport {
+    let mut world = std::mem::take(bar(nx, ny, nz).world_mut());
+    let mut report = None;
+    quasi_static::run::<()>(
+        &mut world,
+        &params(),
+        &mut |_, r| {
+            report = Some(*r);
+            Ok(())
+        },
+        &mut |_| {},
+    )
+    .expect("the bench load step converges");
+    report.expect("one step was accepted")
+}
+
 fn load_step(c: &mut Criterion) {
-    let (nx, ny, nz) = (50, 32, 32);
-    let mut group = c.benchmark_group("quasi_static_51k");
+    // 51,200 points: one load step takes minutes on two cores, too long for criterion's ten
+    // samples, so it is timed once here with the step's own counters.
+    let start = std::time::Instant::now();
+    let r = solve_once(50, 32, 32);
+    let wall = start.elapsed().as_secs_f64();
+    eprintln!(
+        "51,200 points, one load step (single measurement): {wall:.1} s, {} Newton iterations \
+         ({:.1} s per iteration), tangent assembly {:.2} s, linear solves {:.1} s, {} model \
+         evaluations",
+        r.iterations,
+        wall / f64::from(r.iterations.max(1)),
+        r.assembly_time.as_secs_f64(),
+        r.solve_time.as_secs_f64(),
+        r.evaluations
+    );
+    let mut group = c.benchmark_group("quasi_static_6k");
     group.sample_size(10);
-    let mut reported = false;
     group.bench_function("load_step", |b| {
         b.iter_batched(
-            || std::mem::take(bar(nx, ny, nz).world_mut()),
+            || std::mem::take(bar(25, 16, 16).world_mut()),
             |mut world| {
-                let mut its = 0;
-                quasi_static::run::<()>(
-                    &mut world,
-                    &params(),
-                    &mut |_, r| {
-                        its = r.iterations;
-                        Ok(())
-                    },
-                    &mut |_| {},
-                )
-                .expect("the bench load step converges");
-                if !reported {
-                    eprintln!("load step: {its} Newton iterations");
-                    reported = true;
-                }
+                quasi_static::run::<()>(&mut world, &params(), &mut |_, _| Ok(()), &mut |_| {})
+                    .expect("the bench load step converges");
                 world
             },
             BatchSize::PerIteration,
         )
     });
+    group.finish();
+    let (nx, ny, nz) = (50, 32, 32);
+    let mut group = c.benchmark_group("quasi_static_51k");
+    group.sample_size(10);
     let world = deformed(nx, ny, nz);
     let pattern = Arc::new(tangent::pattern_of(&world));
     eprintln!(
@@ -158,16 +182,24 @@ fn load_step(c: &mut Criterion) {
         b.iter(|| tangent::assemble_analytic(&world, &pattern))
     });
     let mut world = world;
-    let (colours, n_colours) =
-        tangent::colouring(world.resource::<components::bonds::BondFamily>());
-    eprintln!("{n_colours} colours");
-    let eps = tangent::default_probe_length(world.resource::<components::point::PointData>());
-    group.bench_function("tangent_coloured_fd", |b| {
-        b.iter(|| {
-            tangent::assemble_finite_difference(&mut world, &pattern, &colours, n_colours, eps, 1.0)
-        })
+    group.bench_function("model_evaluation", |b| {
+        b.iter(|| world.run_schedule(ModelEvaluation))
     });
     group.finish();
+    // The coloured finite-difference tangent at 51,200 points: 6 × colours whole-model
+    // evaluations, timed once (ten criterion samples would take several minutes).
+    let (colours, n_colours) =
+        tangent::colouring(world.resource::<components::bonds::BondFamily>());
+    let eps = tangent::default_probe_length(world.resource::<components::point::PointData>());
+    let start = std::time::Instant::now();
+    let k = tangent::assemble_finite_difference(&mut world, &pattern, &colours, n_colours, eps, 1.0);
+    eprintln!(
+        "51,200 points: coloured FD tangent (single measurement) {:.1} s with {n_colours} colours \
+         ({} whole-model evaluations)",
+        start.elapsed().as_secs_f64(),
+        6 * n_colours
+    );
+    drop(k);
 }
 
 fn point_by_point(c: &mut Criterion) {

@@ -293,8 +293,18 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         }
         if let (Some(n), true) = (p.newton, p.verbose) {
             bar.suspend(|| {
+                let work = n
+                    .work
+                    .map(|(a, s, e)| {
+                        format!(
+                            "; tangent {:.3} s, linear solves {:.3} s, {e} model evaluations",
+                            a.as_secs_f64(),
+                            s.as_secs_f64()
+                        )
+                    })
+                    .unwrap_or_default();
                 eprintln!(
-                    "step {}/{}: t = {:e}, {} iterations, residual {:e} (tolerance {:e})",
+                    "step {}/{}: t = {:e}, {} iterations, residual {:e} (tolerance {:e}){work}",
                     p.step, p.steps, p.time, n.iterations, n.residual, n.tolerance
                 )
             });

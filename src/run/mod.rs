@@ -113,6 +113,8 @@ pub struct NewtonProgress {
     pub residual: f64,
     /// The tolerance it was compared with.
     pub tolerance: f64,
+    /// QuasiStatic only: time in tangent assembly, in linear solves, and model evaluations.
+    pub work: Option<(Duration, Duration, u32)>,
 }
 
 /// Step k of the run is at `origin + k·dt`; a fresh run has `origin` = Initial Time and
@@ -791,6 +793,7 @@ impl Simulation {
                         iterations: r.iterations,
                         residual: r.residual,
                         tolerance: r.tolerance,
+                        work: Some((r.assembly_time, r.solve_time, r.evaluations)),
                     }),
                     verbose: spec.verbose,
                 });
@@ -855,6 +858,7 @@ impl Simulation {
                         iterations: r.iterations,
                         residual: r.residual,
                         tolerance: params.tolerance,
+                        work: None,
                     }),
                     verbose: spec.verbose,
                 });
@@ -918,6 +922,7 @@ impl Simulation {
                         iterations: r.iterations,
                         residual: r.residual,
                         tolerance: r.tolerance,
+                        work: None,
                     }),
                     verbose: spec.verbose,
                 });
