@@ -192,7 +192,8 @@ fn load_step(c: &mut Criterion) {
         tangent::colouring(world.resource::<components::bonds::BondFamily>());
     let eps = tangent::default_probe_length(world.resource::<components::point::PointData>());
     let start = std::time::Instant::now();
-    let k = tangent::assemble_finite_difference(&mut world, &pattern, &colours, n_colours, eps, 1.0);
+    let k =
+        tangent::assemble_finite_difference(&mut world, &pattern, &colours, n_colours, eps, 1.0);
     eprintln!(
         "51,200 points: coloured FD tangent (single measurement) {:.1} s with {n_colours} colours \
          ({} whole-model evaluations)",
@@ -218,7 +219,9 @@ fn point_by_point(c: &mut Criterion) {
         })
     });
     group.bench_function("tangent_point_by_point_fd", |b| {
-        b.iter(|| tangent::assemble_finite_difference(&mut world, &pattern, &one_by_one, n, eps, 1.0))
+        b.iter(|| {
+            tangent::assemble_finite_difference(&mut world, &pattern, &one_by_one, n, eps, 1.0)
+        })
     });
     group.finish();
 }

@@ -271,12 +271,19 @@ fn slow_pull(solver: &str) -> Vec<f64> {
     let dir = tempfile::tempdir().unwrap();
     let mut sim = prepare(&text, dir.path());
     sim.run(&mut |_| {}).unwrap();
-    sim.world().resource::<Kinematics>().displacement.iter().map(|u| u.x).collect()
+    sim.world()
+        .resource::<Kinematics>()
+        .displacement
+        .iter()
+        .map(|u| u.x)
+        .collect()
 }
 
 #[test]
 fn explicit_and_quasi_static_agree_on_a_slow_pull() {
-    let qs = slow_pull("    QuasiStatic:\n      Number of Load Steps: 4\n      Relative Tolerance: 1.0e-10\n");
+    let qs = slow_pull(
+        "    QuasiStatic:\n      Number of Load Steps: 4\n      Relative Tolerance: 1.0e-10\n",
+    );
     let ex = slow_pull("    Verlet:\n      Safety Factor: 0.5\n");
     let mut worst = 0.0_f64;
     for i in 0..qs.len() {
@@ -285,7 +292,10 @@ fn explicit_and_quasi_static_agree_on_a_slow_pull() {
         }
     }
     eprintln!("explicit vs quasi-static final u_x: worst relative difference {worst:e}");
-    assert!(worst < 0.01, "explicit and quasi-static differ by {worst:e}");
+    assert!(
+        worst < 0.01,
+        "explicit and quasi-static differ by {worst:e}"
+    );
 }
 
 fn pull_in_one_step(max_iterations: u32, extra: &str) -> String {

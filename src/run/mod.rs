@@ -16,9 +16,9 @@ use systems::bc::initial_conditions::apply_initial_conditions;
 use systems::damage::PointDamage;
 use systems::material::elastic::LpsState;
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
+use systems::solver::NonlinearSolverIterations;
 use systems::solver::PERIDIGM_SOLVERS;
 use systems::solver::critical_time_step::critical_time_step;
-use systems::solver::NonlinearSolverIterations;
 use systems::solver::implicit::{self as implicit_solver, ImplicitParams};
 use systems::solver::nox_quasi_static::{self, NoxParams};
 use systems::solver::quasi_static::{self, QuasiStaticParams};
@@ -376,11 +376,9 @@ fn solver_spec(
             switches,
             peridigm_preconditioner,
         )?),
-        "Implicit" => SolverKind::Implicit(implicit::implicit(
-            solver.req_sublist("Implicit")?,
-            t0,
-            tf,
-        )?),
+        "Implicit" => {
+            SolverKind::Implicit(implicit::implicit(solver.req_sublist("Implicit")?, t0, tf)?)
+        }
         other => {
             return Err(DeckError::unsupported(
                 solver.span_of(other),
@@ -462,7 +460,9 @@ impl Simulation {
         let mut resume = None;
         let restart = match restart::settings(deck)? {
             None => None,
-            Some(_) if solvers.len() > 1 || !matches!(solvers[0].kind, SolverKind::Verlet { .. }) => {
+            Some(_)
+                if solvers.len() > 1 || !matches!(solvers[0].kind, SolverKind::Verlet { .. }) =>
+            {
                 return Err(DeckError::unsupported(
                     &deck.span_of("Restart").clone(),
                     "Restart",

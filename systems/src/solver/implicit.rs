@@ -178,8 +178,7 @@ pub fn run<E>(
                 break;
             }
         }
-        if !newton::forces_finite(world) || world.resource::<RunStatus>().bad_condition.is_some()
-        {
+        if !newton::forces_finite(world) || world.resource::<RunStatus>().bad_condition.is_some() {
             return Err(ImplicitError::NonFinite);
         }
         if norm > params.tolerance {

@@ -155,9 +155,9 @@ pub fn evaluate_at(world: &mut World, du: &[DVec3], dt: f64) {
     world.resource_scope(|world, mut kin: Mut<Kinematics>| {
         let points = world.resource::<PointData>();
         let kin = &mut *kin;
-        for i in 0..points.len() {
-            kin.current[i] = points.reference[i] + kin.displacement[i] + du[i];
-            kin.velocity[i] = if dt > 0.0 { du[i] / dt } else { DVec3::ZERO };
+        for (i, d) in du.iter().enumerate().take(points.len()) {
+            kin.current[i] = points.reference[i] + kin.displacement[i] + *d;
+            kin.velocity[i] = if dt > 0.0 { *d / dt } else { DVec3::ZERO };
         }
     });
     world.run_schedule(ModelEvaluation);

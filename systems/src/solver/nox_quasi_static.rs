@@ -25,10 +25,10 @@ use components::DVec3;
 use components::bonds::BondDamage;
 use components::point::Kinematics;
 
+use super::NonlinearSolverIterations;
 use super::newton::{self, TangentCache};
 use super::quasi_static::Tolerance;
 use super::sparse::{self, BlockJacobi, BlockMatrix, LuFactors};
-use super::NonlinearSolverIterations;
 use crate::status::RunStatus;
 
 /// How the Newton direction's linear system is formed.
@@ -133,7 +133,7 @@ enum Prec {
     /// Inverses of K's 3×3 diagonal blocks.
     Block(BlockJacobi),
     /// K itself, factorised.
-    Lu(LuFactors),
+    Lu(Box<LuFactors>),
     /// K itself, applied by CG on −K (above the direct-solve size), with block Jacobi as
     /// the fallback.
     Cg(BlockMatrix, BlockJacobi, BlockJacobi),
@@ -145,7 +145,7 @@ impl Prec {
             if k.dim() <= sparse::DIRECT_LIMIT
                 && let Ok(lu) = LuFactors::new(&k)
             {
-                return Prec::Lu(lu);
+                return Prec::Lu(Box::new(lu));
             }
             let bj = BlockJacobi::new(&k);
             let mut neg = k;
@@ -195,10 +195,10 @@ impl Problem<'_> {
         world.resource_scope(|world, mut kin: Mut<Kinematics>| {
             let points = world.resource::<components::point::PointData>();
             let kin = &mut *kin;
-            for i in 0..points.len() {
-                kin.current[i] = points.reference[i] + kin.displacement[i] + x[i];
-                kin.velocity[i] = self.base_velocity[i]
-                    + if dt > 0.0 { x[i] / dt } else { DVec3::ZERO };
+            for (i, xi) in x.iter().enumerate() {
+                kin.current[i] = points.reference[i] + kin.displacement[i] + *xi;
+                kin.velocity[i] =
+                    self.base_velocity[i] + if dt > 0.0 { x[i] / dt } else { DVec3::ZERO };
             }
         });
         world.run_schedule(crate::schedule::ModelEvaluation);
@@ -332,8 +332,7 @@ pub fn run<E>(
                         // x = 0 and a unit v): a preconditioned v can be tiny, and then
                         // NOX's δv vanishes in rounding.
                         let lambda = 1.0e-6;
-                        let delta =
-                            (lambda * (lambda + x_norm / vn)).max(lambda * lambda / vn);
+                        let delta = (lambda * (lambda + x_norm / vn)).max(lambda * lambda / vn);
                         let mut xp = x.clone();
                         newton::add_scaled(&mut xp, v, delta);
                         pb.eval(world, &xp);
@@ -389,8 +388,7 @@ pub fn run<E>(
                         let nn = pb.eval(world, &xn);
                         let phi = 0.5 * nn * nn;
                         tries += 1;
-                        if phi <= phi0 + 1.0e-4 * alpha * slope || tries >= 100 || alpha < 1.0e-12
-                        {
+                        if phi <= phi0 + 1.0e-4 * alpha * slope || tries >= 100 || alpha < 1.0e-12 {
                             break (alpha, nn);
                         }
                         let q = -slope * alpha * alpha / (2.0 * (phi - phi0 - slope * alpha));
@@ -404,13 +402,9 @@ pub fn run<E>(
             };
             newton::add_scaled(&mut x, &d, alpha_norm.0);
             norm = pb.eval(world, &x);
-            if std::env::var_os("PD_DEBUG").is_some() {
-                eprintln!("nox it {iteration}: alpha {} norm {norm:e} tol {tolerance:e} linear {solved:?}", alpha_norm.0);
-            }
             iteration += 1;
         }
-        if world.resource::<RunStatus>().bad_condition.is_some() || !newton::forces_finite(world)
-        {
+        if world.resource::<RunStatus>().bad_condition.is_some() || !newton::forces_finite(world) {
             return Err(NoxError::NonFinite);
         }
         world.resource_mut::<NonlinearSolverIterations>().0 = iteration;

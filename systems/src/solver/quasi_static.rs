@@ -268,8 +268,8 @@ impl Stepper<'_> {
             Tolerance::Absolute(tol) => tol,
             Tolerance::Relative(tol) => tol * newton::reaction_norm(world, &self.prescribed),
         };
-        let use_predictor = (step > 1 || self.params.initialize_predictor)
-            && !self.params.disable_heuristics;
+        let use_predictor =
+            (step > 1 || self.params.initialize_predictor) && !self.params.disable_heuristics;
         let mut iteration = 1;
         let mut detail = None;
         while norm > tolerance && iteration <= self.params.max_iterations {
@@ -277,7 +277,11 @@ impl Stepper<'_> {
                 let mut p = Vec::with_capacity(self.r.len());
                 for (i, v) in self.predictor.iter().enumerate() {
                     for c in 0..3 {
-                        p.push(if self.prescribed[3 * i + c] { 0.0 } else { v[c] * dt });
+                        p.push(if self.prescribed[3 * i + c] {
+                            0.0
+                        } else {
+                            v[c] * dt
+                        });
                     }
                 }
                 p

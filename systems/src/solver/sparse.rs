@@ -568,7 +568,11 @@ mod tests {
         let mut a = BlockMatrix::zeros(Arc::clone(&pattern));
         for i in 0..n {
             for k in pattern.offsets[i]..pattern.offsets[i + 1] {
-                let v = if pattern.cols[k] as usize == i { 4.0 } else { -1.0 };
+                let v = if pattern.cols[k] as usize == i {
+                    4.0
+                } else {
+                    -1.0
+                };
                 a.values[k] = [v, 0.1, 0.0, 0.1, v, 0.0, 0.0, 0.0, v];
             }
         }
@@ -578,7 +582,10 @@ mod tests {
     fn residual(a: &BlockMatrix, x: &[f64], b: &[f64]) -> f64 {
         let mut ax = vec![0.0; b.len()];
         a.mul_vec(x, &mut ax);
-        ax.iter().zip(b).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max)
+        ax.iter()
+            .zip(b)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max)
     }
 
     #[test]

@@ -120,7 +120,9 @@ fn colour_rows(pattern: &BlockPattern) -> (Vec<u32>, usize) {
                 used[c as usize] = p;
             }
         }
-        let c = (0..).find(|&c| used.get(c).is_none_or(|&m| m != p)).unwrap_or(0);
+        let c = (0..)
+            .find(|&c| used.get(c).is_none_or(|&m| m != p))
+            .unwrap_or(0);
         colour[p] = c as u32;
         count = count.max(c + 1);
     }
