@@ -452,7 +452,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn colouring_separates_every_pair_in_a_row() {
+    fn colouring_separates_the_points_of_every_family() {
         // A chain 0-1-2-3-4-5 with one-neighbour families.
         let x: Vec<DVec3> = (0..6).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
         let lists: Vec<Vec<u32>> = (0..6u32)
@@ -468,15 +468,18 @@ mod tests {
         // Two hops: row 2 couples to 0..=4.
         assert_eq!(&p.cols[p.offsets[2]..p.offsets[3]], &[0, 1, 2, 3, 4]);
         let (c, n) = colouring(&bonds);
-        for r in 0..6 {
-            let row = &p.cols[p.offsets[r]..p.offsets[r + 1]];
-            for (a, &i) in row.iter().enumerate() {
-                for &j in &row[a + 1..] {
-                    assert_ne!(c[i as usize], c[j as usize], "row {r}: {i} and {j}");
+        // Every family S_o = {o} ∪ H_o holds distinct colours (what the FD attribution needs).
+        for o in 0..6 {
+            let mut family = vec![o as u32];
+            family.extend_from_slice(&bonds.neighbors[bonds.range(o)]);
+            for (a, &i) in family.iter().enumerate() {
+                for &j in &family[a + 1..] {
+                    assert_ne!(c[i as usize], c[j as usize], "family of {o}: {i} and {j}");
                 }
             }
         }
-        assert_eq!(n, 5);
+        // A path needs three colours at distance two.
+        assert_eq!(n, 3);
         let pb = pattern(&bonds, |_| false);
         assert_eq!(&pb.cols[pb.offsets[2]..pb.offsets[3]], &[1, 2, 3]);
     }
