@@ -356,3 +356,49 @@ fn adaptive_load_stepping_halves_the_failing_step() {
     assert!((ux[3] - 0.6).abs() < 1e-12);
     assert!(warnings.borrow().iter().any(|w| w.contains("halving")));
 }
+
+/// The 4×2×2 pull in two load steps, as one QuasiStatic solver or as two in sequence (the
+/// second starting its predictor from the first's velocity, or not).
+fn two_steps(solvers: &str) -> (Vec<f64>, Vec<f64>) {
+    let text = format!(
+        r#"Peridigm:
+{}{}  Boundary Conditions:
+    Min X Node Set: "1 5 9 13"
+    Max X Node Set: "4 8 12 16"
+    Fix:
+      Type: "Prescribed Displacement"
+      Node Set: "Min X Node Set"
+      Coordinate: "x"
+      Value: "0.0"
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Max X Node Set"
+      Coordinate: "x"
+      Value: "0.01*t"
+{solvers}{OUTPUT}"#,
+        grid(4, 2, 2, 1.75),
+        ELASTIC
+    );
+    let (file, _dir) = run(&text);
+    let last = file.times.len() - 1;
+    (nodal(&file, last, "DisplacementX"), file.times.clone())
+}
+
+#[test]
+fn a_solver_sequence_carries_the_state_and_the_predictor() {
+    let (one, times) = two_steps(
+        "  Solver:\n    Final Time: 2.0\n    QuasiStatic:\n      Number of Load Steps: 2\n      Relative Tolerance: 1.0e-10\n",
+    );
+    assert_eq!(times, vec![0.0, 1.0, 2.0]);
+    for predictor in ["true", "false"] {
+        let (seq, times) = two_steps(&format!(
+            "  Solver1:\n    Final Time: 1.0\n    QuasiStatic:\n      Number of Load Steps: 1\n      Relative Tolerance: 1.0e-10\n  Solver2:\n    Initial Time: 1.0\n    Final Time: 2.0\n    Initialize Predictor From Previous Solver: {predictor}\n    QuasiStatic:\n      Number of Load Steps: 1\n      Relative Tolerance: 1.0e-10\n"
+        ));
+        // Each solver writes its initial frame, so the hand-over time appears twice (spec §6.1).
+        assert_eq!(times, vec![0.0, 1.0, 1.0, 2.0]);
+        assert!((seq[3] - 0.02).abs() < 1e-15, "{}", seq[3]);
+        for (a, b) in one.iter().zip(&seq) {
+            assert!((a - b).abs() < 1e-12, "predictor {predictor}: {a} vs {b}");
+        }
+    }
+}
