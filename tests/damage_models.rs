@@ -462,3 +462,87 @@ fn notched_plate_breaks_along_the_notch_plane() {
     println!("crack tip at x = {crack_tip}");
     assert!(crack_tip > 20.0, "crack reached x = {crack_tip}");
 }
+
+#[test]
+fn quasi_static_holds_the_points_interface_aware_disconnects() {
+    // A chain under a body force: every point has at most two bonds, so Interface Aware
+    // disconnects all of them at the first evaluation. Their unknowns join the prescribed ones
+    // (zero increments, residual rows zeroed), so the load step converges although no bond is
+    // left to carry the load (unconstrained, the tangent would be zero), and only the pulled
+    // end moves.
+    let deck = r#"
+Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: 6.0
+      Y Length: 1.0
+      Z Length: 1.0
+      Number Points X: 6
+      Number Points Y: 1
+      Number Points Z: 1
+  Materials:
+    Solid:
+      Material Model: "Elastic"
+      Density: 1.0
+      Bulk Modulus: 100.0
+      Shear Modulus: 60.0
+  Damage Models:
+    Aware:
+      Damage Model: "Interface Aware"
+      Critical Stretch: 0.5
+  Blocks:
+    All:
+      Block Names: "block_1"
+      Material: "Solid"
+      Damage Model: "Aware"
+      Horizon: 1.5
+  Boundary Conditions:
+    End Node Set: "6"
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "End Node Set"
+      Coordinate: "x"
+      Value: "0.01*t"
+    Gravity:
+      Type: "Body Force"
+      Node Set: "Full Domain"
+      Coordinate: "y"
+      Value: "-1.0"
+  Solver:
+    Initial Time: 0.0
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 2
+      Absolute Tolerance: 1.0e-10
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "chain"
+    Output Frequency: 1
+    Output Variables:
+      Displacement: true
+      Damage: true
+"#;
+    let (_dir, out) = run_yaml(deck, "chain");
+    let f = peridigm::exodus::read_exodus(&out).unwrap();
+    let last = f.num_steps() - 1;
+    assert_eq!(element_var(&f, "Damage", last), vec![1.0; 6]);
+    let k = f
+        .nodal_var_names
+        .iter()
+        .position(|n| n == "DisplacementX")
+        .unwrap();
+    let ux = f.nodal_var(last, k);
+    assert_eq!(&ux[..5], &[0.0; 5]);
+    let k = f
+        .nodal_var_names
+        .iter()
+        .position(|n| n == "DisplacementY")
+        .unwrap();
+    assert_eq!(f.nodal_var(last, k), vec![0.0; 6]);
+    assert!((ux[5] - 0.01).abs() < 1e-15, "{}", ux[5]);
+}

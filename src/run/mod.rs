@@ -415,8 +415,28 @@ fn solver_plans(
     }
     let critical = critical_time_step(&model.points, &model.bonds, &model.blocks);
     let mut specs = Vec::with_capacity(lists.len());
+    let interface_aware = model
+        .damage
+        .0
+        .iter()
+        .any(|d| matches!(d, systems::damage::DamageModel::InterfaceAware(_)));
     for l in &lists {
-        specs.push(solver_spec(l, critical, notes)?);
+        let spec = solver_spec(l, critical, notes)?;
+        // Verlet and QuasiStatic hold the points Interface Aware disconnects
+        // (`RANK_DEFICIENT_NODES`); the other two solvers do not constrain them yet.
+        if interface_aware
+            && matches!(
+                spec.kind,
+                SolverKind::Implicit(_) | SolverKind::NoxQuasiStatic(_)
+            )
+        {
+            return Err(DeckError::unsupported(
+                &l.span,
+                "Damage Model: Interface Aware with NOXQuasiStatic or Implicit",
+                "the points it disconnects (RANK_DEFICIENT_NODES) are held by Verlet and QuasiStatic only; use one of those",
+            ));
+        }
+        specs.push(spec);
     }
     let first = &specs[0];
     let (dt, numerical_damping) = match &first.kind {

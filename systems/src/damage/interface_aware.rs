@@ -138,31 +138,27 @@ pub fn disconnect_rank_deficient_points(
             DamageModel::InterfaceAware(_)
         )
     };
-    let mut newly = false;
     par::for_each_family_mut(&bonds.offsets, &mut damage.np1, |i, d_i| {
         if aware(i) && is_rank_deficient(&bonds, &points.reference, d_i, i) {
             d_i.fill(1.0);
         }
     });
     // After that pass a point of an Interface Aware block is deficient exactly when every one
-    // of its bonds is broken.
+    // of its bonds is broken. Membership is that of the state just evaluated: a trial state
+    // of an implicit solver that is not accepted leaves no member behind, and a member of an
+    // accepted state stays one, since its broken bonds stay broken.
     let n = points.len();
-    if deficient.mask.len() != n {
-        deficient.mask = vec![false; n];
-    }
+    let deficient = &mut *deficient;
+    deficient.mask.resize(n, false);
+    let mut changed = false;
     for i in 0..n {
-        if deficient.mask[i] || !aware(i) {
-            continue;
-        }
-        if damage.np1[bonds.range(i)].iter().all(|&d| d != 0.0) {
-            deficient.mask[i] = true;
-            newly = true;
-        }
+        let member = aware(i) && damage.np1[bonds.range(i)].iter().all(|&d| d != 0.0);
+        changed |= deficient.mask[i] != member;
+        deficient.mask[i] = member;
     }
-    if newly {
+    if changed {
         let mask = &deficient.mask;
-        let list: Vec<u32> = (0..n as u32).filter(|&i| mask[i as usize]).collect();
-        deficient.points = list;
+        deficient.points = (0..n as u32).filter(|&i| mask[i as usize]).collect();
     }
 }
 

@@ -95,6 +95,20 @@ pub fn prescribed_mask(world: &World) -> Vec<bool> {
     mask
 }
 
+/// `base` (the prescribed unknowns) plus x, y and z of every point `Interface Aware` has
+/// disconnected in the state last evaluated (`RANK_DEFICIENT_NODES`, zero increments, spec
+/// §8.2), into `out`.
+pub fn constrained_mask(world: &World, base: &[bool], out: &mut Vec<bool>) {
+    out.clear();
+    out.extend_from_slice(base);
+    if let Some(rd) = world.get_resource::<crate::damage::interface_aware::RankDeficientNodes>() {
+        for &i in &rd.points {
+            let i = i as usize;
+            out[3 * i..3 * i + 3].fill(true);
+        }
+    }
+}
+
 /// The prescribed-displacement increments from `t_prev` to `t` (zero elsewhere), with
 /// Peridigm's rule for a zero increment (`bc::prescribed_displacement::increment`). A value
 /// that is NaN or infinite is recorded in [`RunStatus`].

@@ -120,6 +120,9 @@ pub fn measure(r: &[f64]) -> f64 {
 /// State carried between the load steps of one solver.
 struct Stepper<'a> {
     params: &'a QuasiStaticParams,
+    /// Unknowns with a `Prescribed Displacement`.
+    bc_mask: Vec<bool>,
+    /// Those and the unknowns of points disconnected in the state last evaluated.
     prescribed: Vec<bool>,
     cache: TangentCache,
     predictor: Vec<DVec3>,
@@ -145,6 +148,7 @@ impl Stepper<'_> {
     fn norm_at(&mut self, world: &mut World, du: &[DVec3], dt: f64) -> f64 {
         self.evaluations += 1;
         newton::evaluate_at(world, du, dt);
+        newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
         newton::residual(world, &self.prescribed, &mut self.r);
         let m = measure(&self.r);
         if m.is_finite() { m } else { f64::INFINITY }
@@ -172,6 +176,7 @@ impl Stepper<'_> {
         let eps = 1.0e-4;
         self.evaluations += 1;
         newton::evaluate_at(world, du, dt);
+        newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
         newton::residual(world, &self.prescribed, &mut self.r);
         let s0 = sparse::dot(p, &self.r);
         let _ = trial(self, world, eps);
@@ -292,6 +297,7 @@ impl Stepper<'_> {
                     Ok(p) => p,
                     Err(e) if !self.params.disable_heuristics && !damped => {
                         newton::evaluate_at(world, &du, dt);
+                        newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
                         newton::residual(world, &self.prescribed, &mut self.r);
                         match self.direction(world, dt, true) {
                             Ok(p) => p,
@@ -375,6 +381,7 @@ pub fn run<E>(
     };
     let mut s = Stepper {
         params,
+        bc_mask: newton::prescribed_mask(world),
         prescribed: newton::prescribed_mask(world),
         cache: TangentCache::new(world),
         predictor,
