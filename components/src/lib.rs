@@ -10,6 +10,7 @@
 pub mod blocks;
 pub mod bonds;
 pub mod point;
+pub mod thermal;
 pub mod time;
 
 pub use glam::DVec3;

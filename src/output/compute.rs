@@ -74,7 +74,7 @@ impl ComputeClass {
     /// The global variable names it writes: the label, or `LabelX/Y/Z` for a vector.
     pub fn names(&self) -> Vec<String> {
         match self.variable.layout() {
-            Layout::ElementScalar => vec![self.label.clone()],
+            Layout::ElementScalar | Layout::NodalScalar => vec![self.label.clone()],
             Layout::NodalVector => ["X", "Y", "Z"]
                 .iter()
                 .map(|c| format!("{}{c}", self.label))

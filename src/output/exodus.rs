@@ -148,6 +148,9 @@ impl ExodusOutput {
                             nodal.push(v.iter().map(|x| x[c]).collect());
                         }
                     }
+                    Values::Scalar(s) if f.layout() == Layout::NodalScalar => {
+                        nodal.push(s.clone());
+                    }
                     Values::Scalar(s) => element.push(s.clone()),
                 },
                 Variable::Global(g) => globals.push(g.value(frame)),
@@ -269,6 +272,7 @@ fn layout(
                     Layout::NodalVector => vars
                         .nodal
                         .extend(["X", "Y", "Z"].map(|c| format!("{name}{c}"))),
+                    Layout::NodalScalar => vars.nodal.push(name.to_string()),
                     Layout::ElementScalar => {
                         vars.element.push(name.to_string());
                         for (b, row) in vars.truth_table.iter_mut().enumerate() {

@@ -10,10 +10,12 @@ use components::DVec3;
 use components::blocks::Blocks;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
+use components::thermal::Temperatures;
 use systems::compute::energy;
 use systems::damage::PointDamage;
 use systems::influence::BondInfluence;
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
+use systems::material::state::MaterialState;
 use systems::material::{BlockMaterials, MaterialModel};
 
 /// How a variable is written.
@@ -23,6 +25,8 @@ pub enum Layout {
     NodalVector,
     /// Element scalar.
     ElementScalar,
+    /// Nodal scalar (`Temperature`, `Temperature_Change`).
+    NodalScalar,
 }
 
 /// A point variable this build can write.
@@ -86,6 +90,13 @@ pub enum Field {
     StrainEnergy,
     /// W for every material (not in Peridigm).
     StrainEnergyDensity,
+    /// T.
+    Temperature,
+    /// ΔT.
+    TemperatureChange,
+    /// A point field of a material model's state (`systems::material::state`), by its
+    /// Peridigm name; 0 on the points of models without it.
+    State(&'static str),
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -122,14 +133,78 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Angular_Momentum", Field::AngularMomentum),
     ("Strain_Energy", Field::StrainEnergy),
     ("Strain_Energy_Density", Field::StrainEnergyDensity),
+    ("Temperature", Field::Temperature),
+    ("Temperature_Change", Field::TemperatureChange),
+    ("Lambda", Field::State("Lambda")),
+    (
+        "Surface_Correction_Factor",
+        Field::State("Surface_Correction_Factor"),
+    ),
+    ("Pals_Pressure", Field::State("Pals_Pressure")),
+    (
+        "Dilatation_Normalization",
+        Field::State("Dilatation_Normalization"),
+    ),
+    (
+        "Deviatoric_Normalization",
+        Field::State("Deviatoric_Normalization"),
+    ),
+    (
+        "Lagrange_Multiplier_Dilatation_1",
+        Field::State("Lagrange_Multiplier_Dilatation_1"),
+    ),
+    (
+        "Lagrange_Multiplier_Dilatation_2",
+        Field::State("Lagrange_Multiplier_Dilatation_2"),
+    ),
+    (
+        "Lagrange_Multiplier_Dilatation_3",
+        Field::State("Lagrange_Multiplier_Dilatation_3"),
+    ),
+    (
+        "Lagrange_Multiplier_Dilatation_4",
+        Field::State("Lagrange_Multiplier_Dilatation_4"),
+    ),
+    (
+        "Lagrange_Multiplier_Dilatation_5",
+        Field::State("Lagrange_Multiplier_Dilatation_5"),
+    ),
+    (
+        "Lagrange_Multiplier_Dilatation_6",
+        Field::State("Lagrange_Multiplier_Dilatation_6"),
+    ),
+    (
+        "Lagrange_Multiplier_Deviatoric_1",
+        Field::State("Lagrange_Multiplier_Deviatoric_1"),
+    ),
+    (
+        "Lagrange_Multiplier_Deviatoric_2",
+        Field::State("Lagrange_Multiplier_Deviatoric_2"),
+    ),
+    (
+        "Lagrange_Multiplier_Deviatoric_3",
+        Field::State("Lagrange_Multiplier_Deviatoric_3"),
+    ),
+    (
+        "Lagrange_Multiplier_Deviatoric_4",
+        Field::State("Lagrange_Multiplier_Deviatoric_4"),
+    ),
+    (
+        "Lagrange_Multiplier_Deviatoric_5",
+        Field::State("Lagrange_Multiplier_Deviatoric_5"),
+    ),
+    (
+        "Lagrange_Multiplier_Deviatoric_6",
+        Field::State("Lagrange_Multiplier_Deviatoric_6"),
+    ),
 ];
+
+/// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
+/// so asking for one is an error that says so.
+pub const BOND_FIELDS: &[&str] = &["Deviatoric_Plastic_Extension", "Deviatoric_Back_Extension"];
 
 /// Peridigm variables this build does not write yet, with the issue that adds them.
 pub const LATER_FIELDS: &[(&str, u32)] = &[
-    ("Temperature", 7),
-    ("Temperature_Change", 7),
-    ("Lambda", 7),
-    ("Surface_Correction_Factor", 7),
     ("Hourglass_Force_Density", 7),
     ("Cauchy_Stress", 7),
     ("Unrotated_Cauchy_Stress", 7),
@@ -141,7 +216,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Partial_Stress", 7),
     ("Von_Mises_Stress", 7),
     ("Equivalent_Plastic_Strain", 7),
-    ("Pals_Pressure", 7),
     ("Bond_Damage", 8),
     ("Nonlinear_Solver_Iterations", 6),
     ("Residual", 6),
@@ -162,12 +236,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Strain_Energy_Density", 5),
     ("Tangent_Reference_Coordinates", 6),
     ("Partial_Volume", 7),
-    ("Deviatoric_Plastic_Extension", 7),
-    ("Deviatoric_Back_Extension", 7),
-    ("Pals_Dilatation_Normalization", 7),
-    ("Pals_Deviatoric_Normalization", 7),
-    ("Pals_Lagrange_Multiplier_Dilatation", 7),
-    ("Pals_Lagrange_Multiplier_Deviatoric", 7),
     ("Bond_Visualization", 5),
 ];
 
@@ -179,6 +247,7 @@ impl Field {
             Displacement | Velocity | Acceleration | Force | ForceDensity
             | ExternalForceDensity | ContactForceDensity | ContactForce | Coordinates
             | ModelCoordinates | LinearMomentum | AngularMomentum => Layout::NodalVector,
+            Temperature | TemperatureChange => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
     }
@@ -187,6 +256,7 @@ impl Field {
     pub fn held_by(self, material: &MaterialModel) -> bool {
         match self {
             Field::Dilatation | Field::WeightedVolume => material.has_dilatation(),
+            Field::State(name) => material.point_state_fields().contains(&name),
             _ => true,
         }
     }
@@ -286,6 +356,12 @@ impl Field {
                 .zip(&points.volume)
                 .map(|(w, v)| w * v)
                 .collect(),
+            Field::Temperature => world.resource::<Temperatures>().temperature.clone(),
+            Field::TemperatureChange => world.resource::<Temperatures>().change.clone(),
+            Field::State(name) => match world.resource::<MaterialState>().get(name) {
+                Some(f) => f.current().to_vec(),
+                None => vec![0.0; n],
+            },
             _ => unreachable!("invariant: {self:?} is a vector field"),
         }
     }
@@ -294,7 +370,7 @@ impl Field {
     pub fn values(self, world: &World) -> Values {
         match self.layout() {
             Layout::NodalVector => Values::Vector(self.vector(world)),
-            Layout::ElementScalar => Values::Scalar(self.scalar(world)),
+            Layout::ElementScalar | Layout::NodalScalar => Values::Scalar(self.scalar(world)),
         }
     }
 }
@@ -344,6 +420,7 @@ fn strain_energy_density(world: &World) -> Vec<f64> {
         &world.resource::<BondInfluence>().0,
         &world.resource::<Kinematics>().current,
         &world.resource::<BondDamage>().np1,
+        &world.resource::<Temperatures>().change,
         world.resource::<LpsState>(),
         world.resource::<BlockMaterials>(),
     )
@@ -373,8 +450,31 @@ fn energy_density(world: &World) -> Vec<f64> {
         &world.resource::<BondDamage>().np1,
         &lps.weighted_volume,
         &lps.dilatation,
+        &world.resource::<Temperatures>().change,
         params,
         &mut w,
     );
+    if let Some(sigma) = world
+        .resource::<MaterialState>()
+        .get(systems::material::pals::BOND_SIGMA)
+    {
+        let mut pals = vec![0.0; points.len()];
+        systems::material::pals::stored_elastic_energy_density(
+            world.resource::<BondFamily>(),
+            &world.resource::<Kinematics>().current,
+            &points.volume,
+            sigma.current(),
+            &lps.dilatation,
+            |i| match &mats.0[points.block[i] as usize] {
+                MaterialModel::Pals(p) => Some(*p),
+                _ => None,
+            },
+            &mut pals,
+        );
+        // Each point has one material, so one of the two terms is zero.
+        for (w, p) in w.iter_mut().zip(&pals) {
+            *w += *p;
+        }
+    }
     w
 }

@@ -269,6 +269,18 @@ fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable
             }
             continue;
         }
+        if let Some(n) = fields::BOND_FIELDS
+            .iter()
+            .find(|n| n.eq_ignore_ascii_case(name))
+        {
+            return Err(DeckError::invalid(
+                &entry.span,
+                &entry.name,
+                format!(
+                    "{n} is a bond field (one value per bond), and Peridigm's Exodus output cannot write bond fields; it is kept as state (and in restart files) but cannot be an output variable"
+                ),
+            ));
+        }
         if let Some((n, issue)) = fields::LATER_FIELDS
             .iter()
             .find(|(n, _)| n.eq_ignore_ascii_case(name))

@@ -554,7 +554,20 @@ impl Simulation {
             .resource_scope(|world, mut kin: Mut<Kinematics>| {
                 let points = world.resource::<components::point::PointData>();
                 let bcs = world.resource::<systems::bc::BoundaryConditions>();
-                let bad = set_body_force(bcs, points, t0, &mut kin.external_force_density);
+                let mut bad = set_body_force(bcs, points, t0, &mut kin.external_force_density);
+                // Step 4 of the initialisation: T = g(X, t₀); ΔT is left alone at t = t_prev.
+                let mut temps = world
+                    .resource::<components::thermal::Temperatures>()
+                    .clone();
+                let bad_t = systems::bc::temperature::set_prescribed_temperatures(
+                    world.resource::<systems::bc::BoundaryConditions>(),
+                    world.resource::<components::point::PointData>(),
+                    t0,
+                    t0,
+                    &mut temps,
+                );
+                bad = bad.or(bad_t);
+                world.insert_resource(temps);
                 let mut status = world.resource_mut::<RunStatus>();
                 if status.bad_condition.is_none() {
                     status.bad_condition = bad;
@@ -609,7 +622,14 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         )
     }));
     let mut kin = Kinematics::at_rest(&p.reference);
-    let bad_condition = apply_initial_conditions(&model.conditions, p, &mut kin);
+    let mut bad_condition = apply_initial_conditions(&model.conditions, p, &mut kin);
+    let mut temperatures = components::thermal::Temperatures::zero(p.len());
+    let bad_temperature = systems::bc::temperature::apply_initial_temperatures(
+        &model.conditions,
+        p,
+        &mut temperatures,
+    );
+    bad_condition = bad_condition.or(bad_temperature);
     let n_bonds = model.bonds.n_bonds();
     world.insert_resource(p.clone());
     world.insert_resource(kin);
@@ -624,6 +644,8 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(model.damage.clone());
     world.insert_resource(PointDamage(vec![0.0; p.len()]));
     world.insert_resource(LpsState::default());
+    world.insert_resource(systems::material::state::MaterialState::default());
+    world.insert_resource(temperatures);
     world.insert_resource(model.conditions.clone());
     world.insert_resource(SimTime::default());
     world.insert_resource(VerletParams {

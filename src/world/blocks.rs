@@ -355,13 +355,17 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
         ));
     }
     if !SUPPORTED_MODELS.contains(&model) {
+        let why = match model {
+            "LCM" | "Vector Poisson" | "Multiphysics Elastic" => {
+                "not supported by this build (out of scope)".to_string()
+            }
+            "Pressure Dependent Elastic Plastic" => "not supported: Peridigm builds it only with -D USE_CJL, and neither the spec nor the Users Guide (§3.3.11, which lists no parameters) gives its equations".to_string(),
+            _ => "not yet implemented (issue 7)".to_string(),
+        };
         return Err(DeckError::unsupported(
             list.span_of("Material Model"),
             &format!("Material Model: {model}"),
-            format!(
-                "not yet implemented (issue 7); this build has {}",
-                SUPPORTED_MODELS.join(", ")
-            ),
+            format!("{why}; this build has {}", SUPPORTED_MODELS.join(", ")),
         ));
     }
     let density = list
@@ -382,14 +386,20 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
     let material = match model {
         "Elastic" => {
             list.check_keys(ELASTIC_KEYS)?;
-            for key in ["Thermal Expansion Coefficient", "Compute Partial Stress"] {
-                if list.contains(key) {
-                    return Err(DeckError::unsupported(
-                        list.span_of(key),
-                        key,
-                        "not yet implemented for Elastic (issue 7)",
-                    ));
-                }
+            if list.contains("Compute Partial Stress") {
+                return Err(DeckError::unsupported(
+                    list.span_of("Compute Partial Stress"),
+                    "Compute Partial Stress",
+                    "not yet implemented for Elastic (issue 7)",
+                ));
+            }
+            let thermal_expansion = list.f64("Thermal Expansion Coefficient")?.unwrap_or(0.0);
+            if !thermal_expansion.is_finite() {
+                return Err(DeckError::invalid(
+                    list.span_of("Thermal Expansion Coefficient"),
+                    "Thermal Expansion Coefficient",
+                    format!("must be finite, found {thermal_expansion}"),
+                ));
             }
             if list.bool("Apply Shear Correction Factor")? == Some(true) {
                 return Err(DeckError::invalid(
@@ -403,7 +413,19 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             MaterialModel::Elastic(ElasticParams {
                 bulk_modulus: k,
                 shear_modulus: g,
+                thermal_expansion,
             })
+        }
+        "Elastic Plastic" | "Elastic Plastic Hardening" | "Viscoelastic" | "Pals" => {
+            let (k, g) = constants.bulk_and_shear(plane).map_err(bad)?;
+            match model {
+                "Elastic Plastic" => super::material_params::elastic_plastic(list, k, g)?,
+                "Elastic Plastic Hardening" => {
+                    super::material_params::elastic_plastic_hardening(list, k, g)?
+                }
+                "Viscoelastic" => super::material_params::viscoelastic(list, k, g)?,
+                _ => super::material_params::pals(list, k, g)?,
+            }
         }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;
@@ -455,11 +477,20 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
         "Time Dependent Critical Stretch",
         "Thermal Expansion Coefficient",
     ])?;
-    if list.contains("Thermal Expansion Coefficient") {
-        return Err(DeckError::unsupported(
+    if model == "Time Dependent Critical Stretch" && list.contains("Thermal Expansion Coefficient")
+    {
+        return Err(DeckError::invalid(
             list.span_of("Thermal Expansion Coefficient"),
             "Thermal Expansion Coefficient",
-            "thermal strain is not yet implemented (issue 7)",
+            "Peridigm's Time Dependent Critical Stretch has no thermal strain; remove it",
+        ));
+    }
+    let thermal_expansion = list.f64("Thermal Expansion Coefficient")?.unwrap_or(0.0);
+    if !thermal_expansion.is_finite() {
+        return Err(DeckError::invalid(
+            list.span_of("Thermal Expansion Coefficient"),
+            "Thermal Expansion Coefficient",
+            format!("must be finite, found {thermal_expansion}"),
         ));
     }
     if model == "Time Dependent Critical Stretch" {
@@ -491,6 +522,7 @@ pub fn damage_model(list: &ParamList) -> Result<DamageModel, DeckError> {
     }
     Ok(DamageModel::CriticalStretch(CriticalStretchParams {
         critical_stretch: sc,
+        thermal_expansion,
     }))
 }
 
@@ -527,7 +559,8 @@ mod tests {
             m,
             MaterialModel::Elastic(ElasticParams {
                 bulk_modulus: 8.0,
-                shear_modulus: 4.0
+                shear_modulus: 4.0,
+                thermal_expansion: 0.0,
             })
         );
     }

@@ -131,6 +131,8 @@ fn condition(
         "Initial Displacement" => BcKind::InitialDisplacement,
         "Initial Velocity" => BcKind::InitialVelocity,
         "Prescribed Displacement" => BcKind::PrescribedDisplacement,
+        "Initial Temperature" => BcKind::InitialTemperature,
+        "Prescribed Temperature" => BcKind::PrescribedTemperature,
         _ => BcKind::BodyForce,
     };
     let set_name = bc.req_str("Node Set")?;
@@ -175,6 +177,18 @@ fn condition(
             }
         },
     };
+    if coordinate != 0
+        && matches!(
+            kind,
+            BcKind::InitialTemperature | BcKind::PrescribedTemperature
+        )
+    {
+        return Err(DeckError::invalid(
+            bc.span_of("Coordinate"),
+            "Coordinate",
+            "a temperature is a scalar: leave Coordinate out (or give x, as Peridigm allows)",
+        ));
+    }
     let source = match bc.get("Value").map(|p| &p.value) {
         Some(Value::Str(s)) => s.clone(),
         // A number is its own expression. Peridigm rounds it to 6 significant digits first

@@ -46,6 +46,69 @@ where
     recurse(offsets, 0, data, offsets[0], &f);
 }
 
+/// Calls `f(i, &mut point[i], family_a(i), family_b(i))` for every point `i`, in parallel:
+/// a model that writes a per-point value and two per-bond arrays in one pass (plasticity:
+/// λ, the force state and the plastic extension). `offsets` is the CSR offset array of both
+/// bond arrays; `point.len() == offsets.len() - 1`.
+pub fn for_each_point_and_families_mut<P: Send, A: Send, B: Send, F>(
+    offsets: &[usize],
+    point: &mut [P],
+    a: &mut [A],
+    b: &mut [B],
+    f: F,
+) where
+    F: Fn(usize, &mut P, &mut [A], &mut [B]) + Sync,
+{
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one recursion carries every slice"
+    )]
+    fn recurse<P: Send, A: Send, B: Send, F: Fn(usize, &mut P, &mut [A], &mut [B]) + Sync>(
+        offsets: &[usize],
+        first: usize,
+        point: &mut [P],
+        a: &mut [A],
+        b: &mut [B],
+        base: usize,
+        f: &F,
+    ) {
+        let n = offsets.len() - 1;
+        if n <= GRAIN {
+            for k in 0..n {
+                let (lo, hi) = (offsets[k] - base, offsets[k + 1] - base);
+                f(first + k, &mut point[k], &mut a[lo..hi], &mut b[lo..hi]);
+            }
+            return;
+        }
+        let mid = n / 2;
+        let split = offsets[mid] - base;
+        let (p_left, p_right) = point.split_at_mut(mid);
+        let (a_left, a_right) = a.split_at_mut(split);
+        let (b_left, b_right) = b.split_at_mut(split);
+        rayon::join(
+            || recurse(&offsets[..=mid], first, p_left, a_left, b_left, base, f),
+            || {
+                recurse(
+                    &offsets[mid..],
+                    first + mid,
+                    p_right,
+                    a_right,
+                    b_right,
+                    offsets[mid],
+                    f,
+                )
+            },
+        );
+    }
+    if offsets.len() < 2 {
+        return;
+    }
+    debug_assert_eq!(point.len(), offsets.len() - 1);
+    debug_assert_eq!(offsets[offsets.len() - 1] - offsets[0], a.len());
+    debug_assert_eq!(a.len(), b.len());
+    recurse(offsets, 0, point, a, b, offsets[0], &f);
+}
+
 /// Calls `out[i] = f(i)` for every point, in parallel.
 pub fn fill_per_point<T: Send, F>(out: &mut [T], f: F)
 where

@@ -11,12 +11,19 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleT
 
 use crate::bc::body_force::apply_body_force;
 use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
+use crate::bc::temperature::apply_prescribed_temperature;
 use crate::contact::search::{check_contact_margin, search_contact_pairs};
 use crate::contact::short_range_force::compute_contact_force;
 use crate::damage::critical_stretch::compute_damage_critical_stretch;
 use crate::material::assemble_force_density;
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
+use crate::material::elastic_plastic::{compute_force_elastic_plastic, initialize_elastic_plastic};
+use crate::material::elastic_plastic_hardening::{
+    compute_force_elastic_plastic_hardening, initialize_elastic_plastic_hardening,
+};
+use crate::material::pals::{compute_force_pals, initialize_pals};
+use crate::material::viscoelastic::{compute_force_viscoelastic, initialize_viscoelastic};
 use crate::solver::verlet::{
     accept_step, apply_numerical_damping, check_finite, drift, half_kick, update_acceleration,
 };
@@ -95,7 +102,17 @@ fn new_schedule(label: impl ScheduleLabel) -> Schedule {
 /// The initialisation schedule.
 pub fn initialize_schedule() -> Schedule {
     let mut s = new_schedule(Initialize);
-    s.add_systems((initialize_elastic, search_contact_pairs).chain());
+    s.add_systems(
+        (
+            initialize_elastic,
+            initialize_elastic_plastic,
+            initialize_elastic_plastic_hardening,
+            initialize_viscoelastic,
+            initialize_pals,
+            search_contact_pairs,
+        )
+            .chain(),
+    );
     s
 }
 
@@ -118,7 +135,14 @@ pub fn model_evaluation_schedule() -> Schedule {
     // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
     // the executor never has to decide between them.
     s.add_systems(
-        (compute_force_elastic, compute_force_elastic_bond_based)
+        (
+            compute_force_elastic,
+            compute_force_elastic_bond_based,
+            compute_force_elastic_plastic,
+            compute_force_elastic_plastic_hardening,
+            compute_force_viscoelastic,
+            compute_force_pals,
+        )
             .chain()
             .in_set(M::InternalForce),
     );
@@ -150,7 +174,12 @@ pub fn verlet_step_schedule() -> Schedule {
     s.add_systems((
         search_contact_pairs.in_set(V::ContactSearch),
         half_kick.in_set(V::FirstHalfKick),
-        apply_prescribed_displacement_velocity.in_set(V::KinematicBcs),
+        (
+            apply_prescribed_displacement_velocity,
+            apply_prescribed_temperature,
+        )
+            .chain()
+            .in_set(V::KinematicBcs),
         apply_body_force.in_set(V::BodyForce),
         apply_numerical_damping.in_set(V::NumericalDamping),
         (drift, check_contact_margin).chain().in_set(V::Drift),

@@ -12,6 +12,7 @@ use crate::status::BadConditionValue;
 pub mod body_force;
 pub mod initial_conditions;
 pub mod prescribed_displacement;
+pub mod temperature;
 
 /// The condition types this build implements, by their deck spelling.
 pub const SUPPORTED_TYPES: &[&str] = &[
@@ -19,6 +20,8 @@ pub const SUPPORTED_TYPES: &[&str] = &[
     "Initial Velocity",
     "Prescribed Displacement",
     "Body Force",
+    "Initial Temperature",
+    "Prescribed Temperature",
 ];
 
 /// Every condition type Peridigm knows (spec §8.2), for did-you-mean messages.
@@ -45,6 +48,10 @@ pub enum BcKind {
     PrescribedDisplacement,
     /// External force density b_k = g(X, t).
     BodyForce,
+    /// T = g(X, 0) once.
+    InitialTemperature,
+    /// T = g(X, t), ΔT = g(X, t) − g(X, 0) (spec §8.2).
+    PrescribedTemperature,
 }
 
 /// One condition from the deck's `Boundary Conditions` list.

@@ -99,6 +99,7 @@ pub fn strain_energy_density(
     omega: &[f64],
     current: &[DVec3],
     damage: &[f64],
+    delta_t: &[f64],
     lps: &LpsState,
     materials: &BlockMaterials,
 ) -> Vec<f64> {
@@ -114,6 +115,7 @@ pub fn strain_energy_density(
             damage,
             &lps.weighted_volume,
             &lps.dilatation,
+            delta_t,
             |i| match material(i) {
                 MaterialModel::Elastic(p) => Some(*p),
                 _ => None,

@@ -5,13 +5,15 @@
 //! BondBreakingInitialVelocity gold).
 //!
 //! Each evaluation starts from the last accepted damage (d^{NP1} ← d^N) and sets
-//! d_ij ← max(d_ij, [s_ij > s_c]) with s = (|η| − ζ)/ζ: strict `>`, tension only. Point damage is
+//! d_ij ← max(d_ij, [s_ij > s_c]) with s = (|η| − α_T ΔT_i ζ − ζ)/ζ (α_T the model's
+//! `Thermal Expansion Coefficient`, 0 if absent; ΔT of the bond's owner): strict `>`, tension only. Point damage is
 //! the unweighted count average D_i = Σ_j d_ij / N_i (0 without bonds), as Peridigm computes it
 //! (spec §4, Appendix A.2).
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
+use components::thermal::Temperatures;
 use components::time::SimTime;
 
 use super::{BlockDamageModels, DamageModel, PointDamage};
@@ -22,6 +24,8 @@ use crate::par;
 pub struct CriticalStretchParams {
     /// Critical stretch s_c (> 0).
     pub critical_stretch: f64,
+    /// `Thermal Expansion Coefficient` α_T (0 if absent).
+    pub thermal_expansion: f64,
 }
 
 /// Updates `d_np1` (initialised from `d_n`) of every bond of the points where `params(i)` is
@@ -29,6 +33,7 @@ pub struct CriticalStretchParams {
 pub fn break_bonds(
     bonds: &BondFamily,
     y: &[DVec3],
+    delta_t: &[f64],
     d_n: &[f64],
     params: impl Fn(usize) -> Option<CriticalStretchParams> + Sync,
     d_np1: &mut [f64],
@@ -37,11 +42,20 @@ pub fn break_bonds(
         let first = bonds.offsets[i];
         d_i.copy_from_slice(&d_n[first..first + d_i.len()]);
         let Some(p) = params(i) else { return };
+        let thermal = if p.thermal_expansion == 0.0 {
+            0.0
+        } else {
+            p.thermal_expansion * delta_t[i]
+        };
         for (k, d) in d_i.iter_mut().enumerate() {
             let b = first + k;
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
-            let s = ((y[j] - y[i]).length() - zeta) / zeta;
+            let s = if thermal == 0.0 {
+                ((y[j] - y[i]).length() - zeta) / zeta
+            } else {
+                ((y[j] - y[i]).length() - thermal * zeta - zeta) / zeta
+            };
             if s > p.critical_stretch {
                 *d = 1.0;
             }
@@ -73,6 +87,7 @@ pub fn compute_damage_critical_stretch(
     kin: Res<Kinematics>,
     bonds: Res<BondFamily>,
     models: Res<BlockDamageModels>,
+    temperatures: Res<Temperatures>,
     mut damage: ResMut<BondDamage>,
     mut point: ResMut<PointDamage>,
     mut at_t: Local<Vec<Option<CriticalStretchParams>>>,
@@ -85,12 +100,20 @@ pub fn compute_damage_critical_stretch(
         DamageModel::CriticalStretch(p) => Some(*p),
         DamageModel::TimeDependentCriticalStretch(f) => Some(CriticalStretchParams {
             critical_stretch: f.eval(&[time.t]),
+            thermal_expansion: 0.0,
         }),
         DamageModel::None => None,
     }));
     let params = |i: usize| at_t[points.block[i] as usize];
     let damage = &mut *damage;
-    break_bonds(&bonds, &kin.current, &damage.n, params, &mut damage.np1);
+    break_bonds(
+        &bonds,
+        &kin.current,
+        &temperatures.change,
+        &damage.n,
+        params,
+        &mut damage.np1,
+    );
     point.0.resize(points.len(), 0.0);
     point_damage(&bonds, &damage.np1, &mut point.0);
 }
@@ -107,12 +130,13 @@ mod tests {
         let y = vec![DVec3::ZERO, DVec3::X * 1.5, DVec3::X * 1.6];
         let p = CriticalStretchParams {
             critical_stretch: 0.5,
+            thermal_expansion: 0.0,
         };
         let mut d = vec![0.0; 4];
-        break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
+        break_bonds(&bonds, &y, &[0.0; 3], &[0.0; 4], |_| Some(p), &mut d);
         assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0]);
         let y = vec![DVec3::ZERO, DVec3::X * 1.5000001, DVec3::X * 1.6];
-        break_bonds(&bonds, &y, &[0.0; 4], |_| Some(p), &mut d);
+        break_bonds(&bonds, &y, &[0.0; 3], &[0.0; 4], |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 1.0, 0.0, 0.0]);
         let mut pd = vec![0.0; 3];
         point_damage(&bonds, &d, &mut pd);
@@ -125,9 +149,28 @@ mod tests {
         let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
         let p = CriticalStretchParams {
             critical_stretch: 0.01,
+            thermal_expansion: 0.0,
         };
         let mut d = vec![0.0; 2];
-        break_bonds(&bonds, &x, &[1.0, 0.0], |_| Some(p), &mut d);
+        break_bonds(&bonds, &x, &[0.0; 2], &[1.0, 0.0], |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 0.0]);
+    }
+
+    #[test]
+    fn thermal_strain_is_removed_from_the_stretch() {
+        // A bond stretched by 10% at ΔT = 1000 with α = 1e-4 carries no mechanical stretch;
+        // cooled by the same amount it carries 20% and breaks.
+        let x = vec![DVec3::ZERO, DVec3::X];
+        let bonds = BondFamily::from_lists(&[vec![1], vec![0]], &x);
+        let y = vec![DVec3::ZERO, DVec3::X * 1.1];
+        let p = CriticalStretchParams {
+            critical_stretch: 0.05,
+            thermal_expansion: 1e-4,
+        };
+        let mut d = vec![0.0; 2];
+        break_bonds(&bonds, &y, &[1000.0; 2], &[0.0; 2], |_| Some(p), &mut d);
+        assert_eq!(d, vec![0.0, 0.0]);
+        break_bonds(&bonds, &y, &[-1000.0; 2], &[0.0; 2], |_| Some(p), &mut d);
+        assert_eq!(d, vec![1.0, 1.0]);
     }
 }

@@ -22,6 +22,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily, BondForces};
 use components::point::{Kinematics, PointData};
+use components::thermal::Temperatures;
 
 use super::{BlockMaterials, MaterialModel};
 use crate::influence::BondInfluence;
@@ -34,6 +35,9 @@ pub struct ElasticParams {
     pub bulk_modulus: f64,
     /// Shear modulus G.
     pub shear_modulus: f64,
+    /// `Thermal Expansion Coefficient` α_T (0 without thermal strain): the extension of a bond
+    /// of point i is |η| − ζ − α_T ΔT_i ζ (spec §3.1).
+    pub thermal_expansion: f64,
 }
 
 /// LPS state per point: weighted volume m (constant) and dilatation θ (NP1), zero on points
@@ -74,7 +78,10 @@ pub fn weighted_volume(
     });
 }
 
-/// θ_i = 3/m_i Σ_j (1−d_ij) ω ζ e V_j for points where `selected(i)` and m_i > 0, else 0.
+/// θ_i = 3/m_i Σ_j (1−d_ij) ω ζ e V_j for points where `thermal_strain(i)` is `Some` and
+/// m_i > 0, else 0. `thermal_strain(i)` is α_T ΔT_i (0 without thermal strain), so
+/// e = |η| − ζ − α_T ΔT_i ζ (spec §3.1; Peridigm subtracts the thermal term after forming
+/// |η| − ζ, and so does this).
 #[expect(
     clippy::too_many_arguments,
     reason = "a kernel takes its slices explicitly"
@@ -86,25 +93,39 @@ pub fn dilatation(
     volume: &[f64],
     damage: &[f64],
     m: &[f64],
-    selected: impl Fn(usize) -> bool + Sync,
+    thermal_strain: impl Fn(usize) -> Option<f64> + Sync,
     theta: &mut [f64],
 ) {
     par::fill_per_point(theta, |i| {
-        if !selected(i) || m[i] == 0.0 {
+        let Some(thermal) = thermal_strain(i) else {
+            return 0.0;
+        };
+        if m[i] == 0.0 {
             return 0.0;
         }
         let mut sum = 0.0;
         for b in bonds.range(i) {
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
-            let e = (y[j] - y[i]).length() - zeta;
+            let e = extension(y[j] - y[i], zeta, thermal);
             sum += (1.0 - damage[b]) * omega[b] * zeta * e * volume[j];
         }
         3.0 * sum / m[i]
     });
 }
 
-/// Scalar force state t_ij of every bond of the points where `params(i)` is `Some`.
+/// e = |η| − ζ − (α_T ΔT_i) ζ, in Peridigm's operation order (`elastic.cxx`).
+#[inline]
+pub fn extension(eta: DVec3, zeta: f64, thermal_strain: f64) -> f64 {
+    let mut e = eta.length() - zeta;
+    if thermal_strain != 0.0 {
+        e -= thermal_strain * zeta;
+    }
+    e
+}
+
+/// Scalar force state t_ij of every bond of the points where `params(i)` is `Some`;
+/// `delta_t` is ΔT per point (read only where the block has thermal strain).
 #[expect(
     clippy::too_many_arguments,
     reason = "a kernel takes its slices explicitly"
@@ -116,6 +137,7 @@ pub fn bond_force_states(
     damage: &[f64],
     m: &[f64],
     theta: &[f64],
+    delta_t: &[f64],
     params: impl Fn(usize) -> Option<ElasticParams> + Sync,
     t: &mut [f64],
 ) {
@@ -127,12 +149,13 @@ pub fn bond_force_states(
         }
         let alpha = 15.0 * p.shear_modulus / m[i];
         let c_iso = theta[i] * (3.0 * p.bulk_modulus / m[i] - alpha / 3.0);
+        let thermal = thermal_strain(&p, delta_t, i);
         let first = bonds.offsets[i];
         for (k, t_b) in t_i.iter_mut().enumerate() {
             let b = first + k;
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
-            let e = (y[j] - y[i]).length() - zeta;
+            let e = extension(y[j] - y[i], zeta, thermal);
             let d = damage[b];
             let w = omega[b];
             *t_b = (1.0 - d) * (w * c_iso * zeta + (1.0 - d) * w * alpha * e);
@@ -153,6 +176,7 @@ pub fn stored_elastic_energy_density(
     damage: &[f64],
     m: &[f64],
     theta: &[f64],
+    delta_t: &[f64],
     params: impl Fn(usize) -> Option<ElasticParams> + Sync,
     w: &mut [f64],
 ) {
@@ -162,11 +186,12 @@ pub fn stored_elastic_energy_density(
             return 0.0;
         }
         let alpha = 15.0 * p.shear_modulus / m[i];
+        let thermal = thermal_strain(&p, delta_t, i);
         let mut sum = 0.0;
         for b in bonds.range(i) {
             let j = bonds.neighbors[b] as usize;
             let zeta = bonds.length[b];
-            let e = (y[j] - y[i]).length() - zeta;
+            let e = extension(y[j] - y[i], zeta, thermal);
             let ed = e - theta[i] * zeta / 3.0;
             sum += (1.0 - damage[b]) * omega[b] * ed * ed * volume[j];
         }
@@ -174,7 +199,19 @@ pub fn stored_elastic_energy_density(
     });
 }
 
-/// Initialisation (Peridigm `Material::initialize`): weighted volumes of `Elastic` points.
+/// α_T ΔT_i of point i (0 without thermal strain, whatever ΔT is).
+#[inline]
+fn thermal_strain(p: &ElasticParams, delta_t: &[f64], i: usize) -> f64 {
+    if p.thermal_expansion == 0.0 {
+        0.0
+    } else {
+        p.thermal_expansion * delta_t[i]
+    }
+}
+
+/// Initialisation (Peridigm `Material::initialize`): weighted volumes of the points of every
+/// LPS-type model (`Elastic`, `Elastic Plastic`, `Elastic Plastic Hardening`, `Viscoelastic`:
+/// all use the global influence function here, spec §3.3–3.5).
 pub fn initialize_elastic(
     points: Res<PointData>,
     bonds: Res<BondFamily>,
@@ -185,7 +222,7 @@ pub fn initialize_elastic(
     let n = points.len();
     lps.weighted_volume.resize(n, 0.0);
     lps.dilatation.resize(n, 0.0);
-    let selected = |i: usize| params_of(&mats, points.block[i]).is_some();
+    let selected = |i: usize| mats.0[points.block[i] as usize].uses_lps_weighted_volume();
     weighted_volume(
         &bonds,
         &omega.0,
@@ -207,11 +244,13 @@ pub fn compute_force_elastic(
     damage: Res<BondDamage>,
     omega: Res<BondInfluence>,
     mats: Res<BlockMaterials>,
+    temperatures: Res<Temperatures>,
     mut lps: ResMut<LpsState>,
     mut forces: ResMut<BondForces>,
 ) {
     let params = |i: usize| params_of(&mats, points.block[i]).copied();
     let lps = &mut *lps;
+    let delta_t = &temperatures.change;
     dilatation(
         &bonds,
         &omega.0,
@@ -219,7 +258,7 @@ pub fn compute_force_elastic(
         &points.volume,
         &damage.np1,
         &lps.weighted_volume,
-        |i| params(i).is_some(),
+        |i| params(i).map(|p| thermal_strain(&p, delta_t, i)),
         &mut lps.dilatation,
     );
     bond_force_states(
@@ -229,6 +268,7 @@ pub fn compute_force_elastic(
         &damage.np1,
         &lps.weighted_volume,
         &lps.dilatation,
+        delta_t,
         params,
         &mut forces.t,
     );
@@ -260,7 +300,7 @@ mod tests {
             &vol,
             &[0.0, 0.0],
             &m,
-            |_| true,
+            |_| Some(0.0),
             &mut theta,
         );
         // θ = 3/m · ζ e V = 3/4 · 2 · 0.02 = 0.03
@@ -268,6 +308,7 @@ mod tests {
         let p = ElasticParams {
             bulk_modulus: 3.0,
             shear_modulus: 2.0,
+            thermal_expansion: 0.0,
         };
         let mut t = vec![0.0; 2];
         bond_force_states(
@@ -277,6 +318,7 @@ mod tests {
             &[0.0, 0.0],
             &m,
             &theta,
+            &[0.0, 0.0],
             |_| Some(p),
             &mut t,
         );
@@ -294,14 +336,34 @@ mod tests {
         let m = vec![4.0, 4.0];
         let d = [1.0, 1.0];
         let mut theta = vec![0.0; 2];
-        dilatation(&bonds, &[1.0; 2], &y, &vol, &d, &m, |_| true, &mut theta);
+        dilatation(
+            &bonds,
+            &[1.0; 2],
+            &y,
+            &vol,
+            &d,
+            &m,
+            |_| Some(0.0),
+            &mut theta,
+        );
         assert_eq!(theta, vec![0.0, 0.0]);
         let p = ElasticParams {
             bulk_modulus: 3.0,
             shear_modulus: 2.0,
+            thermal_expansion: 0.0,
         };
         let mut t = vec![1.0; 2];
-        bond_force_states(&bonds, &[1.0; 2], &y, &d, &m, &theta, |_| Some(p), &mut t);
+        bond_force_states(
+            &bonds,
+            &[1.0; 2],
+            &y,
+            &d,
+            &m,
+            &theta,
+            &[0.0, 0.0],
+            |_| Some(p),
+            &mut t,
+        );
         assert_eq!(t, vec![0.0, 0.0]);
         let mut w = vec![1.0; 2];
         stored_elastic_energy_density(
@@ -312,6 +374,7 @@ mod tests {
             &d,
             &m,
             &theta,
+            &[0.0, 0.0],
             |_| Some(p),
             &mut w,
         );

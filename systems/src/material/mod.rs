@@ -7,9 +7,12 @@
 //! f_i += t_ij M V_j, f_j −= t_ij M V_i summed over both copies of every bond, but is computed by
 //! one thread per point in a fixed order, so results do not depend on the thread count.
 //!
-//! Adding a model: one file here with its params, kernel and system, one arm in
-//! [`MaterialModel`], one line in [`SUPPORTED_MODELS`], and its system added in
-//! `schedule.rs` to `ModelEvaluationSystems::InternalForce`.
+//! Adding a model: one file here with its params, kernel, initialisation and force systems,
+//! one arm in [`MaterialModel`], one line in [`SUPPORTED_MODELS`], and its systems added in
+//! `schedule.rs` (initialisation, and `ModelEvaluationSystems::InternalForce`). State
+//! variables (per point or per bond, constant or two-step N/NP1) go in [`state::MaterialState`]
+//! under Peridigm's field names: the step acceptance, the output of point fields and restart
+//! handle every registered field, so a model never touches the integrators or the output.
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondFamily, BondForces, NO_REVERSE};
@@ -18,6 +21,11 @@ use components::point::{Kinematics, PointData};
 pub mod constants;
 pub mod elastic;
 pub mod elastic_bond_based;
+pub mod elastic_plastic;
+pub mod elastic_plastic_hardening;
+pub mod pals;
+pub mod state;
+pub mod viscoelastic;
 
 pub use constants::{ElasticConstants, PlaneCondition};
 
@@ -50,7 +58,14 @@ pub const PERIDIGM_MODELS: &[&str] = &[
 ];
 
 /// The models this build implements.
-pub const SUPPORTED_MODELS: &[&str] = &["Elastic", "Elastic Bond Based"];
+pub const SUPPORTED_MODELS: &[&str] = &[
+    "Elastic",
+    "Elastic Bond Based",
+    "Elastic Plastic",
+    "Elastic Plastic Hardening",
+    "Viscoelastic",
+    "Pals",
+];
 
 /// The material of one block, with its derived constants.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,6 +74,14 @@ pub enum MaterialModel {
     Elastic(elastic::ElasticParams),
     /// `Elastic Bond Based`: prototype microelastic brittle material (spec §3.2).
     ElasticBondBased(elastic_bond_based::ElasticBondBasedParams),
+    /// `Elastic Plastic`: ordinary state-based perfect plasticity (spec §3.3).
+    ElasticPlastic(elastic_plastic::ElasticPlasticParams),
+    /// `Elastic Plastic Hardening`: plasticity with linear hardening (spec §3.4).
+    ElasticPlasticHardening(elastic_plastic_hardening::ElasticPlasticHardeningParams),
+    /// `Viscoelastic`: ordinary state-based standard linear solid (spec §3.5).
+    Viscoelastic(viscoelastic::ViscoelasticParams),
+    /// `Pals`: position-aware linear solid (spec §3.9).
+    Pals(pals::PalsParams),
 }
 
 impl MaterialModel {
@@ -67,12 +90,41 @@ impl MaterialModel {
         match self {
             MaterialModel::Elastic(p) => p.bulk_modulus,
             MaterialModel::ElasticBondBased(p) => p.bulk_modulus,
+            MaterialModel::ElasticPlastic(p) => p.bulk_modulus,
+            MaterialModel::ElasticPlasticHardening(p) => p.bulk_modulus,
+            MaterialModel::Viscoelastic(p) => p.bulk_modulus,
+            MaterialModel::Pals(p) => p.bulk_modulus,
         }
     }
 
     /// Whether the model has the LPS fields `Weighted_Volume` and `Dilatation`.
     pub fn has_dilatation(&self) -> bool {
-        matches!(self, MaterialModel::Elastic(_))
+        !matches!(self, MaterialModel::ElasticBondBased(_))
+    }
+
+    /// Whether the model's weighted volume is the LPS m_i = Σ ω ζ² V_j of §3.1.
+    pub fn uses_lps_weighted_volume(&self) -> bool {
+        matches!(
+            self,
+            MaterialModel::Elastic(_)
+                | MaterialModel::ElasticPlastic(_)
+                | MaterialModel::ElasticPlasticHardening(_)
+                | MaterialModel::Viscoelastic(_)
+        )
+    }
+
+    /// The point state fields (of [`state::MaterialState`]) the model has, by output name: the
+    /// blocks of other models do not hold them in the Exodus truth table (spec §10.2).
+    pub fn point_state_fields(&self) -> &'static [&'static str] {
+        match self {
+            MaterialModel::ElasticPlastic(_) => &[elastic_plastic::LAMBDA],
+            MaterialModel::ElasticPlasticHardening(_) => &[
+                elastic_plastic::LAMBDA,
+                elastic_plastic_hardening::SURFACE_CORRECTION_FACTOR,
+            ],
+            MaterialModel::Pals(_) => pals::POINT_FIELDS,
+            _ => &[],
+        }
     }
 }
 

@@ -77,7 +77,12 @@ pub fn check_finite(time: Res<SimTime>, kin: Res<Kinematics>, mut status: ResMut
     }
 }
 
-/// Accepts the step: state N ← NP1 (spec §7.2).
-pub fn accept_step(mut damage: ResMut<BondDamage>) {
+/// Accepts the step: state N ← NP1 for bond damage and every material state field
+/// (spec §7.2).
+pub fn accept_step(
+    mut damage: ResMut<BondDamage>,
+    mut state: ResMut<crate::material::state::MaterialState>,
+) {
     damage.accept_step();
+    state.accept_step();
 }
