@@ -83,7 +83,35 @@ fn sign(v: f64) -> f64 {
 
 /// Δλ ≥ 0 from the cubic of spec §3.4 (`updateDeltaLambda`): the smallest positive root when
 /// there are three real roots, else the single real root; a negative result is 0.
+///
+/// The closed form loses most digits when the root is small next to a/3 (a small hardening
+/// modulus: a ≈ ψ/H), where acos is taken of a number within 1e-10 of ±1. Peridigm uses the
+/// closed form as it is; here the root it picks is polished by Newton steps on the same cubic,
+/// which converge to that root in exact arithmetic (docs/FEATURES.md, "Differences").
 pub fn delta_lambda(norm: f64, lambda_n: f64, psi: f64, alpha: f64, h: f64) -> f64 {
+    let a = 2. / alpha + lambda_n + psi / h;
+    let b = (h + 2. * alpha * h * lambda_n + 2. * alpha * psi) / (alpha * alpha * h);
+    let c = (2. * h * lambda_n + 2. * psi - norm * norm) / (2. * alpha * alpha * h);
+    let mut x = delta_lambda_closed_form(norm, lambda_n, psi, alpha, h);
+    if x > 0.0 {
+        for _ in 0..4 {
+            let f = ((x + a) * x + b) * x + c;
+            let df = (3.0 * x + 2.0 * a) * x + b;
+            if !(df > 0.0) {
+                break;
+            }
+            let next = x - f / df;
+            if !next.is_finite() || next == x {
+                break;
+            }
+            x = next;
+        }
+    }
+    x.max(0.0)
+}
+
+/// Peridigm's closed form of Δλ (`updateDeltaLambda`), see [`delta_lambda`].
+pub fn delta_lambda_closed_form(norm: f64, lambda_n: f64, psi: f64, alpha: f64, h: f64) -> f64 {
     let pi = std::f64::consts::PI;
     let a = 2. / alpha + lambda_n + psi / h;
     let b = (h + 2. * alpha * h * lambda_n + 2. * alpha * psi) / (alpha * alpha * h);
