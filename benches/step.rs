@@ -1,6 +1,7 @@
 //! Force evaluation per model family and one whole Verlet step on a 40×40×40 grid with horizon
-//! 3.015 spacings (the Foundation issue's bench). Throughput is reported in bonds, so the figures
-//! read as bonds per second.
+//! 3.015 spacings (the Foundation issue's bench), for `Elastic`, `Elastic Bond Based`,
+//! `Elastic Plastic`, `Viscoelastic` and `Pals`. Throughput is reported in bonds, so the figures
+//! read as bonds per second; one `force_density` iteration is one force evaluation.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use systems::schedule::{ModelEvaluation, VerletStep};
 
@@ -35,5 +36,17 @@ fn pmb(c: &mut Criterion) {
     bench_model(c, "pmb", common::BOND_BASED);
 }
 
-criterion_group!(benches, lps, pmb);
+fn elastic_plastic(c: &mut Criterion) {
+    bench_model(c, "elastic_plastic", common::ELASTIC_PLASTIC);
+}
+
+fn viscoelastic(c: &mut Criterion) {
+    bench_model(c, "viscoelastic", common::VISCOELASTIC);
+}
+
+fn pals(c: &mut Criterion) {
+    bench_model(c, "pals", common::PALS);
+}
+
+criterion_group!(benches, lps, pmb, elastic_plastic, viscoelastic, pals);
 criterion_main!(benches);

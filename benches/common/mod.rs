@@ -56,3 +56,24 @@ pub const ELASTIC: &str = r#"      Material Model: "Elastic"
 pub const BOND_BASED: &str = r#"      Material Model: "Elastic Bond Based"
       Density: 7800.0
       Bulk Modulus: 130.0e9"#;
+
+/// `Elastic Plastic` with the same constants and a yield stress.
+pub const ELASTIC_PLASTIC: &str = r#"      Material Model: "Elastic Plastic"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+      Yield Stress: 250.0e6"#;
+
+/// `Viscoelastic` with the same constants.
+pub const VISCOELASTIC: &str = r#"      Material Model: "Viscoelastic"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+      lambda_i: 0.5
+      tau b: 1.0e-3"#;
+
+/// `Pals` with the same constants (influence functions `One`).
+pub const PALS: &str = r#"      Material Model: "Pals"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9"#;

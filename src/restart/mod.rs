@@ -21,7 +21,8 @@
 //! lists, and the points, volumes, blocks and bond families they produced), the point and bond
 //! counts, the time, the step and the time step. The payload holds every state array of the run
 //! by name (kinematics at N, bond damage N and NP1, bond force states, LPS weighted volume and
-//! dilatation, point damage) and where each output stream stood. A file of another format
+//! dilatation, point damage, temperatures, and every material state field N and NP1, e.g.
+//! `Lambda`, `Deviatoric_Plastic_Extension`) and where each output stream stood. A file of another format
 //! version, another model, or that is damaged is a clear error; conditions (`Boundary
 //! Conditions`), the solver and the outputs may change between the runs, as in Peridigm.
 use std::fs::{self, File};
@@ -36,6 +37,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use systems::damage::PointDamage;
 use systems::material::elastic::LpsState;
+use systems::material::state::{MaterialState, Steps};
 
 use crate::deck::{DeckError, ParamList, Value};
 use crate::output::exodus::OutputResume;
@@ -264,7 +266,7 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
     let kin = world.resource::<Kinematics>();
     let damage = world.resource::<BondDamage>();
     let lps = world.resource::<LpsState>();
-    vec![
+    let mut arrays: Vec<(String, Vec<f64>)> = vec![
         ("Displacement".into(), flat(&kin.displacement)),
         ("Coordinates".into(), flat(&kin.current)),
         ("Velocity".into(), flat(&kin.velocity)),
@@ -283,7 +285,21 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
         ("Weighted_Volume".into(), lps.weighted_volume.clone()),
         ("Dilatation".into(), lps.dilatation.clone()),
         ("Damage".into(), world.resource::<PointDamage>().0.clone()),
-    ]
+    ];
+    let temps = world.resource::<components::thermal::Temperatures>();
+    arrays.push(("Temperature".into(), temps.temperature.clone()));
+    arrays.push(("Temperature_Change".into(), temps.change.clone()));
+    // Every material state field, in registration order (see `systems::material::state`).
+    for f in world.resource::<MaterialState>().fields() {
+        match &f.steps {
+            Steps::Constant(v) => arrays.push((format!("Material_{}", f.name), v.clone())),
+            Steps::TwoStep { n, np1 } => {
+                arrays.push((format!("Material_{}_N", f.name), n.clone()));
+                arrays.push((format!("Material_{}_NP1", f.name), np1.clone()));
+            }
+        }
+    }
+    arrays
 }
 
 /// Puts the arrays of `payload` into `world`; every array [`capture`] writes must be there
@@ -346,6 +362,27 @@ pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), S
         dilatation: get("Dilatation", len("Dilatation"))?,
     };
     let point_damage = PointDamage(get("Damage", len("Damage"))?);
+    let temps = components::thermal::Temperatures {
+        temperature: get("Temperature", len("Temperature"))?,
+        change: get("Temperature_Change", len("Temperature_Change"))?,
+    };
+    let mut state = world.resource::<MaterialState>().clone();
+    for f in state.fields_mut() {
+        match &mut f.steps {
+            Steps::Constant(v) => {
+                let name = format!("Material_{}", f.name);
+                *v = get(&name, len(&name))?;
+            }
+            Steps::TwoStep { n, np1 } => {
+                let name = format!("Material_{}_N", f.name);
+                *n = get(&name, len(&name))?;
+                let name = format!("Material_{}_NP1", f.name);
+                *np1 = get(&name, len(&name))?;
+            }
+        }
+    }
+    world.insert_resource(temps);
+    world.insert_resource(state);
     world.insert_resource(kin);
     world.insert_resource(damage);
     world.insert_resource(forces);

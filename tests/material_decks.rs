@@ -1,0 +1,343 @@
+//! The material keywords of issue 7 end to end: each deck is run through the library and its
+//! Exodus output read back, or its error checked (spec §3.3–3.5, §3.9, §3.10, §8.2).
+use std::path::Path;
+
+use peridigm::exodus::{ExodusFile, read_exodus};
+
+/// Runs a YAML deck in a fresh directory, returning the directory and the outcome.
+fn run_yaml(deck: &str) -> (tempfile::TempDir, Result<(), String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let result = peridigm::deck::parse_yaml(deck, Path::new("deck.yaml"))
+        .map_err(|e| e.to_string())
+        .and_then(|d| {
+            peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+                .map_err(|e| e.to_string())
+        })
+        .and_then(|mut s| s.run(&mut |_| {}).map(|_| ()).map_err(|e| e.to_string()));
+    (dir, result)
+}
+
+fn element(f: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = f
+        .element_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no {name} in {:?}", f.element_var_names));
+    f.element_var(step, k)
+        .into_iter()
+        .map(|v| v.unwrap())
+        .collect()
+}
+
+fn nodal(f: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = f
+        .nodal_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no {name} in {:?}", f.nodal_var_names));
+    f.nodal_var(step, k)
+}
+
+/// A 4×4×4 cube of unit cells, horizon 1.75, with `material` as the material body (indented
+/// six spaces), the right face (x > 3) pulled in x at 0.01 per unit time, 20 Verlet steps and
+/// the given output variables.
+fn cube_deck(material: &str, outputs: &[&str], extra_bc: &str) -> String {
+    let outputs: String = outputs
+        .iter()
+        .map(|o| format!("      {o}: true\n"))
+        .collect();
+    format!(
+        r#"Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: 4.0
+      Y Length: 4.0
+      Z Length: 4.0
+      Number Points X: 4
+      Number Points Y: 4
+      Number Points Z: 4
+  Materials:
+    M:
+{material}
+  Blocks:
+    B:
+      Block Names: "block_1"
+      Material: "M"
+      Horizon: 1.75
+  Boundary Conditions:
+    Right Node Set: "4 8 12 16 20 24 28 32 36 40 44 48 52 56 60 64"
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Right Node Set"
+      Coordinate: "x"
+      Value: "0.01*t"
+{extra_bc}
+  Solver:
+    Final Time: 0.2
+    Verlet:
+      Fixed dt: 0.01
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "out"
+    Output Frequency: 10
+    Output Variables:
+      Displacement: true
+{outputs}"#
+    )
+}
+
+const STEEL: &str =
+    "      Density: 7800.0\n      Bulk Modulus: 130.0e9\n      Shear Modulus: 78.0e9\n";
+
+fn material(model: &str, extra: &str) -> String {
+    format!("      Material Model: \"{model}\"\n{STEEL}{extra}")
+}
+
+#[test]
+fn elastic_plastic_runs_and_writes_lambda() {
+    // A low yield stress so the pulled face yields: λ > 0 somewhere, never negative.
+    let m = material("Elastic Plastic", "      Yield Stress: 1.0e3\n");
+    let (dir, r) = run_yaml(&cube_deck(&m, &["Lambda", "Dilatation"], ""));
+    r.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    let lambda = element(&f, 2, "Lambda");
+    assert!(lambda.iter().all(|l| *l >= 0.0));
+    assert!(lambda.iter().any(|l| *l > 0.0), "{lambda:?}");
+    // Disable Plasticity: never plastic, whatever the yield stress.
+    let m = material(
+        "Elastic Plastic",
+        "      Yield Stress: 1.0e3\n      Disable Plasticity: true\n      Apply Shear Correction Factor: true\n",
+    );
+    let (dir, r) = run_yaml(&cube_deck(&m, &["Lambda"], ""));
+    r.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    assert!(element(&f, 2, "Lambda").iter().all(|l| *l == 0.0));
+}
+
+#[test]
+fn elastic_plastic_hardening_writes_its_correction_factor() {
+    let m = material(
+        "Elastic Plastic Hardening",
+        "      Yield Stress: 1.0e3\n      Hardening Modulus: 1.0e9\n",
+    );
+    let (dir, r) = run_yaml(&cube_deck(&m, &["Lambda", "Surface_Correction_Factor"], ""));
+    r.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    let s = element(&f, 0, "Surface_Correction_Factor");
+    // Surface points lack neighbours, so their shear response is corrected upwards.
+    assert!(s.iter().all(|v| v.is_finite() && *v > 0.0));
+    assert!(s.iter().any(|v| (*v - 1.0).abs() > 0.05), "{s:?}");
+    assert!(element(&f, 2, "Lambda").iter().any(|l| *l > 0.0));
+    // Without the correction it is 1 everywhere.
+    let m = material(
+        "Elastic Plastic Hardening",
+        "      Yield Stress: 1.0e3\n      Hardening Modulus: 1.0e9\n      Apply Shear Correction Factor: false\n",
+    );
+    let (dir, r) = run_yaml(&cube_deck(&m, &["Surface_Correction_Factor"], ""));
+    r.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    assert!(
+        element(&f, 0, "Surface_Correction_Factor")
+            .iter()
+            .all(|v| *v == 1.0)
+    );
+}
+
+#[test]
+fn viscoelastic_runs_with_either_spelling_of_tau_b() {
+    for tau in ["tau b", "tau_b"] {
+        let m = material(
+            "Viscoelastic",
+            &format!("      lambda_i: 0.5\n      {tau}: 0.05\n"),
+        );
+        let (dir, r) = run_yaml(&cube_deck(&m, &["Dilatation"], ""));
+        r.unwrap();
+        let f = read_exodus(&dir.path().join("out.e")).unwrap();
+        assert!(element(&f, 2, "Dilatation").iter().any(|d| *d != 0.0));
+    }
+}
+
+#[test]
+fn pals_writes_its_multipliers_and_normalizations() {
+    let m = material(
+        "Pals",
+        "      Dilatation Influence Function: \"One\"\n      Deviatoric Influence Function: \"Gaussian\"\n",
+    );
+    let outputs = [
+        "Dilatation_Normalization",
+        "Deviatoric_Normalization",
+        "Lagrange_Multiplier_Dilatation_1",
+        "Lagrange_Multiplier_Deviatoric_6",
+        "Pals_Pressure",
+        "Stored_Elastic_Energy_Density",
+        "Weighted_Volume",
+    ];
+    let (dir, r) = run_yaml(&cube_deck(&m, &outputs, ""));
+    r.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    assert!(
+        element(&f, 0, "Dilatation_Normalization")
+            .iter()
+            .all(|v| *v == 1.0)
+    );
+    assert!(
+        element(&f, 0, "Deviatoric_Normalization")
+            .iter()
+            .all(|v| *v == 1.0)
+    );
+    assert!(
+        element(&f, 0, "Lagrange_Multiplier_Dilatation_1")
+            .iter()
+            .all(|v| v.is_finite() && *v != 0.0)
+    );
+    assert!(
+        element(&f, 2, "Stored_Elastic_Energy_Density")
+            .iter()
+            .any(|v| *v > 0.0)
+    );
+    assert!(
+        element(&f, 0, "Weighted_Volume")
+            .iter()
+            .all(|v| v.is_finite() && *v > 0.0)
+    );
+}
+
+#[test]
+fn temperature_conditions_set_temperature_and_its_change() {
+    // Initial Temperature sets T once; Prescribed Temperature sets T = g(t) and
+    // ΔT = g(t) − g(0), not relative to the initial temperature (spec §8.2).
+    let bc = r#"    All Node Set: "1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64"
+    Start:
+      Type: "Initial Temperature"
+      Node Set: "All Node Set"
+      Value: "300.0"
+    Heat:
+      Type: "Prescribed Temperature"
+      Node Set: "Right Node Set"
+      Value: "500.0 + 1000.0*t""#;
+    let m = material("Elastic", "      Thermal Expansion Coefficient: 1.0e-5\n");
+    let (dir, r) = run_yaml(&cube_deck(&m, &["Temperature", "Temperature_Change"], bc));
+    r.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    let right = |i: usize| (i + 1) % 4 == 0;
+    for (step, t) in [(0, 0.0), (2, 0.2)] {
+        let temp = nodal(&f, step, "Temperature");
+        let change = nodal(&f, step, "Temperature_Change");
+        for i in 0..64 {
+            if right(i) {
+                assert!((temp[i] - (500.0 + 1000.0 * t)).abs() < 1e-9, "{step} {i}");
+                assert!((change[i] - 1000.0 * t).abs() < 1e-9);
+            } else {
+                assert_eq!((temp[i], change[i]), (300.0, 0.0));
+            }
+        }
+    }
+}
+
+fn error_of(material_body: &str) -> String {
+    let (_, r) = run_yaml(&cube_deck(material_body, &[], ""));
+    r.expect_err("the deck is rejected")
+}
+
+#[test]
+fn a_parameter_a_model_does_not_take_is_an_error() {
+    let cases = [
+        (
+            material(
+                "Elastic Plastic",
+                "      Yield Stress: 1.0e6\n      Hardening Modulus: 1.0e9\n",
+            ),
+            "Hardening Modulus",
+        ),
+        (
+            material(
+                "Elastic Plastic",
+                "      Yield Stress: 1.0e6\n      Thermal Expansion Coefficient: 1.0e-5\n",
+            ),
+            "Thermal Expansion Coefficient",
+        ),
+        (
+            material(
+                "Elastic Plastic",
+                "      Yield Stress: 1.0e6\n      Thickness: 0.1\n",
+            ),
+            "Thickness",
+        ),
+        (
+            material(
+                "Viscoelastic",
+                "      lambda_i: 0.5\n      tau b: 1.0\n      Apply Shear Correction Factor: false\n",
+            ),
+            "Apply Shear Correction Factor",
+        ),
+        (
+            material(
+                "Viscoelastic",
+                "      lambda_i: 0.5\n      tau b: 1.0\n      Apply Automatic Differentiation Jacobian: false\n",
+            ),
+            "Apply Automatic Differentiation Jacobian",
+        ),
+        (
+            material("Viscoelastic", "      lambda_i: 1.5\n      tau b: 1.0\n"),
+            "lambda_i",
+        ),
+        (material("Viscoelastic", "      lambda_i: 0.5\n"), "tau b"),
+        (material("Elastic Plastic", ""), "Yield Stress"),
+        (
+            material("Elastic Plastic Hardening", "      Yield Stress: 1.0e6\n"),
+            "Hardening Modulus",
+        ),
+        (
+            material("Elastic", "      Yield Stress: 1.0e6\n"),
+            "Yield Stress",
+        ),
+        (
+            material("Pals", "      Yield Stress: 1.0e6\n"),
+            "Yield Stress",
+        ),
+        (
+            material("Pals", "      Deviatoric Influence Function: \"zeta*2\"\n"),
+            "Deviatoric Influence Function",
+        ),
+    ];
+    for (body, key) in cases {
+        let e = error_of(&body);
+        assert!(e.contains(key), "expected an error naming {key}, got: {e}");
+        assert!(
+            e.contains("deck.yaml:"),
+            "the error names the deck line: {e}"
+        );
+    }
+}
+
+#[test]
+fn out_of_scope_models_are_not_supported() {
+    for model in [
+        "LCM",
+        "Vector Poisson",
+        "Multiphysics Elastic",
+        "Pressure Dependent Elastic Plastic",
+    ] {
+        let e = error_of(&material(model, ""));
+        assert!(
+            e.contains(model) && e.contains("not supported"),
+            "{model}: {e}"
+        );
+    }
+}
+
+#[test]
+fn bond_fields_are_not_output_variables() {
+    let m = material("Viscoelastic", "      lambda_i: 0.5\n      tau b: 1.0\n");
+    let (_, r) = run_yaml(&cube_deck(&m, &["Deviatoric_Back_Extension"], ""));
+    let e = r.unwrap_err();
+    assert!(
+        e.contains("Deviatoric_Back_Extension") && e.contains("bond field"),
+        "{e}"
+    );
+}
