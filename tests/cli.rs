@@ -196,13 +196,9 @@ fn unknown_node_set_suggests_the_defined_one() {
 
 #[test]
 fn unimplemented_keyword_exits_3_and_names_it() {
-    let bad = GOOD.replace("\"Elastic\"", "\"Elastic Plastic\"");
+    let bad = GOOD.replace("\"Elastic\"", "\"LCM\"");
     let (out, _d) = run_deck("deck.yaml", &bad);
-    assert_error(
-        &out,
-        3,
-        &["unsupported: Material Model: Elastic Plastic", "deck.yaml:"],
-    );
+    assert_error(&out, 3, &["unsupported: Material Model: LCM", "deck.yaml:"]);
 }
 
 #[test]

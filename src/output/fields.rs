@@ -257,6 +257,9 @@ impl Field {
         match self {
             Field::Dilatation | Field::WeightedVolume => material.has_dilatation(),
             Field::State(name) => material.point_state_fields().contains(&name),
+            // Only the models with a stored-energy function hold it (the plasticity and
+            // viscoelastic models have none upstream either).
+            Field::StrainEnergy | Field::StrainEnergyDensity => material.has_stored_energy(),
             _ => true,
         }
     }
@@ -422,6 +425,10 @@ fn strain_energy_density(world: &World) -> Vec<f64> {
         &world.resource::<BondDamage>().np1,
         &world.resource::<Temperatures>().change,
         world.resource::<LpsState>(),
+        world
+            .resource::<MaterialState>()
+            .get(systems::material::pals::BOND_SIGMA)
+            .map(|f| f.current()),
         world.resource::<BlockMaterials>(),
     )
 }

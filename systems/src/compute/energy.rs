@@ -101,6 +101,7 @@ pub fn strain_energy_density(
     damage: &[f64],
     delta_t: &[f64],
     lps: &LpsState,
+    pals_sigma: Option<&[f64]>,
     materials: &BlockMaterials,
 ) -> Vec<f64> {
     let n = points.len();
@@ -136,9 +137,26 @@ pub fn strain_energy_density(
         },
         &mut pmb,
     );
-    // Each point has one material, so one of the two terms is zero.
+    // Each point has one material, so at most one of the terms is nonzero.
     for (w, p) in w.iter_mut().zip(&pmb) {
         *w += *p;
+    }
+    if let Some(sigma) = pals_sigma {
+        crate::material::pals::stored_elastic_energy_density(
+            bonds,
+            current,
+            &points.volume,
+            sigma,
+            &lps.dilatation,
+            |i| match material(i) {
+                MaterialModel::Pals(p) => Some(*p),
+                _ => None,
+            },
+            &mut pmb,
+        );
+        for (w, p) in w.iter_mut().zip(&pmb) {
+            *w += *p;
+        }
     }
     w
 }

@@ -102,6 +102,15 @@ impl MaterialModel {
         !matches!(self, MaterialModel::ElasticBondBased(_))
     }
 
+    /// Whether the model has a stored elastic energy density W (`Elastic`, `Elastic Bond Based`
+    /// as ¼cΣs²ζV, `Pals`).
+    pub fn has_stored_energy(&self) -> bool {
+        matches!(
+            self,
+            MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_) | MaterialModel::Pals(_)
+        )
+    }
+
     /// Whether the model's weighted volume is the LPS m_i = Σ ω ζ² V_j of §3.1.
     pub fn uses_lps_weighted_volume(&self) -> bool {
         matches!(
