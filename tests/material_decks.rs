@@ -224,7 +224,7 @@ fn temperature_conditions_set_temperature_and_its_change() {
     let (dir, r) = run_yaml(&cube_deck(&m, &["Temperature", "Temperature_Change"], bc));
     r.unwrap();
     let f = read_exodus(&dir.path().join("out.e")).unwrap();
-    let right = |i: usize| (i + 1) % 4 == 0;
+    let right = |i: usize| (i + 1).is_multiple_of(4);
     for (step, t) in [(0, 0.0), (2, 0.2)] {
         let temp = nodal(&f, step, "Temperature");
         let change = nodal(&f, step, "Temperature_Change");

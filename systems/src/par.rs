@@ -59,10 +59,6 @@ pub fn for_each_point_and_families_mut<P: Send, A: Send, B: Send, F>(
 ) where
     F: Fn(usize, &mut P, &mut [A], &mut [B]) + Sync,
 {
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "one recursion carries every slice"
-    )]
     fn recurse<P: Send, A: Send, B: Send, F: Fn(usize, &mut P, &mut [A], &mut [B]) + Sync>(
         offsets: &[usize],
         first: usize,

@@ -93,6 +93,10 @@ pub fn sum_of_block_magnitudes(blocks: &Blocks, per_point: &[DVec3]) -> f64 {
 }
 
 /// W_i of every point, for every material this build has (see the module docs).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a kernel takes its slices explicitly"
+)]
 pub fn strain_energy_density(
     points: &PointData,
     bonds: &BondFamily,

@@ -97,7 +97,7 @@ pub fn delta_lambda(norm: f64, lambda_n: f64, psi: f64, alpha: f64, h: f64) -> f
         for _ in 0..4 {
             let f = ((x + a) * x + b) * x + c;
             let df = (3.0 * x + 2.0 * a) * x + b;
-            if !(df > 0.0) {
+            if df.is_nan() || df <= 0.0 {
                 break;
             }
             let next = x - f / df;

@@ -208,10 +208,11 @@ pub fn solve6(mut k: [[f64; 6]; 6], mut rhs: [f64; 6]) -> Option<[f64; 6]> {
         }
         k.swap(col, piv);
         rhs.swap(col, piv);
+        let pivot_row = k[col];
         for r in col + 1..6 {
-            let f = k[r][col] / k[col][col];
-            for c in col..6 {
-                k[r][c] -= f * k[col][c];
+            let f = k[r][col] / pivot_row[col];
+            for (kc, pc) in k[r][col..].iter_mut().zip(&pivot_row[col..]) {
+                *kc -= f * pc;
             }
             rhs[r] -= f * rhs[col];
         }
@@ -328,9 +329,9 @@ pub fn initialize_pals(
     }
     for name in [DILATATION_NORMALIZATION, DEVIATORIC_NORMALIZATION] {
         let c = state.constant_mut(name);
-        for i in 0..n {
+        for (i, c) in c.iter_mut().enumerate() {
             if params_of(&mats, points.block[i]).is_some() {
-                c[i] = 1.0;
+                *c = 1.0;
             }
         }
     }
@@ -355,8 +356,8 @@ pub fn initialize_pals(
     let sigma = state.current(BOND_SIGMA);
     lps.weighted_volume.resize(n, 0.0);
     lps.dilatation.resize(n, 0.0);
-    for i in 0..n {
-        if params_of(&mats, points.block[i]).is_none() || multipliers[i].is_none() {
+    for (i, mult) in multipliers.iter().enumerate() {
+        if params_of(&mats, points.block[i]).is_none() || mult.is_none() {
             continue;
         }
         let mut m = 0.0;
