@@ -341,3 +341,76 @@ fn bond_fields_are_not_output_variables() {
         "{e}"
     );
 }
+
+#[test]
+fn two_lps_models_in_one_deck_each_keep_their_dilatation() {
+    // A line of six points, the left three `Elastic`, the right three `Elastic Plastic` with
+    // plasticity disabled (the same force as `Elastic` with ω = 1), under a uniform stretch:
+    // on a line every bond is along x, so θ = 3ε at every point of both blocks, and neither
+    // model may overwrite the other's θ.
+    let dir = tempfile::tempdir().unwrap();
+    let mesh: String = (0..6)
+        .map(|i| format!("{i}.0 0.0 0.0 {} 1.0\n", if i < 3 { 1 } else { 2 }))
+        .collect();
+    std::fs::write(dir.path().join("line.txt"), mesh).unwrap();
+    let deck = format!(
+        r#"Peridigm:
+  Discretization:
+    Type: "Text File"
+    Input Mesh File: "line.txt"
+  Materials:
+    E:
+      Material Model: "Elastic"
+{STEEL}    EP:
+      Material Model: "Elastic Plastic"
+{STEEL}      Yield Stress: 1.0
+      Disable Plasticity: true
+  Blocks:
+    Left:
+      Block Names: "block_1"
+      Material: "E"
+      Horizon: 1.5
+    Right:
+      Block Names: "block_2"
+      Material: "EP"
+      Horizon: 1.5
+  Boundary Conditions:
+    All Node Set: "1 2 3 4 5 6"
+    Stretch:
+      Type: "Initial Displacement"
+      Node Set: "All Node Set"
+      Coordinate: "x"
+      Value: "0.001*x"
+  Solver:
+    Final Time: 1.0e-9
+    Verlet:
+      Fixed dt: 1.0e-9
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "out"
+    Output Frequency: 1
+    Output Variables:
+      Dilatation: true
+      Lambda: true
+"#
+    );
+    let result = peridigm::deck::parse_yaml(&deck, Path::new("deck.yaml"))
+        .map_err(|e| e.to_string())
+        .and_then(|d| {
+            peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+                .map_err(|e| e.to_string())
+        })
+        .and_then(|mut s| s.run(&mut |_| {}).map(|_| ()).map_err(|e| e.to_string()));
+    result.unwrap();
+    let f = read_exodus(&dir.path().join("out.e")).unwrap();
+    let theta = element(&f, 0, "Dilatation");
+    assert!(theta.iter().all(|t| (t - 0.003).abs() < 1e-12), "{theta:?}");
+    // Lambda is held by the Elastic Plastic block only (truth table), as in the Bar gold.
+    let k = f
+        .element_var_names
+        .iter()
+        .position(|n| n == "Lambda")
+        .unwrap();
+    let lambda = f.element_var(0, k);
+    assert!(lambda[..3].iter().all(Option::is_none) && lambda[3..].iter().all(Option::is_some));
+}

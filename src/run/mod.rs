@@ -554,20 +554,7 @@ impl Simulation {
             .resource_scope(|world, mut kin: Mut<Kinematics>| {
                 let points = world.resource::<components::point::PointData>();
                 let bcs = world.resource::<systems::bc::BoundaryConditions>();
-                let mut bad = set_body_force(bcs, points, t0, &mut kin.external_force_density);
-                // Step 4 of the initialisation: T = g(X, t₀); ΔT is left alone at t = t_prev.
-                let mut temps = world
-                    .resource::<components::thermal::Temperatures>()
-                    .clone();
-                let bad_t = systems::bc::temperature::set_prescribed_temperatures(
-                    world.resource::<systems::bc::BoundaryConditions>(),
-                    world.resource::<components::point::PointData>(),
-                    t0,
-                    t0,
-                    &mut temps,
-                );
-                bad = bad.or(bad_t);
-                world.insert_resource(temps);
+                let bad = set_body_force(bcs, points, t0, &mut kin.external_force_density);
                 let mut status = world.resource_mut::<RunStatus>();
                 if status.bad_condition.is_none() {
                     status.bad_condition = bad;
@@ -630,6 +617,16 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         &mut temperatures,
     );
     bad_condition = bad_condition.or(bad_temperature);
+    // Prescribed temperatures at (t₀, t₀): T = g(X, t₀), ΔT left at 0 (spec §6.2 initialisation
+    // step 4, §8.2). Every solver's first frame shows them; the models read ΔT only.
+    let bad_prescribed = systems::bc::temperature::set_prescribed_temperatures(
+        &model.conditions,
+        p,
+        plan.initial_time,
+        plan.initial_time,
+        &mut temperatures,
+    );
+    bad_condition = bad_condition.or(bad_prescribed);
     let n_bonds = model.bonds.n_bonds();
     world.insert_resource(p.clone());
     world.insert_resource(kin);

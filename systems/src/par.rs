@@ -105,6 +105,18 @@ pub fn for_each_point_and_families_mut<P: Send, A: Send, B: Send, F>(
     recurse(offsets, 0, point, a, b, offsets[0], &f);
 }
 
+/// Calls `f(i, &mut out[i])` for every point, in parallel (a kernel that updates only some
+/// points and leaves the others as they are).
+pub fn for_each_point_mut<T: Send, F>(out: &mut [T], f: F)
+where
+    F: Fn(usize, &mut T) + Sync,
+{
+    out.par_iter_mut()
+        .with_min_len(GRAIN)
+        .enumerate()
+        .for_each(|(i, o)| f(i, o));
+}
+
 /// Calls `out[i] = f(i)` for every point, in parallel.
 pub fn fill_per_point<T: Send, F>(out: &mut [T], f: F)
 where

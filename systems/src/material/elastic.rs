@@ -78,8 +78,9 @@ pub fn weighted_volume(
     });
 }
 
-/// θ_i = 3/m_i Σ_j (1−d_ij) ω ζ e V_j for points where `thermal_strain(i)` is `Some` and
-/// m_i > 0, else 0. `thermal_strain(i)` is α_T ΔT_i (0 without thermal strain), so
+/// θ_i = 3/m_i Σ_j (1−d_ij) ω ζ e V_j for points where `thermal_strain(i)` is `Some` (0 if
+/// m_i = 0); other points keep their θ, which another material writes (several LPS-type models
+/// share the `Dilatation` array). `thermal_strain(i)` is α_T ΔT_i (0 without thermal strain), so
 /// e = |η| − ζ − α_T ΔT_i ζ (spec §3.1; Peridigm subtracts the thermal term after forming
 /// |η| − ζ, and so does this).
 #[expect(
@@ -96,12 +97,13 @@ pub fn dilatation(
     thermal_strain: impl Fn(usize) -> Option<f64> + Sync,
     theta: &mut [f64],
 ) {
-    par::fill_per_point(theta, |i| {
+    par::for_each_point_mut(theta, |i, theta_i| {
         let Some(thermal) = thermal_strain(i) else {
-            return 0.0;
+            return;
         };
         if m[i] == 0.0 {
-            return 0.0;
+            *theta_i = 0.0;
+            return;
         }
         let mut sum = 0.0;
         for b in bonds.range(i) {
@@ -110,7 +112,7 @@ pub fn dilatation(
             let e = extension(y[j] - y[i], zeta, thermal);
             sum += (1.0 - damage[b]) * omega[b] * zeta * e * volume[j];
         }
-        3.0 * sum / m[i]
+        *theta_i = 3.0 * sum / m[i];
     });
 }
 
