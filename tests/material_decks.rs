@@ -414,3 +414,77 @@ fn two_lps_models_in_one_deck_each_keep_their_dilatation() {
     let lambda = f.element_var(0, k);
     assert!(lambda[..3].iter().all(Option::is_none) && lambda[3..].iter().all(Option::is_some));
 }
+
+#[test]
+fn material_state_carries_over_a_restart() {
+    // 32 steps of Δt = 2⁻⁷ in one run, or 16 + 16 with a restart between: the plastic
+    // multiplier, the plastic and back extensions (through the force) and the temperatures
+    // must carry over, so the last frames agree to the bit.
+    let heat = r#"    All Node Set: "1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64"
+    Heat:
+      Type: "Prescribed Temperature"
+      Node Set: "All Node Set"
+      Value: "100.0*t""#;
+    for (model, extra, outputs) in [
+        (
+            "Elastic Plastic",
+            "      Yield Stress: 1.0e3\n",
+            vec!["Lambda", "Force_Density"],
+        ),
+        (
+            "Viscoelastic",
+            "      lambda_i: 0.5\n      tau b: 0.05\n",
+            vec!["Dilatation", "Force_Density", "Temperature"],
+        ),
+    ] {
+        let m = material(model, extra);
+        let base = cube_deck(
+            &m,
+            &outputs,
+            if model == "Viscoelastic" { heat } else { "" },
+        )
+        .replace("Fixed dt: 0.01", "Fixed dt: 0.0078125")
+        .replace("Output Frequency: 10", "Output Frequency: 16");
+        let timed = |t0: &str, tf: &str, restart: bool| {
+            let mut d = base.replace(
+                "    Final Time: 0.2\n",
+                &format!("    Initial Time: {t0}\n    Final Time: {tf}\n"),
+            );
+            if restart {
+                d.push_str("  Restart:\n    Restart: true\n");
+            }
+            d
+        };
+        let (full_dir, r) = run_yaml(&timed("0.0", "0.25", false));
+        r.unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        for (t0, tf) in [("0.0", "0.125"), ("0.125", "0.25")] {
+            let deck =
+                peridigm::deck::parse_yaml(&timed(t0, tf, true), Path::new("deck.yaml")).unwrap();
+            let mut sim =
+                peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
+            sim.run(&mut |_| {}).unwrap();
+        }
+        let full = read_exodus(&full_dir.path().join("out.e")).unwrap();
+        let split = read_exodus(&dir.path().join("out.e")).unwrap();
+        let last = full.num_steps() - 1;
+        assert_eq!(split.num_steps(), full.num_steps(), "{model}");
+        for name in &full.element_var_names {
+            let (a, b) = (element(&full, last, name), element(&split, last, name));
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{model}: {name}"
+            );
+        }
+        for name in &full.nodal_var_names {
+            let (a, b) = (nodal(&full, last, name), nodal(&split, last, name));
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{model}: {name}"
+            );
+        }
+        if model == "Elastic Plastic" {
+            assert!(element(&full, last, "Lambda").iter().any(|l| *l > 0.0));
+        }
+    }
+}
