@@ -14,7 +14,12 @@ use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
 use crate::bc::temperature::apply_prescribed_temperature;
 use crate::contact::search::{check_contact_margin, search_contact_pairs};
 use crate::contact::short_range_force::compute_contact_force;
-use crate::damage::critical_stretch::compute_damage_critical_stretch;
+use crate::damage::critical_energy::break_bonds_critical_energy;
+use crate::damage::critical_stretch::break_bonds_critical_stretch;
+use crate::damage::interface_aware::{
+    break_bonds_interface_aware, disconnect_rank_deficient_points, hold_rank_deficient_points,
+};
+use crate::damage::{begin_damage, point_damage};
 use crate::material::assemble_force_density;
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
@@ -64,7 +69,7 @@ pub enum VerletSystems {
     ContactSearch,
     /// Step 3: v += Δt/2 a.
     FirstHalfKick,
-    /// Step 4: prescribed displacements through the velocity.
+    /// Step 4: prescribed displacements (and `RANK_DEFICIENT_NODES`) through the velocity.
     KinematicBcs,
     /// Step 5: body forces b(t).
     BodyForce,
@@ -131,7 +136,20 @@ pub fn model_evaluation_schedule() -> Schedule {
         )
             .chain(),
     );
-    s.add_systems(compute_damage_critical_stretch.in_set(M::Damage));
+    // Each model breaks bonds of its own blocks' points; rank deficiency is judged once every
+    // model has broken what it breaks, and point damage last.
+    s.add_systems(
+        (
+            begin_damage,
+            break_bonds_critical_stretch,
+            break_bonds_interface_aware,
+            break_bonds_critical_energy,
+            disconnect_rank_deficient_points,
+            point_damage,
+        )
+            .chain()
+            .in_set(M::Damage),
+    );
     // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
     // the executor never has to decide between them.
     s.add_systems(
@@ -176,6 +194,7 @@ pub fn verlet_step_schedule() -> Schedule {
         half_kick.in_set(V::FirstHalfKick),
         (
             apply_prescribed_displacement_velocity,
+            hold_rank_deficient_points,
             apply_prescribed_temperature,
         )
             .chain()

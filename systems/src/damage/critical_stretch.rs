@@ -4,11 +4,10 @@
 //! `src/damage/Peridigm_CriticalStretchDamageModel.cpp`; spec §4.1 (checked there against the
 //! BondBreakingInitialVelocity gold).
 //!
-//! Each evaluation starts from the last accepted damage (d^{NP1} ← d^N) and sets
 //! d_ij ← max(d_ij, [s_ij > s_c]) with s = (|η| − α_T ΔT_i ζ − ζ)/ζ (α_T the model's
-//! `Thermal Expansion Coefficient`, 0 if absent; ΔT of the bond's owner): strict `>`, tension only. Point damage is
-//! the unweighted count average D_i = Σ_j d_ij / N_i (0 without bonds), as Peridigm computes it
-//! (spec §4, Appendix A.2).
+//! `Thermal Expansion Coefficient`, 0 if absent; ΔT of the bond's owner): strict `>`, tension only. The bonds
+//! start from the last accepted damage ([`super::begin_damage`]) and point damage is computed
+//! by [`super::point_damage`].
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
@@ -16,7 +15,7 @@ use components::point::{Kinematics, PointData};
 use components::thermal::Temperatures;
 use components::time::SimTime;
 
-use super::{BlockDamageModels, DamageModel, PointDamage};
+use super::{BlockDamageModels, DamageModel};
 use crate::par;
 
 /// Parameters of one `Critical Stretch` model.
@@ -28,19 +27,28 @@ pub struct CriticalStretchParams {
     pub thermal_expansion: f64,
 }
 
-/// Updates `d_np1` (initialised from `d_n`) of every bond of the points where `params(i)` is
-/// `Some`; bonds of other points keep `d_n`.
+/// Breaks, in `d`, every bond of the points where `params(i)` is `Some` whose stretch exceeds
+/// the critical stretch; other bonds keep their value. No thermal strain.
 pub fn break_bonds(
     bonds: &BondFamily,
     y: &[DVec3],
-    delta_t: &[f64],
-    d_n: &[f64],
     params: impl Fn(usize) -> Option<CriticalStretchParams> + Sync,
-    d_np1: &mut [f64],
+    d: &mut [f64],
 ) {
-    par::for_each_family_mut(&bonds.offsets, d_np1, |i, d_i| {
+    break_bonds_thermal(bonds, y, &[], params, d);
+}
+
+/// [`break_bonds`] with the thermal strain α_T ΔT_i removed from the stretch; `delta_t` (ΔT per
+/// point) is read only for models with α_T ≠ 0.
+pub fn break_bonds_thermal(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    delta_t: &[f64],
+    params: impl Fn(usize) -> Option<CriticalStretchParams> + Sync,
+    d: &mut [f64],
+) {
+    par::for_each_family_mut(&bonds.offsets, d, |i, d_i| {
         let first = bonds.offsets[i];
-        d_i.copy_from_slice(&d_n[first..first + d_i.len()]);
         let Some(p) = params(i) else { return };
         let thermal = if p.thermal_expansion == 0.0 {
             0.0
@@ -63,25 +71,9 @@ pub fn break_bonds(
     });
 }
 
-/// D_i = Σ_j d_ij / N_i, 0 for points without bonds.
-pub fn point_damage(bonds: &BondFamily, d: &[f64], out: &mut [f64]) {
-    par::fill_per_point(out, |i| {
-        let r = bonds.range(i);
-        if r.is_empty() {
-            return 0.0;
-        }
-        let n = r.len() as f64;
-        d[r].iter().sum::<f64>() / n
-    });
-}
-
-/// Model evaluation, damage phase: breaks bonds of `Critical Stretch` blocks and updates the
-/// point damage of every point.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "a system names every resource it reads and writes"
-)]
-pub fn compute_damage_critical_stretch(
+/// Damage phase: breaks bonds of `Critical Stretch` and `Time Dependent Critical Stretch`
+/// blocks.
+pub fn break_bonds_critical_stretch(
     time: Res<SimTime>,
     points: Res<PointData>,
     kin: Res<Kinematics>,
@@ -89,7 +81,6 @@ pub fn compute_damage_critical_stretch(
     models: Res<BlockDamageModels>,
     temperatures: Res<Temperatures>,
     mut damage: ResMut<BondDamage>,
-    mut point: ResMut<PointDamage>,
     mut at_t: Local<Vec<Option<CriticalStretchParams>>>,
 ) {
     // A time-dependent critical stretch is evaluated once per evaluation, at the time of the
@@ -102,20 +93,19 @@ pub fn compute_damage_critical_stretch(
             critical_stretch: f.eval(&[time.t]),
             thermal_expansion: 0.0,
         }),
-        DamageModel::None => None,
+        _ => None,
     }));
+    if at_t.iter().all(Option::is_none) {
+        return;
+    }
     let params = |i: usize| at_t[points.block[i] as usize];
-    let damage = &mut *damage;
-    break_bonds(
+    break_bonds_thermal(
         &bonds,
         &kin.current,
         &temperatures.change,
-        &damage.n,
         params,
         &mut damage.np1,
     );
-    point.0.resize(points.len(), 0.0);
-    point_damage(&bonds, &damage.np1, &mut point.0);
 }
 
 #[cfg(test)]
@@ -133,13 +123,23 @@ mod tests {
             thermal_expansion: 0.0,
         };
         let mut d = vec![0.0; 4];
-        break_bonds(&bonds, &y, &[0.0; 3], &[0.0; 4], |_| Some(p), &mut d);
+        break_bonds(&bonds, &y, |_| Some(p), &mut d);
         assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0]);
         let y = vec![DVec3::ZERO, DVec3::X * 1.5000001, DVec3::X * 1.6];
-        break_bonds(&bonds, &y, &[0.0; 3], &[0.0; 4], |_| Some(p), &mut d);
+        break_bonds(&bonds, &y, |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 1.0, 0.0, 0.0]);
-        let mut pd = vec![0.0; 3];
-        point_damage(&bonds, &d, &mut pd);
+        let pd: Vec<f64> = (0..3)
+            .map(|i| {
+                super::super::damage_of_point(
+                    &bonds,
+                    &d,
+                    &[1.0; 3],
+                    Default::default(),
+                    [0.0; 2],
+                    i,
+                )
+            })
+            .collect();
         assert_eq!(pd, vec![1.0, 0.5, 0.0]);
     }
 
@@ -151,8 +151,8 @@ mod tests {
             critical_stretch: 0.01,
             thermal_expansion: 0.0,
         };
-        let mut d = vec![0.0; 2];
-        break_bonds(&bonds, &x, &[0.0; 2], &[1.0, 0.0], |_| Some(p), &mut d);
+        let mut d = vec![1.0, 0.0];
+        break_bonds(&bonds, &x, |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 0.0]);
     }
 
@@ -168,9 +168,9 @@ mod tests {
             thermal_expansion: 1e-4,
         };
         let mut d = vec![0.0; 2];
-        break_bonds(&bonds, &y, &[1000.0; 2], &[0.0; 2], |_| Some(p), &mut d);
+        break_bonds_thermal(&bonds, &y, &[1000.0; 2], |_| Some(p), &mut d);
         assert_eq!(d, vec![0.0, 0.0]);
-        break_bonds(&bonds, &y, &[-1000.0; 2], &[0.0; 2], |_| Some(p), &mut d);
+        break_bonds_thermal(&bonds, &y, &[-1000.0; 2], |_| Some(p), &mut d);
         assert_eq!(d, vec![1.0, 1.0]);
     }
 }
