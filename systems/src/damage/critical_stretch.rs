@@ -73,6 +73,10 @@ pub fn break_bonds_thermal(
 
 /// Damage phase: breaks bonds of `Critical Stretch` and `Time Dependent Critical Stretch`
 /// blocks.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a system names every resource it reads and writes"
+)]
 pub fn break_bonds_critical_stretch(
     time: Res<SimTime>,
     points: Res<PointData>,
