@@ -216,7 +216,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Partial_Stress", 7),
     ("Von_Mises_Stress", 7),
     ("Equivalent_Plastic_Strain", 7),
-    ("Nonlinear_Solver_Iterations", 6),
     ("Residual", 6),
     ("Density", 5),
     ("Critical_Time_Step", 5),
