@@ -1095,7 +1095,24 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         )
     }));
     let mut kin = Kinematics::at_rest(&p.reference);
-    let bad_condition = apply_initial_conditions(&model.conditions, p, &mut kin);
+    let mut bad_condition = apply_initial_conditions(&model.conditions, p, &mut kin);
+    let mut temperatures = components::thermal::Temperatures::zero(p.len());
+    let bad_temperature = systems::bc::temperature::apply_initial_temperatures(
+        &model.conditions,
+        p,
+        &mut temperatures,
+    );
+    bad_condition = bad_condition.or(bad_temperature);
+    // Prescribed temperatures at (t₀, t₀): T = g(X, t₀), ΔT left at 0 (spec §6.2 initialisation
+    // step 4, §8.2). Every solver's first frame shows them; the models read ΔT only.
+    let bad_prescribed = systems::bc::temperature::set_prescribed_temperatures(
+        &model.conditions,
+        p,
+        plan.initial_time,
+        plan.initial_time,
+        &mut temperatures,
+    );
+    bad_condition = bad_condition.or(bad_prescribed);
     let n_bonds = model.bonds.n_bonds();
     world.insert_resource(p.clone());
     world.insert_resource(kin);
@@ -1112,6 +1129,8 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(model.damage.clone());
     world.insert_resource(PointDamage(vec![0.0; p.len()]));
     world.insert_resource(LpsState::default());
+    world.insert_resource(systems::material::state::MaterialState::default());
+    world.insert_resource(temperatures);
     world.insert_resource(model.conditions.clone());
     world.insert_resource(SimTime::default());
     world.insert_resource(VerletParams {

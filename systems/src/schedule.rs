@@ -14,6 +14,7 @@ use bevy_ecs::system::ScheduleSystem;
 
 use crate::bc::body_force::apply_body_force;
 use crate::bc::prescribed_displacement::apply_prescribed_displacement_velocity;
+use crate::bc::temperature::apply_prescribed_temperature;
 use crate::contact::search::{check_contact_margin, search_contact_pairs};
 use crate::contact::short_range_force::compute_contact_force;
 use crate::damage::critical_energy::break_bonds_critical_energy;
@@ -25,6 +26,12 @@ use crate::damage::{begin_damage, point_damage};
 use crate::material::assemble_force_density;
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
+use crate::material::elastic_plastic::{compute_force_elastic_plastic, initialize_elastic_plastic};
+use crate::material::elastic_plastic_hardening::{
+    compute_force_elastic_plastic_hardening, initialize_elastic_plastic_hardening,
+};
+use crate::material::pals::{compute_force_pals, initialize_pals};
+use crate::material::viscoelastic::{compute_force_viscoelastic, initialize_viscoelastic};
 use crate::solver::verlet::{
     accept_step, apply_numerical_damping, check_finite, drift, half_kick, update_acceleration,
 };
@@ -108,7 +115,17 @@ fn new_schedule(label: impl ScheduleLabel) -> Schedule {
 /// The initialisation schedule.
 pub fn initialize_schedule() -> Schedule {
     let mut s = new_schedule(Initialize);
-    s.add_systems((initialize_elastic, search_contact_pairs).chain());
+    s.add_systems(
+        (
+            initialize_elastic,
+            initialize_elastic_plastic,
+            initialize_elastic_plastic_hardening,
+            initialize_viscoelastic,
+            initialize_pals,
+            search_contact_pairs,
+        )
+            .chain(),
+    );
     s
 }
 
@@ -116,7 +133,14 @@ pub fn initialize_schedule() -> Schedule {
 /// run them. Materials write disjoint bonds (each its own blocks' points) of one table;
 /// chained so the executor never has to decide between them.
 fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
-    (compute_force_elastic, compute_force_elastic_bond_based)
+    (
+        compute_force_elastic,
+        compute_force_elastic_bond_based,
+        compute_force_elastic_plastic,
+        compute_force_elastic_plastic_hardening,
+        compute_force_viscoelastic,
+        compute_force_pals,
+    )
         .chain()
         .into_configs()
 }
@@ -191,6 +215,7 @@ pub fn verlet_step_schedule() -> Schedule {
         (
             apply_prescribed_displacement_velocity,
             hold_rank_deficient_points,
+            apply_prescribed_temperature,
         )
             .chain()
             .in_set(V::KinematicBcs),

@@ -210,6 +210,10 @@ pub fn run<E>(
         )
         .map_err(ImplicitError::Callback)?;
         world.resource_mut::<BondDamage>().accept_step();
+        // Every material's state N ← NP1 too (spec §7.2).
+        world
+            .resource_mut::<crate::material::state::MaterialState>()
+            .accept_step();
     }
     Ok(params.steps)
 }

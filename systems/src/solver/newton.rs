@@ -154,6 +154,23 @@ pub fn apply_body_force(world: &mut World, t: f64) {
     });
 }
 
+/// Prescribed temperatures at (t, t_prev): T = g(X, t), ΔT = g(X, t) − g(X, 0) (spec §8.2).
+pub fn apply_prescribed_temperature(world: &mut World, t: f64, t_prev: f64) {
+    world.resource_scope(|world, mut temps: Mut<components::thermal::Temperatures>| {
+        let bad = crate::bc::temperature::set_prescribed_temperatures(
+            world.resource::<BoundaryConditions>(),
+            world.resource::<PointData>(),
+            t,
+            t_prev,
+            &mut temps,
+        );
+        let mut status = world.resource_mut::<RunStatus>();
+        if status.bad_condition.is_none() {
+            status.bad_condition = bad;
+        }
+    });
+}
+
 /// Sets the workset time (the load increment Δt is what rate models see, spec §7.1).
 pub fn set_time(world: &mut World, t: f64, t_prev: f64, step: u64) {
     *world.resource_mut::<SimTime>() = SimTime {

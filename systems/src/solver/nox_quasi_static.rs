@@ -239,6 +239,7 @@ pub fn run<E>(
         newton::set_time(world, t, t_prev, step);
         let du_bc = newton::prescribed_increments(world, t, t_prev);
         newton::apply_body_force(world, t);
+        newton::apply_prescribed_temperature(world, t, t_prev);
         let v_bc: Vec<DVec3> = du_bc
             .iter()
             .map(|d| if dt > 0.0 { *d / dt } else { DVec3::ZERO })
@@ -438,6 +439,10 @@ pub fn run<E>(
         )
         .map_err(NoxError::Callback)?;
         world.resource_mut::<BondDamage>().accept_step();
+        // Every material's state N ← NP1 too (spec §7.2).
+        world
+            .resource_mut::<crate::material::state::MaterialState>()
+            .accept_step();
     }
     Ok(params.times.len().saturating_sub(1) as u64)
 }

@@ -268,6 +268,7 @@ impl Stepper<'_> {
         newton::set_time(world, t, t_prev, step);
         let mut du = newton::prescribed_increments(world, t, t_prev);
         newton::apply_body_force(world, t);
+        newton::apply_prescribed_temperature(world, t, t_prev);
         let mut norm = self.norm_at(world, &du, dt);
         let tolerance = match self.params.tolerance {
             Tolerance::Absolute(tol) => tol,
@@ -408,6 +409,10 @@ pub fn run<E>(
                 }
                 on_step(world, &report).map_err(QuasiStaticError::Callback)?;
                 world.resource_mut::<BondDamage>().accept_step();
+                // Every material's state N ← NP1 too (spec §7.2).
+                world
+                    .resource_mut::<crate::material::state::MaterialState>()
+                    .accept_step();
                 times.pop_front();
                 t_prev = t;
                 step = number;
