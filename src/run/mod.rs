@@ -468,7 +468,7 @@ impl Simulation {
     pub fn prepare(deck: &ParamList, base: &Path, out_dir: &Path) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
-        let mut notes = Vec::new();
+        let mut notes = model.notes.clone();
         let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);

@@ -219,6 +219,8 @@ pub fn pals(list: &ParamList, k: f64, g: f64) -> Result<MaterialModel, DeckError
         &[
             "Dilatation Influence Function",
             "Deviatoric Influence Function",
+            // Accepted with a note (see `world::build_model`): Peridigm accepts it here.
+            "Hourglass Coefficient",
         ],
     )?;
     let influence = |key: &str| -> Result<PalsInfluence, DeckError> {

@@ -52,6 +52,8 @@ pub struct Model {
     pub conditions: BoundaryConditions,
     /// The `Contact` list, if the deck has one.
     pub contact: Option<systems::contact::ContactSettings>,
+    /// Things the user should know about the deck that do not stop the run.
+    pub notes: Vec<String>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -253,7 +255,21 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map(|r| r.damage.clone())
             .collect::<Vec<DamageModel>>(),
     );
+    // Peridigm accepts `Hourglass Coefficient` in any material list and uses it only in the
+    // correspondence models; upstream decks (InterfaceAwareDamageModel) set it on Pals. It is
+    // accepted there too, with a note, rather than silently.
+    let mut notes = Vec::new();
+    for list in deck.req_sublist("Materials")?.sublists() {
+        let model = list.str("Material Model")?.unwrap_or("");
+        if list.contains("Hourglass Coefficient") && model.eq_ignore_ascii_case("Pals") {
+            notes.push(format!(
+                "{}: `Hourglass Coefficient` has no effect on the Pals material (only correspondence models use it); accepted as Peridigm accepts it",
+                list.span_of("Hourglass Coefficient")
+            ));
+        }
+    }
     Ok(Model {
+        notes,
         points: PointData {
             reference,
             volume: p.volume.clone(),
