@@ -255,12 +255,19 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
             "no deck given: run `peridigm DECK.yaml` (see `peridigm --help`)".into(),
         ));
     };
+    // The thread that runs the time loop is worker 0 of the pool: the kernels' parallel loops
+    // then push onto its own deque instead of the pool's shared queue, which allocates a block
+    // per 63 jobs injected from outside (tests/zero_allocation.rs).
+    let mut pool = rayon::ThreadPoolBuilder::new().use_current_thread();
     if let Some(n) = args.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build_global()
-            .map_err(|e| peridigm::Error::Other(format!("--threads {n}: {e}")))?;
+        pool = pool.num_threads(n.max(1));
     }
+    pool.build_global().map_err(|e| {
+        peridigm::Error::Other(match args.threads {
+            Some(n) => format!("--threads {n}: {e}"),
+            None => format!("cannot start the thread pool: {e}"),
+        })
+    })?;
     let out_dir = args.output_dir.unwrap_or_else(|| PathBuf::from("."));
     std::fs::create_dir_all(&out_dir).map_err(|e| {
         peridigm::Error::Other(format!(
