@@ -1,11 +1,50 @@
 //! Shared lattice builders for the benches.
+#![allow(dead_code, reason = "each bench binary uses some of the builders")]
 use peridigm::run::Simulation;
 
 /// A PdQuickGrid cube of `n`³ unit cells, horizon 3.015 cells (spherical), with the given
-/// material list (YAML, indented for the `Materials` map) and a small initial velocity field so
-/// bonds are stretched.
+/// material list (YAML, indented for the `Materials` map) and an initial displacement of
+/// 0.1 % strain along x, so bonds are stretched (a uniform translation would leave many force
+/// states exactly zero, which the assembly skips).
 pub fn cube(n: usize, material: &str) -> Simulation {
-    let deck = format!(
+    build(&deck(n, material, 3.015, "", 1.0))
+}
+
+/// As [`cube`], with `Critical Stretch` 1e-2 on the block (no bond is stretched that far by the
+/// 0.1 % strain, so the benches time the check, not a changing bond set).
+pub fn cube_with_damage(n: usize, material: &str) -> Simulation {
+    build(&deck(n, material, 3.015, DAMAGE, 1.0))
+}
+
+/// As [`cube_with_damage`], with a final time of `steps` steps of the fixed 1e-5 step.
+pub fn cube_with_damage_steps(n: usize, material: &str, steps: u64) -> Simulation {
+    build(&deck(
+        n,
+        material,
+        3.015,
+        DAMAGE,
+        (steps as f64 + 0.5) * 1.0e-5,
+    ))
+}
+
+/// A PdQuickGrid cube of `n`³ unit cells with horizon `horizon` cells, no damage.
+pub fn cube_with_horizon(n: usize, material: &str, horizon: f64) -> Simulation {
+    build(&deck(n, material, horizon, "", 1.0))
+}
+
+const DAMAGE: &str = r#"  Damage Models:
+    Brittle:
+      Damage Model: "Critical Stretch"
+      Critical Stretch: 1.0e-2
+"#;
+
+fn deck(n: usize, material: &str, horizon: f64, damage: &str, final_time: f64) -> String {
+    let damage_line = if damage.is_empty() {
+        ""
+    } else {
+        "      Damage Model: \"Brittle\"\n"
+    };
+    format!(
         r#"Peridigm:
   Discretization:
     Type: "PdQuickGrid"
@@ -23,24 +62,27 @@ pub fn cube(n: usize, material: &str) -> Simulation {
   Materials:
     Bench Material:
 {material}
-  Blocks:
+{damage}  Blocks:
     All:
       Block Names: "block_1"
       Material: "Bench Material"
-      Horizon: 3.015
+{damage_line}      Horizon: {horizon:?}
   Boundary Conditions:
     Kick:
       Type: "Initial Displacement"
       Node Set: "Full Domain"
       Coordinate: "x"
-      Value: "0.001"
+      Value: "0.001*x"
   Solver:
-    Final Time: 1.0
+    Final Time: {final_time:?}
     Verlet:
       Fixed dt: 1.0e-5
 "#
-    );
-    let deck = peridigm::deck::parse_yaml(&deck, std::path::Path::new("bench.yaml"))
+    )
+}
+
+fn build(deck: &str) -> Simulation {
+    let deck = peridigm::deck::parse_yaml(deck, std::path::Path::new("bench.yaml"))
         .expect("bench deck parses");
     Simulation::prepare(&deck, std::path::Path::new("."), std::path::Path::new("."))
         .expect("bench deck builds")
