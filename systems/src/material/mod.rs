@@ -102,57 +102,87 @@ pub fn assemble_force_density(
 ///
 /// The terms are added in the order serial Peridigm adds them (owners k < i, then i's own
 /// bonds, then owners k > i; each term as (t·M)·V), so a run reproduces Peridigm's rounding.
+///
+/// The term of i's own bond i → j and the term of its reverse j → i use the same vector
+/// y_j − y_i, so M_ij is formed once per own bond (one square root and three divisions, kept
+/// in a per-thread scratch list that stops growing after the first steps) and read by both;
+/// only incoming-only bonds of asymmetric families form theirs on the spot.
 pub fn force_density(bonds: &BondFamily, t: &[f64], y: &[DVec3], volume: &[f64], f: &mut [DVec3]) {
+    thread_local! {
+        /// M_ij of the family being assembled on this thread.
+        static UNIT: std::cell::RefCell<Vec<DVec3>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
     crate::par::fill_per_point(f, |i| {
-        let yi = y[i];
-        // Term of bond b held by point k: −(t_ki M_ki) V_k = (t_ki M_ik) V_k, exactly.
-        let term = |b: usize, k: usize| -> DVec3 {
-            if t[b] == 0.0 {
-                return DVec3::ZERO;
+        UNIT.with_borrow_mut(|unit| {
+            let yi = y[i];
+            let family = bonds.range(i);
+            let first = family.start;
+            unit.clear();
+            for b in family.clone() {
+                let rev = bonds.reverse[b];
+                let carries = t[b] != 0.0 || (rev != NO_REVERSE && t[rev as usize] != 0.0);
+                unit.push(if carries {
+                    let eta = y[bonds.neighbors[b] as usize] - yi;
+                    eta / eta.length()
+                } else {
+                    DVec3::ZERO
+                });
             }
-            let eta = y[k] - yi;
-            (t[b] * (eta / eta.length())) * volume[k]
-        };
-        let incoming = bonds.incoming(i);
-        let mut next = 0;
-        let mut sum = DVec3::ZERO;
-        let mut add_incoming_before = |owner_limit: usize, sum: &mut DVec3| {
-            while next < incoming.len() {
-                let b = incoming[next] as usize;
-                let k = bonds.owner(b);
-                if k >= owner_limit {
+            // Term of bond b held by point k, with M_ki = −M_ik: −(t_ki M_ki) V_k = (t_ki M_ik) V_k.
+            let term = |b: usize, k: usize, m_ik: DVec3| -> DVec3 {
+                if t[b] == 0.0 {
+                    return DVec3::ZERO;
+                }
+                (t[b] * m_ik) * volume[k]
+            };
+            // Incoming-only bonds have no own bond to borrow M from.
+            let term_incoming = |b: usize, k: usize| -> DVec3 {
+                if t[b] == 0.0 {
+                    return DVec3::ZERO;
+                }
+                let eta = y[k] - yi;
+                (t[b] * (eta / eta.length())) * volume[k]
+            };
+            let incoming = bonds.incoming(i);
+            let mut next = 0;
+            let mut sum = DVec3::ZERO;
+            let mut add_incoming_before = |owner_limit: usize, sum: &mut DVec3| {
+                while next < incoming.len() {
+                    let b = incoming[next] as usize;
+                    let k = bonds.owner(b);
+                    if k >= owner_limit {
+                        break;
+                    }
+                    *sum += term_incoming(b, k);
+                    next += 1;
+                }
+            };
+            for b in family.clone() {
+                let j = bonds.neighbors[b] as usize;
+                if j > i {
                     break;
                 }
-                *sum += term(b, k);
-                next += 1;
+                add_incoming_before(j, &mut sum);
+                if bonds.reverse[b] != NO_REVERSE {
+                    sum += term(bonds.reverse[b] as usize, j, unit[b - first]);
+                }
             }
-        };
-        let family = bonds.range(i);
-        for b in family.clone() {
-            let j = bonds.neighbors[b] as usize;
-            if j > i {
-                break;
+            add_incoming_before(i, &mut sum);
+            for b in family.clone() {
+                sum += term(b, bonds.neighbors[b] as usize, unit[b - first]);
             }
-            add_incoming_before(j, &mut sum);
-            if bonds.reverse[b] != NO_REVERSE {
-                sum += term(bonds.reverse[b] as usize, j);
+            for b in family {
+                let j = bonds.neighbors[b] as usize;
+                if j < i {
+                    continue;
+                }
+                add_incoming_before(j, &mut sum);
+                if bonds.reverse[b] != NO_REVERSE {
+                    sum += term(bonds.reverse[b] as usize, j, unit[b - first]);
+                }
             }
-        }
-        add_incoming_before(i, &mut sum);
-        for b in family.clone() {
-            sum += term(b, bonds.neighbors[b] as usize);
-        }
-        for b in family {
-            let j = bonds.neighbors[b] as usize;
-            if j < i {
-                continue;
-            }
-            add_incoming_before(j, &mut sum);
-            if bonds.reverse[b] != NO_REVERSE {
-                sum += term(bonds.reverse[b] as usize, j);
-            }
-        }
-        add_incoming_before(usize::MAX, &mut sum);
-        sum
+            add_incoming_before(usize::MAX, &mut sum);
+            sum
+        })
     });
 }
