@@ -100,13 +100,17 @@ pub fn bond_force_states(
     par::for_each_family_mut(&bonds.offsets, t, |i, t_i| {
         let Some(p) = params(i) else { return };
         let c = p.micromodulus(horizon[i]);
-        let first = bonds.offsets[i];
-        for (k, t_b) in t_i.iter_mut().enumerate() {
-            let b = first + k;
-            let j = bonds.neighbors[b] as usize;
-            let zeta = bonds.length[b];
-            let s = ((y[j] - y[i]).length() - zeta) / zeta;
-            *t_b = 0.5 * (1.0 - damage[b]) * c * s;
+        let yi = y[i];
+        // The family's bond arrays as slices of one length, zipped: no index checks per bond
+        // but the neighbour's position.
+        let family = bonds.range(i);
+        let bond_data = bonds.neighbors[family.clone()]
+            .iter()
+            .zip(&bonds.length[family.clone()])
+            .zip(&damage[family]);
+        for (t_b, ((&j, &zeta), &d)) in t_i.iter_mut().zip(bond_data) {
+            let s = ((y[j as usize] - yi).length() - zeta) / zeta;
+            *t_b = 0.5 * (1.0 - d) * c * s;
         }
     });
 }

@@ -116,24 +116,25 @@ pub fn force_density(bonds: &BondFamily, t: &[f64], y: &[DVec3], volume: &[f64],
         UNIT.with_borrow_mut(|unit| {
             let yi = y[i];
             let family = bonds.range(i);
-            let first = family.start;
+            // The family's bond arrays as slices, zipped below: no index checks per bond.
+            let neighbors = &bonds.neighbors[family.clone()];
+            let reverse = &bonds.reverse[family.clone()];
+            let t_own = &t[family];
             unit.clear();
-            for b in family.clone() {
-                let rev = bonds.reverse[b];
-                let carries = t[b] != 0.0 || (rev != NO_REVERSE && t[rev as usize] != 0.0);
-                unit.push(if carries {
-                    let eta = y[bonds.neighbors[b] as usize] - yi;
-                    eta / eta.length()
-                } else {
-                    DVec3::ZERO
-                });
+            unit.resize(neighbors.len(), DVec3::ZERO);
+            for (((m, &j), &rev), &t_b) in unit.iter_mut().zip(neighbors).zip(reverse).zip(t_own) {
+                if t_b != 0.0 || (rev != NO_REVERSE && t[rev as usize] != 0.0) {
+                    let eta = y[j as usize] - yi;
+                    *m = eta / eta.length();
+                }
             }
-            // Term of bond b held by point k, with M_ki = −M_ik: −(t_ki M_ki) V_k = (t_ki M_ik) V_k.
-            let term = |b: usize, k: usize, m_ik: DVec3| -> DVec3 {
-                if t[b] == 0.0 {
+            // Term of a bond with force state t_b held by point k, with M_ki = −M_ik:
+            // −(t_ki M_ki) V_k = (t_ki M_ik) V_k.
+            let term = |t_b: f64, k: usize, m_ik: DVec3| -> DVec3 {
+                if t_b == 0.0 {
                     return DVec3::ZERO;
                 }
-                (t[b] * m_ik) * volume[k]
+                (t_b * m_ik) * volume[k]
             };
             // Incoming-only bonds have no own bond to borrow M from.
             let term_incoming = |b: usize, k: usize| -> DVec3 {
@@ -157,28 +158,29 @@ pub fn force_density(bonds: &BondFamily, t: &[f64], y: &[DVec3], volume: &[f64],
                     next += 1;
                 }
             };
-            for b in family.clone() {
-                let j = bonds.neighbors[b] as usize;
+            let bonds_of_family = || neighbors.iter().zip(reverse).zip(unit.iter());
+            for ((&j, &rev), &m) in bonds_of_family() {
+                let j = j as usize;
                 if j > i {
                     break;
                 }
                 add_incoming_before(j, &mut sum);
-                if bonds.reverse[b] != NO_REVERSE {
-                    sum += term(bonds.reverse[b] as usize, j, unit[b - first]);
+                if rev != NO_REVERSE {
+                    sum += term(t[rev as usize], j, m);
                 }
             }
             add_incoming_before(i, &mut sum);
-            for b in family.clone() {
-                sum += term(b, bonds.neighbors[b] as usize, unit[b - first]);
+            for ((&j, &t_b), &m) in neighbors.iter().zip(t_own).zip(unit.iter()) {
+                sum += term(t_b, j as usize, m);
             }
-            for b in family {
-                let j = bonds.neighbors[b] as usize;
+            for ((&j, &rev), &m) in bonds_of_family() {
+                let j = j as usize;
                 if j < i {
                     continue;
                 }
                 add_incoming_before(j, &mut sum);
-                if bonds.reverse[b] != NO_REVERSE {
-                    sum += term(bonds.reverse[b] as usize, j, unit[b - first]);
+                if rev != NO_REVERSE {
+                    sum += term(t[rev as usize], j, m);
                 }
             }
             add_incoming_before(usize::MAX, &mut sum);
