@@ -93,12 +93,19 @@ pub fn dilatation(
         if !selected(i) || m[i] == 0.0 {
             return 0.0;
         }
+        let yi = y[i];
+        let family = bonds.range(i);
         let mut sum = 0.0;
-        for b in bonds.range(i) {
-            let j = bonds.neighbors[b] as usize;
-            let zeta = bonds.length[b];
-            let e = (y[j] - y[i]).length() - zeta;
-            sum += (1.0 - damage[b]) * omega[b] * zeta * e * volume[j];
+        // Zipped family slices: no index checks per bond but the neighbour's.
+        for (((&j, &zeta), &d), &w) in bonds.neighbors[family.clone()]
+            .iter()
+            .zip(&bonds.length[family.clone()])
+            .zip(&damage[family.clone()])
+            .zip(&omega[family])
+        {
+            let j = j as usize;
+            let e = (y[j] - yi).length() - zeta;
+            sum += (1.0 - d) * w * zeta * e * volume[j];
         }
         3.0 * sum / m[i]
     });
@@ -127,14 +134,15 @@ pub fn bond_force_states(
         }
         let alpha = 15.0 * p.shear_modulus / m[i];
         let c_iso = theta[i] * (3.0 * p.bulk_modulus / m[i] - alpha / 3.0);
-        let first = bonds.offsets[i];
-        for (k, t_b) in t_i.iter_mut().enumerate() {
-            let b = first + k;
-            let j = bonds.neighbors[b] as usize;
-            let zeta = bonds.length[b];
-            let e = (y[j] - y[i]).length() - zeta;
-            let d = damage[b];
-            let w = omega[b];
+        let yi = y[i];
+        let family = bonds.range(i);
+        let bond_data = bonds.neighbors[family.clone()]
+            .iter()
+            .zip(&bonds.length[family.clone()])
+            .zip(&damage[family.clone()])
+            .zip(&omega[family]);
+        for (t_b, (((&j, &zeta), &d), &w)) in t_i.iter_mut().zip(bond_data) {
+            let e = (y[j as usize] - yi).length() - zeta;
             *t_b = (1.0 - d) * (w * c_iso * zeta + (1.0 - d) * w * alpha * e);
         }
     });
