@@ -260,6 +260,10 @@ def main():
     ap.add_argument("--models", default="pmb,lps")
     ap.add_argument("--venv", default=os.path.join(ROOT, "target", "lammps-venv"))
     ap.add_argument("--peridigm", default=os.path.join(ROOT, "target", "release", "peridigm"))
+    ap.add_argument(
+        "--baseline",
+        help="a second peridigm binary (e.g. an older build) timed in the same run, for a ratio",
+    )
     ap.add_argument("--work", default=os.path.join(ROOT, "target", "lammps-compare"))
     args = ap.parse_args()
     lmp = ensure_lammps(args.venv)
@@ -299,6 +303,16 @@ def main():
                 f"{lam_rate / 1e6:.1f} M bonds/s; peridigm {ours['loop']:.3f} s "
                 f"{our_rate / 1e6:.1f} M bonds/s; ratio {our_rate / lam_rate:.2f}"
             )
+            if args.baseline:
+                base_work = os.path.join(args.work, "baseline")
+                os.makedirs(base_work, exist_ok=True)
+                base = run_ours(args.baseline, model, args.n, args.steps, threads, args.steps, base_work)
+                base_rate = base["bonds"] * args.steps / base["loop"]
+                print(
+                    f"{model} x{threads}: baseline peridigm {base['loop']:.3f} s "
+                    f"{base_rate / 1e6:.1f} M bonds/s; this build / baseline {our_rate / base_rate:.2f}; "
+                    f"baseline / LAMMPS {base_rate / lam_rate:.2f}"
+                )
     with open("/proc/loadavg") as f:
         print(f"# load at the end {' '.join(f.read().split()[:3])}")
     sys.exit(1 if failed else 0)
