@@ -7,8 +7,18 @@ set -u
 cd "$(dirname "$0")/.."
 CRIT="--warm-up-time 1 --measurement-time 4"
 load() { echo "## $1 — $(date -u +%H:%M:%S) UTC, load $(cut -d' ' -f1-3 /proc/loadavg)"; }
-thrpt() { grep -E "^[a-z_/0-9]+ +time:|^ +thrpt:|^Benchmarking .*: Analyzing" | grep -v Analyzing | paste - - | \
-  sed -E 's/ +time: +\[[^]]*\] +thrpt: +\[[^ ]+ [^ ]+ ([^ ]+ [^ ]+) [^]]*\]/  \1/'; }
+# Criterion's output reduced to "name  time  throughput" (the middle estimates).
+thrpt() { python3 -c '
+import re, sys
+name = None
+for line in sys.stdin:
+    m = re.match(r"Benchmarking (\S+): Analyzing", line)
+    if m: name = m.group(1)
+    t = re.search(r"time:\s+\[\S+ \S+ (\S+ \S+)", line)
+    if t: tm = t.group(1)
+    r = re.search(r"thrpt:\s+\[\S+ \S+ (\S+ \S+)", line)
+    if r and name: print(f"{name:45s} {tm:>12s} {r.group(1):>16s}", flush=True)
+'; }
 cargo build --release --bin peridigm 2>&1 | tail -1
 load "LAMMPS side by side"
 python3 benches/lammps/compare.py --n 32 --steps 100 --check-steps 50 \
