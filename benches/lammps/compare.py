@@ -266,6 +266,7 @@ def main():
     )
     ap.add_argument("--work", default=os.path.join(ROOT, "target", "lammps-compare"))
     args = ap.parse_args()
+    args.work = os.path.abspath(args.work)
     lmp = ensure_lammps(args.venv)
     binary = ensure_peridigm(args.peridigm)
     shutil.rmtree(args.work, ignore_errors=True)
