@@ -7,9 +7,10 @@ set -eu
 cd "$(dirname "$0")/.."
 N=${1:-16}
 STEPS=${2:-20}
-BIN=target/release/peridigm
+BIN=${BIN:-target/release/peridigm}
+OUT=${OUT:-target/profile}
 [ -x $BIN ] || cargo build --release --bin peridigm
-OUT=target/profile
+
 mkdir -p $OUT
 for model in pmb lps; do
   if [ $model = pmb ]; then
