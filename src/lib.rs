@@ -11,6 +11,7 @@ pub mod compare;
 pub mod deck;
 pub mod error;
 pub mod exodus;
+pub mod fuzzing;
 pub mod output;
 pub mod plot;
 pub mod restart;

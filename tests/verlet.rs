@@ -141,15 +141,18 @@ fn prescribed_displacement_follows_g_minus_its_initial_value() {
 }
 
 #[test]
-fn safety_factor_multiplies_the_fixed_dt() {
-    let (_, plan) = run(&deck(
-        "",
-        "      Fixed dt: 0.1\n      Safety Factor: 0.5",
-        "1.0",
-    ));
-    // Peridigm multiplies even a user Fixed dt (spec §6.2, Appendix A.12).
-    assert_eq!(plan.dt, 0.1 * 0.5);
-    assert_eq!(plan.steps, (1.0f64 / 0.05).floor() as u64);
+fn fixed_dt_with_a_safety_factor_is_refused_naming_the_product() {
+    // Peridigm would multiply them (spec §6.2, Appendix A.12); this build refuses the pair
+    // (issue 12, FEATURES.md "Differences from Peridigm") and says what Peridigm would use.
+    let text = deck("", "      Fixed dt: 0.1\n      Safety Factor: 0.5", "1.0");
+    let deck = peridigm::deck::parse_yaml(&text, std::path::Path::new("verlet.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path())
+        .err()
+        .expect("the pair is refused")
+        .to_string();
+    assert!(err.starts_with("verlet.yaml:34:7: "), "{err}");
+    assert!(err.contains("Δt = 5e-2"), "{err}");
 }
 
 #[test]

@@ -445,6 +445,14 @@ fn wrong_type(p: &Param, expected: &'static str) -> DeckError {
             "put the value in double quotes: \"{}\" (in XML use type=\"string\")",
             p.value
         )),
+        (Value::List(l), _) if braced_name(l).is_some() => {
+            let name = braced_name(l).unwrap_or_default();
+            Some(format!(
+                "{{{name}}} reads as a YAML map here; to use a deck variable, define it on a \
+                 line above it, #{{{name} = ...}} (braces substitute only in a deck that \
+                 defines a variable)"
+            ))
+        }
         (Value::List(_), _) => Some(format!(
             "'{}' is a list of parameters here; give it a single value instead",
             p.name
@@ -461,6 +469,15 @@ fn wrong_type(p: &Param, expected: &'static str) -> DeckError {
         expected,
         found: p.value.type_name(),
         hint,
+    }
+}
+
+/// `NAME` when `list` is what YAML makes of `{NAME}`: one entry without a value, which is
+/// how a deck variable used without a definition reads.
+fn braced_name(list: &ParamList) -> Option<&str> {
+    match list.entries() {
+        [e] if matches!(&e.value, Value::List(l) if l.entries().is_empty()) => Some(&e.name),
+        _ => None,
     }
 }
 

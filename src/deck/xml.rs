@@ -43,6 +43,15 @@ pub fn parse_xml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
         ..Default::default()
     };
     let doc = Document::parse_with_options(text, options).map_err(|e| {
+        if let roxmltree::Error::UnclosedRootNode = e
+            && let Some((line, col)) = unclosed_by_indentation(text)
+        {
+            return DeckError::syntax(
+                &Span::new(reader.file.clone(), line, col),
+                "this <ParameterList> is never closed: its </ParameterList> is missing (judging \
+                 by the indentation of the closing tags after it)",
+            );
+        }
         let pos = e.pos();
         let message = e.to_string().replace(&format!(" at {pos}"), "");
         DeckError::syntax(
@@ -65,6 +74,29 @@ pub fn parse_xml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
     let mut list = ParamList::new("Peridigm", "Peridigm", span);
     reader.fill(root, &mut list, 1)?;
     Ok(list)
+}
+
+/// Where a deck whose root is never closed most likely lost a `</ParameterList>`: the first
+/// opening `<ParameterList ...>` whose closing tag, matched by nesting, is indented
+/// differently from it (decks are indented by nesting, as Peridigm's are). Line and column are
+/// 1-based; `None` when the indentation tells nothing.
+fn unclosed_by_indentation(text: &str) -> Option<(usize, usize)> {
+    let mut open: Vec<(usize, usize)> = Vec::new(); // (indent, line)
+    for (k, line) in text.lines().enumerate() {
+        let indent = line.len() - line.trim_start().len();
+        let body = line.trim();
+        if body.starts_with("<ParameterList") && !body.ends_with("/>") {
+            open.push((indent, k + 1));
+        } else if body.starts_with("</ParameterList") {
+            match open.pop() {
+                Some((i, at)) if i != indent => return Some((at, i + 1)),
+                Some(_) => {}
+                None => return None,
+            }
+        }
+    }
+    // Everything matched but the root: the root itself lacks its closing tag.
+    open.first().map(|&(i, at)| (at, i + 1))
 }
 
 struct Reader<'t> {

@@ -25,7 +25,7 @@ pub(crate) mod tests;
 
 use std::path::{Path, PathBuf};
 
-pub use read::{ExodusBlock, ExodusFile, ExodusNodeSet, read_exodus};
+pub use read::{ExodusBlock, ExodusFile, ExodusNodeSet, read_exodus, read_exodus_bytes};
 pub use write::{ExodusWriter, OutputBlock, OutputMesh, OutputNodeSet, OutputVariables};
 
 /// Longest name (block, node set, variable, coordinate) Exodus stores: the golds' global attribute

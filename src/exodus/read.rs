@@ -187,6 +187,32 @@ pub fn read_exodus(path: &Path) -> Result<ExodusFile, ExodusError> {
     }
 }
 
+/// Reads an Exodus II file held in memory (netCDF classic only); `name` stands for its path
+/// in messages. The fuzz targets and their regression test read through this, so no file is
+/// written per input.
+///
+/// # Errors
+/// As [`read_exodus`].
+pub fn read_exodus_bytes(name: &Path, bytes: Vec<u8>) -> Result<ExodusFile, ExodusError> {
+    let classic = bytes.starts_with(b"CDF\x01") || bytes.starts_with(b"CDF\x02");
+    if !classic {
+        return Err(ExodusError::format(
+            name,
+            "no netCDF classic signature (CDF-1 or CDF-2) at the start of the data",
+        ));
+    }
+    let version = if bytes[3] == 1 { "CDF-1" } else { "CDF-2" };
+    let reader = FileReader::open_seek_read(
+        &name.to_string_lossy(),
+        Box::new(std::io::Cursor::new(bytes)),
+    )
+    .map_err(|e| nc3_err(name, "the netCDF header", e))?;
+    let mut src = Nc3::with_reader(name, reader);
+    let mut file = build(&mut src)?;
+    file.format = version;
+    Ok(file)
+}
+
 #[cfg(feature = "netcdf")]
 fn read_other(path: &Path, _format: &'static str) -> Result<ExodusFile, ExodusError> {
     let mut src = super::netcdf4::Nc4::open(path)?;
@@ -234,6 +260,11 @@ fn nc3_err(path: &Path, what: &str, e: netcdf3::ReadError) -> ExodusError {
         netcdf3::ReadError::IOErrorKind(kind) => {
             ExodusError::io(path, std::io::Error::new(kind, format!("reading {what}")))
         }
+        // netcdf3 shows its errors with Debug only; say in words what a truncated file is.
+        e if e.header_is_incomplete() => ExodusError::format(
+            path,
+            format!("{what} ends early: the file is cut short (truncated), copy it again ({e})"),
+        ),
         other => ExodusError::format(path, format!("reading {what}: {other}")),
     }
 }
@@ -252,13 +283,17 @@ fn dv_f64(dv: DataVector) -> Vec<f64> {
 impl Nc3 {
     fn open(path: &Path) -> Result<Self, ExodusError> {
         let reader = FileReader::open(path).map_err(|e| nc3_err(path, "the netCDF header", e))?;
+        Ok(Self::with_reader(path, reader))
+    }
+
+    fn with_reader(path: &Path, reader: FileReader) -> Self {
         let mut me = Nc3 {
             path: path.to_path_buf(),
             reader,
             records: 0,
         };
         me.records = me.complete_records();
-        Ok(me)
+        me
     }
 
     /// Records whose last record variable can be read in full: the header's count, less the

@@ -213,6 +213,13 @@ fn settings(
         .chars()
         .map(|c| if c == '.' || c == ' ' { '_' } else { c })
         .collect();
+    if base.trim().is_empty() {
+        return Err(DeckError::invalid(
+            list.span_of("Output Filename"),
+            "Output Filename",
+            format!("must name the output files (`<name>.e` and `<name>.csv`), found \"{base}\""),
+        ));
+    }
     let variables = match list.sublist("Output Variables")? {
         Some(v) => variables(v, computes)?,
         None => Vec::new(),

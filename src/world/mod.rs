@@ -23,6 +23,7 @@ pub mod contact;
 pub mod discretization;
 pub mod neighbors;
 pub mod node_sets;
+pub mod resources;
 
 pub use node_sets::NodeSet;
 
@@ -63,7 +64,15 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             DeckError::invalid(
                 &blocks_list.span,
                 "Block Names",
-                format!("no entry of `Blocks` covers {name}"),
+                format!(
+                    "no entry of `Blocks` covers {name}, the one block PdQuickGrid makes; \
+                     `Block Names` lists {}: name {name} there (or use `default`)",
+                    entries
+                        .iter()
+                        .flat_map(|e| e.names.iter().map(|n| format!("'{n}'")))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             )
         })?;
         e.horizon.constant().ok_or_else(|| {
@@ -123,8 +132,12 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
 
     let mut lists = match disc.neighbors {
         Some(l) => l,
-        None => neighbors::neighbor_lists(&p.reference, &horizon)
-            .map_err(|m| DeckError::invalid(&disc_list.span, "Discretization", m))?,
+        None => {
+            resources::MemoryEstimate::point_cloud(&p.volume, &horizon)
+                .check(disc_list.span_of("Type"), "Type")?;
+            neighbors::neighbor_lists(&p.reference, &horizon)
+                .map_err(|m| DeckError::invalid(&disc_list.span, "Discretization", m))?
+        }
     };
     let filters = match disc_list.sublist("Bond Filters")? {
         Some(f) => bond_filters::read(f)?,
@@ -139,6 +152,25 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let omit = bond_filters::OmitBonds::read(disc_list, &block_index)?;
     bond_filters::apply(&mut lists, &p.reference, &block, &filters, &omit);
     let bonds = BondFamily::from_lists(&lists, &reference);
+    if let Some(b) = bonds.length.iter().position(|&l| l <= 0.0) {
+        // A bond of length 0 has no direction and an infinite stretch: two mesh lines give the
+        // same position (a duplicated line, typically).
+        let (i, j) = (bonds.owner(b), bonds.neighbors[b] as usize);
+        let x = p.reference[i];
+        return Err(DeckError::invalid(
+            disc_list.span_of("Input Mesh File"),
+            "Input Mesh File",
+            format!(
+                "points {} and {} are both at ({}, {}, {}); every point needs its own position \
+                 (is a mesh line duplicated?)",
+                p.global_id[i].min(p.global_id[j]) + 1,
+                p.global_id[i].max(p.global_id[j]) + 1,
+                x[0],
+                x[1],
+                x[2]
+            ),
+        ));
+    }
 
     let influence_name = disc_list.str("Influence Function")?.unwrap_or("One");
     let function = InfluenceFunction::from_name(influence_name).map_err(|e| {

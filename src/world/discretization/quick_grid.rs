@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::{Discretized, HorizonOf, MeshBlock, Points};
 use crate::deck::{DeckError, ParamList};
+use crate::world::resources::MemoryEstimate;
 
 /// Keys of `TensorProduct3DMeshGenerator` (`Type` appears in decks and is ignored by Peridigm).
 const GRID_KEYS: &[&str] = &[
@@ -143,6 +144,18 @@ fn tensor_product(
         count(g, "Number Points Y")?,
         count(g, "Number Points Z")?,
     ];
+    let cells: [f64; 3] = std::array::from_fn(|d| length[d] / n[d] as f64);
+    let box_cells: f64 = (0..3)
+        .map(|d| (2 * half_width(horizon, cells[d], n[d]) + 1).min(n[d]) as f64)
+        .product();
+    MemoryEstimate::quick_grid(
+        n.iter().map(|&k| k as f64).product(),
+        box_cells,
+        horizon,
+        cells.iter().product(),
+        spherical,
+    )
+    .check(&g.span, "Number Points X")?;
     check_size(g, "Number Points X", n.iter().map(|&k| k as u64).product())?;
     let axes: Vec<(f64, Vec<f64>)> = (0..3).map(|d| axis(origin[d], length[d], n[d])).collect();
     let volume = axes[0].0 * axes[1].0 * axes[2].0;
@@ -215,15 +228,26 @@ fn cylinder_grid(
     let z0 = finite(c, "Z Origin")?;
     let dr = (r_out - r_in) / n_r as f64;
     let r_mean = 0.5 * (r_in + r_out);
-    let n_theta = (2.0 * std::f64::consts::PI / (dr / r_mean)).floor() as usize + 1;
+    // Counts as floats first: a deck may ask for more cells than any integer holds.
+    let n_theta_f = (2.0 * std::f64::consts::PI / (dr / r_mean)).floor() + 1.0;
+    let n_z_f = (length / dr).floor() + 1.0;
+    let cells = n_r as f64 * n_theta_f * n_z_f;
+    let box_cells = (2.0 * (horizon / dr).round() + 1.0).min(n_r as f64)
+        * (2.0 * (horizon / (r_mean * 2.0 * std::f64::consts::PI / n_theta_f)).round() + 1.0)
+            .min(n_theta_f)
+        * (2.0 * (horizon / (length / n_z_f)).round() + 1.0).min(n_z_f);
+    MemoryEstimate::quick_grid(cells, box_cells, horizon, dr.powi(3), spherical)
+        .check(&c.span, "Number Points Radius")?;
+    if !(cells <= MAX_POINTS as f64) {
+        return Err(DeckError::invalid(
+            &c.span,
+            "Number Points Radius",
+            format!("the grid would have {cells:e} points; at most {MAX_POINTS} are supported"),
+        ));
+    }
+    let (n_theta, n_z) = (n_theta_f as usize, n_z_f as usize);
     let d_theta = 2.0 * std::f64::consts::PI / n_theta as f64;
-    let n_z = (length / dr).floor() as usize + 1;
     let dz = length / n_z as f64;
-    check_size(
-        c,
-        "Number Points Radius",
-        (n_r * n_theta) as u64 * n_z as u64,
-    )?;
     let total = n_r * n_theta * n_z;
     let mut points = Points::default();
     for cz in 0..n_z {

@@ -1,0 +1,2 @@
+# expect: Peridigm
+# line: 3

@@ -1,0 +1,3 @@
+# expect: Peridigm
+# line: 3
+Peridigm: 5
