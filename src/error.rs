@@ -29,6 +29,80 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
+    /// A point moved more than its horizon in one step (see [`crate::run::stop`]).
+    #[error(
+        "step {step} (t = {time:e}): point {point} moved {distance:e} in one step, more than its \
+         horizon {horizon:e}; the run is unstable, or a condition moves points faster than the \
+         material can follow. The time step is {dt:e} and the stable estimate is \
+         {critical_dt:e}: lower the \"Safety Factor\" or the \"Fixed dt\" in the Verlet list, \
+         or check the conditions' Values. The frames written so far, and this step's, are kept."
+    )]
+    RunawayPoint {
+        /// Step number.
+        step: u64,
+        /// Time reached.
+        time: f64,
+        /// Point number (global id + 1, as in the output and node sets).
+        point: u64,
+        /// How far it moved in the step.
+        distance: f64,
+        /// Its horizon.
+        horizon: f64,
+        /// Time step used.
+        dt: f64,
+        /// Critical time step estimate.
+        critical_dt: f64,
+    },
+    /// The kinetic energy grew past the energy a run without load started with (see
+    /// [`crate::run::stop`]).
+    #[error(
+        "step {step} (t = {time:e}): the kinetic energy is {kinetic:e}, more than {limit} times \
+         the {initial:e} the run started with, though no condition loads the body: the run is \
+         unstable. The time step is {dt:e} and the stable estimate is {critical_dt:e}: lower \
+         the \"Safety Factor\" or the \"Fixed dt\" in the Verlet list. The frames written so \
+         far, and this step's, are kept.",
+        limit = crate::run::stop::ENERGY_GROWTH_LIMIT
+    )]
+    Unstable {
+        /// Step number.
+        step: u64,
+        /// Time reached.
+        time: f64,
+        /// Kinetic energy now.
+        kinetic: f64,
+        /// Kinetic plus stored energy at the start.
+        initial: f64,
+        /// Time step used.
+        dt: f64,
+        /// Critical time step estimate.
+        critical_dt: f64,
+    },
+    /// SIGINT or SIGTERM stopped the run after a step (see [`crate::run::stop`]).
+    #[error(
+        "stopped by {} after step {step} of {steps} (t = {time:?}); its frame is written and the \
+         output files are closed{}",
+        crate::run::stop::signal_name(*signal),
+        match restart {
+            Some(dir) => format!(
+                "; restart state {}: to go on, set the solver's \"Initial Time\" to {time:?} \
+                 and run the deck again",
+                dir.display()
+            ),
+            None => String::new(),
+        }
+    )]
+    Stopped {
+        /// The signal's number (2 for SIGINT, 15 for SIGTERM).
+        signal: usize,
+        /// Steps done (counted from the run's own start).
+        step: u64,
+        /// Steps the run was to take.
+        steps: u64,
+        /// Time reached.
+        time: f64,
+        /// The restart directory written, when restart is on.
+        restart: Option<std::path::PathBuf>,
+    },
     /// A boundary or initial condition's value is NaN or infinite at a point.
     #[error(
         "boundary condition '{condition}' is {value} at point {point} (x = {}, y = {}, z = {}) at \
@@ -67,9 +141,13 @@ pub enum Error {
 }
 
 impl Error {
-    /// Exit code: 3 for a keyword not implemented yet, 2 for bad input, 1 for a failed run.
+    /// Exit code: 3 for a keyword not implemented yet, 2 for bad input, 1 for a failed run
+    /// (non-finite, unstable or runaway), 128 + the signal's number for a run stopped by a
+    /// signal (130 for SIGINT, 143 for SIGTERM).
     pub fn exit_code(&self) -> u8 {
         match self {
+            Error::Stopped { signal, .. } => (128 + *signal).min(255) as u8,
+            Error::RunawayPoint { .. } | Error::Unstable { .. } => 1,
             Error::Deck(DeckError::Unsupported { .. }) => 3,
             Error::Deck(_) | Error::Compare(_) | Error::Other(_) | Error::BadCondition { .. } => 2,
             Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,

@@ -113,11 +113,43 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        Err(e @ peridigm::Error::Stopped { .. }) => {
+            eprintln!("peridigm: {e}");
+            ExitCode::from(e.exit_code())
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// SIGINT and SIGTERM ask the run to stop after its current step (`peridigm::run::stop`); a
+/// second one ends the process at once, with the exit code a shell reports for that signal.
+#[cfg(unix)]
+fn stop_on_signals() -> Result<peridigm::run::stop::StopRequest, peridigm::Error> {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+
+    use signal_hook::flag;
+    let stop = peridigm::run::stop::StopRequest::new();
+    let armed = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        let failed = |e: std::io::Error| {
+            peridigm::Error::Other(format!("cannot install the handler of signal {signal}: {e}"))
+        };
+        // The shutdown must be registered first: it sees `armed` as the previous signal left it.
+        flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&armed))
+            .map_err(failed)?;
+        flag::register(signal, Arc::clone(&armed)).map_err(failed)?;
+        flag::register_usize(signal, stop.flag(), signal as usize).map_err(failed)?;
+    }
+    Ok(stop)
+}
+
+#[cfg(not(unix))]
+fn stop_on_signals() -> Result<peridigm::run::stop::StopRequest, peridigm::Error> {
+    Ok(peridigm::run::stop::StopRequest::new())
 }
 
 fn compare(
@@ -207,6 +239,7 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
     })?;
     let mut sim = peridigm::prepare(&deck, &out_dir)?;
     sim.set_warning_handler(|w| eprintln!("warning: {w}"));
+    sim.set_stop_request(stop_on_signals()?);
     for note in sim.notes() {
         eprintln!("note: {note}");
     }

@@ -213,7 +213,9 @@ fn unstable_time_step_stops_with_a_hint_and_keeps_frames() {
         .replace("Final Time: 1.0e-5", "Final Time: 10.0")
         .replace("Output Frequency: 5", "Output Frequency: 1");
     let (out, dir) = run_deck("deck.yaml", &bad);
-    assert_error(&out, 1, &["not finite", "Safety Factor", "point "]);
+    // The energy check (src/run/stop.rs) sees the unloaded bar's kinetic energy pass twice its
+    // starting value after one step, before anything turns NaN.
+    assert_error(&out, 1, &["kinetic energy", "unstable", "Safety Factor"]);
     let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
     assert!(!file.times.is_empty(), "frames before the blow-up are kept");
 }

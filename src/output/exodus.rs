@@ -137,6 +137,24 @@ impl ExodusOutput {
         if !self.settings.writes(self.counter) {
             return Ok(false);
         }
+        self.append(frame, t)?;
+        Ok(true)
+    }
+
+    /// Writes a frame at time `t` whatever the frequency says, leaving the frequency counter
+    /// as it is: the last frame of a run stopped early (see `crate::run::stop`). A stream
+    /// that writes no frames at all (`Output Frequency` ≤ 0) writes none here either.
+    ///
+    /// # Errors
+    /// The write fails.
+    pub fn write_now(&mut self, frame: &FrameData, t: f64) -> Result<(), OutputError> {
+        if self.settings.frequency > 0 {
+            self.append(frame, t)?;
+        }
+        Ok(())
+    }
+
+    fn append(&mut self, frame: &FrameData, t: f64) -> Result<(), OutputError> {
         let mut globals: Vec<f64> = Vec::new();
         let mut nodal: Vec<Vec<f64>> = Vec::new();
         let mut element: Vec<Vec<f64>> = Vec::new();
@@ -161,7 +179,7 @@ impl ExodusOutput {
             globals.extend(self.computes.0[k].evaluate(frame));
         }
         self.csv.append(t, &globals)?;
-        Ok(true)
+        Ok(())
     }
 
     /// The file being written.

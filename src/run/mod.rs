@@ -29,8 +29,10 @@ use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
+pub mod stop;
 pub mod verlet;
 
+use stop::{StepMonitor, StopRequest, Trouble};
 use verlet::VerletSettings;
 
 /// Top-level keys of a deck (spec §11 and the Users Guide); lists named `…Solver…` and
@@ -128,6 +130,7 @@ pub struct Simulation {
     resume: Option<RestartState>,
     notes: Vec<String>,
     on_warning: Box<dyn FnMut(&str)>,
+    stop: StopRequest,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -345,6 +348,7 @@ impl Simulation {
             resume,
             notes,
             on_warning: Box::new(|_| {}),
+            stop: StopRequest::new(),
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -367,6 +371,12 @@ impl Simulation {
         for w in &warnings {
             (self.on_warning)(w);
         }
+    }
+
+    /// Where a request to stop early comes from (the `peridigm` command connects SIGINT and
+    /// SIGTERM to it); the run looks at it after every step (see [`stop`]).
+    pub fn set_stop_request(&mut self, stop: StopRequest) {
+        self.stop = stop;
     }
 
     /// The solver settings.
@@ -424,6 +434,7 @@ impl Simulation {
             self.initialize_verlet();
             self.check_status()?;
         }
+        let monitor = StepMonitor::new(&self.world);
         let timeline = self.timeline;
         let mut restart_number = match &self.restart {
             Some(r) => Some(restart::next_number(&r.out_dir)?),
@@ -455,9 +466,41 @@ impl Simulation {
                 }
                 return Err(e);
             }
+            let trouble = monitor.check(&self.world, plan.dt);
+            let stop = self.stop.requested();
             let frame = FrameData::new(&self.world);
             for o in &mut outputs {
-                o.write(&frame, t)?;
+                // A run that ends here keeps this step's frame (see `stop`).
+                if !o.write(&frame, t)? && (trouble.is_some() || stop.is_some()) {
+                    o.write_now(&frame, t)?;
+                }
+            }
+            drop(frame);
+            if let Some(trouble) = trouble {
+                for o in outputs {
+                    o.finish()?;
+                }
+                return Err(self.trouble_error(trouble, timeline.offset + n + 1, t));
+            }
+            if let Some(signal) = stop {
+                let mut restart_dir = None;
+                if let Some(number) = restart_number {
+                    restart_dir = Some(self.write_restart(number, timeline, n + 1, &outputs)?);
+                    if let Some(old) = periodic {
+                        std::fs::remove_dir_all(&old)
+                            .map_err(|source| restart::RestartError::Io { path: old, source })?;
+                    }
+                }
+                for o in outputs {
+                    o.finish()?;
+                }
+                return Err(Error::Stopped {
+                    signal,
+                    step: n + 1,
+                    steps: plan.steps,
+                    time: t,
+                    restart: restart_dir,
+                });
             }
             if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
                 && let Some(f) = r.settings.frequency
@@ -505,6 +548,34 @@ impl Simulation {
             outputs: written,
             restart: restart_dir,
         })
+    }
+
+    /// The error for what the after-step check found at `step`, time `t`.
+    fn trouble_error(&self, trouble: Trouble, step: u64, t: f64) -> Error {
+        let (dt, critical_dt) = (self.plan.dt, self.plan.critical_dt.0);
+        match trouble {
+            Trouble::Runaway {
+                point,
+                distance,
+                horizon,
+            } => Error::RunawayPoint {
+                step,
+                time: t,
+                point: self.world.resource::<components::point::PointData>().global_id[point] + 1,
+                distance,
+                horizon,
+                dt,
+                critical_dt,
+            },
+            Trouble::EnergyGrowth { kinetic, initial } => Error::Unstable {
+                step,
+                time: t,
+                kinetic,
+                initial,
+                dt,
+                critical_dt,
+            },
+        }
     }
 
     /// Writes restart directory `number` for the state after `steps` steps of this run.

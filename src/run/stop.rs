@@ -1,0 +1,215 @@
+//! Clean stops (issue 12): what ends a run before its Final Time, and how it ends.
+//!
+//! * **A stop request**: the `peridigm` command turns SIGINT (Ctrl-C) and SIGTERM into a
+//!   [`StopRequest`]; the solver loop looks at it after every step. The step under way is
+//!   finished, its frame is written to every output (also between `Output Frequency` frames),
+//!   a restart state is written when `Restart` is on, the files are closed, and the run ends
+//!   with [`crate::Error::Stopped`] (exit code 128 + the signal number: 130 for SIGINT, 143
+//!   for SIGTERM, as shells report a process ended by that signal). A second signal while the
+//!   first is being handled ends the process at once with the same code.
+//! * **A runaway point** ([`crate::Error::RunawayPoint`], exit 1): a point that moved more than
+//!   its horizon in one step. No stable explicit step moves a point that far (the wave speed
+//!   times the critical step is a fraction of the point spacing, spec §6.3), so the run is
+//!   unstable or a condition drags points faster than the material can follow.
+//! * **Energy growing without load** ([`crate::Error::Unstable`], exit 1): in a run without
+//!   prescribed displacements or body forces, the kinetic energy can never exceed the energy
+//!   the run started with, E₀ = kinetic + stored strain energy at the Initial Time (damage and
+//!   numerical damping only remove energy; stable velocity Verlet keeps each mode's kinetic
+//!   energy below its starting energy, up to a factor 1 − (ωΔt)²/4). The check stops the run
+//!   once the kinetic energy exceeds [`ENERGY_GROWTH_LIMIT`] × E₀. It is off when E₀ = 0
+//!   (nothing can move) and when an initial displacement deforms a material whose strain
+//!   energy this build cannot compute (E₀ would be underestimated).
+//!
+//! In both failure cases the frame of the offending step is written and the files are closed,
+//! so the blow-up can be looked at. A force that turns NaN or infinite is caught earlier, by
+//! `systems::solver::verlet::check_finite` ([`crate::Error::NonFinite`]); that step's frame is
+//! not written.
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use bevy_ecs::prelude::*;
+use components::bonds::{BondDamage, BondFamily};
+use components::point::{Kinematics, PointData};
+use systems::bc::{BcKind, BoundaryConditions};
+use systems::compute::energy;
+use systems::influence::BondInfluence;
+use systems::material::elastic::LpsState;
+use systems::material::{BlockMaterials, MaterialModel};
+
+/// Kinetic energy, as a multiple of the starting energy E₀, past which a run without load is
+/// called unstable (see the module docs for why 1 is already out of reach).
+pub const ENERGY_GROWTH_LIMIT: f64 = 2.0;
+
+/// SIGINT's number (POSIX).
+pub const SIGINT: usize = 2;
+/// SIGTERM's number (POSIX).
+pub const SIGTERM: usize = 15;
+
+/// A request to stop, shared with a signal handler: 0 while none is pending, else the number
+/// of the signal that asked for it.
+#[derive(Debug, Clone, Default)]
+pub struct StopRequest(Arc<AtomicUsize>);
+
+impl StopRequest {
+    /// A request nobody has made yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The shared number a signal handler sets (e.g. `signal_hook::flag::register_usize`).
+    pub fn flag(&self) -> Arc<AtomicUsize> {
+        Arc::clone(&self.0)
+    }
+
+    /// Asks for a stop as if signal `signal` had arrived.
+    pub fn request(&self, signal: usize) {
+        self.0.store(signal, Ordering::SeqCst);
+    }
+
+    /// The signal that asked for a stop, if one has.
+    pub fn requested(&self) -> Option<usize> {
+        match self.0.load(Ordering::SeqCst) {
+            0 => None,
+            s => Some(s),
+        }
+    }
+}
+
+/// The name of signal `signal` in messages.
+pub fn signal_name(signal: usize) -> String {
+    match signal {
+        SIGINT => "SIGINT (Ctrl-C)".into(),
+        SIGTERM => "SIGTERM".into(),
+        s => format!("signal {s}"),
+    }
+}
+
+/// What the after-step check found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Trouble {
+    /// Point index `point` moved `distance` in the step, more than its `horizon`.
+    Runaway {
+        /// Point index.
+        point: usize,
+        /// |Δu| of the step.
+        distance: f64,
+        /// The point's horizon.
+        horizon: f64,
+    },
+    /// The kinetic energy exceeds [`ENERGY_GROWTH_LIMIT`] × the starting energy.
+    EnergyGrowth {
+        /// Kinetic energy now.
+        kinetic: f64,
+        /// E₀.
+        initial: f64,
+    },
+}
+
+/// The after-step checks of a run (see the module docs).
+#[derive(Debug, Clone)]
+pub struct StepMonitor {
+    /// E₀ when the energy check is on.
+    initial_energy: Option<f64>,
+}
+
+impl StepMonitor {
+    /// Sets the checks up from the world at the start of the run (after initial conditions
+    /// and the first model evaluation).
+    pub fn new(world: &World) -> Self {
+        let conditions = world.resource::<BoundaryConditions>();
+        let loaded = conditions
+            .of_kind(BcKind::PrescribedDisplacement)
+            .chain(conditions.of_kind(BcKind::BodyForce))
+            .next()
+            .is_some();
+        let displaced = conditions
+            .of_kind(BcKind::InitialDisplacement)
+            .next()
+            .is_some();
+        let energy_known = world.resource::<BlockMaterials>().0.iter().all(|m| {
+            matches!(
+                m,
+                MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_)
+            )
+        });
+        let initial_energy = if loaded || (displaced && !energy_known) {
+            None
+        } else {
+            let kinetic = kinetic_energy(world);
+            let stored: f64 = if displaced {
+                stored_energy(world)
+            } else {
+                0.0
+            };
+            let e0 = kinetic + stored;
+            (e0 > 0.0 && e0.is_finite()).then_some(e0)
+        };
+        StepMonitor { initial_energy }
+    }
+
+    /// Whether the energy check is on (for tests and notes).
+    pub fn checks_energy(&self) -> bool {
+        self.initial_energy.is_some()
+    }
+
+    /// Checks the state after a step of length `dt`: first the distance every point moved,
+    /// then the kinetic energy.
+    pub fn check(&self, world: &World, dt: f64) -> Option<Trouble> {
+        let points = world.resource::<PointData>();
+        let kin = world.resource::<Kinematics>();
+        // The drift of the step used v_{n+1/2} = v_{n+1} − Δt/2 a_{n+1} (the second half kick
+        // is the only change of v after the drift), so |Δu| = Δt |v_{n+1/2}|.
+        for i in 0..points.len() {
+            let distance = dt * (kin.velocity[i] - 0.5 * dt * kin.acceleration[i]).length();
+            if distance > points.horizon[i] {
+                return Some(Trouble::Runaway {
+                    point: i,
+                    distance,
+                    horizon: points.horizon[i],
+                });
+            }
+        }
+        let initial = self.initial_energy?;
+        let kinetic = kinetic_energy(world);
+        (kinetic > ENERGY_GROWTH_LIMIT * initial).then_some(Trouble::EnergyGrowth { kinetic, initial })
+    }
+}
+
+/// Σ ½ ρ V |v|², summed in point order.
+fn kinetic_energy(world: &World) -> f64 {
+    let points = world.resource::<PointData>();
+    let v = &world.resource::<Kinematics>().velocity;
+    (0..points.len())
+        .map(|i| 0.5 * points.density[i] * points.volume[i] * v[i].length_squared())
+        .sum()
+}
+
+/// Σ W V, the stored strain energy, summed in point order.
+fn stored_energy(world: &World) -> f64 {
+    let points = world.resource::<PointData>();
+    let w = energy::strain_energy_density(
+        points,
+        world.resource::<BondFamily>(),
+        &world.resource::<BondInfluence>().0,
+        &world.resource::<Kinematics>().current,
+        &world.resource::<BondDamage>().np1,
+        world.resource::<LpsState>(),
+        world.resource::<BlockMaterials>(),
+    );
+    w.iter().zip(&points.volume).map(|(w, v)| w * v).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stop_request_carries_its_signal() {
+        let stop = StopRequest::new();
+        assert_eq!(stop.requested(), None);
+        stop.flag().store(SIGTERM, Ordering::SeqCst);
+        assert_eq!(stop.requested(), Some(SIGTERM));
+        assert_eq!(signal_name(SIGTERM), "SIGTERM");
+        assert_eq!(signal_name(SIGINT), "SIGINT (Ctrl-C)");
+    }
+}
