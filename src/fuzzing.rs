@@ -18,6 +18,7 @@ pub const TARGETS: &[(&str, fn(&[u8]))] = &[
     ("text_mesh", text_mesh),
     ("exodus", exodus),
     ("function", function),
+    ("deck_prepare", deck_prepare),
 ];
 
 /// A YAML deck (`*.yaml`), with deck variables.
@@ -60,6 +61,29 @@ fn converts_back(tree: &ParamList) {
         Err(e) => panic!("the converted deck does not read back: {e}\n{yaml}"),
     }
 }
+
+/// A YAML deck taken through everything a run does before its first step
+/// ([`crate::run::Simulation::prepare`]: discretization, blocks, materials, damage models,
+/// conditions, compute classes, outputs), with mesh files looked up in an empty folder.
+/// Runs larger than [`PREPARE_MEMORY_LIMIT`] are refused by the resource check
+/// ([`crate::world::resources::set_memory_limit`]), so no input outgrows the fuzzer's limits.
+pub fn deck_prepare(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(deck) = parse_yaml(text, Path::new("fuzz.yaml")) else {
+        return;
+    };
+    crate::world::resources::set_memory_limit(PREPARE_MEMORY_LIMIT);
+    let dir = std::env::temp_dir().join(format!("peridigm-fuzz-{}", std::process::id()));
+    if std::fs::create_dir_all(&dir).is_err() {
+        return;
+    }
+    let _ = crate::run::Simulation::prepare(&deck, &dir, &dir);
+}
+
+/// The memory a `deck_prepare` input may ask for (bytes): well inside libFuzzer's limits.
+pub const PREPARE_MEMORY_LIMIT: u64 = 200_000_000;
 
 /// A Text File discretization (`x y z block_id volume` lines).
 pub fn text_mesh(data: &[u8]) {

@@ -136,7 +136,9 @@ fn stop_on_signals() -> Result<peridigm::run::stop::StopRequest, peridigm::Error
     let armed = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         let failed = |e: std::io::Error| {
-            peridigm::Error::Other(format!("cannot install the handler of signal {signal}: {e}"))
+            peridigm::Error::Other(format!(
+                "cannot install the handler of signal {signal}: {e}"
+            ))
         };
         // The shutdown must be registered first: it sees `armed` as the previous signal left it.
         flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&armed))

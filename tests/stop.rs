@@ -113,7 +113,10 @@ fn interrupt(dir: &Path, signal: &str, frames: usize) -> (Option<i32>, String) {
         .unwrap();
     assert!(sent.success());
     let out = child.wait_with_output().unwrap();
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// The step and time named by "after step N of M (t = T)".
@@ -133,7 +136,10 @@ fn sigint_finishes_the_step_writes_its_frame_and_a_restart_state_and_exits_130()
     std::fs::write(dir.path().join("deck.yaml"), deck(0.0, 1.0e6 * DT, true)).unwrap();
     let (code, stderr) = interrupt(dir.path(), "INT", 3);
     assert_eq!(code, Some(130), "{stderr}");
-    assert!(stderr.starts_with("peridigm: stopped by SIGINT (Ctrl-C) after step "), "{stderr}");
+    assert!(
+        stderr.starts_with("peridigm: stopped by SIGINT (Ctrl-C) after step "),
+        "{stderr}"
+    );
     let (step, t) = stopped_at(&stderr);
     assert_eq!(t, step as f64 * DT);
 
@@ -144,7 +150,11 @@ fn sigint_finishes_the_step_writes_its_frame_and_a_restart_state_and_exits_130()
     assert_eq!(file.num_steps(), expected, "step {step}");
     assert_eq!(*file.times.last().unwrap(), t);
     let csv = std::fs::read_to_string(dir.path().join("stop.csv")).unwrap();
-    assert_eq!(csv.lines().count(), expected + 1, "a header and one row per frame");
+    assert_eq!(
+        csv.lines().count(),
+        expected + 1,
+        "a header and one row per frame"
+    );
 
     // The restart state holds that step, and the message says how to go on.
     let restart = dir.path().join("restart-000001");
@@ -158,7 +168,10 @@ fn sigint_finishes_the_step_writes_its_frame_and_a_restart_state_and_exits_130()
         .unwrap();
     assert_eq!(saved, t);
     assert!(stderr.contains("restart-000001"), "{stderr}");
-    assert!(stderr.contains(&format!("\"Initial Time\" to {t:?}")), "{stderr}");
+    assert!(
+        stderr.contains(&format!("\"Initial Time\" to {t:?}")),
+        "{stderr}"
+    );
 
     // Going on from it reaches the state an uninterrupted run reaches, to the bit.
     let tf = (step + 40) as f64 * DT;
@@ -191,7 +204,10 @@ fn sigterm_without_restart_writes_the_frame_and_exits_143() {
     std::fs::write(dir.path().join("deck.yaml"), deck(0.0, 1.0e6 * DT, false)).unwrap();
     let (code, stderr) = interrupt(dir.path(), "TERM", 2);
     assert_eq!(code, Some(143), "{stderr}");
-    assert!(stderr.starts_with("peridigm: stopped by SIGTERM after step "), "{stderr}");
+    assert!(
+        stderr.starts_with("peridigm: stopped by SIGTERM after step "),
+        "{stderr}"
+    );
     assert!(!stderr.contains("restart"), "{stderr}");
     let (_, t) = stopped_at(&stderr);
     let file = read_exodus(&dir.path().join("stop.e")).unwrap();
@@ -214,7 +230,14 @@ fn a_stop_requested_before_the_run_ends_it_after_the_first_step() {
     let err = sim.run(&mut |_| {}).unwrap_err();
     assert_eq!(err.exit_code(), 130);
     assert!(
-        matches!(err, peridigm::Error::Stopped { step: 1, steps: 1000, .. }),
+        matches!(
+            err,
+            peridigm::Error::Stopped {
+                step: 1,
+                steps: 1000,
+                ..
+            }
+        ),
         "{err}"
     );
     // The initial frame and the first step's, though the frequency is 20.
@@ -361,10 +384,19 @@ fn a_nan_force_stops_the_run_before_its_frame() {
     let err = sim.run(&mut |_| {}).unwrap_err();
     assert_eq!(err.exit_code(), 1);
     assert!(
-        matches!(err, peridigm::Error::NonFinite { field: "Force_Density", .. }),
+        matches!(
+            err,
+            peridigm::Error::NonFinite {
+                field: "Force_Density",
+                ..
+            }
+        ),
         "{err}"
     );
-    assert!(matches!(err, peridigm::Error::NonFinite { step: 1, .. }), "{err}");
+    assert!(
+        matches!(err, peridigm::Error::NonFinite { step: 1, .. }),
+        "{err}"
+    );
     // The frames before the NaN (the initial one) are kept and readable.
     let file = read_exodus(&dir.path().join("bar.e")).unwrap();
     assert_eq!(file.times, vec![0.0]);

@@ -561,7 +561,11 @@ impl Simulation {
             } => Error::RunawayPoint {
                 step,
                 time: t,
-                point: self.world.resource::<components::point::PointData>().global_id[point] + 1,
+                point: self
+                    .world
+                    .resource::<components::point::PointData>()
+                    .global_id[point]
+                    + 1,
                 distance,
                 horizon,
                 dt,

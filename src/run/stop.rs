@@ -136,11 +136,7 @@ impl StepMonitor {
             None
         } else {
             let kinetic = kinetic_energy(world);
-            let stored: f64 = if displaced {
-                stored_energy(world)
-            } else {
-                0.0
-            };
+            let stored: f64 = if displaced { stored_energy(world) } else { 0.0 };
             let e0 = kinetic + stored;
             (e0 > 0.0 && e0.is_finite()).then_some(e0)
         };
@@ -171,7 +167,8 @@ impl StepMonitor {
         }
         let initial = self.initial_energy?;
         let kinetic = kinetic_energy(world);
-        (kinetic > ENERGY_GROWTH_LIMIT * initial).then_some(Trouble::EnergyGrowth { kinetic, initial })
+        (kinetic > ENERGY_GROWTH_LIMIT * initial)
+            .then_some(Trouble::EnergyGrowth { kinetic, initial })
     }
 }
 

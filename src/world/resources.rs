@@ -25,8 +25,20 @@
 //!
 //! The machine's memory is the smaller of the physical memory (`MemTotal` in `/proc/meminfo`)
 //! and the cgroup limit (`/sys/fs/cgroup/memory.max`), where those exist; elsewhere no check is
-//! made. `PERIDIGM_MEMORY_LIMIT` (bytes) replaces it, for tests and for shared machines.
+//! made. `PERIDIGM_MEMORY_LIMIT` (bytes) replaces it, for shared machines, and
+//! [`set_memory_limit`] replaces both within a process (the fuzz targets use it).
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use crate::deck::{DeckError, Span};
+
+/// The process-wide limit set by [`set_memory_limit`]; 0 when none is set.
+static LIMIT_OVERRIDE: AtomicU64 = AtomicU64::new(0);
+
+/// Makes every later check of this process compare with `bytes` instead of the machine's
+/// memory (`0` restores the machine's).
+pub fn set_memory_limit(bytes: u64) {
+    LIMIT_OVERRIDE.store(bytes, Ordering::SeqCst);
+}
 
 /// Bytes of run state per point (see the module docs).
 pub const BYTES_PER_POINT: u64 = 468;
@@ -135,6 +147,10 @@ impl MemoryEstimate {
 
 /// The memory a run may use, and where that number comes from; `None` where it is unknown.
 pub fn memory_limit() -> Option<(u64, &'static str)> {
+    match LIMIT_OVERRIDE.load(Ordering::SeqCst) {
+        0 => {}
+        b => return Some((b, "memory this process allows a run")),
+    }
     if let Some(v) = std::env::var_os(MEMORY_LIMIT_VAR)
         && let Some(b) = v.to_str().and_then(|s| s.trim().parse::<u64>().ok())
     {
