@@ -432,7 +432,12 @@ impl Simulation {
         let plan = self.plan;
         if resume.is_none() {
             self.initialize_verlet();
-            self.check_status()?;
+            if let Err(e) = self.check_status() {
+                for o in outputs {
+                    o.finish()?;
+                }
+                return Err(e);
+            }
         }
         let monitor = StepMonitor::new(&self.world);
         let timeline = self.timeline;

@@ -11,8 +11,9 @@
 //!   its horizon in one step. No stable explicit step moves a point that far (the wave speed
 //!   times the critical step is a fraction of the point spacing, spec §6.3), so the run is
 //!   unstable or a condition drags points faster than the material can follow.
-//! * **Energy growing without load** ([`crate::Error::Unstable`], exit 1): in a run without
-//!   prescribed displacements or body forces, the kinetic energy can never exceed the energy
+//! * **Energy growing without load** ([`crate::Error::Unstable`], exit 1): in a run whose only
+//!   conditions are initial ones (no prescribed displacement, body force or any other
+//!   condition that acts during the run), the kinetic energy can never exceed the energy
 //!   the run started with, E₀ = kinetic + stored strain energy at the Initial Time (damage and
 //!   numerical damping only remove energy; stable velocity Verlet keeps each mode's kinetic
 //!   energy below its starting energy, up to a factor 1 − (ωΔt)²/4). The check stops the run
@@ -117,11 +118,13 @@ impl StepMonitor {
     /// and the first model evaluation).
     pub fn new(world: &World) -> Self {
         let conditions = world.resource::<BoundaryConditions>();
-        let loaded = conditions
-            .of_kind(BcKind::PrescribedDisplacement)
-            .chain(conditions.of_kind(BcKind::BodyForce))
-            .next()
-            .is_some();
+        // Anything but an initial condition may put energy in (kinds added later included).
+        let loaded = conditions.0.iter().any(|c| {
+            !matches!(
+                c.kind,
+                BcKind::InitialVelocity | BcKind::InitialDisplacement
+            )
+        });
         let displaced = conditions
             .of_kind(BcKind::InitialDisplacement)
             .next()

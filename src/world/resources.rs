@@ -23,6 +23,12 @@
 //! | world `BondFamily`, influence, damage N and N+1, bond force state | 52 | 28 + 16 + 8 |
 //! | **total** | **84** | |
 //!
+//! Measured: a 40³ PdQuickGrid with δ = 3.015 (64,000 points, 7.15 M bonds; estimated 7.35 M)
+//! is estimated at 666 MB and peaks at 381 MB resident (`ru_maxrss`), because zero-filled
+//! arrays that a run never writes (bond damage without a damage model, the incoming-bond list
+//! of symmetric families) take no pages. The estimate is what the run may touch, so it can refuse
+//! a run that would have fitted only when that run is within about a factor 1.7 of the memory.
+//!
 //! The machine's memory is the smaller of the physical memory (`MemTotal` in `/proc/meminfo`)
 //! and the cgroup limit (`/sys/fs/cgroup/memory.max`), where those exist; elsewhere no check is
 //! made. `PERIDIGM_MEMORY_LIMIT` (bytes) replaces it, for shared machines, and

@@ -106,12 +106,13 @@ fn count(list: &ParamList, key: &str) -> Result<usize, DeckError> {
     Ok(n as usize)
 }
 
-fn check_size(list: &ParamList, key: &str, n: u64) -> Result<(), DeckError> {
-    if n > MAX_POINTS {
+/// Counts as floats: a deck may ask for more cells than any integer holds.
+fn check_size(list: &ParamList, key: &str, n: f64) -> Result<(), DeckError> {
+    if !(n <= MAX_POINTS as f64) {
         return Err(DeckError::invalid(
             &list.span,
             key,
-            format!("the grid would have {n} points; at most {MAX_POINTS} are supported"),
+            format!("the grid would have {n:e} points; at most {MAX_POINTS} are supported"),
         ));
     }
     Ok(())
@@ -156,7 +157,7 @@ fn tensor_product(
         spherical,
     )
     .check(&g.span, "Number Points X")?;
-    check_size(g, "Number Points X", n.iter().map(|&k| k as u64).product())?;
+    check_size(g, "Number Points X", n.iter().map(|&k| k as f64).product())?;
     let axes: Vec<(f64, Vec<f64>)> = (0..3).map(|d| axis(origin[d], length[d], n[d])).collect();
     let volume = axes[0].0 * axes[1].0 * axes[2].0;
     let total = n[0] * n[1] * n[2];
@@ -238,13 +239,7 @@ fn cylinder_grid(
         * (2.0 * (horizon / (length / n_z_f)).round() + 1.0).min(n_z_f);
     MemoryEstimate::quick_grid(cells, box_cells, horizon, dr.powi(3), spherical)
         .check(&c.span, "Number Points Radius")?;
-    if !(cells <= MAX_POINTS as f64) {
-        return Err(DeckError::invalid(
-            &c.span,
-            "Number Points Radius",
-            format!("the grid would have {cells:e} points; at most {MAX_POINTS} are supported"),
-        ));
-    }
+    check_size(c, "Number Points Radius", cells)?;
     let (n_theta, n_z) = (n_theta_f as usize, n_z_f as usize);
     let d_theta = 2.0 * std::f64::consts::PI / n_theta as f64;
     let dz = length / n_z as f64;
