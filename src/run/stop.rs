@@ -7,8 +7,9 @@
 //!   with [`crate::Error::Stopped`] (exit code 128 + the signal number: 130 for SIGINT, 143
 //!   for SIGTERM, as shells report a process ended by that signal). A second signal while the
 //!   first is being handled ends the process at once with the same code.
-//! * **A runaway point** ([`crate::Error::RunawayPoint`], exit 1): a point that moved more than
-//!   its horizon in one step. No stable explicit step moves a point that far (the wave speed
+//! * **A runaway point** ([`crate::Error::RunawayPoint`], exit 1): a point with an intact bond
+//!   that moved more than its horizon in one step (points without bonds, or with all of them
+//!   broken, fly freely). No stable explicit step moves a point that far (the wave speed
 //!   times the critical step is a fraction of the point spacing, spec §6.3), so the run is
 //!   unstable or a condition drags points faster than the material can follow.
 //! * **Energy growing without load** ([`crate::Error::Unstable`], exit 1): in a run whose only
@@ -33,6 +34,7 @@ use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
 use systems::bc::{BcKind, BoundaryConditions};
 use systems::compute::energy;
+use systems::damage::PointDamage;
 use systems::influence::BondInfluence;
 use systems::material::elastic::LpsState;
 use systems::material::{BlockMaterials, MaterialModel};
@@ -156,9 +158,15 @@ impl StepMonitor {
     pub fn check(&self, world: &World, dt: f64) -> Option<Trouble> {
         let points = world.resource::<PointData>();
         let kin = world.resource::<Kinematics>();
+        let offsets = &world.resource::<BondFamily>().offsets;
+        let damage = &world.resource::<PointDamage>().0;
         // The drift of the step used v_{n+1/2} = v_{n+1} − Δt/2 a_{n+1} (the second half kick
-        // is the only change of v after the drift), so |Δu| = Δt |v_{n+1/2}|.
+        // is the only change of v after the drift), so |Δu| = Δt |v_{n+1/2}|. A point without
+        // bonds, or whose bonds are all broken, flies freely and may go as far as it likes.
         for i in 0..points.len() {
+            if offsets[i + 1] == offsets[i] || damage.get(i).is_some_and(|&d| d >= 1.0) {
+                continue;
+            }
             let distance = dt * (kin.velocity[i] - 0.5 * dt * kin.acceleration[i]).length();
             if distance > points.horizon[i] {
                 return Some(Trouble::Runaway {
