@@ -10,8 +10,11 @@ use std::path::Path;
 
 use crate::deck::{ParamList, convert, parse_free_format, parse_xml, parse_yaml};
 
+/// A fuzz target's body: takes any bytes, must return.
+pub type Target = fn(&[u8]);
+
 /// The fuzz targets by name, as `fuzz/Cargo.toml` and `fuzz/regressions/<name>/` call them.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Target)] = &[
     ("deck_yaml", deck_yaml),
     ("deck_xml", deck_xml),
     ("deck_free_format", deck_free_format),

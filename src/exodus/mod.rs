@@ -15,6 +15,7 @@
 //! described in spec §10.2 and `docs/exodus-io-notes.md`.
 
 pub mod cdl;
+mod header_check;
 #[cfg(feature = "netcdf")]
 mod netcdf4;
 pub mod read;

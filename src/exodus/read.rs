@@ -168,6 +168,7 @@ pub fn read_exodus(path: &Path) -> Result<ExodusFile, ExodusError> {
         .map_err(|e| ExodusError::io(path, e))?;
     let magic = &magic[..n];
     if magic.starts_with(b"CDF\x01") || magic.starts_with(b"CDF\x02") {
+        check_header_of(path)?;
         let mut src = Nc3::open(path)?;
         let mut file = build(&mut src)?;
         file.format = if magic[3] == 1 { "CDF-1" } else { "CDF-2" };
@@ -187,6 +188,41 @@ pub fn read_exodus(path: &Path) -> Result<ExodusFile, ExodusError> {
     }
 }
 
+/// Walks the header of the classic file at `path` ([`super::header_check`]), reading as much of
+/// the file's start as the header needs.
+fn check_header_of(path: &Path) -> Result<(), ExodusError> {
+    let mut f = std::fs::File::open(path).map_err(|e| ExodusError::io(path, e))?;
+    let len = f.metadata().map_err(|e| ExodusError::io(path, e))?.len();
+    let mut prefix = Vec::new();
+    let mut want: u64 = 1 << 16;
+    loop {
+        let more = want.min(len) - prefix.len() as u64;
+        (&mut f)
+            .take(more)
+            .read_to_end(&mut prefix)
+            .map_err(|e| ExodusError::io(path, e))?;
+        match super::header_check::check(&prefix, len) {
+            Ok(()) => return Ok(()),
+            Err(super::header_check::HeaderProblem::NeedMore) if (prefix.len() as u64) < len => {
+                want = want.saturating_mul(4);
+            }
+            Err(p) => return Err(header_error(path, p)),
+        }
+    }
+}
+
+fn header_error(path: &Path, p: super::header_check::HeaderProblem) -> ExodusError {
+    match p {
+        super::header_check::HeaderProblem::NeedMore => ExodusError::format(
+            path,
+            "the netCDF header ends early: the file is cut short (truncated), copy it again",
+        ),
+        super::header_check::HeaderProblem::Damaged(m) => {
+            ExodusError::format(path, format!("the netCDF header is damaged: {m}"))
+        }
+    }
+}
+
 /// Reads an Exodus II file held in memory (netCDF classic only); `name` stands for its path
 /// in messages. The fuzz targets and their regression test read through this, so no file is
 /// written per input.
@@ -201,6 +237,7 @@ pub fn read_exodus_bytes(name: &Path, bytes: Vec<u8>) -> Result<ExodusFile, Exod
             "no netCDF classic signature (CDF-1 or CDF-2) at the start of the data",
         ));
     }
+    super::header_check::check(&bytes, bytes.len() as u64).map_err(|p| header_error(name, p))?;
     let version = if bytes[3] == 1 { "CDF-1" } else { "CDF-2" };
     let reader = FileReader::open_seek_read(
         &name.to_string_lossy(),
@@ -329,6 +366,20 @@ impl Nc3 {
     }
 }
 
+impl Nc3 {
+    /// Refuses a record variable where Exodus stores a fixed one (ids, names, connectivity):
+    /// reading it whole would take as many records as the header claims, not as the file has.
+    fn fixed(&self, name: &str) -> Result<(), ExodusError> {
+        if self.is_record_var(name) {
+            return Err(ExodusError::format(
+                &self.path,
+                format!("{name} is a record (time) variable, but Exodus stores it once"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Source for Nc3 {
     fn path(&self) -> &Path {
         &self.path
@@ -388,6 +439,7 @@ impl Source for Nc3 {
     }
 
     fn read_i64(&mut self, name: &str) -> Result<Vec<i64>, ExodusError> {
+        self.fixed(name)?;
         let dv = self
             .reader
             .read_var(name)
@@ -403,6 +455,7 @@ impl Source for Nc3 {
     }
 
     fn read_chars(&mut self, name: &str) -> Result<Vec<u8>, ExodusError> {
+        self.fixed(name)?;
         let dv = self
             .reader
             .read_var(name)

@@ -108,7 +108,7 @@ fn count(list: &ParamList, key: &str) -> Result<usize, DeckError> {
 
 /// Counts as floats: a deck may ask for more cells than any integer holds.
 fn check_size(list: &ParamList, key: &str, n: f64) -> Result<(), DeckError> {
-    if !(n <= MAX_POINTS as f64) {
+    if n.is_nan() || n > MAX_POINTS as f64 {
         return Err(DeckError::invalid(
             &list.span,
             key,
