@@ -29,10 +29,11 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
-    /// A point moved more than its horizon in one step (see [`crate::run::stop`]).
+    /// A point moved more than its horizon relative to a bonded neighbour in one step (see
+    /// [`crate::run::stop`]).
     #[error(
-        "step {step} (t = {time:e}): point {point} moved {distance:e} in one step, more than its \
-         horizon {horizon:e}; the run is unstable, or a condition moves points faster than the \
+        "step {step} (t = {time:e}): point {point} moved {distance:e} relative to its bonded \
+         neighbour {neighbor} in one step, more than its horizon {horizon:e}; the run is unstable, or a condition moves points faster than the \
          material can follow. The time step is {dt:e} and the stable estimate is \
          {critical_dt:e}: lower the \"Safety Factor\" or the \"Fixed dt\" in the Verlet list, \
          or check the conditions' Values. The frames written so far, and this step's, are kept."
@@ -44,7 +45,9 @@ pub enum Error {
         time: f64,
         /// Point number (global id + 1, as in the output and node sets).
         point: u64,
-        /// How far it moved in the step.
+        /// The neighbour it moved away from (numbered as `point`).
+        neighbor: u64,
+        /// How far it moved relative to that neighbour in the step.
         distance: f64,
         /// Its horizon.
         horizon: f64,

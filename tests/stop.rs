@@ -1,7 +1,7 @@
 //! Clean stops (issue 12, `src/run/stop.rs`): SIGINT and SIGTERM end a run after its current
 //! step with that step's frame, a restart state when restart is on, closed files and exit
-//! codes 130 and 143; a runaway point, energy growing without load and a NaN force stop the
-//! run with a diagnosis and the frames written so far.
+//! codes 130 and 143; a point running away from its neighbours, energy growing without load
+//! and a NaN force stop the run with a diagnosis and the frames written so far.
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -343,7 +343,8 @@ fn a_stable_step_does_not_trip_the_energy_check() {
 
 #[test]
 fn a_point_dragged_past_its_horizon_in_one_step_stops_the_run() {
-    // u = 10⁷ t moves the left face 10 per step of 10⁻⁶, more than the horizon 1.75.
+    // u = 10⁷ t moves the left face 10 per step of 10⁻⁶ away from the rest of the bar, more
+    // than the horizon 1.75.
     let pull = r#"    Pull:
       Type: "Prescribed Displacement"
       Node Set: "Left Node Set"
@@ -357,6 +358,7 @@ fn a_point_dragged_past_its_horizon_in_one_step_stops_the_run() {
     let peridigm::Error::RunawayPoint {
         step,
         point,
+        neighbor,
         distance,
         horizon,
         ..
@@ -364,7 +366,9 @@ fn a_point_dragged_past_its_horizon_in_one_step_stops_the_run() {
     else {
         panic!("{text}");
     };
+    // Point 1 (dragged) ran away from a neighbour that stayed put.
     assert_eq!((step, point), (1, 1), "{text}");
+    assert!(![1, 5, 9, 13].contains(&neighbor), "{text}");
     assert!((distance - 10.0).abs() < 1e-9, "{text}");
     assert_eq!(horizon, 1.75);
     assert!(text.contains("more than its horizon"), "{text}");

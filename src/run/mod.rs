@@ -561,21 +561,25 @@ impl Simulation {
         match trouble {
             Trouble::Runaway {
                 point,
+                neighbor,
                 distance,
                 horizon,
-            } => Error::RunawayPoint {
-                step,
-                time: t,
-                point: self
+            } => {
+                let id = &self
                     .world
                     .resource::<components::point::PointData>()
-                    .global_id[point]
-                    + 1,
-                distance,
-                horizon,
-                dt,
-                critical_dt,
-            },
+                    .global_id;
+                Error::RunawayPoint {
+                    step,
+                    time: t,
+                    point: id[point] + 1,
+                    neighbor: id[neighbor] + 1,
+                    distance,
+                    horizon,
+                    dt,
+                    critical_dt,
+                }
+            }
             Trouble::EnergyGrowth { kinetic, initial } => Error::Unstable {
                 step,
                 time: t,

@@ -7,11 +7,12 @@
 //!   with [`crate::Error::Stopped`] (exit code 128 + the signal number: 130 for SIGINT, 143
 //!   for SIGTERM, as shells report a process ended by that signal). A second signal while the
 //!   first is being handled ends the process at once with the same code.
-//! * **A runaway point** ([`crate::Error::RunawayPoint`], exit 1): a point with an intact bond
-//!   that moved more than its horizon in one step (points without bonds, or with all of them
-//!   broken, fly freely). No stable explicit step moves a point that far (the wave speed
-//!   times the critical step is a fraction of the point spacing, spec §6.3), so the run is
-//!   unstable or a condition drags points faster than the material can follow.
+//! * **A runaway point** ([`crate::Error::RunawayPoint`], exit 1): a point that moved more than
+//!   its horizon relative to a neighbour it still has an intact bond with, in one step. No
+//!   stable explicit step stretches a bond that fast (the wave speed times the critical step is
+//!   a fraction of the point spacing, spec §6.3), so the run is unstable or a condition drags
+//!   points faster than the material can follow. Moving together is never a problem: a body may
+//!   translate as far as it likes in a step, and a point without intact bonds flies freely.
 //! * **Energy growing without load** ([`crate::Error::Unstable`], exit 1): in a run whose only
 //!   conditions are initial ones (no prescribed displacement, body force or any other
 //!   condition that acts during the run), the kinetic energy can never exceed the energy
@@ -32,9 +33,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use bevy_ecs::prelude::*;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
+use rayon::prelude::*;
 use systems::bc::{BcKind, BoundaryConditions};
 use systems::compute::energy;
-use systems::damage::PointDamage;
 use systems::influence::BondInfluence;
 use systems::material::elastic::LpsState;
 use systems::material::{BlockMaterials, MaterialModel};
@@ -90,11 +91,14 @@ pub fn signal_name(signal: usize) -> String {
 /// What the after-step check found.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Trouble {
-    /// Point index `point` moved `distance` in the step, more than its `horizon`.
+    /// Point index `point` moved `distance` relative to its bonded neighbour `neighbor` in
+    /// the step, more than its `horizon`.
     Runaway {
         /// Point index.
         point: usize,
-        /// |Δu| of the step.
+        /// The neighbour's point index.
+        neighbor: usize,
+        /// |Δu_j − Δu_i| of the step.
         distance: f64,
         /// The point's horizon.
         horizon: f64,
@@ -158,23 +162,36 @@ impl StepMonitor {
     pub fn check(&self, world: &World, dt: f64) -> Option<Trouble> {
         let points = world.resource::<PointData>();
         let kin = world.resource::<Kinematics>();
-        let offsets = &world.resource::<BondFamily>().offsets;
-        let damage = &world.resource::<PointDamage>().0;
+        let bonds = world.resource::<BondFamily>();
+        let damage = &world.resource::<BondDamage>().np1;
         // The drift of the step used v_{n+1/2} = v_{n+1} − Δt/2 a_{n+1} (the second half kick
-        // is the only change of v after the drift), so |Δu| = Δt |v_{n+1/2}|. A point without
-        // bonds, or whose bonds are all broken, flies freely and may go as far as it likes.
-        for i in 0..points.len() {
-            if offsets[i + 1] == offsets[i] || damage.get(i).is_some_and(|&d| d >= 1.0) {
-                continue;
-            }
-            let distance = dt * (kin.velocity[i] - 0.5 * dt * kin.acceleration[i]).length();
-            if distance > points.horizon[i] {
-                return Some(Trouble::Runaway {
-                    point: i,
-                    distance,
-                    horizon: points.horizon[i],
-                });
-            }
+        // is the only change of v after the drift), so the step moved point i by Δt v_{n+1/2}.
+        // Only the motion relative to a bonded neighbour matters: a body may translate as far
+        // as it likes (a projectile), and a point without intact bonds flies freely.
+        let step = |i: usize| dt * (kin.velocity[i] - 0.5 * dt * kin.acceleration[i]);
+        let runaway = |i: usize| -> Option<(usize, f64)> {
+            let h = points.horizon[i];
+            let di = step(i);
+            (bonds.offsets[i]..bonds.offsets[i + 1])
+                .filter(|&b| damage.get(b).is_none_or(|&d| d < 1.0))
+                .map(|b| {
+                    let j = bonds.neighbors[b] as usize;
+                    (j, (step(j) - di).length())
+                })
+                .find(|&(_, d)| d > h)
+        };
+        // The first such point in point order, whatever the thread count.
+        if let Some((point, (neighbor, distance))) = (0..points.len())
+            .into_par_iter()
+            .filter_map(|i| runaway(i).map(|r| (i, r)))
+            .find_first(|_| true)
+        {
+            return Some(Trouble::Runaway {
+                point,
+                neighbor,
+                distance,
+                horizon: points.horizon[point],
+            });
         }
         let initial = self.initial_energy?;
         let kinetic = kinetic_energy(world);
