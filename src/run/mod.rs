@@ -34,7 +34,10 @@ use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
 pub mod implicit;
+pub mod stop;
 pub mod verlet;
+
+use stop::{StepMonitor, StopRequest, Trouble};
 
 use implicit::SolverSwitches;
 use verlet::VerletSettings;
@@ -152,6 +155,7 @@ pub struct Simulation {
     resume: Option<RestartState>,
     notes: Vec<String>,
     on_warning: Box<dyn FnMut(&str)>,
+    stop: StopRequest,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -552,6 +556,7 @@ impl Simulation {
             resume,
             notes,
             on_warning: Box::new(|_| {}),
+            stop: StopRequest::new(),
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -574,6 +579,12 @@ impl Simulation {
         for w in &warnings {
             (self.on_warning)(w);
         }
+    }
+
+    /// Where a request to stop early comes from (the `peridigm` command connects SIGINT and
+    /// SIGTERM to it); a Verlet run looks at it after every step (see [`stop`]).
+    pub fn set_stop_request(&mut self, stop: StopRequest) {
+        self.stop = stop;
     }
 
     /// The solver settings.
@@ -746,6 +757,7 @@ impl Simulation {
         done: u64,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<(), Error> {
+        let monitor = StepMonitor::new(&self.world);
         for n in 0..steps {
             let t_prev = timeline.time(n, dt);
             let t = timeline.time(n + 1, dt);
@@ -758,9 +770,35 @@ impl Simulation {
             self.world.run_schedule(VerletStep);
             self.report_warnings();
             self.check_status()?;
+            let trouble = monitor.check(&self.world, dt);
+            let stop = self.stop.requested();
             let frame = FrameData::new(&self.world);
             for o in outputs.iter_mut() {
-                o.write(&frame, t)?;
+                // A run that ends here keeps this step's frame (see `stop`).
+                if !o.write(&frame, t)? && (trouble.is_some() || stop.is_some()) {
+                    o.write_now(&frame, t)?;
+                }
+            }
+            drop(frame);
+            if let Some(trouble) = trouble {
+                return Err(self.trouble_error(trouble, timeline.offset + n + 1, t, dt));
+            }
+            if let Some(signal) = stop {
+                let mut restart_dir = None;
+                if let Some(number) = *restart_number {
+                    restart_dir = Some(self.write_restart(number, timeline, n + 1, outputs)?);
+                    if let Some(old) = periodic.take() {
+                        std::fs::remove_dir_all(&old)
+                            .map_err(|source| restart::RestartError::Io { path: old, source })?;
+                    }
+                }
+                return Err(Error::Stopped {
+                    signal,
+                    step: done + n + 1,
+                    steps: self.plan.steps,
+                    time: t,
+                    restart: restart_dir,
+                });
             }
             if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
                 && let Some(f) = r.settings.frequency
@@ -784,6 +822,42 @@ impl Simulation {
             });
         }
         Ok(())
+    }
+
+    /// The error for what the after-step check found at `step`, time `t`, step length `dt`.
+    fn trouble_error(&self, trouble: Trouble, step: u64, t: f64, dt: f64) -> Error {
+        let critical_dt = self.plan.critical_dt.0;
+        match trouble {
+            Trouble::Runaway {
+                point,
+                neighbor,
+                distance,
+                horizon,
+            } => {
+                let id = &self
+                    .world
+                    .resource::<components::point::PointData>()
+                    .global_id;
+                Error::RunawayPoint {
+                    step,
+                    time: t,
+                    point: id[point] + 1,
+                    neighbor: id[neighbor] + 1,
+                    distance,
+                    horizon,
+                    dt,
+                    critical_dt,
+                }
+            }
+            Trouble::EnergyGrowth { kinetic, initial } => Error::Unstable {
+                step,
+                time: t,
+                kinetic,
+                initial,
+                dt,
+                critical_dt,
+            },
+        }
     }
 
     /// The load steps of one QuasiStatic solver after its initial write.
