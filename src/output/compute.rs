@@ -79,6 +79,7 @@ impl ComputeClass {
                 .iter()
                 .map(|c| format!("{}{c}", self.label))
                 .collect(),
+            Layout::ElementTensor => unreachable!("invariant: tensors are rejected at setup"),
         }
     }
 
@@ -112,6 +113,7 @@ impl ComputeClass {
             ) => vector(node_set_data::node_set_data_vector(v, points, *calculation)),
             (Values::Scalar(v), Target::Point(i)) => vec![v[*i]],
             (Values::Vector(v), Target::Point(i)) => v[*i].to_array().to_vec(),
+            (Values::Tensor(_), _) => unreachable!("invariant: tensors are rejected at setup"),
         }
     }
 }
@@ -421,6 +423,16 @@ fn variable(l: &ParamList) -> Result<Field, DeckError> {
         .iter()
         .find(|(n, _)| n.eq_ignore_ascii_case(name.trim()))
     {
+        if f.layout() == Layout::ElementTensor {
+            // Peridigm's reductions take scalars and vectors only.
+            return Err(DeckError::invalid(
+                l.span_of("Variable"),
+                "Variable",
+                format!(
+                    "{name} is a tensor; a compute class reduces a scalar or vector point variable"
+                ),
+            ));
+        }
         return Ok(*f);
     }
     if GLOBALS

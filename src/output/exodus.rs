@@ -149,6 +149,11 @@ impl ExodusOutput {
                         }
                     }
                     Values::Scalar(s) => element.push(s.clone()),
+                    Values::Tensor(t) => {
+                        for c in 0..9 {
+                            element.push(t.iter().map(|m| m[c]).collect());
+                        }
+                    }
                 },
                 Variable::Global(g) => globals.push(g.value(frame)),
                 Variable::Compute(k) => globals.extend(self.computes.0[*k].evaluate(frame)),
@@ -273,6 +278,14 @@ fn layout(
                         vars.element.push(name.to_string());
                         for (b, row) in vars.truth_table.iter_mut().enumerate() {
                             row.push(f.held_by(&mats.0[b]));
+                        }
+                    }
+                    Layout::ElementTensor => {
+                        for c in super::fields::TENSOR_COMPONENTS {
+                            vars.element.push(format!("{name}{c}"));
+                            for (b, row) in vars.truth_table.iter_mut().enumerate() {
+                                row.push(f.held_by(&mats.0[b]));
+                            }
                         }
                     }
                 }

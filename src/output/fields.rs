@@ -13,6 +13,9 @@ use components::point::{Kinematics, PointData};
 use systems::compute::energy;
 use systems::damage::PointDamage;
 use systems::influence::BondInfluence;
+use systems::material::correspondence::{
+    self, CorrespondencePoint, CorrespondenceState, NP1, Tensor,
+};
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
 use systems::material::{BlockMaterials, MaterialModel};
 
@@ -23,7 +26,12 @@ pub enum Layout {
     NodalVector,
     /// Element scalar.
     ElementScalar,
+    /// Element full tensor `NameXX`, `NameXY`, …, `NameZZ` (row-major, spec §10.2).
+    ElementTensor,
 }
+
+/// Component suffixes of a full tensor, in Peridigm's (row-major) order.
+pub const TENSOR_COMPONENTS: [&str; 9] = ["XX", "XY", "XZ", "YX", "YY", "YZ", "ZX", "ZY", "ZZ"];
 
 /// A point variable this build can write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -86,6 +94,26 @@ pub enum Field {
     StrainEnergy,
     /// W for every material (not in Peridigm).
     StrainEnergyDensity,
+    /// F, for every material (Peridigm's `Deformation_Gradient` compute class, spec §3.6).
+    DeformationGradient,
+    /// K⁻¹ (correspondence blocks).
+    ShapeTensorInverse,
+    /// V (correspondence blocks).
+    LeftStretchTensor,
+    /// R (correspondence blocks).
+    RotationTensor,
+    /// d (correspondence blocks).
+    UnrotatedRateOfDeformation,
+    /// σ̂ (correspondence blocks).
+    UnrotatedCauchyStress,
+    /// σ (correspondence blocks).
+    CauchyStress,
+    /// von Mises stress (plastic correspondence blocks).
+    VonMisesStress,
+    /// ε̄ᵖ (plastic correspondence blocks).
+    EquivalentPlasticStrain,
+    /// f^hg (nodal; zero off correspondence blocks and their neighbours).
+    HourglassForceDensity,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -122,6 +150,19 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Angular_Momentum", Field::AngularMomentum),
     ("Strain_Energy", Field::StrainEnergy),
     ("Strain_Energy_Density", Field::StrainEnergyDensity),
+    ("Deformation_Gradient", Field::DeformationGradient),
+    ("Shape_Tensor_Inverse", Field::ShapeTensorInverse),
+    ("Left_Stretch_Tensor", Field::LeftStretchTensor),
+    ("Rotation_Tensor", Field::RotationTensor),
+    (
+        "Unrotated_Rate_Of_Deformation",
+        Field::UnrotatedRateOfDeformation,
+    ),
+    ("Unrotated_Cauchy_Stress", Field::UnrotatedCauchyStress),
+    ("Cauchy_Stress", Field::CauchyStress),
+    ("Von_Mises_Stress", Field::VonMisesStress),
+    ("Equivalent_Plastic_Strain", Field::EquivalentPlasticStrain),
+    ("Hourglass_Force_Density", Field::HourglassForceDensity),
 ];
 
 /// Peridigm variables this build does not write yet, with the issue that adds them.
@@ -130,17 +171,7 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Temperature_Change", 7),
     ("Lambda", 7),
     ("Surface_Correction_Factor", 7),
-    ("Hourglass_Force_Density", 7),
-    ("Cauchy_Stress", 7),
-    ("Unrotated_Cauchy_Stress", 7),
-    ("Deformation_Gradient", 7),
-    ("Left_Stretch_Tensor", 7),
-    ("Rotation_Tensor", 7),
-    ("Shape_Tensor_Inverse", 7),
-    ("Unrotated_Rate_Of_Deformation", 7),
     ("Partial_Stress", 7),
-    ("Von_Mises_Stress", 7),
-    ("Equivalent_Plastic_Strain", 7),
     ("Pals_Pressure", 7),
     ("Bond_Damage", 8),
     ("Nonlinear_Solver_Iterations", 6),
@@ -176,9 +207,26 @@ impl Field {
     pub fn layout(self) -> Layout {
         use Field::*;
         match self {
-            Displacement | Velocity | Acceleration | Force | ForceDensity
-            | ExternalForceDensity | ContactForceDensity | ContactForce | Coordinates
-            | ModelCoordinates | LinearMomentum | AngularMomentum => Layout::NodalVector,
+            Displacement
+            | Velocity
+            | Acceleration
+            | Force
+            | ForceDensity
+            | ExternalForceDensity
+            | ContactForceDensity
+            | ContactForce
+            | Coordinates
+            | ModelCoordinates
+            | LinearMomentum
+            | AngularMomentum
+            | HourglassForceDensity => Layout::NodalVector,
+            DeformationGradient
+            | ShapeTensorInverse
+            | LeftStretchTensor
+            | RotationTensor
+            | UnrotatedRateOfDeformation
+            | UnrotatedCauchyStress
+            | CauchyStress => Layout::ElementTensor,
             _ => Layout::ElementScalar,
         }
     }
@@ -187,6 +235,15 @@ impl Field {
     pub fn held_by(self, material: &MaterialModel) -> bool {
         match self {
             Field::Dilatation | Field::WeightedVolume => material.has_dilatation(),
+            Field::ShapeTensorInverse
+            | Field::LeftStretchTensor
+            | Field::RotationTensor
+            | Field::UnrotatedRateOfDeformation
+            | Field::UnrotatedCauchyStress
+            | Field::CauchyStress => matches!(material, MaterialModel::Correspondence(_)),
+            Field::VonMisesStress | Field::EquivalentPlasticStrain => {
+                matches!(material, MaterialModel::Correspondence(p) if p.is_plastic())
+            }
             _ => true,
         }
     }
@@ -223,6 +280,7 @@ impl Field {
             Field::ModelCoordinates => points.reference.clone(),
             Field::LinearMomentum => energy::linear_momentum(points, &kin.velocity),
             Field::AngularMomentum => energy::angular_momentum(points, &kin.velocity, &kin.current),
+            Field::HourglassForceDensity => hourglass_force_density(world),
             _ => unreachable!("invariant: {self:?} is a scalar field"),
         }
     }
@@ -286,7 +344,38 @@ impl Field {
                 .zip(&points.volume)
                 .map(|(w, v)| w * v)
                 .collect(),
-            _ => unreachable!("invariant: {self:?} is a vector field"),
+            Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress),
+            Field::EquivalentPlasticStrain => {
+                correspondence_scalar(world, |p| p.equivalent_plastic_strain[NP1])
+            }
+            _ => unreachable!("invariant: {self:?} is not a scalar field"),
+        }
+    }
+
+    /// The field's tensor values (element tensor fields), row-major.
+    pub fn tensor(self, world: &World) -> Vec<Tensor> {
+        match self {
+            Field::DeformationGradient => {
+                let points = world.resource::<PointData>();
+                correspondence::deformation_gradients(
+                    world.resource::<BondFamily>(),
+                    &world.resource::<BondInfluence>().0,
+                    &points.reference,
+                    &world.resource::<Kinematics>().current,
+                    &points.volume,
+                )
+            }
+            Field::ShapeTensorInverse => correspondence_tensor(world, |p| p.shape_tensor_inverse),
+            Field::LeftStretchTensor => correspondence_tensor(world, |p| p.left_stretch[NP1]),
+            Field::RotationTensor => correspondence_tensor(world, |p| p.rotation[NP1]),
+            Field::UnrotatedRateOfDeformation => {
+                correspondence_tensor(world, |p| p.unrotated_rate_of_deformation)
+            }
+            Field::UnrotatedCauchyStress => {
+                correspondence_tensor(world, |p| p.unrotated_cauchy_stress[NP1])
+            }
+            Field::CauchyStress => correspondence_tensor(world, |p| p.cauchy_stress),
+            _ => unreachable!("invariant: {self:?} is not a tensor field"),
         }
     }
 
@@ -295,6 +384,7 @@ impl Field {
         match self.layout() {
             Layout::NodalVector => Values::Vector(self.vector(world)),
             Layout::ElementScalar => Values::Scalar(self.scalar(world)),
+            Layout::ElementTensor => Values::Tensor(self.tensor(world)),
         }
     }
 }
@@ -306,6 +396,8 @@ pub enum Values {
     Scalar(Vec<f64>),
     /// One vector per point.
     Vector(Vec<DVec3>),
+    /// One row-major 3×3 tensor per point.
+    Tensor(Vec<Tensor>),
 }
 
 /// The state at one output time, with each field computed at most once however many outputs
@@ -377,4 +469,47 @@ fn energy_density(world: &World) -> Vec<f64> {
         &mut w,
     );
     w
+}
+
+/// A per-point correspondence value; points of other materials (no state) read the default
+/// state, which their truth-table entry hides anyway.
+fn correspondence_values<T>(world: &World, f: impl Fn(&CorrespondencePoint) -> T) -> Vec<T> {
+    let n = world.resource::<PointData>().len();
+    let state = world.resource::<CorrespondenceState>();
+    if state.points.len() == n {
+        state.points.iter().map(f).collect()
+    } else {
+        let rest = CorrespondencePoint::default();
+        (0..n).map(|_| f(&rest)).collect()
+    }
+}
+
+fn correspondence_tensor(world: &World, f: impl Fn(&CorrespondencePoint) -> Tensor) -> Vec<Tensor> {
+    correspondence_values(world, f)
+}
+
+fn correspondence_scalar(world: &World, f: impl Fn(&CorrespondencePoint) -> f64) -> Vec<f64> {
+    correspondence_values(world, f)
+}
+
+/// `Hourglass_Force_Density` from the last evaluation's deformation gradients.
+fn hourglass_force_density(world: &World) -> Vec<DVec3> {
+    let points = world.resource::<PointData>();
+    let state = world.resource::<CorrespondenceState>();
+    let mut out = vec![DVec3::ZERO; points.len()];
+    if !state.active {
+        return out;
+    }
+    let mats = world.resource::<BlockMaterials>();
+    correspondence::hourglass_force_density(
+        world.resource::<BondFamily>(),
+        &points.reference,
+        &world.resource::<Kinematics>().current,
+        &points.volume,
+        &state.deformation_gradient,
+        &state.hourglass_constant,
+        |i| correspondence::params_of(mats, points.block[i]).is_some(),
+        &mut out,
+    );
+    out
 }

@@ -73,13 +73,13 @@ impl GlobalQuantity {
 fn with_scalar<R>(frame: &FrameData, f: Field, g: impl FnOnce(&[f64]) -> R) -> R {
     match &*frame.values(f) {
         Values::Scalar(v) => g(v),
-        Values::Vector(_) => unreachable!("invariant: {f:?} is a scalar field"),
+        Values::Vector(_) | Values::Tensor(_) => unreachable!("invariant: {f:?} is a scalar field"),
     }
 }
 
 fn with_vector<R>(frame: &FrameData, f: Field, g: impl FnOnce(&[components::DVec3]) -> R) -> R {
     match &*frame.values(f) {
         Values::Vector(v) => g(v),
-        Values::Scalar(_) => unreachable!("invariant: {f:?} is a vector field"),
+        Values::Scalar(_) | Values::Tensor(_) => unreachable!("invariant: {f:?} is a vector field"),
     }
 }

@@ -7,8 +7,13 @@
 //! exactly, as in Peridigm.
 use systems::damage::critical_stretch::CriticalStretchParams;
 use systems::damage::{DamageModel, PERIDIGM_DAMAGE_MODELS, SUPPORTED_DAMAGE_MODELS};
+use systems::material::correspondence::{CorrespondenceLaw, CorrespondenceParams};
 use systems::material::elastic::ElasticParams;
 use systems::material::elastic_bond_based::ElasticBondBasedParams;
+use systems::material::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
+use systems::material::isotropic_hardening_correspondence::{
+    Flaw, IsotropicHardeningCorrespondenceParams,
+};
 use systems::material::{
     ElasticConstants, MaterialModel, PERIDIGM_MODELS, PlaneCondition, SUPPORTED_MODELS,
 };
@@ -306,6 +311,166 @@ const ELASTIC_KEYS: &[&str] = &[
     "Compute Partial Stress",
 ];
 
+/// Keys every correspondence model accepts (spec §3.6; Users Guide §3.3.4, §3.3.10, §3.3.13).
+const CORRESPONDENCE_KEYS: &[&str] = &[
+    "Material Model",
+    "Density",
+    "Bulk Modulus",
+    "Shear Modulus",
+    "Young's Modulus",
+    "Poisson's Ratio",
+    "Hourglass Coefficient",
+    "Plane Strain",
+    "Plane Stress",
+    "Finite Difference Probe Length",
+    "Apply Automatic Differentiation Jacobian",
+    "Apply Shear Correction Factor",
+    "Thermal Expansion Coefficient",
+    "Compute Partial Stress",
+    "Disable Plasticity",
+    "Yield Stress",
+    "Hardening Modulus",
+    "Enable Flaw",
+    "Flaw Location X",
+    "Flaw Location Y",
+    "Flaw Location Z",
+    "Flaw Size",
+    "Flaw Magnitude",
+];
+
+/// The keys of `CORRESPONDENCE_KEYS` only some correspondence models read.
+const PLASTIC_KEYS: &[&str] = &["Disable Plasticity", "Yield Stress"];
+const HARDENING_KEYS: &[&str] = &[
+    "Hardening Modulus",
+    "Enable Flaw",
+    "Flaw Location X",
+    "Flaw Location Y",
+    "Flaw Location Z",
+    "Flaw Size",
+    "Flaw Magnitude",
+];
+
+fn required_f64(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+    list.f64(key)?.ok_or_else(|| DeckError::MissingKey {
+        span: list.span.clone(),
+        key: key.into(),
+        list_path: list.path.clone(),
+    })
+}
+
+/// A required parameter that must be finite and ≥ 0 (> 0 with `positive`).
+fn required_nonnegative(list: &ParamList, key: &str, positive: bool) -> Result<f64, DeckError> {
+    let v = required_f64(list, key)?;
+    if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!(
+                "must be {}, found {v}",
+                if positive {
+                    "positive"
+                } else {
+                    "zero or positive"
+                }
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// `Elastic Correspondence`, `Elastic Plastic Correspondence`, `Isotropic Hardening
+/// Correspondence` (spec §3.6–3.8). A key another correspondence model reads is an error here.
+fn correspondence_model(
+    list: &ParamList,
+    model: &str,
+    (k, g): (f64, f64),
+) -> Result<MaterialModel, DeckError> {
+    list.check_keys(CORRESPONDENCE_KEYS)?;
+    for key in [
+        "Apply Automatic Differentiation Jacobian",
+        "Apply Shear Correction Factor",
+    ] {
+        if list.contains(key) {
+            // Peridigm rejects the key itself, whatever its value (spec §3.6).
+            return Err(DeckError::invalid(
+                list.span_of(key),
+                key,
+                "the correspondence models do not support it (Peridigm rejects the key whatever its value); remove it",
+            ));
+        }
+    }
+    for key in ["Thermal Expansion Coefficient", "Compute Partial Stress"] {
+        if list.contains(key) {
+            return Err(DeckError::unsupported(
+                list.span_of(key),
+                key,
+                format!("not yet implemented for {model}"),
+            ));
+        }
+    }
+    let plastic = model != "Elastic Correspondence";
+    let hardening = model == "Isotropic Hardening Correspondence";
+    let unused = PLASTIC_KEYS
+        .iter()
+        .filter(|_| !plastic)
+        .chain(HARDENING_KEYS.iter().filter(|_| !hardening))
+        .find(|key| list.contains(key));
+    if let Some(key) = unused {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!("{model} does not read this parameter; remove it"),
+        ));
+    }
+    if list.bool("Disable Plasticity")? == Some(true) {
+        return Err(DeckError::invalid(
+            list.span_of("Disable Plasticity"),
+            "Disable Plasticity",
+            "Peridigm's correspondence models never read this flag (they stay plastic); use \"Elastic Correspondence\" for an elastic block",
+        ));
+    }
+    let hourglass = required_nonnegative(list, "Hourglass Coefficient", false)?;
+    let law = match model {
+        "Elastic Correspondence" => CorrespondenceLaw::Elastic,
+        "Elastic Plastic Correspondence" => {
+            CorrespondenceLaw::ElasticPlastic(ElasticPlasticCorrespondenceParams {
+                yield_stress: required_nonnegative(list, "Yield Stress", true)?,
+            })
+        }
+        _ => {
+            let flaw = if list.bool("Enable Flaw")?.unwrap_or(false) {
+                Some(Flaw {
+                    location: components::DVec3::new(
+                        required_f64(list, "Flaw Location X")?,
+                        required_f64(list, "Flaw Location Y")?,
+                        required_f64(list, "Flaw Location Z")?,
+                    ),
+                    size: required_nonnegative(list, "Flaw Size", true)?,
+                    magnitude: required_f64(list, "Flaw Magnitude")?,
+                })
+            } else {
+                // Peridigm reads the flaw parameters only with the flaw on; check them anyway
+                // so a typo in a value is not hidden.
+                for key in &HARDENING_KEYS[2..] {
+                    list.f64(key)?;
+                }
+                None
+            };
+            CorrespondenceLaw::IsotropicHardening(IsotropicHardeningCorrespondenceParams {
+                yield_stress: required_nonnegative(list, "Yield Stress", true)?,
+                hardening_modulus: required_nonnegative(list, "Hardening Modulus", false)?,
+                flaw,
+            })
+        }
+    };
+    Ok(MaterialModel::Correspondence(CorrespondenceParams {
+        bulk_modulus: k,
+        shear_modulus: g,
+        hourglass_coefficient: hourglass,
+        law,
+    }))
+}
+
 const BOND_BASED_KEYS: &[&str] = &[
     "Material Model",
     "Density",
@@ -352,6 +517,13 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             list.span_of("Horizon"),
             "Horizon",
             "the horizon is given per block (in `Blocks`), not in a material (Peridigm rejects it here too)",
+        ));
+    }
+    if model == "Viscoplastic Needleman Correspondence" {
+        return Err(DeckError::unsupported(
+            list.span_of("Material Model"),
+            &format!("Material Model: {model}"),
+            "not supported: its viscoplastic flow rule, parameters and defaults are not specified (spec §3 gives no formulas for it), so it cannot be reproduced faithfully",
         ));
     }
     if !SUPPORTED_MODELS.contains(&model) {
@@ -404,6 +576,24 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
                 bulk_modulus: k,
                 shear_modulus: g,
             })
+        }
+        "Elastic Correspondence"
+        | "Elastic Plastic Correspondence"
+        | "Isotropic Hardening Correspondence" => {
+            if plane != PlaneCondition::None {
+                let key = if list.contains("Plane Strain") {
+                    "Plane Strain"
+                } else {
+                    "Plane Stress"
+                };
+                return Err(DeckError::invalid(
+                    list.span_of(key),
+                    key,
+                    format!("{model} is three-dimensional only; remove it"),
+                ));
+            }
+            let kg = constants.bulk_and_shear(plane).map_err(bad)?;
+            correspondence_model(list, model, kg)?
         }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;

@@ -165,6 +165,37 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         )
     })?;
 
+    // A correspondence family needs bonds spanning three dimensions (Users Guide §3.3.1.2).
+    let is_correspondence = |i: usize| {
+        matches!(
+            resolved[block[i] as usize].material,
+            systems::material::MaterialModel::Correspondence(_)
+        )
+    };
+    if let Some((i, count)) = systems::material::correspondence::first_singular_shape_tensor(
+        &bonds,
+        &influence.0,
+        &reference,
+        &p.volume,
+        is_correspondence,
+    ) {
+        let b = &resolved[block[i] as usize];
+        let x = p.reference[i];
+        return Err(DeckError::invalid(
+            &b.horizon_span,
+            "Horizon",
+            format!(
+                "point {} of {} (at {}, {}, {}) has {count} bond(s) that do not span three dimensions, so its shape tensor is singular and {} cannot compute a deformation gradient; a correspondence family needs at least three non-coplanar bonds: increase the horizon",
+                p.global_id[i] + 1,
+                b.name,
+                x[0],
+                x[1],
+                x[2],
+                b.material_name,
+            ),
+        ));
+    }
+
     // 1-based node numbers map to global id − 1 (spec §8.1).
     let mut by_gid: Vec<(u64, u32)> = p
         .global_id

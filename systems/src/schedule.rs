@@ -15,6 +15,10 @@ use crate::contact::search::{check_contact_margin, search_contact_pairs};
 use crate::contact::short_range_force::compute_contact_force;
 use crate::damage::critical_stretch::compute_damage_critical_stretch;
 use crate::material::assemble_force_density;
+use crate::material::correspondence::{
+    CorrespondenceState, assemble_correspondence_force, compute_force_correspondence,
+    initialize_correspondence,
+};
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
 use crate::solver::verlet::{
@@ -95,7 +99,14 @@ fn new_schedule(label: impl ScheduleLabel) -> Schedule {
 /// The initialisation schedule.
 pub fn initialize_schedule() -> Schedule {
     let mut s = new_schedule(Initialize);
-    s.add_systems((initialize_elastic, search_contact_pairs).chain());
+    s.add_systems(
+        (
+            initialize_elastic,
+            initialize_correspondence,
+            search_contact_pairs,
+        )
+            .chain(),
+    );
     s
 }
 
@@ -118,11 +129,20 @@ pub fn model_evaluation_schedule() -> Schedule {
     // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
     // the executor never has to decide between them.
     s.add_systems(
-        (compute_force_elastic, compute_force_elastic_bond_based)
+        (
+            compute_force_elastic,
+            compute_force_elastic_bond_based,
+            compute_force_correspondence,
+        )
             .chain()
             .in_set(M::InternalForce),
     );
-    s.add_systems(assemble_force_density.in_set(M::Assemble));
+    // Scalar force states first, then the correspondence force states, which add to them.
+    s.add_systems(
+        (assemble_force_density, assemble_correspondence_force)
+            .chain()
+            .in_set(M::Assemble),
+    );
     s.add_systems(compute_contact_force.in_set(M::Contact));
     s
 }
@@ -165,6 +185,7 @@ pub fn verlet_step_schedule() -> Schedule {
 
 /// Adds every schedule to the world.
 pub fn add_schedules(world: &mut World) {
+    world.init_resource::<CorrespondenceState>();
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());
     world.add_schedule(verlet_step_schedule());

@@ -16,8 +16,12 @@ use components::bonds::{BondFamily, BondForces, NO_REVERSE};
 use components::point::{Kinematics, PointData};
 
 pub mod constants;
+pub mod correspondence;
 pub mod elastic;
 pub mod elastic_bond_based;
+pub mod elastic_correspondence;
+pub mod elastic_plastic_correspondence;
+pub mod isotropic_hardening_correspondence;
 
 pub use constants::{ElasticConstants, PlaneCondition};
 
@@ -50,7 +54,13 @@ pub const PERIDIGM_MODELS: &[&str] = &[
 ];
 
 /// The models this build implements.
-pub const SUPPORTED_MODELS: &[&str] = &["Elastic", "Elastic Bond Based"];
+pub const SUPPORTED_MODELS: &[&str] = &[
+    "Elastic",
+    "Elastic Bond Based",
+    "Elastic Correspondence",
+    "Elastic Plastic Correspondence",
+    "Isotropic Hardening Correspondence",
+];
 
 /// The material of one block, with its derived constants.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,6 +69,10 @@ pub enum MaterialModel {
     Elastic(elastic::ElasticParams),
     /// `Elastic Bond Based`: prototype microelastic brittle material (spec §3.2).
     ElasticBondBased(elastic_bond_based::ElasticBondBasedParams),
+    /// `Elastic Correspondence`, `Elastic Plastic Correspondence` and `Isotropic Hardening
+    /// Correspondence`: the shared correspondence kinematics with the model's stress update
+    /// (spec §3.6–3.8).
+    Correspondence(correspondence::CorrespondenceParams),
 }
 
 impl MaterialModel {
@@ -67,6 +81,7 @@ impl MaterialModel {
         match self {
             MaterialModel::Elastic(p) => p.bulk_modulus,
             MaterialModel::ElasticBondBased(p) => p.bulk_modulus,
+            MaterialModel::Correspondence(p) => p.bulk_modulus,
         }
     }
 

@@ -78,6 +78,10 @@ pub fn check_finite(time: Res<SimTime>, kin: Res<Kinematics>, mut status: ResMut
 }
 
 /// Accepts the step: state N ← NP1 (spec §7.2).
-pub fn accept_step(mut damage: ResMut<BondDamage>) {
+pub fn accept_step(
+    mut damage: ResMut<BondDamage>,
+    mut correspondence: ResMut<crate::material::correspondence::CorrespondenceState>,
+) {
     damage.accept_step();
+    correspondence.accept_step();
 }
