@@ -35,5 +35,9 @@ fn pmb(c: &mut Criterion) {
     bench_model(c, "pmb", common::BOND_BASED);
 }
 
-criterion_group!(benches, lps, pmb);
+fn correspondence(c: &mut Criterion) {
+    bench_model(c, "correspondence", common::ELASTIC_CORRESPONDENCE);
+}
+
+criterion_group!(benches, lps, pmb, correspondence);
 criterion_main!(benches);

@@ -56,3 +56,10 @@ pub const ELASTIC: &str = r#"      Material Model: "Elastic"
 pub const BOND_BASED: &str = r#"      Material Model: "Elastic Bond Based"
       Density: 7800.0
       Bulk Modulus: 130.0e9"#;
+
+/// `Elastic Correspondence` with the same constants and hourglass coefficient 0.02.
+pub const ELASTIC_CORRESPONDENCE: &str = r#"      Material Model: "Elastic Correspondence"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+      Hourglass Coefficient: 0.02"#;
