@@ -35,6 +35,7 @@ use components::point::Kinematics;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use systems::damage::PointDamage;
+use systems::material::correspondence::{CorrespondencePoint, CorrespondenceState, N as CORR_N};
 use systems::material::elastic::LpsState;
 
 use crate::deck::{DeckError, ParamList, Value};
@@ -264,7 +265,7 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
     let kin = world.resource::<Kinematics>();
     let damage = world.resource::<BondDamage>();
     let lps = world.resource::<LpsState>();
-    vec![
+    let mut arrays: Vec<(String, Vec<f64>)> = vec![
         ("Displacement".into(), flat(&kin.displacement)),
         ("Coordinates".into(), flat(&kin.current)),
         ("Velocity".into(), flat(&kin.velocity)),
@@ -283,7 +284,33 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
         ("Weighted_Volume".into(), lps.weighted_volume.clone()),
         ("Dilatation".into(), lps.dilatation.clone()),
         ("Damage".into(), world.resource::<PointDamage>().0.clone()),
-    ]
+    ];
+    // The correspondence state N (empty without a correspondence block): the next step
+    // recomputes everything else from it.
+    let corr = world.resource::<CorrespondenceState>();
+    let tensors = |f: &dyn Fn(&CorrespondencePoint) -> &[f64; 9]| -> Vec<f64> {
+        corr.points.iter().flat_map(|p| *f(p)).collect()
+    };
+    arrays.push((
+        "Left_Stretch_Tensor_N".into(),
+        tensors(&|p| &p.left_stretch[CORR_N]),
+    ));
+    arrays.push((
+        "Rotation_Tensor_N".into(),
+        tensors(&|p| &p.rotation[CORR_N]),
+    ));
+    arrays.push((
+        "Unrotated_Cauchy_Stress_N".into(),
+        tensors(&|p| &p.unrotated_cauchy_stress[CORR_N]),
+    ));
+    arrays.push((
+        "Equivalent_Plastic_Strain_N".into(),
+        corr.points
+            .iter()
+            .map(|p| p.equivalent_plastic_strain[CORR_N])
+            .collect(),
+    ));
+    arrays
 }
 
 /// Puts the arrays of `payload` into `world`; every array [`capture`] writes must be there
@@ -346,6 +373,29 @@ pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), S
         dilatation: get("Dilatation", len("Dilatation"))?,
     };
     let point_damage = PointDamage(get("Damage", len("Damage"))?);
+    let mut corr = world.resource::<CorrespondenceState>().clone();
+    let stretch = get("Left_Stretch_Tensor_N", len("Left_Stretch_Tensor_N"))?;
+    let rotation = get("Rotation_Tensor_N", len("Rotation_Tensor_N"))?;
+    let stress = get(
+        "Unrotated_Cauchy_Stress_N",
+        len("Unrotated_Cauchy_Stress_N"),
+    )?;
+    let eqps = get(
+        "Equivalent_Plastic_Strain_N",
+        len("Equivalent_Plastic_Strain_N"),
+    )?;
+    let tensor = |v: &[f64], k: usize| -> [f64; 9] {
+        v[9 * k..9 * k + 9]
+            .try_into()
+            .expect("invariant: lengths checked above")
+    };
+    for (k, p) in corr.points.iter_mut().enumerate() {
+        p.left_stretch = [tensor(&stretch, k); 2];
+        p.rotation = [tensor(&rotation, k); 2];
+        p.unrotated_cauchy_stress = [tensor(&stress, k); 2];
+        p.equivalent_plastic_strain = [eqps[k]; 2];
+    }
+    world.insert_resource(corr);
     world.insert_resource(kin);
     world.insert_resource(damage);
     world.insert_resource(forces);
