@@ -131,13 +131,13 @@ pub fn invert(m: &Tensor) -> Option<(Tensor, f64)> {
     Some((
         [
             minor0 / det,
-            -1.0 * minor3 / det,
+            -minor3 / det,
             minor6 / det,
-            -1.0 * minor1 / det,
+            -minor1 / det,
             minor4 / det,
-            -1.0 * minor7 / det,
+            -minor7 / det,
             minor2 / det,
-            -1.0 * minor5 / det,
+            -minor5 / det,
             minor8 / det,
         ],
         det,
@@ -195,7 +195,8 @@ pub fn gradient_sum(
 pub fn shape_tensor_inverse(k: &Tensor) -> Option<Tensor> {
     let scale = (k[0] + k[4] + k[8]) / 3.0;
     let (inv, det) = invert(k)?;
-    if !(det.abs() > SINGULAR_SHAPE_TOLERANCE * scale * scale * scale) || !det.is_finite() {
+    let limit = SINGULAR_SHAPE_TOLERANCE * scale * scale * scale;
+    if !det.is_finite() || det.abs() <= limit || limit.is_nan() {
         return None;
     }
     Some(inv)
@@ -679,7 +680,7 @@ fn hourglass_term(c: f64, f_i: &Tensor, xi: DVec3, zeta: f64, y_i: DVec3, y_j: D
     let eta = y_j - y_i;
     let expected = y_i + mul_vec(f_i, xi);
     let h = expected - y_j;
-    let dot = -1.0 * (h.x * eta.x + h.y * eta.y + h.z * eta.z);
+    let dot = -(h.x * eta.x + h.y * eta.y + h.z * eta.z);
     let magnitude = c * (dot / zeta) * (1.0 / eta.length());
     magnitude * eta
 }
