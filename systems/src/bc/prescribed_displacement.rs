@@ -31,7 +31,9 @@ pub fn apply_prescribed_displacement_velocity(
     if time.t == time.t_prev {
         return;
     }
-    let span = time.t - time.t_prev;
+    // Peridigm multiplies by the reciprocal of the interval (checked bit for bit against the
+    // DeformationGradient golds, where Δu/Δt differs from Δu·(1/Δt) in the last place).
+    let inverse_span = 1.0 / (time.t - time.t_prev);
     let bad = &mut status.bad_condition;
     for bc in bcs.of_kind(BcKind::PrescribedDisplacement) {
         let c = bc.coordinate;
@@ -42,7 +44,7 @@ pub fn apply_prescribed_displacement_velocity(
             check_value(bad, bc, i, time.t_prev, prev);
             check_value(bad, bc, i, time.t, now);
             let du = increment(now, prev, kin.displacement[i][c]);
-            kin.velocity[i][c] = du / span;
+            kin.velocity[i][c] = du * inverse_span;
         }
     }
 }
