@@ -860,5 +860,44 @@ pub fn assemble_correspondence_force(
         });
 }
 
+/// Adds to `g[b]`, for every bond b = (o → j) owned by a correspondence point o, the force
+/// vector the bond carries, ω A_o ξ + T^hg (f_o receives g_b V_j and f_j receives −g_b V_o,
+/// like the scalar states' t_b M_b). It depends on y and v through o's family only, so a
+/// finite-difference tangent built on owner families covers the correspondence models too.
+pub fn add_bond_force_vectors(
+    points: &PointData,
+    bonds: &BondFamily,
+    omega: &[f64],
+    mats: &BlockMaterials,
+    state: &CorrespondenceState,
+    y: &[DVec3],
+    g: &mut [DVec3],
+) {
+    if !state.active {
+        return;
+    }
+    let x = &points.reference;
+    par::for_each_family_mut(&bonds.offsets, g, |o, g_o| {
+        if params_of(mats, points.block[o]).is_none() {
+            return;
+        }
+        let first = bonds.offsets[o];
+        let (a, f, c) = (
+            &state.force_tensor[o],
+            &state.deformation_gradient[o],
+            state.hourglass_constant[o],
+        );
+        for (k, g_b) in g_o.iter_mut().enumerate() {
+            let b = first + k;
+            let j = bonds.neighbors[b] as usize;
+            let xi = x[j] - x[o];
+            *g_b += omega[b] * mul_vec(a, xi);
+            if c != 0.0 {
+                *g_b += hourglass_term(c, f, xi, bonds.length[b], y[o], y[j]);
+            }
+        }
+    });
+}
+
 #[cfg(test)]
 mod tests;
