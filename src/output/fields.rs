@@ -344,7 +344,7 @@ impl Field {
                 .zip(&points.volume)
                 .map(|(w, v)| w * v)
                 .collect(),
-            Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress),
+            Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress[NP1]),
             Field::EquivalentPlasticStrain => {
                 correspondence_scalar(world, |p| p.equivalent_plastic_strain[NP1])
             }
@@ -374,7 +374,7 @@ impl Field {
             Field::UnrotatedCauchyStress => {
                 correspondence_tensor(world, |p| p.unrotated_cauchy_stress[NP1])
             }
-            Field::CauchyStress => correspondence_tensor(world, |p| p.cauchy_stress),
+            Field::CauchyStress => correspondence_tensor(world, |p| p.cauchy_stress[NP1]),
             _ => unreachable!("invariant: {self:?} is not a tensor field"),
         }
     }

@@ -437,10 +437,10 @@ pub struct CorrespondencePoint {
     pub unrotated_rate_of_deformation: Tensor,
     /// σ̂ at N and NP1.
     pub unrotated_cauchy_stress: [Tensor; 2],
-    /// σ at NP1.
-    pub cauchy_stress: Tensor,
-    /// von Mises stress at NP1.
-    pub von_mises_stress: f64,
+    /// σ at N and NP1.
+    pub cauchy_stress: [Tensor; 2],
+    /// von Mises stress at N and NP1.
+    pub von_mises_stress: [f64; 2],
     /// ε̄ᵖ at N and NP1.
     pub equivalent_plastic_strain: [f64; 2],
 }
@@ -459,8 +459,8 @@ impl Default for CorrespondencePoint {
             rotation: [IDENTITY; 2],
             unrotated_rate_of_deformation: ZERO,
             unrotated_cauchy_stress: [ZERO; 2],
-            cauchy_stress: ZERO,
-            von_mises_stress: 0.0,
+            cauchy_stress: [ZERO; 2],
+            von_mises_stress: [0.0; 2],
             equivalent_plastic_strain: [0.0; 2],
         }
     }
@@ -484,16 +484,22 @@ pub struct CorrespondenceState {
 }
 
 impl CorrespondenceState {
-    /// Accept the step: N ← NP1.
+    /// Accept the step: N ↔ NP1, a swap as Peridigm's `DataManager::updateState` does (spec
+    /// §7.2). Every evaluation rewrites all NP1 values of a correspondence point, so the swap
+    /// only shows in an output written before the next evaluation (the first frame of a
+    /// second solver), which then holds the previous N, as in Peridigm's golds
+    /// (PredictorFromPreviousSolver).
     pub fn accept_step(&mut self) {
         if !self.active {
             return;
         }
         self.points.par_iter_mut().for_each(|p| {
-            p.left_stretch[N] = p.left_stretch[NP1];
-            p.rotation[N] = p.rotation[NP1];
-            p.unrotated_cauchy_stress[N] = p.unrotated_cauchy_stress[NP1];
-            p.equivalent_plastic_strain[N] = p.equivalent_plastic_strain[NP1];
+            p.left_stretch.swap(N, NP1);
+            p.rotation.swap(N, NP1);
+            p.unrotated_cauchy_stress.swap(N, NP1);
+            p.cauchy_stress.swap(N, NP1);
+            p.von_mises_stress.swap(N, NP1);
+            p.equivalent_plastic_strain.swap(N, NP1);
         });
     }
 }
@@ -594,12 +600,12 @@ pub fn evaluate_point(
         x[i],
     );
     p.unrotated_cauchy_stress[NP1] = update.stress;
-    p.von_mises_stress = update.von_mises;
+    p.von_mises_stress[NP1] = update.von_mises;
     p.equivalent_plastic_strain[NP1] = update.equivalent_plastic_strain;
     let r = &inc.rotation;
-    p.cauchy_stress = mul(r, &mul_transpose_right(&update.stress, r));
+    p.cauchy_stress[NP1] = mul(r, &mul_transpose_right(&update.stress, r));
     // P = J σ F⁻ᵀ, scaled after the product as Peridigm's MatrixMultiply does.
-    let mut piola = mul_transpose_right(&p.cauchy_stress, &f_inv);
+    let mut piola = mul_transpose_right(&p.cauchy_stress[NP1], &f_inv);
     for c in &mut piola {
         *c *= jacobian;
     }

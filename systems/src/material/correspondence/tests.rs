@@ -194,7 +194,7 @@ fn elastic_correspondence_stress_equals_hooke_for_small_homogeneous_strain() {
     let scale = hooke.iter().fold(0.0f64, |m, s| m.max(s.abs()));
     let err = max_abs_diff(&p.unrotated_cauchy_stress[N], &hooke);
     assert!(err < 1e-5 * scale, "error {err} Pa of {scale} Pa");
-    let err = max_abs_diff(&p.cauchy_stress, &hooke);
+    let err = max_abs_diff(&p.cauchy_stress[N], &hooke);
     assert!(err < 1e-5 * scale, "rotated: error {err} Pa");
 }
 
@@ -224,7 +224,9 @@ fn rigid_rotation_of_sixty_degrees_leaves_no_stress() {
     }
     // D = sym(W) = 0 up to rounding of F⁻¹ (1e-16), so the stress stays at the rounding
     // level: below 1e-3 Pa against a modulus of 1.3e11 Pa.
-    let s_max = p.cauchy_stress.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+    let s_max = p.cauchy_stress[N]
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.abs()));
     assert!(s_max < 1e-3, "stress {s_max} Pa after a rigid rotation");
     // R follows the rotation to first order in the step. Peridigm's increment
     // Q = I + sin(ΔtΩ)/Ω Ω − (1 − cos(ΔtΩ))/Ω² Ω² (spec §3.6, kept as is) has the opposite sign
