@@ -4,7 +4,8 @@
 //! g(X, t_prev) is replaced by the current u_k, so a constant value is enforced and drift during
 //! holds is corrected. Nothing happens when t = t_prev, so the value at the initial time is not
 //! imposed: a time-varying g with g(X, t₀) ≠ 0 makes u follow g(t) − g(t₀), as in Peridigm.
-//! Verlet imposes the increment through the velocity v_k = Δu_k/(t − t_prev) (spec §6.2 step 4).
+//! Verlet imposes the increment through the velocity v_k = Δu_k · (1/(t − t_prev)) (spec §6.2
+//! step 4; the reciprocal is how Peridigm rounds it).
 use bevy_ecs::prelude::*;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
