@@ -173,7 +173,6 @@ pub const LATER_FIELDS: &[(&str, u32)] = &[
     ("Surface_Correction_Factor", 7),
     ("Partial_Stress", 7),
     ("Pals_Pressure", 7),
-    ("Bond_Damage", 8),
     ("Nonlinear_Solver_Iterations", 6),
     ("Residual", 6),
     ("Density", 5),
