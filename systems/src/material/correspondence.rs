@@ -484,12 +484,30 @@ pub struct CorrespondenceState {
 }
 
 impl CorrespondenceState {
-    /// Accept the step: N ↔ NP1, a swap as Peridigm's `DataManager::updateState` does (spec
-    /// §7.2). Every evaluation rewrites all NP1 values of a correspondence point, so the swap
-    /// only shows in an output written before the next evaluation (the first frame of a
-    /// second solver), which then holds the previous N, as in Peridigm's golds
-    /// (PredictorFromPreviousSolver).
+    /// Accept the step where the output is written *after* acceptance (our Verlet step, whose
+    /// `AcceptStep` set precedes the frame): N ← NP1, so the frame shows the new state, as
+    /// Peridigm's Verlet frame (written before its swap) does.
     pub fn accept_step(&mut self) {
+        if !self.active {
+            return;
+        }
+        self.points.par_iter_mut().for_each(|p| {
+            p.left_stretch[N] = p.left_stretch[NP1];
+            p.rotation[N] = p.rotation[NP1];
+            p.unrotated_cauchy_stress[N] = p.unrotated_cauchy_stress[NP1];
+            p.cauchy_stress[N] = p.cauchy_stress[NP1];
+            p.von_mises_stress[N] = p.von_mises_stress[NP1];
+            p.equivalent_plastic_strain[N] = p.equivalent_plastic_strain[NP1];
+        });
+    }
+
+    /// Accept the step where the output was written *before* acceptance (the quasi-static and
+    /// implicit solvers, as in Peridigm): N ↔ NP1, a swap as Peridigm's
+    /// `DataManager::updateState` does (spec §7.2). Every evaluation rewrites all NP1 values
+    /// of a correspondence point, so the swap only shows in a frame written before the next
+    /// evaluation (the first frame of a second solver), which then holds the previous N, as
+    /// in the PredictorFromPreviousSolver golds.
+    pub fn swap_step(&mut self) {
         if !self.active {
             return;
         }

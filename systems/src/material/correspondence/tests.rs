@@ -384,3 +384,21 @@ fn homogeneous_deformation_gives_zero_force_at_the_centre() {
     // The hourglass pair forces cancel in total (Newton's third law).
     assert!(total_hg.length() < 1e-3, "{total_hg:?}");
 }
+
+#[test]
+fn swap_step_leaves_the_previous_state_in_np1_and_accept_step_copies() {
+    let mut s = CorrespondenceState {
+        points: vec![CorrespondencePoint::default()],
+        active: true,
+        ..Default::default()
+    };
+    s.points[0].equivalent_plastic_strain = [1.0, 2.0];
+    s.points[0].unrotated_cauchy_stress[NP1][0] = 5.0;
+    s.swap_step();
+    // Peridigm's updateState: N gets the new state, NP1 the old one until the next evaluation.
+    assert_eq!(s.points[0].equivalent_plastic_strain, [2.0, 1.0]);
+    assert_eq!(s.points[0].unrotated_cauchy_stress[N][0], 5.0);
+    assert_eq!(s.points[0].unrotated_cauchy_stress[NP1][0], 0.0);
+    s.accept_step();
+    assert_eq!(s.points[0].equivalent_plastic_strain, [1.0, 1.0]);
+}
