@@ -100,6 +100,10 @@ fn pals(c: &mut Criterion) {
     bench_model(c, "pals", common::PALS);
 }
 
+fn correspondence(c: &mut Criterion) {
+    bench_model(c, "correspondence", common::ELASTIC_CORRESPONDENCE);
+}
+
 criterion_group!(
     benches,
     lps,
@@ -107,6 +111,7 @@ criterion_group!(
     elastic_plastic,
     viscoelastic,
     pals,
+    correspondence,
     whole_run
 );
 criterion_main!(benches);

@@ -91,8 +91,11 @@ fn cube_deck(material: &str, outputs: &[&str], extra_bc: &str) -> String {
     )
 }
 
+/// Steel's moduli with a density 10⁴ times steel's, so that the decks' `Fixed dt` of 0.01 is
+/// below the stable time step (1.01e-2): a larger step moves points more than a horizon per
+/// step, which stops the run (`run::stop`).
 const STEEL: &str =
-    "      Density: 7800.0\n      Bulk Modulus: 130.0e9\n      Shear Modulus: 78.0e9\n";
+    "      Density: 7.8e7\n      Bulk Modulus: 130.0e9\n      Shear Modulus: 78.0e9\n";
 
 fn material(model: &str, extra: &str) -> String {
     format!("      Material Model: \"{model}\"\n{STEEL}{extra}")

@@ -14,6 +14,9 @@ use components::thermal::Temperatures;
 use systems::compute::energy;
 use systems::damage::PointDamage;
 use systems::influence::BondInfluence;
+use systems::material::correspondence::{
+    self, CorrespondencePoint, CorrespondenceState, NP1, Tensor,
+};
 use systems::material::elastic::{ElasticParams, LpsState, stored_elastic_energy_density};
 use systems::material::state::MaterialState;
 use systems::material::{BlockMaterials, MaterialModel};
@@ -27,7 +30,12 @@ pub enum Layout {
     ElementScalar,
     /// Nodal scalar (`Temperature`, `Temperature_Change`).
     NodalScalar,
+    /// Element full tensor `NameXX`, `NameXY`, …, `NameZZ` (row-major, spec §10.2).
+    ElementTensor,
 }
+
+/// Component suffixes of a full tensor, in Peridigm's (row-major) order.
+pub const TENSOR_COMPONENTS: [&str; 9] = ["XX", "XY", "XZ", "YX", "YY", "YZ", "ZX", "ZY", "ZZ"];
 
 /// A point variable this build can write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -97,6 +105,26 @@ pub enum Field {
     /// A point field of a material model's state (`systems::material::state`), by its
     /// Peridigm name; 0 on the points of models without it.
     State(&'static str),
+    /// F, for every material (Peridigm's `Deformation_Gradient` compute class, spec §3.6).
+    DeformationGradient,
+    /// K⁻¹ (correspondence blocks).
+    ShapeTensorInverse,
+    /// V (correspondence blocks).
+    LeftStretchTensor,
+    /// R (correspondence blocks).
+    RotationTensor,
+    /// d (correspondence blocks).
+    UnrotatedRateOfDeformation,
+    /// σ̂ (correspondence blocks).
+    UnrotatedCauchyStress,
+    /// σ (correspondence blocks).
+    CauchyStress,
+    /// von Mises stress (plastic correspondence blocks).
+    VonMisesStress,
+    /// ε̄ᵖ (plastic correspondence blocks).
+    EquivalentPlasticStrain,
+    /// f^hg (nodal; zero off correspondence blocks and their neighbours).
+    HourglassForceDensity,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -197,6 +225,19 @@ pub const FIELDS: &[(&str, Field)] = &[
         "Lagrange_Multiplier_Deviatoric_6",
         Field::State("Lagrange_Multiplier_Deviatoric_6"),
     ),
+    ("Deformation_Gradient", Field::DeformationGradient),
+    ("Shape_Tensor_Inverse", Field::ShapeTensorInverse),
+    ("Left_Stretch_Tensor", Field::LeftStretchTensor),
+    ("Rotation_Tensor", Field::RotationTensor),
+    (
+        "Unrotated_Rate_Of_Deformation",
+        Field::UnrotatedRateOfDeformation,
+    ),
+    ("Unrotated_Cauchy_Stress", Field::UnrotatedCauchyStress),
+    ("Cauchy_Stress", Field::CauchyStress),
+    ("Von_Mises_Stress", Field::VonMisesStress),
+    ("Equivalent_Plastic_Strain", Field::EquivalentPlasticStrain),
+    ("Hourglass_Force_Density", Field::HourglassForceDensity),
 ];
 
 /// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
@@ -205,17 +246,7 @@ pub const BOND_FIELDS: &[&str] = &["Deviatoric_Plastic_Extension", "Deviatoric_B
 
 /// Peridigm variables this build does not write yet, with the issue that adds them.
 pub const LATER_FIELDS: &[(&str, u32)] = &[
-    ("Hourglass_Force_Density", 7),
-    ("Cauchy_Stress", 7),
-    ("Unrotated_Cauchy_Stress", 7),
-    ("Deformation_Gradient", 7),
-    ("Left_Stretch_Tensor", 7),
-    ("Rotation_Tensor", 7),
-    ("Shape_Tensor_Inverse", 7),
-    ("Unrotated_Rate_Of_Deformation", 7),
     ("Partial_Stress", 7),
-    ("Von_Mises_Stress", 7),
-    ("Equivalent_Plastic_Strain", 7),
     ("Residual", 6),
     ("Density", 5),
     ("Critical_Time_Step", 5),
@@ -242,9 +273,26 @@ impl Field {
     pub fn layout(self) -> Layout {
         use Field::*;
         match self {
-            Displacement | Velocity | Acceleration | Force | ForceDensity
-            | ExternalForceDensity | ContactForceDensity | ContactForce | Coordinates
-            | ModelCoordinates | LinearMomentum | AngularMomentum => Layout::NodalVector,
+            Displacement
+            | Velocity
+            | Acceleration
+            | Force
+            | ForceDensity
+            | ExternalForceDensity
+            | ContactForceDensity
+            | ContactForce
+            | Coordinates
+            | ModelCoordinates
+            | LinearMomentum
+            | AngularMomentum
+            | HourglassForceDensity => Layout::NodalVector,
+            DeformationGradient
+            | ShapeTensorInverse
+            | LeftStretchTensor
+            | RotationTensor
+            | UnrotatedRateOfDeformation
+            | UnrotatedCauchyStress
+            | CauchyStress => Layout::ElementTensor,
             Temperature | TemperatureChange => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
@@ -258,6 +306,15 @@ impl Field {
             // Only the models with a stored-energy function hold it (the plasticity and
             // viscoelastic models have none upstream either).
             Field::StrainEnergy | Field::StrainEnergyDensity => material.has_stored_energy(),
+            Field::ShapeTensorInverse
+            | Field::LeftStretchTensor
+            | Field::RotationTensor
+            | Field::UnrotatedRateOfDeformation
+            | Field::UnrotatedCauchyStress
+            | Field::CauchyStress => matches!(material, MaterialModel::Correspondence(_)),
+            Field::VonMisesStress | Field::EquivalentPlasticStrain => {
+                matches!(material, MaterialModel::Correspondence(p) if p.is_plastic())
+            }
             _ => true,
         }
     }
@@ -294,6 +351,7 @@ impl Field {
             Field::ModelCoordinates => points.reference.clone(),
             Field::LinearMomentum => energy::linear_momentum(points, &kin.velocity),
             Field::AngularMomentum => energy::angular_momentum(points, &kin.velocity, &kin.current),
+            Field::HourglassForceDensity => hourglass_force_density(world),
             _ => unreachable!("invariant: {self:?} is a scalar field"),
         }
     }
@@ -363,7 +421,38 @@ impl Field {
                 Some(f) => f.current().to_vec(),
                 None => vec![0.0; n],
             },
-            _ => unreachable!("invariant: {self:?} is a vector field"),
+            Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress[NP1]),
+            Field::EquivalentPlasticStrain => {
+                correspondence_scalar(world, |p| p.equivalent_plastic_strain[NP1])
+            }
+            _ => unreachable!("invariant: {self:?} is not a scalar field"),
+        }
+    }
+
+    /// The field's tensor values (element tensor fields), row-major.
+    pub fn tensor(self, world: &World) -> Vec<Tensor> {
+        match self {
+            Field::DeformationGradient => {
+                let points = world.resource::<PointData>();
+                correspondence::deformation_gradients(
+                    world.resource::<BondFamily>(),
+                    &world.resource::<BondInfluence>().0,
+                    &points.reference,
+                    &world.resource::<Kinematics>().current,
+                    &points.volume,
+                )
+            }
+            Field::ShapeTensorInverse => correspondence_tensor(world, |p| p.shape_tensor_inverse),
+            Field::LeftStretchTensor => correspondence_tensor(world, |p| p.left_stretch[NP1]),
+            Field::RotationTensor => correspondence_tensor(world, |p| p.rotation[NP1]),
+            Field::UnrotatedRateOfDeformation => {
+                correspondence_tensor(world, |p| p.unrotated_rate_of_deformation)
+            }
+            Field::UnrotatedCauchyStress => {
+                correspondence_tensor(world, |p| p.unrotated_cauchy_stress[NP1])
+            }
+            Field::CauchyStress => correspondence_tensor(world, |p| p.cauchy_stress[NP1]),
+            _ => unreachable!("invariant: {self:?} is not a tensor field"),
         }
     }
 
@@ -372,6 +461,7 @@ impl Field {
         match self.layout() {
             Layout::NodalVector => Values::Vector(self.vector(world)),
             Layout::ElementScalar | Layout::NodalScalar => Values::Scalar(self.scalar(world)),
+            Layout::ElementTensor => Values::Tensor(self.tensor(world)),
         }
     }
 }
@@ -383,6 +473,8 @@ pub enum Values {
     Scalar(Vec<f64>),
     /// One vector per point.
     Vector(Vec<DVec3>),
+    /// One row-major 3×3 tensor per point.
+    Tensor(Vec<Tensor>),
 }
 
 /// The state at one output time, with each field computed at most once however many outputs
@@ -414,7 +506,7 @@ impl<'w> FrameData<'w> {
 }
 
 /// W_i of every point and material (`Strain_Energy_Density`, see `systems::compute::energy`).
-fn strain_energy_density(world: &World) -> Vec<f64> {
+pub fn strain_energy_density(world: &World) -> Vec<f64> {
     energy::strain_energy_density(
         world.resource::<PointData>(),
         world.resource::<BondFamily>(),
@@ -482,4 +574,47 @@ fn energy_density(world: &World) -> Vec<f64> {
         }
     }
     w
+}
+
+/// A per-point correspondence value; points of other materials (no state) read the default
+/// state, which their truth-table entry hides anyway.
+fn correspondence_values<T>(world: &World, f: impl Fn(&CorrespondencePoint) -> T) -> Vec<T> {
+    let n = world.resource::<PointData>().len();
+    let state = world.resource::<CorrespondenceState>();
+    if state.points.len() == n {
+        state.points.iter().map(f).collect()
+    } else {
+        let rest = CorrespondencePoint::default();
+        (0..n).map(|_| f(&rest)).collect()
+    }
+}
+
+fn correspondence_tensor(world: &World, f: impl Fn(&CorrespondencePoint) -> Tensor) -> Vec<Tensor> {
+    correspondence_values(world, f)
+}
+
+fn correspondence_scalar(world: &World, f: impl Fn(&CorrespondencePoint) -> f64) -> Vec<f64> {
+    correspondence_values(world, f)
+}
+
+/// `Hourglass_Force_Density` from the last evaluation's deformation gradients.
+fn hourglass_force_density(world: &World) -> Vec<DVec3> {
+    let points = world.resource::<PointData>();
+    let state = world.resource::<CorrespondenceState>();
+    let mut out = vec![DVec3::ZERO; points.len()];
+    if !state.active {
+        return out;
+    }
+    let mats = world.resource::<BlockMaterials>();
+    correspondence::hourglass_force_density(
+        world.resource::<BondFamily>(),
+        &points.reference,
+        &world.resource::<Kinematics>().current,
+        &points.volume,
+        &state.deformation_gradient,
+        &state.hourglass_constant,
+        |i| correspondence::params_of(mats, points.block[i]).is_some(),
+        &mut out,
+    );
+    out
 }

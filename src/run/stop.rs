@@ -35,9 +35,6 @@ use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
 use rayon::prelude::*;
 use systems::bc::{BcKind, BoundaryConditions};
-use systems::compute::energy;
-use systems::influence::BondInfluence;
-use systems::material::elastic::LpsState;
 use systems::material::{BlockMaterials, MaterialModel};
 
 /// Kinetic energy, as a multiple of the starting energy E₀, past which a run without load is
@@ -212,15 +209,7 @@ fn kinetic_energy(world: &World) -> f64 {
 /// Σ W V, the stored strain energy, summed in point order.
 fn stored_energy(world: &World) -> f64 {
     let points = world.resource::<PointData>();
-    let w = energy::strain_energy_density(
-        points,
-        world.resource::<BondFamily>(),
-        &world.resource::<BondInfluence>().0,
-        &world.resource::<Kinematics>().current,
-        &world.resource::<BondDamage>().np1,
-        world.resource::<LpsState>(),
-        world.resource::<BlockMaterials>(),
-    );
+    let w = crate::output::fields::strain_energy_density(world);
     w.iter().zip(&points.volume).map(|(w, v)| w * v).sum()
 }
 

@@ -24,6 +24,10 @@ use crate::damage::interface_aware::{
 };
 use crate::damage::{begin_damage, point_damage};
 use crate::material::assemble_force_density;
+use crate::material::correspondence::{
+    CorrespondenceState, assemble_correspondence_force, compute_force_correspondence,
+    initialize_correspondence,
+};
 use crate::material::elastic::{compute_force_elastic, initialize_elastic};
 use crate::material::elastic_bond_based::compute_force_elastic_bond_based;
 use crate::material::elastic_plastic::{compute_force_elastic_plastic, initialize_elastic_plastic};
@@ -122,6 +126,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_elastic_plastic_hardening,
             initialize_viscoelastic,
             initialize_pals,
+            initialize_correspondence,
             search_contact_pairs,
         )
             .chain(),
@@ -140,6 +145,7 @@ fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
         compute_force_elastic_plastic_hardening,
         compute_force_viscoelastic,
         compute_force_pals,
+        compute_force_correspondence,
     )
         .chain()
         .into_configs()
@@ -184,7 +190,12 @@ pub fn model_evaluation_schedule() -> Schedule {
     // Materials write disjoint bonds (each its own blocks' points) of one table; chained so
     // the executor never has to decide between them.
     s.add_systems(internal_force_systems().in_set(M::InternalForce));
-    s.add_systems(assemble_force_density.in_set(M::Assemble));
+    // Scalar force states first, then the correspondence force states, which add to them.
+    s.add_systems(
+        (assemble_force_density, assemble_correspondence_force)
+            .chain()
+            .in_set(M::Assemble),
+    );
     s.add_systems(compute_contact_force.in_set(M::Contact));
     s
 }
@@ -233,6 +244,7 @@ pub fn verlet_step_schedule() -> Schedule {
 
 /// Adds every schedule to the world.
 pub fn add_schedules(world: &mut World) {
+    world.init_resource::<CorrespondenceState>();
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());
     world.add_schedule(verlet_step_schedule());

@@ -4,7 +4,8 @@
 //! g(X, t_prev) is replaced by the current u_k, so a constant value is enforced and drift during
 //! holds is corrected. Nothing happens when t = t_prev, so the value at the initial time is not
 //! imposed: a time-varying g with g(X, t₀) ≠ 0 makes u follow g(t) − g(t₀), as in Peridigm.
-//! Verlet imposes the increment through the velocity v_k = Δu_k/(t − t_prev) (spec §6.2 step 4).
+//! Verlet imposes the increment through the velocity v_k = Δu_k · (1/(t − t_prev)) (spec §6.2
+//! step 4; the reciprocal is how Peridigm rounds it).
 use bevy_ecs::prelude::*;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
@@ -31,7 +32,9 @@ pub fn apply_prescribed_displacement_velocity(
     if time.t == time.t_prev {
         return;
     }
-    let span = time.t - time.t_prev;
+    // Peridigm multiplies by the reciprocal of the interval (checked bit for bit against the
+    // DeformationGradient golds, where Δu/Δt differs from Δu·(1/Δt) in the last place).
+    let inverse_span = 1.0 / (time.t - time.t_prev);
     let bad = &mut status.bad_condition;
     for bc in bcs.of_kind(BcKind::PrescribedDisplacement) {
         let c = bc.coordinate;
@@ -42,7 +45,7 @@ pub fn apply_prescribed_displacement_velocity(
             check_value(bad, bc, i, time.t_prev, prev);
             check_value(bad, bc, i, time.t, now);
             let du = increment(now, prev, kin.displacement[i][c]);
-            kin.velocity[i][c] = du / span;
+            kin.velocity[i][c] = du * inverse_span;
         }
     }
 }

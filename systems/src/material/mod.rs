@@ -19,10 +19,14 @@ use components::bonds::{BondFamily, BondForces, NO_REVERSE};
 use components::point::{Kinematics, PointData};
 
 pub mod constants;
+pub mod correspondence;
 pub mod elastic;
 pub mod elastic_bond_based;
+pub mod elastic_correspondence;
 pub mod elastic_plastic;
+pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
+pub mod isotropic_hardening_correspondence;
 pub mod pals;
 pub mod state;
 pub mod viscoelastic;
@@ -65,6 +69,9 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Elastic Plastic Hardening",
     "Viscoelastic",
     "Pals",
+    "Elastic Correspondence",
+    "Elastic Plastic Correspondence",
+    "Isotropic Hardening Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
@@ -82,6 +89,10 @@ pub enum MaterialModel {
     Viscoelastic(viscoelastic::ViscoelasticParams),
     /// `Pals`: position-aware linear solid (spec §3.9).
     Pals(pals::PalsParams),
+    /// `Elastic Correspondence`, `Elastic Plastic Correspondence` and `Isotropic Hardening
+    /// Correspondence`: the shared correspondence kinematics with the model's stress update
+    /// (spec §3.6–3.8).
+    Correspondence(correspondence::CorrespondenceParams),
 }
 
 impl MaterialModel {
@@ -94,6 +105,7 @@ impl MaterialModel {
             MaterialModel::ElasticPlasticHardening(p) => p.bulk_modulus,
             MaterialModel::Viscoelastic(p) => p.bulk_modulus,
             MaterialModel::Pals(p) => p.bulk_modulus,
+            MaterialModel::Correspondence(p) => p.bulk_modulus,
         }
     }
 

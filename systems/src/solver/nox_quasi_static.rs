@@ -443,6 +443,10 @@ pub fn run<E>(
         world
             .resource_mut::<crate::material::state::MaterialState>()
             .accept_step();
+        // Output came before acceptance here, as in Peridigm: swap (see swap_step).
+        world
+            .resource_mut::<crate::material::correspondence::CorrespondenceState>()
+            .swap_step();
     }
     Ok(params.times.len().saturating_sub(1) as u64)
 }

@@ -413,6 +413,10 @@ pub fn run<E>(
                 world
                     .resource_mut::<crate::material::state::MaterialState>()
                     .accept_step();
+                // Output came before acceptance here, as in Peridigm: swap (see swap_step).
+                world
+                    .resource_mut::<crate::material::correspondence::CorrespondenceState>()
+                    .swap_step();
                 times.pop_front();
                 t_prev = t;
                 step = number;

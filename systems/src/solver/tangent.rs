@@ -403,6 +403,16 @@ pub fn assemble_finite_difference(
                 let t = &world.resource::<BondForces>().t;
                 let y = &world.resource::<Kinematics>().current;
                 bond_vectors(bonds, t, y, g);
+                // Correspondence bonds carry a vector force state (not along M): add it.
+                crate::material::correspondence::add_bond_force_vectors(
+                    world.resource::<PointData>(),
+                    bonds,
+                    &world.resource::<BondInfluence>().0,
+                    world.resource::<BlockMaterials>(),
+                    world.resource::<crate::material::correspondence::CorrespondenceState>(),
+                    y,
+                    g,
+                );
             }
             {
                 let mut kin = world.resource_mut::<Kinematics>();

@@ -77,12 +77,14 @@ pub fn check_finite(time: Res<SimTime>, kin: Res<Kinematics>, mut status: ResMut
     }
 }
 
-/// Accepts the step: state N ← NP1 for bond damage and every material state field
-/// (spec §7.2).
+/// Accepts the step: state N ← NP1 for bond damage, every material state field and the
+/// correspondence state (spec §7.2).
 pub fn accept_step(
     mut damage: ResMut<BondDamage>,
     mut state: ResMut<crate::material::state::MaterialState>,
+    mut correspondence: ResMut<crate::material::correspondence::CorrespondenceState>,
 ) {
     damage.accept_step();
     state.accept_step();
+    correspondence.accept_step();
 }
