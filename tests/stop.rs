@@ -246,6 +246,42 @@ fn a_stop_requested_before_the_run_ends_it_after_the_first_step() {
     assert!(dir.path().join("restart-000001/state.bin").is_file());
 }
 
+#[test]
+fn the_implicit_solvers_stop_after_the_load_step_a_signal_arrives_in() {
+    // QuasiStatic, NOXQuasiStatic and Implicit look at the request after every converged step:
+    // the run ends after the first one with its frame (the frequency would skip it).
+    let solvers = [
+        "    QuasiStatic:\n      Number of Load Steps: 10\n      Absolute Tolerance: 1.0e-2\n",
+        "    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: 10\n      Max Solver Iterations: 20\n      Relative Tolerance: 1.0e-6\n      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Preconditioner: \"None\"\n      Line Search:\n        Method: \"Polynomial\"\n",
+        "    Implicit:\n      Fixed dt: 1.0e-4\n      Beta: 0.25\n      Gamma: 0.5\n      Absolute Tolerance: 1.0e-2\n",
+    ];
+    for solver in solvers {
+        let text = deck(0.0, 1.0e-3, false)
+            .replace(&format!("    Verlet:\n      Fixed dt: {DT:?}\n"), solver);
+        assert!(text.contains(solver.lines().next().unwrap()), "{text}");
+        let dir = tempfile::tempdir().unwrap();
+        let mut sim = prepare(dir.path(), &text);
+        let stop = StopRequest::new();
+        sim.set_stop_request(stop.clone());
+        stop.request(SIGINT);
+        let err = sim.run(&mut |_| {}).unwrap_err();
+        assert_eq!(err.exit_code(), 130, "{solver}: {err}");
+        assert!(
+            matches!(
+                err,
+                peridigm::Error::Stopped {
+                    step: 1,
+                    steps: 10,
+                    ..
+                }
+            ),
+            "{solver}: {err}"
+        );
+        let file = read_exodus(&dir.path().join("stop.e")).unwrap();
+        assert_eq!(file.times, vec![0.0, 1.0e-4], "{solver}");
+    }
+}
+
 /// A 4×2×2 bar (the `tests/cli.rs` deck) with `{bc}` as its conditions and `{verlet}` as its
 /// Verlet list.
 fn bar(bc: &str, verlet: &str, final_time: &str) -> String {

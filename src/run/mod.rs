@@ -582,7 +582,7 @@ impl Simulation {
     }
 
     /// Where a request to stop early comes from (the `peridigm` command connects SIGINT and
-    /// SIGTERM to it); a Verlet run looks at it after every step (see [`stop`]).
+    /// SIGTERM to it); every solver looks at it after every step or load step (see [`stop`]).
     pub fn set_stop_request(&mut self, stop: StopRequest) {
         self.stop = stop;
     }
@@ -870,14 +870,28 @@ impl Simulation {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<(), Error> {
         let total = self.plan.steps;
+        let stop = self.stop.clone();
         let mut warnings = Vec::new();
         let result = quasi_static::run(
             &mut self.world,
             params,
             &mut |world: &mut World, r: &quasi_static::StepReport| -> Result<(), Error> {
                 let frame = FrameData::new(world);
+                // A signal ends the run after this step, with its frame (see `stop`).
+                let signal = stop.requested();
                 for o in outputs.iter_mut() {
-                    o.write(&frame, r.time)?;
+                    if !o.write(&frame, r.time)? && signal.is_some() {
+                        o.write_now(&frame, r.time)?;
+                    }
+                }
+                if let Some(signal) = signal {
+                    return Err(Error::Stopped {
+                        signal,
+                        step: done + r.step,
+                        steps: total,
+                        time: r.time,
+                        restart: None,
+                    });
                 }
                 progress(Progress {
                     step: done + r.step,
@@ -935,14 +949,28 @@ impl Simulation {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<(), Error> {
         let total = self.plan.steps;
+        let stop = self.stop.clone();
         let mut warnings = Vec::new();
         let result = implicit_solver::run(
             &mut self.world,
             params,
             &mut |world: &mut World, r: &implicit_solver::StepReport| -> Result<(), Error> {
                 let frame = FrameData::new(world);
+                // A signal ends the run after this step, with its frame (see `stop`).
+                let signal = stop.requested();
                 for o in outputs.iter_mut() {
-                    o.write(&frame, r.time)?;
+                    if !o.write(&frame, r.time)? && signal.is_some() {
+                        o.write_now(&frame, r.time)?;
+                    }
+                }
+                if let Some(signal) = signal {
+                    return Err(Error::Stopped {
+                        signal,
+                        step: done + r.step,
+                        steps: total,
+                        time: r.time,
+                        restart: None,
+                    });
                 }
                 progress(Progress {
                     step: done + r.step,
@@ -1000,13 +1028,27 @@ impl Simulation {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<(), Error> {
         let total = self.plan.steps;
+        let stop = self.stop.clone();
         let result = nox_quasi_static::run(
             &mut self.world,
             params,
             &mut |world: &mut World, r: &nox_quasi_static::StepReport| -> Result<(), Error> {
                 let frame = FrameData::new(world);
+                // A signal ends the run after this step, with its frame (see `stop`).
+                let signal = stop.requested();
                 for o in outputs.iter_mut() {
-                    o.write(&frame, r.time)?;
+                    if !o.write(&frame, r.time)? && signal.is_some() {
+                        o.write_now(&frame, r.time)?;
+                    }
+                }
+                if let Some(signal) = signal {
+                    return Err(Error::Stopped {
+                        signal,
+                        step: done + r.step,
+                        steps: total,
+                        time: r.time,
+                        restart: None,
+                    });
                 }
                 progress(Progress {
                     step: done + r.step,
