@@ -464,6 +464,36 @@ fn solver_plans(
     Ok((specs, plan))
 }
 
+/// After a converged step of an implicit solver: its frame to every output that writes it,
+/// and the end of the run when a stop was requested (then the frame is written whatever the
+/// frequency; see `stop`).
+fn write_step(
+    world: &World,
+    outputs: &mut [ExodusOutput],
+    time: f64,
+    stop: &StopRequest,
+    step: u64,
+    total: u64,
+) -> Result<(), Error> {
+    let frame = FrameData::new(world);
+    let signal = stop.requested();
+    for o in outputs.iter_mut() {
+        if !o.write(&frame, time)? && signal.is_some() {
+            o.write_now(&frame, time)?;
+        }
+    }
+    match signal {
+        Some(signal) => Err(Error::Stopped {
+            signal,
+            step,
+            steps: total,
+            time,
+            restart: None,
+        }),
+        None => Ok(()),
+    }
+}
+
 impl Simulation {
     /// Reads and validates everything in the deck, and builds the world.
     ///
@@ -876,23 +906,7 @@ impl Simulation {
             &mut self.world,
             params,
             &mut |world: &mut World, r: &quasi_static::StepReport| -> Result<(), Error> {
-                let frame = FrameData::new(world);
-                // A signal ends the run after this step, with its frame (see `stop`).
-                let signal = stop.requested();
-                for o in outputs.iter_mut() {
-                    if !o.write(&frame, r.time)? && signal.is_some() {
-                        o.write_now(&frame, r.time)?;
-                    }
-                }
-                if let Some(signal) = signal {
-                    return Err(Error::Stopped {
-                        signal,
-                        step: done + r.step,
-                        steps: total,
-                        time: r.time,
-                        restart: None,
-                    });
-                }
+                write_step(world, outputs, r.time, &stop, done + r.step, total)?;
                 progress(Progress {
                     step: done + r.step,
                     steps: total,
@@ -955,23 +969,7 @@ impl Simulation {
             &mut self.world,
             params,
             &mut |world: &mut World, r: &implicit_solver::StepReport| -> Result<(), Error> {
-                let frame = FrameData::new(world);
-                // A signal ends the run after this step, with its frame (see `stop`).
-                let signal = stop.requested();
-                for o in outputs.iter_mut() {
-                    if !o.write(&frame, r.time)? && signal.is_some() {
-                        o.write_now(&frame, r.time)?;
-                    }
-                }
-                if let Some(signal) = signal {
-                    return Err(Error::Stopped {
-                        signal,
-                        step: done + r.step,
-                        steps: total,
-                        time: r.time,
-                        restart: None,
-                    });
-                }
+                write_step(world, outputs, r.time, &stop, done + r.step, total)?;
                 progress(Progress {
                     step: done + r.step,
                     steps: total,
@@ -1033,23 +1031,7 @@ impl Simulation {
             &mut self.world,
             params,
             &mut |world: &mut World, r: &nox_quasi_static::StepReport| -> Result<(), Error> {
-                let frame = FrameData::new(world);
-                // A signal ends the run after this step, with its frame (see `stop`).
-                let signal = stop.requested();
-                for o in outputs.iter_mut() {
-                    if !o.write(&frame, r.time)? && signal.is_some() {
-                        o.write_now(&frame, r.time)?;
-                    }
-                }
-                if let Some(signal) = signal {
-                    return Err(Error::Stopped {
-                        signal,
-                        step: done + r.step,
-                        steps: total,
-                        time: r.time,
-                        restart: None,
-                    });
-                }
+                write_step(world, outputs, r.time, &stop, done + r.step, total)?;
                 progress(Progress {
                     step: done + r.step,
                     steps: total,
