@@ -927,14 +927,25 @@ impl Simulation {
             (self.on_warning)(w);
         }
         self.report_warnings();
+        self.solver_outcome(spec, "QuasiStatic", result)
+    }
+
+    /// The end of an implicit or quasi-static solver's run as the run's result.
+    fn solver_outcome<T>(
+        &mut self,
+        spec: &SolverSpec,
+        kind: &str,
+        result: Result<T, systems::solver::SolveError<Error>>,
+    ) -> Result<(), Error> {
+        use systems::solver::SolveError;
         match result {
             Ok(_) => Ok(()),
-            Err(quasi_static::QuasiStaticError::Callback(e)) => Err(e),
-            Err(quasi_static::QuasiStaticError::NonFinite) => {
+            Err(SolveError::Callback(e)) => Err(e),
+            Err(SolveError::NonFinite) => {
                 self.check_status()?;
                 Err(self.non_finite_force())
             }
-            Err(quasi_static::QuasiStaticError::NotConverged {
+            Err(SolveError::NotConverged {
                 step,
                 time,
                 iteration,
@@ -942,7 +953,7 @@ impl Simulation {
                 tolerance,
                 detail,
             }) => Err(Error::NotConverged {
-                solver: format!("{} (QuasiStatic)", spec.name),
+                solver: format!("{} ({kind})", spec.name),
                 step,
                 time,
                 iterations: iteration,
@@ -990,30 +1001,7 @@ impl Simulation {
             (self.on_warning)(w);
         }
         self.report_warnings();
-        match result {
-            Ok(_) => Ok(()),
-            Err(implicit_solver::ImplicitError::Callback(e)) => Err(e),
-            Err(implicit_solver::ImplicitError::NonFinite) => {
-                self.check_status()?;
-                Err(self.non_finite_force())
-            }
-            Err(implicit_solver::ImplicitError::NotConverged {
-                step,
-                time,
-                iteration,
-                residual,
-                tolerance,
-                detail,
-            }) => Err(Error::NotConverged {
-                solver: format!("{} (Implicit)", spec.name),
-                step,
-                time,
-                iterations: iteration,
-                residual,
-                tolerance,
-                detail: detail.map(|d| format!(" ({d})")).unwrap_or_default(),
-            }),
-        }
+        self.solver_outcome(spec, "Implicit", result)
     }
 
     /// The load steps of one NOXQuasiStatic solver after its initial write.
@@ -1048,30 +1036,7 @@ impl Simulation {
             },
         );
         self.report_warnings();
-        match result {
-            Ok(_) => Ok(()),
-            Err(nox_quasi_static::NoxError::Callback(e)) => Err(e),
-            Err(nox_quasi_static::NoxError::NonFinite) => {
-                self.check_status()?;
-                Err(self.non_finite_force())
-            }
-            Err(nox_quasi_static::NoxError::NotConverged {
-                step,
-                time,
-                iteration,
-                residual,
-                tolerance,
-                detail,
-            }) => Err(Error::NotConverged {
-                solver: format!("{} (NOXQuasiStatic)", spec.name),
-                step,
-                time,
-                iterations: iteration,
-                residual,
-                tolerance,
-                detail: detail.map(|d| format!(" ({d})")).unwrap_or_default(),
-            }),
-        }
+        self.solver_outcome(spec, "NOXQuasiStatic", result)
     }
 
     /// The error for a force that is not finite after an implicit step.

@@ -34,13 +34,6 @@ pub struct RankDeficientNodes {
     pub points: Vec<u32>,
 }
 
-impl RankDeficientNodes {
-    /// Whether point `i` is disconnected.
-    pub fn contains(&self, i: usize) -> bool {
-        self.mask.get(i).copied().unwrap_or(false)
-    }
-}
-
 /// s_c of every point: its block's Interface Aware critical stretch, or 0.
 fn critical_stretch_of_block(model: &DamageModel) -> f64 {
     match model {

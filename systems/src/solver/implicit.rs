@@ -54,29 +54,8 @@ pub struct StepReport {
     pub residual: f64,
 }
 
-/// Why an implicit run stopped.
-#[derive(Debug)]
-pub enum ImplicitError<E> {
-    /// A step did not converge to within 100 × tolerance.
-    NotConverged {
-        /// Step number.
-        step: u64,
-        /// t_{n+1}.
-        time: f64,
-        /// Solves done.
-        iteration: u32,
-        /// Final ‖r‖₂.
-        residual: f64,
-        /// Tolerance.
-        tolerance: f64,
-        /// A failed linear solve, if that was the cause.
-        detail: Option<String>,
-    },
-    /// A force or condition became NaN or infinite.
-    NonFinite,
-    /// The per-step callback failed (output).
-    Callback(E),
-}
+/// Why an Implicit run stopped (`iteration` counts solves, `residual` is ‖r‖₂).
+pub type ImplicitError<E> = super::SolveError<E>;
 
 /// Runs the steps, calling `on_step` after each (before the state swap).
 ///

@@ -10,6 +10,30 @@ pub mod sparse;
 pub mod tangent;
 pub mod verlet;
 
+/// Why an implicit or quasi-static solver stopped; each solver's error is this type.
+#[derive(Debug)]
+pub enum SolveError<E> {
+    /// A step did not converge.
+    NotConverged {
+        /// Step number (1-based).
+        step: u64,
+        /// Time of the step.
+        time: f64,
+        /// Iterations done.
+        iteration: u32,
+        /// Final residual, in the solver's own measure.
+        residual: f64,
+        /// Tolerance.
+        tolerance: f64,
+        /// What else went wrong (a failed linear solve), if anything.
+        detail: Option<String>,
+    },
+    /// A force or condition became NaN or infinite (see `crate::status::RunStatus`).
+    NonFinite,
+    /// The per-step callback failed (output).
+    Callback(E),
+}
+
 /// The solver types Peridigm knows (spec §6.1), checked in this order.
 pub const PERIDIGM_SOLVERS: &[&str] = &[
     "Verlet",

@@ -104,29 +104,8 @@ pub struct StepReport {
     pub tolerance: f64,
 }
 
-/// Why a NOX solve stopped.
-#[derive(Debug)]
-pub enum NoxError<E> {
-    /// A load step did not converge (fatal in Peridigm too).
-    NotConverged {
-        /// Load step (1-based).
-        step: u64,
-        /// t_k.
-        time: f64,
-        /// Iterations done.
-        iteration: u32,
-        /// ‖F‖₂.
-        residual: f64,
-        /// Tolerance.
-        tolerance: f64,
-        /// What else failed, if anything.
-        detail: Option<String>,
-    },
-    /// A force or condition became NaN or infinite.
-    NonFinite,
-    /// The per-step callback failed.
-    Callback(E),
-}
+/// Why a NOXQuasiStatic run stopped (`residual` is ‖F‖₂; fatal in Peridigm too).
+pub type NoxError<E> = super::SolveError<E>;
 
 /// A preconditioner built from the tangent K.
 enum Prec {

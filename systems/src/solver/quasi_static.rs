@@ -88,29 +88,8 @@ pub struct StepReport {
     pub evaluations: u32,
 }
 
-/// Why a quasi-static solve stopped.
-#[derive(Debug)]
-pub enum QuasiStaticError<E> {
-    /// A load step did not converge.
-    NotConverged {
-        /// Load step number (1-based).
-        step: u64,
-        /// t_k.
-        time: f64,
-        /// Iterations done.
-        iteration: u32,
-        /// Final measure.
-        residual: f64,
-        /// Tolerance.
-        tolerance: f64,
-        /// What else went wrong (a failed linear solve), if anything.
-        detail: Option<String>,
-    },
-    /// A force or condition became NaN or infinite (see [`RunStatus`]).
-    NonFinite,
-    /// The per-step callback failed (output).
-    Callback(E),
-}
+/// Why a quasi-static run stopped (`residual` is Peridigm's measure ‖R‖₂ + 20‖R‖∞).
+pub type QuasiStaticError<E> = super::SolveError<E>;
 
 /// Peridigm's convergence measure ‖R‖₂ + 20‖R‖∞.
 pub fn measure(r: &[f64]) -> f64 {
