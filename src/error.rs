@@ -61,6 +61,20 @@ pub enum Error {
     /// A plot cannot be made.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// Rerun logging could not start or failed (frames logged before stay recorded).
+    #[error("{0}")]
+    Rerun(String),
+    /// The run asks for something this binary was built without.
+    #[error(
+        "unsupported: {what} needs the `{feature}` cargo feature, which this build of peridigm \
+         does not have; rebuild with `cargo build --release --features {feature}`"
+    )]
+    NotBuilt {
+        /// What asked for it (a flag or deck key).
+        what: String,
+        /// The cargo feature.
+        feature: &'static str,
+    },
     /// Anything else with a message.
     #[error("{0}")]
     Other(String),
@@ -70,9 +84,10 @@ impl Error {
     /// Exit code: 3 for a keyword not implemented yet, 2 for bad input, 1 for a failed run.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Deck(DeckError::Unsupported { .. }) => 3,
+            Error::Deck(DeckError::Unsupported { .. }) | Error::NotBuilt { .. } => 3,
             Error::Deck(_) | Error::Compare(_) | Error::Other(_) | Error::BadCondition { .. } => 2,
             Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,
+            Error::Rerun(_) => 2,
             Error::NonFinite { .. } => 1,
         }
     }

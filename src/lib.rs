@@ -28,5 +28,13 @@ use std::path::Path;
 /// Any problem with the deck or the files it names.
 pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Error> {
     let deck = deck::load(deck_path)?;
-    run::Simulation::prepare(&deck, Path::new("."), out_dir)
+    let mut sim = run::Simulation::prepare(&deck, Path::new("."), out_dir)?;
+    // The deck text goes into rerun recordings as a document; `load` has read it already.
+    if let Ok(text) = std::fs::read_to_string(deck_path) {
+        let name = deck_path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        sim.set_deck_source(name, text);
+    }
+    Ok(sim)
 }

@@ -91,6 +91,14 @@ struct RunArgs {
     /// Number of worker threads (default: one per core). Results do not depend on it.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// Stream the run to a rerun viewer: spawns `rerun` (`pip install rerun-sdk==0.36.3`), or
+    /// connects to the one already running. Needs a build with `--features rerun`.
+    #[arg(long)]
+    rerun: bool,
+    /// Write a rerun recording (open it with `rerun FILE.rrd`). Needs a build with
+    /// `--features rerun`.
+    #[arg(long, value_name = "FILE.rrd")]
+    rerun_save: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -206,6 +214,10 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         ))
     })?;
     let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    sim.enable_rerun(peridigm::output::rerun::RerunSinks {
+        viewer: args.rerun,
+        recording: args.rerun_save,
+    })?;
     sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     for note in sim.notes() {
         eprintln!("note: {note}");

@@ -13,6 +13,7 @@ pub mod csv;
 pub mod exodus;
 pub mod fields;
 pub mod globals;
+pub mod rerun;
 
 pub use compute::ComputeClasses;
 pub use fields::Field;

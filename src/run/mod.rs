@@ -25,6 +25,7 @@ use crate::Error;
 use crate::deck::{DeckError, ParamList};
 use crate::output::exodus::{ExodusOutput, Start};
 use crate::output::fields::FrameData;
+use crate::output::rerun::{RerunLogger, RerunSettings, RerunSinks, rerun_settings};
 use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
@@ -47,6 +48,7 @@ const TOP_KEYS: &[&str] = &[
     "Restart",
     "Solver",
     "Output",
+    "Rerun",
 ];
 
 /// The settings of the one solver this build runs.
@@ -128,6 +130,8 @@ pub struct Simulation {
     resume: Option<RestartState>,
     notes: Vec<String>,
     on_warning: Box<dyn FnMut(&str)>,
+    rerun: RerunSettings,
+    deck_source: Option<(String, String)>,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -276,6 +280,20 @@ impl Simulation {
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
         let outputs = output_settings(deck, out_dir, &computes)?;
+        let rerun = rerun_settings(deck, out_dir, &computes, &model.points, plan.steps)?;
+        if !cfg!(feature = "rerun")
+            && let Some(list) = deck.sublist("Rerun")?
+            && let Some(key) = ["Viewer", "Recording File"]
+                .into_iter()
+                .find(|k| list.contains(k) && list.bool(k).ok() != Some(Some(false)))
+        {
+            return Err(DeckError::unsupported(
+                list.span_of(key),
+                &format!("Rerun: {key}"),
+                "this build of peridigm has no rerun support; rebuild with `cargo build --release --features rerun`",
+            )
+            .into());
+        }
         let mut timeline = Timeline {
             origin: plan.initial_time,
             offset: 0,
@@ -345,6 +363,8 @@ impl Simulation {
             resume,
             notes,
             on_warning: Box::new(|_| {}),
+            rerun,
+            deck_source: None,
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -367,6 +387,39 @@ impl Simulation {
         for w in &warnings {
             (self.on_warning)(w);
         }
+    }
+
+    /// Adds rerun sinks to those of the deck's `Rerun` section (the `--rerun` and
+    /// `--rerun-save` flags).
+    ///
+    /// # Errors
+    /// This build has no `rerun` feature.
+    pub fn enable_rerun(&mut self, sinks: RerunSinks) -> Result<(), Error> {
+        if sinks.any() && !cfg!(feature = "rerun") {
+            return Err(Error::NotBuilt {
+                what: if sinks.viewer {
+                    "--rerun".into()
+                } else {
+                    "--rerun-save".into()
+                },
+                feature: "rerun",
+            });
+        }
+        self.rerun.sinks.viewer |= sinks.viewer;
+        if sinks.recording.is_some() {
+            self.rerun.sinks.recording = sinks.recording;
+        }
+        Ok(())
+    }
+
+    /// The rerun settings (deck section and flags).
+    pub fn rerun(&self) -> &RerunSettings {
+        &self.rerun
+    }
+
+    /// The deck's file name and text, logged to rerun as a document.
+    pub fn set_deck_source(&mut self, name: String, text: String) {
+        self.deck_source = Some((name, text));
     }
 
     /// The solver settings.
@@ -430,12 +483,30 @@ impl Simulation {
             None => None,
         };
         let mut periodic: Option<PathBuf> = None;
+        let last_step = timeline.offset + plan.steps;
+        let mut rerun;
         {
             let frame = FrameData::new(&self.world);
             for (o, first) in outputs.iter_mut().zip(&initial) {
                 if *first {
                     o.write(&frame, timeline.time(0, plan.dt))?;
                 }
+            }
+            rerun = RerunLogger::start(
+                &self.rerun,
+                &frame,
+                &self.computes,
+                &self.node_sets,
+                self.deck_source.clone(),
+            )?;
+            if let Some(r) = &mut rerun {
+                r.frame(
+                    &frame,
+                    &self.computes,
+                    timeline.offset,
+                    timeline.time(0, plan.dt),
+                    last_step,
+                )?;
             }
         }
         for n in 0..plan.steps {
@@ -453,11 +524,23 @@ impl Simulation {
                 for o in outputs {
                     o.finish()?;
                 }
+                if let Some(r) = rerun {
+                    r.finish()?;
+                }
                 return Err(e);
             }
             let frame = FrameData::new(&self.world);
             for o in &mut outputs {
                 o.write(&frame, t)?;
+            }
+            if let Some(r) = &mut rerun {
+                r.frame(
+                    &frame,
+                    &self.computes,
+                    timeline.offset + n + 1,
+                    t,
+                    last_step,
+                )?;
             }
             if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
                 && let Some(f) = r.settings.frequency
@@ -493,6 +576,16 @@ impl Simulation {
         }
         for o in outputs {
             o.finish()?;
+        }
+        let mut written = written;
+        if let Some(r) = rerun {
+            r.finish()?;
+            if let Some(p) = &self.rerun.sinks.recording {
+                written.push((
+                    p.clone(),
+                    rerun_frames(&self.rerun, timeline.offset, last_step),
+                ));
+            }
         }
         Ok(RunSummary {
             points: self.world.resource::<components::point::PointData>().len(),
@@ -593,6 +686,11 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// Frames a rerun recording of steps `first..=last` holds.
+fn rerun_frames(settings: &RerunSettings, first: u64, last: u64) -> usize {
+    (first..=last).filter(|&k| settings.logs(k, last)).count()
 }
 
 /// Spawns the point entities, inserts the resources, applies the initial conditions and runs
