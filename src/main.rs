@@ -129,6 +129,12 @@ struct RunArgs {
     /// connects to the one already running. Needs a build with `--features rerun`.
     #[arg(long)]
     rerun: bool,
+    /// Evaluate forces in Peridigm's own order (stored force states, the reverse bond's state
+    /// gathered, Peridigm's serial summation order), which reproduces its rounding bit for bit.
+    /// By default explicit `Elastic Bond Based` / `Elastic` runs with `Critical Stretch` or no
+    /// damage compute each pair force from one end, 2–3× faster, agreeing to rounding.
+    #[arg(long)]
+    peridigm_order: bool,
     /// Write a rerun recording (open it with `rerun FILE.rrd`). Needs a build with
     /// `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -318,6 +324,9 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         ))
     })?;
     let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    if args.peridigm_order {
+        sim.use_peridigm_order();
+    }
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,
         recording: args.rerun_save,
@@ -389,11 +398,16 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         files.push(format!("restart state {}", dir.display()));
     }
     println!(
-        "peridigm: {} points, {} bonds, {} steps in {:.3} s; wrote {}",
+        "peridigm: {} points, {} bonds, {} steps in {:.3} s ({}); wrote {}",
         summary.points,
         summary.bonds,
         summary.steps,
         summary.wall.as_secs_f64(),
+        if sim.uses_pair_forces() {
+            "pair-force evaluation"
+        } else {
+            "Peridigm's force order"
+        },
         if files.is_empty() {
             "no output".to_string()
         } else {

@@ -17,11 +17,12 @@ const DECK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/decks/determinism
 /// Its `Output Filename` plus `.e`.
 const OUTPUT: &str = "determinism.e";
 
-/// Runs the deck with `--threads n` into `dir` (also the working directory) and reads the
-/// result.
-fn run_with_threads(n: usize, dir: &Path) -> ExodusFile {
+/// Runs the deck with `--threads n` and `flags` into `dir` (also the working directory) and
+/// reads the result.
+fn run_with_threads(n: usize, flags: &[&str], dir: &Path) -> ExodusFile {
     let out = Command::new(BIN)
         .arg(DECK)
+        .args(flags)
         .arg("--threads")
         .arg(n.to_string())
         .arg("-o")
@@ -59,15 +60,26 @@ fn first_difference(
     None
 }
 
-/// (d) One thread and two threads give the same bits everywhere.
+/// (d) One thread and two threads give the same bits everywhere, on the pair-force path the
+/// deck takes by default (`systems::material::pair_force`).
 #[test]
 fn determinism_one_and_two_threads_give_identical_bits() {
+    one_and_two_threads_give_identical_bits(&[]);
+}
+
+/// (d) The same in Peridigm's force order.
+#[test]
+fn determinism_in_peridigm_order_one_and_two_threads_give_identical_bits() {
+    one_and_two_threads_give_identical_bits(&["--peridigm-order"]);
+}
+
+fn one_and_two_threads_give_identical_bits(flags: &[&str]) {
     let (dir1, dir2) = (
         tempfile::tempdir().expect("temporary directory"),
         tempfile::tempdir().expect("temporary directory"),
     );
-    let one = run_with_threads(1, dir1.path());
-    let two = run_with_threads(2, dir2.path());
+    let one = run_with_threads(1, flags, dir1.path());
+    let two = run_with_threads(2, flags, dir2.path());
 
     // Same frames, mesh and variables.
     assert_eq!(

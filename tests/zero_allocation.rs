@@ -112,15 +112,20 @@ fn deck(material: &str) -> String {
     )
 }
 
-/// Runs `material`'s deck to `final_time` and returns (allocations during the steps after the
-/// warm-up, steps counted, bonds broken at the end).
-fn run(material: &str, final_time: &str) -> (usize, u64, usize) {
+/// Runs `material`'s deck to `final_time`, in Peridigm's force order if `peridigm_order` (else
+/// on the pair-force path, which these decks take by default), and returns (allocations during
+/// the steps after the warm-up, steps counted, bonds broken at the end).
+fn run(material: &str, final_time: &str, peridigm_order: bool) -> (usize, u64, usize) {
     let text = deck(material).replace("FINAL_TIME", final_time);
     let deck = peridigm::deck::parse_yaml(&text, std::path::Path::new("zero_allocation.yaml"))
         .expect("the deck parses");
     let dir = tempfile::tempdir().expect("temporary directory");
     let mut sim =
         peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path()).expect("the deck builds");
+    if peridigm_order {
+        sim.use_peridigm_order();
+    }
+    assert_eq!(sim.uses_pair_forces(), !peridigm_order);
     let steps = sim.plan().steps;
     ALLOCATIONS.store(0, Ordering::SeqCst);
     let mut counted = 0;
@@ -158,18 +163,21 @@ fn check(name: &str, material: &str) {
         .use_current_thread()
         .build()
         .expect("a thread pool");
-    let (_, _, broken_in_warm_up) = run(material, "5.5e-4");
-    let (allocations, steps, broken) = run(material, "4.05e-3");
-    assert_eq!(steps, 40 - WARM_UP, "{name}: counted steps");
-    assert!(
-        broken > broken_in_warm_up,
-        "{name}: the counted steps must break bonds ({broken_in_warm_up} broken after the \
-         warm-up, {broken} at the end)"
-    );
-    assert_eq!(
-        allocations, 0,
-        "{name}: {allocations} heap allocations in {steps} Verlet steps after the warm-up"
-    );
+    for peridigm_order in [false, true] {
+        let name = format!("{name}, Peridigm's order {peridigm_order}");
+        let (_, _, broken_in_warm_up) = run(material, "5.5e-4", peridigm_order);
+        let (allocations, steps, broken) = run(material, "4.05e-3", peridigm_order);
+        assert_eq!(steps, 40 - WARM_UP, "{name}: counted steps");
+        assert!(
+            broken > broken_in_warm_up,
+            "{name}: the counted steps must break bonds ({broken_in_warm_up} broken after the \
+             warm-up, {broken} at the end)"
+        );
+        assert_eq!(
+            allocations, 0,
+            "{name}: {allocations} heap allocations in {steps} Verlet steps after the warm-up"
+        );
+    }
 }
 
 /// `Elastic` (LPS) with Critical Stretch: no allocation per step.

@@ -16,6 +16,7 @@ use systems::bc::body_force::set_body_force;
 use systems::bc::initial_conditions::apply_initial_conditions;
 use systems::damage::PointDamage;
 use systems::material::elastic::LpsState;
+use systems::material::pair_force::{PairForceEvaluation, PairForcePlan};
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
 use systems::solver::NonlinearSolverIterations;
 use systems::solver::PERIDIGM_SOLVERS;
@@ -601,6 +602,15 @@ impl Simulation {
                 })
             }
         };
+        // Explicit runs of the models the pair-force path covers take it (see
+        // `systems::material::pair_force`); `use_peridigm_order` turns it off.
+        if solvers
+            .iter()
+            .all(|s| matches!(s.kind, SolverKind::Verlet { .. }))
+            && let Ok(plan) = PairForcePlan::of(&world)
+        {
+            world.insert_resource(PairForceEvaluation(Some(plan)));
+        }
         let sim = Simulation {
             world,
             plan,
@@ -620,6 +630,20 @@ impl Simulation {
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
         Ok(sim)
+    }
+
+    /// Evaluates forces in Peridigm's order (stored force states, reverse-bond gather, serial
+    /// summation order) even where the pair-force path applies: results then reproduce
+    /// Peridigm's rounding, at 2–3× the cost of an explicit step (`docs/PERFORMANCE.md`).
+    pub fn use_peridigm_order(&mut self) {
+        self.world.remove_resource::<PairForceEvaluation>();
+    }
+
+    /// Whether force evaluations take the pair-force path.
+    pub fn uses_pair_forces(&self) -> bool {
+        self.world
+            .get_resource::<PairForceEvaluation>()
+            .is_some_and(|p| p.0.is_some())
     }
 
     /// Notes for the user: a resumed restart state, or saved states that were not used.

@@ -105,6 +105,22 @@ pub fn for_each_point_and_families_mut<P: Send, A: Send, B: Send, F>(
     recurse(offsets, 0, point, a, b, offsets[0], &f);
 }
 
+/// Calls `f(i, &mut point[i], family(i))` for every point `i`, in parallel: a kernel that
+/// writes a per-point value and one per-bond array in one pass (the pair-force path: f_i and
+/// the bonds' damage). [`for_each_point_and_families_mut`] with a second array of `()`, which
+/// occupies no memory.
+pub fn for_each_point_and_family_mut<P: Send, A: Send, F>(
+    offsets: &[usize],
+    point: &mut [P],
+    a: &mut [A],
+    f: F,
+) where
+    F: Fn(usize, &mut P, &mut [A]) + Sync,
+{
+    let mut nothing = vec![(); a.len()];
+    for_each_point_and_families_mut(offsets, point, a, &mut nothing, |i, p, a, _| f(i, p, a));
+}
+
 /// `dst ← src` in parallel chunks: a plain copy, so nothing depends on the split. The per-bond
 /// damage copies of every step are 8 bytes a bond each, and done serially they were a tenth of
 /// a two-thread PMB step.

@@ -40,6 +40,7 @@ use crate::material::elastic_plastic_hardening::{
 use crate::material::linear_lps_partial_volume::{
     compute_force_linear_lps_partial_volume, initialize_linear_lps_partial_volume,
 };
+use crate::material::pair_force::{evaluate_pair_forces, pair_forces_on, peridigm_order};
 use crate::material::pals::{compute_force_pals, initialize_pals};
 use crate::material::partial_volume::{PartialVolumeForces, assemble_partial_volume_force};
 use crate::material::reserve_assembly_scratch;
@@ -78,6 +79,9 @@ pub enum ModelEvaluationSystems {
     InternalForce,
     /// Per-point gather of the bond force states into force densities.
     Assemble,
+    /// The pair-force path (`material::pair_force`): damage, force densities and point damage
+    /// in place of `Damage`, `InternalForce` and `Assemble`, which it skips.
+    PairForce,
     /// Contact forces, added to the force density.
     Contact,
 }
@@ -182,10 +186,17 @@ pub fn model_evaluation_schedule() -> Schedule {
             M::Synchronize,
             M::InternalForce,
             M::Assemble,
+            M::PairForce,
             M::Contact,
         )
             .chain(),
     );
+    s.configure_sets((
+        M::Damage.run_if(peridigm_order),
+        M::InternalForce.run_if(peridigm_order),
+        M::Assemble.run_if(peridigm_order),
+        M::PairForce.run_if(pair_forces_on),
+    ));
     // Each model breaks bonds of its own blocks' points; rank deficiency is judged once every
     // model has broken what it breaks, and point damage last.
     s.add_systems(
@@ -213,6 +224,11 @@ pub fn model_evaluation_schedule() -> Schedule {
         )
             .chain()
             .in_set(M::Assemble),
+    );
+    s.add_systems(
+        (evaluate_pair_forces, point_damage)
+            .chain()
+            .in_set(M::PairForce),
     );
     s.add_systems(compute_contact_force.in_set(M::Contact));
     s

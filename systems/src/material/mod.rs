@@ -29,6 +29,7 @@ pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
 pub mod isotropic_hardening_correspondence;
 pub mod linear_lps_partial_volume;
+pub mod pair_force;
 pub mod pals;
 pub mod partial_volume;
 pub mod state;

@@ -1,0 +1,150 @@
+//! `Elastic Bond Based` on the pair-force path: one pass over each family.
+//!
+//! Per bond i → j: y_j gathered once, s = (|η| − ζ)/ζ (the expression of
+//! `damage::critical_stretch` and `material::elastic_bond_based`, so the same bonds break in the
+//! same step as in Peridigm's order), d^NP1 = 1 if s > s_c else d^N, and the pair force
+//! (t_ij + t_ji) M_ij V_j with t_ij = ½(1−d)c_i s and t_ji = ½(1−d)c_j s (spec §3.2), added as
+//! ½(1−d)(c_i + c_j)s. Bonds without force (broken) add nothing, as in the assembly.
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily};
+
+use crate::par;
+
+/// f_i of point i; `damage_of(k, s)` gives (and records) the NP1 damage of the family's k-th
+/// bond from its stretch.
+#[inline(always)]
+fn point_force(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    micromodulus: &[f64],
+    i: usize,
+    mut damage_of: impl FnMut(usize, f64) -> f64,
+) -> DVec3 {
+    let (yi, ci) = (y[i], micromodulus[i]);
+    let family = bonds.range(i);
+    let bond_data = bonds.neighbors[family.clone()]
+        .iter()
+        .zip(&bonds.length[family]);
+    let mut sum = DVec3::ZERO;
+    for (k, (&j, &zeta)) in bond_data.enumerate() {
+        let j = j as usize;
+        let eta = y[j] - yi;
+        let l = eta.length();
+        let s = (l - zeta) / zeta;
+        let d = damage_of(k, s);
+        let t = 0.5 * (1.0 - d) * (ci + micromodulus[j]) * s;
+        if t != 0.0 {
+            sum += (t * (eta / l)) * volume[j];
+        }
+    }
+    sum
+}
+
+/// Bond damage (with `critical_stretch`) and the force density of every point.
+pub fn evaluate(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    micromodulus: &[f64],
+    critical_stretch: Option<f64>,
+    damage: &mut BondDamage,
+    f: &mut [DVec3],
+) {
+    match critical_stretch {
+        None => {
+            let d = &damage.np1;
+            par::fill_per_point(f, |i| {
+                let d_i = &d[bonds.range(i)];
+                point_force(bonds, y, volume, micromodulus, i, |k, _| d_i[k])
+            });
+        }
+        Some(s_c) => {
+            let (d_n, d_np1) = (&damage.n, &mut damage.np1);
+            par::for_each_point_and_family_mut(&bonds.offsets, f, d_np1, |i, f_i, d_i| {
+                let before = &d_n[bonds.range(i)];
+                *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
+                    let d = if s > s_c { 1.0 } else { before[k] };
+                    d_i[k] = d;
+                    d
+                });
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::damage::critical_stretch::{CriticalStretchParams, break_bonds};
+    use crate::material::elastic_bond_based::{ElasticBondBasedParams, bond_force_states};
+    use crate::material::force_density;
+    use crate::material::pair_force::test_lattice::{lattice, perturbed};
+
+    /// On a perturbed lattice where some bonds break, the pair-force path gives Peridigm's
+    /// order's force densities to rounding and exactly its broken bonds, on any thread count.
+    #[test]
+    fn matches_peridigm_order_to_rounding_and_breaks_the_same_bonds() {
+        let (x, bonds, volume, horizon) = lattice(7, 2.015);
+        let y = perturbed(&x, 0.02);
+        let p = ElasticBondBasedParams {
+            bulk_modulus: 1.0e3,
+            thickness: None,
+        };
+        let s_c = 0.01;
+        let n_bonds = bonds.n_bonds();
+        // Some bonds broken before: both copies, as a symmetric damage state has them.
+        let mut before = vec![0.0; n_bonds];
+        for b in (0..n_bonds).step_by(11) {
+            before[b] = 1.0;
+            before[bonds.reverse[b] as usize] = 1.0;
+        }
+        // Peridigm's order.
+        let mut d_ref = before.clone();
+        let cs = CriticalStretchParams {
+            critical_stretch: s_c,
+            thermal_expansion: 0.0,
+        };
+        break_bonds(&bonds, &y, |_| Some(cs), &mut d_ref);
+        let mut t = vec![0.0; n_bonds];
+        bond_force_states(&bonds, &horizon, &y, &d_ref, |_| Some(p), &mut t);
+        let mut f_ref = vec![DVec3::ZERO; x.len()];
+        force_density(&bonds, &t, &y, &volume, &mut f_ref);
+        // Pair forces, on 1 and 3 threads.
+        let c: Vec<f64> = horizon.iter().map(|&h| p.micromodulus(h)).collect();
+        let run = |threads: usize| {
+            let mut damage = BondDamage {
+                n: before.clone(),
+                np1: vec![f64::NAN; n_bonds],
+            };
+            let mut f = vec![DVec3::ZERO; x.len()];
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f));
+            (f, damage.np1)
+        };
+        let (f1, d1) = run(1);
+        let (f3, d3) = run(3);
+        let newly_broken = d_ref.iter().zip(&before).filter(|(a, b)| a != b).count();
+        assert!(newly_broken > 50, "{newly_broken} bonds break");
+        assert_eq!(d1, d_ref, "the same bonds break");
+        let scale = f_ref.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let diff = f1
+            .iter()
+            .zip(&f_ref)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f64::max);
+        assert!(diff <= 1e-13 * scale, "max |Δf| = {diff:e} of {scale:e}");
+        assert!(f1 == f3 && d1 == d3, "independent of the thread count");
+        // Without a damage model the bonds keep their damage and the force is the same law.
+        let mut damage = BondDamage {
+            n: d_ref.clone(),
+            np1: d_ref.clone(),
+        };
+        let mut f = vec![DVec3::ZERO; x.len()];
+        evaluate(&bonds, &y, &volume, &c, None, &mut damage, &mut f);
+        assert_eq!(f, f1);
+    }
+}

@@ -1,0 +1,252 @@
+//! `Elastic` (LPS) on the pair-force path: two passes over each family.
+//!
+//! θ_i needs every bond of i before any force, so pass 1 tests the critical stretch and sums
+//! θ_i = 3/m_i Σ (1−d) ω ζ e V_j in family order (the expression and order of
+//! `material::elastic::dilatation`, so θ is bit-identical to Peridigm's order); then every point
+//! forms α_i = 15G/m_i and c_i = θ_i(3K/m_i − α_i/3) once; pass 2 adds the pair force
+//! (t_ij + t_ji) M_ij V_j with t_ij = (1−d)(ω c_i ζ + (1−d) ω α_i e) (spec §3.1) and t_ji the
+//! same with α_j, c_j gathered from the neighbour (LAMMPS gathers θ_j and m_j and divides per
+//! bond instead).
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily};
+
+use crate::par;
+
+/// What both passes read.
+pub struct LpsInput<'a> {
+    /// The families.
+    pub bonds: &'a BondFamily,
+    /// ω per bond (equal at both copies of a bond).
+    pub omega: &'a [f64],
+    /// Current positions.
+    pub y: &'a [DVec3],
+    /// Point volumes.
+    pub volume: &'a [f64],
+    /// Weighted volumes m_i.
+    pub m: &'a [f64],
+    /// K.
+    pub bulk_modulus: f64,
+    /// G.
+    pub shear_modulus: f64,
+    /// s_c, `None` without damage.
+    pub critical_stretch: Option<f64>,
+}
+
+/// θ_i; `damage_of(k, e)` gives (and records) the NP1 damage of the family's k-th bond from
+/// its extension e = |η| − ζ.
+#[inline(always)]
+fn dilatation(
+    input: &LpsInput,
+    i: usize,
+    mut damage_of: impl FnMut(usize, f64, f64) -> f64,
+) -> f64 {
+    if input.m[i] == 0.0 {
+        return 0.0;
+    }
+    let LpsInput {
+        bonds,
+        omega,
+        y,
+        volume,
+        ..
+    } = *input;
+    let yi = y[i];
+    let family = bonds.range(i);
+    let bond_data = bonds.neighbors[family.clone()]
+        .iter()
+        .zip(&bonds.length[family.clone()])
+        .zip(&omega[family]);
+    let mut sum = 0.0;
+    for (k, ((&j, &zeta), &w)) in bond_data.enumerate() {
+        let j = j as usize;
+        let e = (y[j] - yi).length() - zeta;
+        let d = damage_of(k, e, zeta);
+        sum += (1.0 - d) * w * zeta * e * volume[j];
+    }
+    3.0 * sum / input.m[i]
+}
+
+/// f_i from the pair force of every bond of i.
+#[inline(always)]
+fn point_force(input: &LpsInput, constants: &[[f64; 2]], d_i: &[f64], i: usize) -> DVec3 {
+    let LpsInput {
+        bonds,
+        omega,
+        y,
+        volume,
+        ..
+    } = *input;
+    let (yi, [alpha_i, c_i]) = (y[i], constants[i]);
+    let family = bonds.range(i);
+    let bond_data = bonds.neighbors[family.clone()]
+        .iter()
+        .zip(&bonds.length[family.clone()])
+        .zip(&omega[family])
+        .zip(d_i);
+    let mut sum = DVec3::ZERO;
+    for (((&j, &zeta), &w), &d) in bond_data {
+        let j = j as usize;
+        let eta = y[j] - yi;
+        let l = eta.length();
+        let [alpha_j, c_j] = constants[j];
+        let t =
+            (1.0 - d) * (w * (c_i + c_j) * zeta + (1.0 - d) * w * (alpha_i + alpha_j) * (l - zeta));
+        if t != 0.0 {
+            sum += (t * (eta / l)) * volume[j];
+        }
+    }
+    sum
+}
+
+/// Bond damage (with a critical stretch), θ, the per-point constants and the force density of
+/// every point.
+pub fn evaluate(
+    input: &LpsInput,
+    damage: &mut BondDamage,
+    theta: &mut [f64],
+    constants: &mut [[f64; 2]],
+    f: &mut [DVec3],
+) {
+    let bonds = input.bonds;
+    match input.critical_stretch {
+        None => {
+            let d = &damage.np1;
+            par::fill_per_point(theta, |i| {
+                let d_i = &d[bonds.range(i)];
+                dilatation(input, i, |k, _, _| d_i[k])
+            });
+        }
+        Some(s_c) => {
+            let (d_n, d_np1) = (&damage.n, &mut damage.np1);
+            par::for_each_point_and_family_mut(&bonds.offsets, theta, d_np1, |i, theta_i, d_i| {
+                let before = &d_n[bonds.range(i)];
+                *theta_i = dilatation(input, i, |k, e, zeta| {
+                    let d = if e / zeta > s_c { 1.0 } else { before[k] };
+                    d_i[k] = d;
+                    d
+                });
+            });
+        }
+    }
+    let (k, g) = (input.bulk_modulus, input.shear_modulus);
+    let theta = &*theta;
+    par::fill_per_point(constants, |i| {
+        let m = input.m[i];
+        if m == 0.0 {
+            // Peridigm gives such a point no force state; its bonds get only the far end's.
+            return [0.0; 2];
+        }
+        let alpha = 15.0 * g / m;
+        [alpha, theta[i] * (3.0 * k / m - alpha / 3.0)]
+    });
+    let (constants, d) = (&*constants, &damage.np1);
+    par::fill_per_point(f, |i| point_force(input, constants, &d[bonds.range(i)], i));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::damage::critical_stretch::{CriticalStretchParams, break_bonds};
+    use crate::material::elastic::{ElasticParams, bond_force_states, dilatation, weighted_volume};
+    use crate::material::force_density;
+    use crate::material::pair_force::test_lattice::{lattice, perturbed};
+
+    /// On a perturbed lattice where some bonds break, with ω = 1/ζ: θ bit-identical to
+    /// Peridigm's order, the same broken bonds, force densities equal to rounding, and the same
+    /// bits on 1 and 3 threads.
+    #[test]
+    fn matches_peridigm_order_to_rounding_and_breaks_the_same_bonds() {
+        let (x, bonds, volume, _) = lattice(7, 2.015);
+        let y = perturbed(&x, 0.02);
+        let p = ElasticParams {
+            bulk_modulus: 1.0e3,
+            shear_modulus: 6.0e2,
+            thermal_expansion: 0.0,
+        };
+        let s_c = 0.01;
+        let n_bonds = bonds.n_bonds();
+        let omega: Vec<f64> = bonds.length.iter().map(|z| 1.0 / z).collect();
+        let mut m = vec![0.0; x.len()];
+        weighted_volume(&bonds, &omega, &volume, |_| true, &mut m);
+        let mut before = vec![0.0; n_bonds];
+        for b in (0..n_bonds).step_by(13) {
+            before[b] = 1.0;
+            before[bonds.reverse[b] as usize] = 1.0;
+        }
+        // Peridigm's order.
+        let mut d_ref = before.clone();
+        let cs = CriticalStretchParams {
+            critical_stretch: s_c,
+            thermal_expansion: 0.0,
+        };
+        break_bonds(&bonds, &y, |_| Some(cs), &mut d_ref);
+        let mut theta_ref = vec![0.0; x.len()];
+        dilatation(
+            &bonds,
+            &omega,
+            &y,
+            &volume,
+            &d_ref,
+            &m,
+            |_| Some(0.0),
+            &mut theta_ref,
+        );
+        let mut t = vec![0.0; n_bonds];
+        let no_dt = vec![0.0; x.len()];
+        bond_force_states(
+            &bonds,
+            &omega,
+            &y,
+            &d_ref,
+            &m,
+            &theta_ref,
+            &no_dt,
+            |_| Some(p),
+            &mut t,
+        );
+        let mut f_ref = vec![DVec3::ZERO; x.len()];
+        force_density(&bonds, &t, &y, &volume, &mut f_ref);
+        let input = LpsInput {
+            bonds: &bonds,
+            omega: &omega,
+            y: &y,
+            volume: &volume,
+            m: &m,
+            bulk_modulus: p.bulk_modulus,
+            shear_modulus: p.shear_modulus,
+            critical_stretch: Some(s_c),
+        };
+        let run = |threads: usize| {
+            let mut damage = BondDamage {
+                n: before.clone(),
+                np1: vec![f64::NAN; n_bonds],
+            };
+            let mut theta = vec![f64::NAN; x.len()];
+            let mut constants = vec![[0.0; 2]; x.len()];
+            let mut f = vec![DVec3::ZERO; x.len()];
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| evaluate(&input, &mut damage, &mut theta, &mut constants, &mut f));
+            (f, damage.np1, theta)
+        };
+        let (f1, d1, theta1) = run(1);
+        let (f3, d3, theta3) = run(3);
+        let newly_broken = d_ref.iter().zip(&before).filter(|(a, b)| a != b).count();
+        assert!(newly_broken > 50, "{newly_broken} bonds break");
+        assert_eq!(d1, d_ref, "the same bonds break");
+        assert_eq!(theta1, theta_ref, "θ bit for bit");
+        let scale = f_ref.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let diff = f1
+            .iter()
+            .zip(&f_ref)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f64::max);
+        assert!(diff <= 1e-13 * scale, "max |Δf| = {diff:e} of {scale:e}");
+        assert!(
+            f1 == f3 && d1 == d3 && theta1 == theta3,
+            "independent of the thread count"
+        );
+    }
+}

@@ -1,0 +1,281 @@
+//! Pair-force evaluation: `Elastic Bond Based` and `Elastic` computed pair by pair from one
+//! end, fused with `Critical Stretch`: the fast path of explicit runs (issue 11).
+//!
+//! Peridigm's order (the [`super::assemble_force_density`] path) stores a force state t_ij per
+//! directed bond and then gathers, per point, t_ij and the reverse copy's t_ji in its serial
+//! summation order. Here each point i instead computes the whole pair force of each of its
+//! bonds, (t_ij + t_ji) M_ij V_j, from its own bond and the neighbour's per-point constants
+//! (LAMMPS `PairPeriPMB::compute`, `PairPeriLPS::compute`), in the same pass that tests the
+//! critical stretch on the same stretch: one position gather per bond instead of three (PMB),
+//! no stored force state, no reverse gather. `docs/PERFORMANCE.md` ("Pair-force evaluation")
+//! has the measurements.
+//!
+//! **What it changes:** t_ij + t_ji is added before it is multiplied by M V_j, so every force
+//! density differs from Peridigm's in its last bits (≈ 1e-15 relative per evaluation); runs
+//! agree with the gold files within their tolerances, not byte for byte. Every f_i is still a
+//! sum in family order written by one thread, so results do not depend on the thread count.
+//! `peridigm --peridigm-order` (or [`PairForceEvaluation`] left out of the world) runs
+//! Peridigm's order instead.
+//!
+//! **When it applies** ([`PairForcePlan::of`]): the pair force from one end needs the other
+//! end's copy of the bond to be known without reading it, which holds when
+//! - every block is `Elastic Bond Based`, or every block is `Elastic` without thermal strain;
+//! - no block breaks bonds (no damage model, or `Initial Damage`), or every block has the same
+//!   `Critical Stretch` without
+//!   thermal strain (both copies of a bond then see the same stretch |η| − ζ and the same s_c,
+//!   so they break in the same step and d_ij = d_ji stays true);
+//! - every bond has its reverse copy (symmetric families, no partial volumes), with equal
+//!   damage and, for `Elastic`, equal ω at both copies;
+//! - every solver is `Verlet` (the implicit solvers' tangents read the stored force states).
+//!
+//! Otherwise the run takes Peridigm's order, as it does with `--peridigm-order`.
+use bevy_ecs::prelude::*;
+use components::bonds::{BondDamage, BondFamily, NO_REVERSE};
+use components::point::{Kinematics, PointData};
+
+use super::elastic::LpsState;
+use super::{BlockMaterials, MaterialModel};
+use crate::damage::{BlockDamageModels, DamageModel};
+use crate::influence::BondInfluence;
+
+pub mod bond_based;
+pub mod lps;
+
+/// The material law of a pair-force run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PairLaw {
+    /// `Elastic Bond Based`: the micromodulus c_i of every point (from its block and horizon).
+    BondBased {
+        /// c_i = 18K/(πδ_i⁴) (planar: 12K/(πhδ_i³)).
+        micromodulus: Vec<f64>,
+    },
+    /// `Elastic` (LPS) with one (K, G) for all points, and its per-point scratch.
+    Lps {
+        /// Bulk modulus K.
+        bulk_modulus: f64,
+        /// Shear modulus G.
+        shear_modulus: f64,
+        /// Per point [α_i, c_i] with α_i = 15G/m_i and c_i = θ_i(3K/m_i − α_i/3), refilled
+        /// every evaluation (kept between evaluations: no allocation per step).
+        constants: Vec<[f64; 2]>,
+    },
+}
+
+/// What a pair-force evaluation needs besides the world's resources.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairForcePlan {
+    /// The material law.
+    pub law: PairLaw,
+    /// The critical stretch s_c of every block, `None` without damage.
+    pub critical_stretch: Option<f64>,
+}
+
+/// The pair-force plan of a run, present (and `Some`) when the run takes this path.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct PairForceEvaluation(pub Option<PairForcePlan>);
+
+/// Run condition: whether this evaluation takes the pair-force path.
+pub fn pair_forces_on(plan: Option<Res<PairForceEvaluation>>) -> bool {
+    plan.is_some_and(|p| p.0.is_some())
+}
+
+/// Run condition: whether this evaluation takes Peridigm's order.
+pub fn peridigm_order(plan: Option<Res<PairForceEvaluation>>) -> bool {
+    !pair_forces_on(plan)
+}
+
+impl PairForcePlan {
+    /// The plan for the world's model, or why it takes Peridigm's order (see the module docs).
+    /// The caller checks the solvers.
+    ///
+    /// # Errors
+    /// The first condition that does not hold, in words.
+    pub fn of(world: &World) -> Result<PairForcePlan, &'static str> {
+        let points = world.resource::<PointData>();
+        let bonds = world.resource::<BondFamily>();
+        let mats = &world.resource::<BlockMaterials>().0;
+        let damage_models = &world.resource::<BlockDamageModels>().0;
+        let damage = world.resource::<BondDamage>();
+        if points.is_empty() || mats.is_empty() {
+            return Err("there are no points");
+        }
+        let law = match &mats[0] {
+            MaterialModel::ElasticBondBased(_) => {
+                let mut micromodulus = Vec::with_capacity(points.len());
+                for i in 0..points.len() {
+                    match &mats[points.block[i] as usize] {
+                        MaterialModel::ElasticBondBased(p) => {
+                            micromodulus.push(p.micromodulus(points.horizon[i]));
+                        }
+                        _ => return Err("the blocks have different material models"),
+                    }
+                }
+                PairLaw::BondBased { micromodulus }
+            }
+            MaterialModel::Elastic(p) => {
+                if mats.iter().any(|m| m != &mats[0]) {
+                    return Err("the Elastic blocks have different constants");
+                }
+                if p.thermal_expansion != 0.0 {
+                    return Err("the material has thermal strain");
+                }
+                let omega = &world.resource::<BondInfluence>().0;
+                if omega.len() != bonds.n_bonds()
+                    || (0..omega.len()).any(|b| {
+                        let r = bonds.reverse[b];
+                        r == NO_REVERSE || omega[b] != omega[r as usize]
+                    })
+                {
+                    return Err("the two copies of a bond have different influence weights");
+                }
+                PairLaw::Lps {
+                    bulk_modulus: p.bulk_modulus,
+                    shear_modulus: p.shear_modulus,
+                    constants: vec![[0.0; 2]; points.len()],
+                }
+            }
+            _ => return Err("the material is neither Elastic Bond Based nor Elastic"),
+        };
+        let critical_stretch = match damage_models.first() {
+            None | Some(DamageModel::None | DamageModel::InitialDamage) => None,
+            Some(DamageModel::CriticalStretch(p)) if p.thermal_expansion == 0.0 => {
+                Some(p.critical_stretch)
+            }
+            Some(_) => {
+                return Err("the damage model is not Critical Stretch without thermal strain");
+            }
+        };
+        let same_damage = |m: &DamageModel| match (m, critical_stretch) {
+            (DamageModel::None | DamageModel::InitialDamage, None) => true,
+            (DamageModel::CriticalStretch(p), Some(s)) => {
+                p.critical_stretch == s && p.thermal_expansion == 0.0
+            }
+            _ => false,
+        };
+        if !damage_models.iter().all(same_damage) {
+            return Err("the blocks have different damage models");
+        }
+        if bonds.partial.is_some() {
+            return Err("the bonds have partial volumes");
+        }
+        if !bonds.incoming_bonds.is_empty() {
+            return Err("the families are not symmetric");
+        }
+        let symmetric = |d: &[f64]| {
+            (0..bonds.n_bonds()).all(|b| {
+                let r = bonds.reverse[b];
+                r != NO_REVERSE && d[b] == d[r as usize]
+            })
+        };
+        if !symmetric(&damage.n) || !symmetric(&damage.np1) {
+            return Err("the two copies of a bond have different damage");
+        }
+        Ok(PairForcePlan {
+            law,
+            critical_stretch,
+        })
+    }
+}
+
+/// Model evaluation on the pair-force path: bond damage d^NP1 from d^N and the critical
+/// stretch, the force density of every point, and for `Elastic` the dilatation. Replaces the
+/// damage, internal-force and assembly phases of Peridigm's order (`schedule.rs`); point
+/// damage and contact follow as there.
+pub fn evaluate_pair_forces(
+    points: Res<PointData>,
+    bonds: Res<BondFamily>,
+    omega: Res<BondInfluence>,
+    mut plan: ResMut<PairForceEvaluation>,
+    mut damage: ResMut<BondDamage>,
+    mut lps: ResMut<LpsState>,
+    mut kin: ResMut<Kinematics>,
+) {
+    let Some(plan) = plan.0.as_mut() else { return };
+    let kin = &mut *kin;
+    let damage = &mut *damage;
+    let critical_stretch = plan.critical_stretch;
+    match &mut plan.law {
+        PairLaw::BondBased { micromodulus } => bond_based::evaluate(
+            &bonds,
+            &kin.current,
+            &points.volume,
+            micromodulus,
+            critical_stretch,
+            damage,
+            &mut kin.force_density,
+        ),
+        PairLaw::Lps {
+            bulk_modulus,
+            shear_modulus,
+            constants,
+        } => {
+            let lps = &mut *lps;
+            lps::evaluate(
+                &lps::LpsInput {
+                    bonds: &bonds,
+                    omega: &omega.0,
+                    y: &kin.current,
+                    volume: &points.volume,
+                    m: &lps.weighted_volume,
+                    bulk_modulus: *bulk_modulus,
+                    shear_modulus: *shear_modulus,
+                    critical_stretch,
+                },
+                damage,
+                &mut lps.dilatation,
+                constants,
+                &mut kin.force_density,
+            );
+        }
+    }
+}
+
+/// A small lattice for the tests of both laws.
+#[cfg(test)]
+mod test_lattice {
+    use components::DVec3;
+    use components::bonds::BondFamily;
+
+    /// An n³ lattice of unit spacing with unit volumes and horizon `horizon` (in cells), its
+    /// families (every other point within the horizon, found by brute force) and horizons.
+    pub fn lattice(n: usize, horizon: f64) -> (Vec<DVec3>, BondFamily, Vec<f64>, Vec<f64>) {
+        let mut x = Vec::with_capacity(n * n * n);
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    x.push(DVec3::new(i as f64, j as f64, k as f64));
+                }
+            }
+        }
+        let lists: Vec<Vec<u32>> = (0..x.len())
+            .map(|i| {
+                (0..x.len())
+                    .filter(|&j| j != i && x[i].distance(x[j]) <= horizon)
+                    .map(|j| j as u32)
+                    .collect()
+            })
+            .collect();
+        let bonds = BondFamily::from_lists(&lists, &x);
+        let n_points = x.len();
+        (x, bonds, vec![1.0; n_points], vec![horizon; n_points])
+    }
+
+    /// `x` moved by a deterministic pseudo-random vector of up to ±`amplitude` per component.
+    pub fn perturbed(x: &[DVec3], amplitude: f64) -> Vec<DVec3> {
+        let noise = |k: u64| {
+            // splitmix64
+            let mut z = k.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE5_E9B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        x.iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let k = 3 * i as u64;
+                *p + amplitude * DVec3::new(noise(k), noise(k + 1), noise(k + 2))
+            })
+            .collect()
+    }
+}
