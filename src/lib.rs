@@ -13,6 +13,7 @@ pub mod error;
 pub mod exodus;
 pub mod fuzzing;
 pub mod output;
+pub mod parallel;
 pub mod plot;
 pub mod restart;
 pub mod run;
