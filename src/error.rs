@@ -178,6 +178,13 @@ pub enum Error {
     /// Anything else with a message.
     #[error("{0}")]
     Other(String),
+    /// A distributed run ended because of an error on another rank, which reports it
+    /// (`crate::run::distributed`); this rank exits with the same code and prints nothing.
+    #[error("the run stopped on another MPI rank (exit code {code})")]
+    OtherRank {
+        /// The exit code of the rank that reports the error.
+        code: u8,
+    },
 }
 
 impl Error {
@@ -193,6 +200,7 @@ impl Error {
             Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,
             Error::Rerun(_) => 2,
             Error::NonFinite { .. } | Error::NotConverged { .. } => 1,
+            Error::OtherRank { code } => *code,
         }
     }
 }

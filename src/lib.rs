@@ -41,3 +41,20 @@ pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Erro
     }
     Ok(sim)
 }
+
+/// [`prepare`] for one rank of a distributed run (`mpirun -np N peridigm DECK`, docs/MPI.md):
+/// every rank calls it with the run's communicator.
+///
+/// # Errors
+/// As [`prepare`]; a feature not distributed yet (exit code 3); an error on another rank
+/// ([`Error::OtherRank`]).
+pub fn prepare_distributed(
+    deck_path: &Path,
+    out_dir: &Path,
+    comm: std::rc::Rc<dyn parallel::comm::Communicator>,
+) -> Result<run::Simulation, Error> {
+    match deck::load(deck_path) {
+        Ok(deck) => run::Simulation::prepare_distributed(&deck, Path::new("."), out_dir, comm),
+        Err(e) => parallel::comm::agree(&*comm, Err(e.into())),
+    }
+}

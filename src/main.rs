@@ -137,6 +137,21 @@ struct RunArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Under `mpirun -np N` with N > 1, every rank runs its share of the deck (docs/MPI.md);
+    // the universe lives until `main` returns, which finalises MPI.
+    #[cfg(feature = "mpi")]
+    let universe = mpi::initialize();
+    #[cfg(feature = "mpi")]
+    let ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>> =
+        universe.as_ref().and_then(|u| {
+            let comm = peridigm::parallel::comm::Mpi::new(u);
+            use peridigm::parallel::comm::Communicator as _;
+            (comm.size() > 1).then(|| {
+                std::rc::Rc::new(comm) as std::rc::Rc<dyn peridigm::parallel::comm::Communicator>
+            })
+        });
+    #[cfg(not(feature = "mpi"))]
+    let ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>> = None;
     let result = match cli.command {
         Some(Command::Compare {
             result,
@@ -149,13 +164,15 @@ fn main() -> ExitCode {
             to: _,
             output,
         }) => convert(&deck, output.as_deref()),
-        Some(Command::Run(args)) => run(args),
+        Some(Command::Run(args)) => run(args, ranks),
         Some(Command::Plot(args)) => plot(args),
         Some(Command::Snapshot(args)) => snapshot(args),
-        None => run(cli.run),
+        None => run(cli.run, ranks),
     };
     match result {
         Ok(code) => code,
+        // The rank that failed reports it.
+        Err(e @ peridigm::Error::OtherRank { .. }) => ExitCode::from(e.exit_code()),
         Err(e @ peridigm::Error::Stopped { .. }) => {
             eprintln!("peridigm: {e}");
             ExitCode::from(e.exit_code())
@@ -291,7 +308,12 @@ fn snapshot(args: SnapshotArgs) -> Result<ExitCode, peridigm::Error> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
+fn run(
+    args: RunArgs,
+    ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>>,
+) -> Result<ExitCode, peridigm::Error> {
+    // Only rank 0 of a distributed run talks to the user.
+    let root = ranks.as_ref().is_none_or(|c| c.rank() == 0);
     let Some(deck) = args.deck else {
         return Err(peridigm::Error::Other(
             "no deck given: run `peridigm DECK.yaml` (see `peridigm --help`)".into(),
@@ -317,14 +339,19 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
             out_dir.display()
         ))
     })?;
-    let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    let mut sim = match ranks {
+        Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm)?,
+        None => peridigm::prepare(&deck, &out_dir)?,
+    };
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,
         recording: args.rerun_save,
     })?;
-    sim.set_warning_handler(|w| eprintln!("warning: {w}"));
+    if root {
+        sim.set_warning_handler(|w| eprintln!("warning: {w}"));
+    }
     sim.set_stop_request(stop_on_signals()?);
-    for note in sim.notes() {
+    for note in sim.notes().iter().filter(|_| root) {
         eprintln!("note: {note}");
     }
     let notes_before = sim.notes().len();
@@ -337,7 +364,7 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         .expect("invariant: the template is valid"),
     );
     let start = Instant::now();
-    let interactive = std::io::stderr().is_terminal();
+    let interactive = root && std::io::stderr().is_terminal();
     let mut shown = false;
     let summary = sim.run(&mut |p| {
         // Only runs longer than a second get a bar, and only on a terminal.
@@ -375,10 +402,13 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         }
     });
     bar.finish_and_clear();
-    for note in &sim.notes()[notes_before..] {
+    for note in sim.notes()[notes_before..].iter().filter(|_| root) {
         eprintln!("note: {note}");
     }
     let summary = summary?;
+    if !root {
+        return Ok(ExitCode::SUCCESS);
+    }
     let files: Vec<String> = summary
         .outputs
         .iter()

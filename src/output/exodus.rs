@@ -171,6 +171,11 @@ impl ExodusOutput {
         Ok(())
     }
 
+    /// Whether the next [`ExodusOutput::write`] writes a frame.
+    pub fn writes_next(&self) -> bool {
+        self.settings.writes(self.counter + 1)
+    }
+
     fn append(&mut self, frame: &FrameData, t: f64) -> Result<(), OutputError> {
         let mut globals: Vec<f64> = Vec::new();
         let mut nodal: Vec<Vec<f64>> = Vec::new();

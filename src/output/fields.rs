@@ -495,6 +495,15 @@ impl<'w> FrameData<'w> {
         }
     }
 
+    /// A frame whose fields were computed elsewhere (gathered from the ranks of a distributed
+    /// run, `crate::run::distributed`); `world` answers only what `values` does not hold.
+    pub fn with_values(world: &'w World, values: HashMap<Field, Values>) -> Self {
+        FrameData {
+            world,
+            cache: RefCell::new(values.into_iter().map(|(f, v)| (f, Rc::new(v))).collect()),
+        }
+    }
+
     /// The values of `field`, computed on first use.
     pub fn values(&self, field: Field) -> Rc<Values> {
         if let Some(v) = self.cache.borrow().get(&field) {

@@ -49,6 +49,19 @@ impl GlobalQuantity {
             .expect("invariant: every global quantity has a name")
     }
 
+    /// The point field the quantity reduces, if any.
+    pub fn field(self) -> Option<Field> {
+        match self {
+            GlobalQuantity::KineticEnergy => Some(Field::KineticEnergy),
+            GlobalQuantity::LinearMomentum => Some(Field::LinearMomentum),
+            GlobalQuantity::AngularMomentum => Some(Field::AngularMomentum),
+            GlobalQuantity::StrainEnergy | GlobalQuantity::StrainEnergyDensity => {
+                Some(Field::StrainEnergy)
+            }
+            GlobalQuantity::NonlinearSolverIterations => None,
+        }
+    }
+
     /// The value at the frame's state.
     pub fn value(self, frame: &FrameData) -> f64 {
         let blocks = frame.world.resource::<Blocks>();

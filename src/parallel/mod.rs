@@ -3,6 +3,7 @@
 //! ([`ghosts`]), and the model a rank runs ([`local`]). These are pure functions of the global
 //! model, computed alike on every rank. The communication itself (`comm`, feature `mpi`) is
 //! the only part that needs MPI.
+pub mod comm;
 pub mod decomposition;
 pub mod ghosts;
 pub mod local;

@@ -35,6 +35,7 @@ use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
+mod distributed;
 pub mod implicit;
 mod sinks;
 pub mod stop;
@@ -164,6 +165,8 @@ pub struct Simulation {
     stop: StopRequest,
     rerun: RerunSettings,
     deck_source: Option<(String, String)>,
+    /// The rank's share of a distributed run (`distributed`); `None` in one process.
+    dist: Option<distributed::Distributed>,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -616,6 +619,7 @@ impl Simulation {
             stop: StopRequest::new(),
             rerun,
             deck_source: None,
+            dist: None,
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -700,6 +704,9 @@ impl Simulation {
     /// An output file cannot be written, or a force becomes NaN/Inf (the frames written so far
     /// stay readable).
     pub fn run(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<RunSummary, Error> {
+        if self.dist.is_some() {
+            return self.run_distributed(progress);
+        }
         let start = Instant::now();
         let resume = self.resume.take();
         let mut outputs = Vec::with_capacity(self.outputs.len());

@@ -63,22 +63,31 @@ impl Sinks {
     /// rerun stream logs the run's initial state once: a later solver's initial state is the
     /// previous one's last step, logged already.
     pub fn initial_frame(&mut self, world: &World, index: usize, time: f64) -> Result<(), Error> {
-        let frame = FrameData::new(world);
+        self.initial_frame_of(&FrameData::new(world), index, time)
+    }
+
+    /// [`Sinks::initial_frame`] of a frame computed elsewhere (a distributed run's gather).
+    pub fn initial_frame_of(
+        &mut self,
+        frame: &FrameData,
+        index: usize,
+        time: f64,
+    ) -> Result<(), Error> {
         for (o, first) in self.exodus.iter_mut().zip(&self.initial) {
             if index > 0 || *first {
-                o.write(&frame, time)?;
+                o.write(frame, time)?;
             }
         }
         if let Some(start) = self.rerun_start.take() {
             let mut logger = RerunLogger::start(
                 &start.settings,
-                &frame,
+                frame,
                 &self.computes,
                 &start.node_sets,
                 start.deck,
             )?;
             if let Some(r) = &mut logger {
-                r.frame(&frame, &self.computes, self.offset, time, self.last_step)?;
+                r.frame(frame, &self.computes, self.offset, time, self.last_step)?;
             }
             self.rerun = logger;
         }
@@ -88,16 +97,26 @@ impl Sinks {
     /// The frame after step `step` of the run (1-based, over the whole solver sequence), to
     /// every sink whose frequency asks for it; with `force` (the run ends here) to all of them.
     pub fn step(&mut self, world: &World, step: u64, time: f64, force: bool) -> Result<(), Error> {
-        let frame = FrameData::new(world);
+        self.step_of(&FrameData::new(world), step, time, force)
+    }
+
+    /// [`Sinks::step`] of a frame computed elsewhere (a distributed run's gather).
+    pub fn step_of(
+        &mut self,
+        frame: &FrameData,
+        step: u64,
+        time: f64,
+        force: bool,
+    ) -> Result<(), Error> {
         for o in self.exodus.iter_mut() {
-            if !o.write(&frame, time)? && force {
-                o.write_now(&frame, time)?;
+            if !o.write(frame, time)? && force {
+                o.write_now(frame, time)?;
             }
         }
         if let Some(r) = &mut self.rerun {
             let step = self.offset + step;
             let last = if force { step } else { self.last_step };
-            r.frame(&frame, &self.computes, step, time, last)?;
+            r.frame(frame, &self.computes, step, time, last)?;
         }
         Ok(())
     }
@@ -124,6 +143,11 @@ impl Sinks {
             }),
             None => Ok(()),
         }
+    }
+
+    /// Whether the next [`Sinks::step`] writes a frame to some sink (rerun included).
+    pub fn writes_next(&self) -> bool {
+        self.rerun.is_some() || self.exodus.iter().any(ExodusOutput::writes_next)
     }
 
     /// Closes every sink; returns each Exodus output's and CSV's path with its frame count,

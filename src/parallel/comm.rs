@@ -1,0 +1,187 @@
+//! The operations a distributed run needs from MPI, as a trait so that the run's code does
+//! not depend on the `mpi` feature; [`Mpi`] implements it with rsmpi.
+use super::ghosts::ExchangePlan;
+
+/// A communicator of the ranks of one run.
+pub trait Communicator {
+    /// This rank, from 0.
+    fn rank(&self) -> u32;
+    /// Number of ranks.
+    fn size(&self) -> u32;
+    /// Sends `send[k]` to the rank of `plan.sends[k]` and receives into `receive[k]` (sized
+    /// by the caller) from the rank of `plan.receives[k]`, all at once.
+    fn exchange(&self, plan: &ExchangePlan, send: &[Vec<f64>], receive: &mut [Vec<f64>]);
+    /// Every rank's `send` on rank 0, in rank order; `None` on the other ranks.
+    fn gather(&self, send: &[f64]) -> Option<Vec<Vec<f64>>>;
+    /// Every rank's `values` (the same length on every rank), on every rank, in rank order.
+    fn all_gather(&self, values: &[f64]) -> Vec<f64>;
+    /// The largest `x` of all ranks, on every rank.
+    fn all_max(&self, x: f64) -> f64;
+    /// Rank 0's `x`, on every rank.
+    fn broadcast(&self, x: u64) -> u64;
+}
+
+/// All ranks learn whether any rank failed; the lowest failing rank keeps its error (and
+/// reports it), every other rank gets [`Error::OtherRank`] with that error's exit code.
+pub fn agree<T>(comm: &dyn Communicator, result: Result<T, crate::Error>) -> Result<T, crate::Error> {
+    let code = match &result {
+        Ok(_) => 0.0,
+        Err(e) => f64::from(e.exit_code().max(1)),
+    };
+    let codes = comm.all_gather(&[code]);
+    match codes.iter().position(|&c| c != 0.0) {
+        None => result,
+        Some(first) if first == comm.rank() as usize => result,
+        Some(first) => {
+            let code = codes[first] as u8;
+            Err(crate::Error::OtherRank { code })
+        }
+    }
+}
+
+/// rsmpi's world communicator.
+#[cfg(feature = "mpi")]
+pub struct Mpi {
+    world: mpi::topology::SimpleCommunicator,
+}
+
+#[cfg(feature = "mpi")]
+impl Mpi {
+    /// The world communicator of an initialised MPI (`mpi::initialize` in `main`, whose
+    /// universe must outlive this).
+    pub fn new(universe: &mpi::environment::Universe) -> Self {
+        Mpi {
+            world: universe.world(),
+        }
+    }
+}
+
+#[cfg(feature = "mpi")]
+impl Communicator for Mpi {
+    fn rank(&self) -> u32 {
+        use mpi::topology::Communicator as _;
+        self.world.rank() as u32
+    }
+
+    fn size(&self) -> u32 {
+        use mpi::topology::Communicator as _;
+        self.world.size() as u32
+    }
+
+    fn exchange(&self, plan: &ExchangePlan, send: &[Vec<f64>], receive: &mut [Vec<f64>]) {
+        use mpi::point_to_point::{Destination, Source};
+        use mpi::topology::Communicator as _;
+        mpi::request::scope(|scope| {
+            let mut requests = Vec::with_capacity(receive.len());
+            for ((rank, _), buf) in plan.receives.iter().zip(receive.iter_mut()) {
+                requests.push(
+                    self.world
+                        .process_at_rank(*rank as i32)
+                        .immediate_receive_into(scope, &mut buf[..]),
+                );
+            }
+            let mut sent = Vec::with_capacity(send.len());
+            for ((rank, _), buf) in plan.sends.iter().zip(send) {
+                sent.push(
+                    self.world
+                        .process_at_rank(*rank as i32)
+                        .immediate_send(scope, &buf[..]),
+                );
+            }
+            for r in requests {
+                r.wait();
+            }
+            for r in sent {
+                r.wait();
+            }
+        });
+    }
+
+    fn gather(&self, send: &[f64]) -> Option<Vec<Vec<f64>>> {
+        use mpi::collective::Root;
+        use mpi::datatype::PartitionMut;
+        use mpi::topology::Communicator as _;
+        let root = self.world.process_at_rank(0);
+        let count = send.len() as i32;
+        if self.rank() != 0 {
+            root.gather_into(&count);
+            root.gather_varcount_into(send);
+            return None;
+        }
+        let mut counts = vec![0i32; self.size() as usize];
+        root.gather_into_root(&count, &mut counts[..]);
+        let displs: Vec<i32> = counts
+            .iter()
+            .scan(0i32, |acc, &c| {
+                let d = *acc;
+                *acc += c;
+                Some(d)
+            })
+            .collect();
+        let total: i32 = counts.iter().sum();
+        let mut all = vec![0.0f64; total as usize];
+        {
+            let mut partition = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
+            root.gather_varcount_into_root(send, &mut partition);
+        }
+        Some(
+            counts
+                .iter()
+                .zip(&displs)
+                .map(|(&c, &d)| all[d as usize..(d + c) as usize].to_vec())
+                .collect(),
+        )
+    }
+
+    fn all_gather(&self, values: &[f64]) -> Vec<f64> {
+        use mpi::collective::CommunicatorCollectives as _;
+        let mut out = vec![0.0; values.len() * self.size() as usize];
+        self.world.all_gather_into(values, &mut out[..]);
+        out
+    }
+
+    fn all_max(&self, x: f64) -> f64 {
+        use mpi::collective::{CommunicatorCollectives as _, SystemOperation};
+        let mut y = 0.0;
+        self.world
+            .all_reduce_into(&x, &mut y, SystemOperation::max());
+        y
+    }
+
+    fn broadcast(&self, x: u64) -> u64 {
+        use mpi::collective::Root;
+        use mpi::topology::Communicator as _;
+        let mut y = x;
+        self.world.process_at_rank(0).broadcast_into(&mut y);
+        y
+    }
+}
+
+/// Overwrites the ghosts' entries of `values` (one vector per local point) with their owners'.
+pub fn exchange_vectors(
+    comm: &dyn Communicator,
+    plan: &ExchangePlan,
+    values: &mut [components::DVec3],
+) {
+    let send: Vec<Vec<f64>> = plan
+        .sends
+        .iter()
+        .map(|(_, points)| {
+            points
+                .iter()
+                .flat_map(|&l| values[l as usize].to_array())
+                .collect()
+        })
+        .collect();
+    let mut receive: Vec<Vec<f64>> = plan
+        .receives
+        .iter()
+        .map(|(_, points)| vec![0.0; 3 * points.len()])
+        .collect();
+    comm.exchange(plan, &send, &mut receive);
+    for ((_, points), buf) in plan.receives.iter().zip(&receive) {
+        for (k, &l) in points.iter().enumerate() {
+            values[l as usize] = components::DVec3::from_slice(&buf[3 * k..3 * k + 3]);
+        }
+    }
+}

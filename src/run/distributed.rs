@@ -1,0 +1,690 @@
+//! A run on several MPI ranks (issue 13, docs/MPI.md): every rank builds the global model as a
+//! serial run does, keeps its owned points and two ghost layers ([`crate::parallel`]), and
+//! runs the unchanged systems on that local world. Per Verlet step the ranks exchange the
+//! ghosts' current positions (after the drift, before the model evaluation: the only field
+//! the supported materials and damage models read on another point), agree on the step's
+//! checks, and, when a frame is due, gather the owned points' output fields to rank 0, which
+//! writes the one Exodus file and its globals exactly as a serial run does.
+//!
+//! Owned points compute exactly what the serial run computes for them, bit for bit: ghosts
+//! hold the positions the owner computed, the local numbering keeps global order (so every
+//! per-point sum adds the same terms in the same order), and the time step comes from the
+//! global model. What is not distributed yet is refused with exit code 3 by
+//! [`check_supported`].
+use std::collections::HashMap;
+use std::path::Path;
+use std::rc::Rc;
+use std::sync::Arc;
+use std::time::Instant;
+
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::bonds::{BondDamage, BondFamily};
+use components::point::{Kinematics, PointData};
+use systems::bc::BcKind;
+use systems::damage::DamageModel;
+use systems::material::MaterialModel;
+use systems::schedule::{VerletStep, VerletSystems};
+use systems::solver::verlet::VerletParams;
+
+use super::sinks::Sinks;
+use super::stop::ENERGY_GROWTH_LIMIT;
+use super::{
+    Progress, RunSummary, Simulation, SolverKind, SolverSpec, Timeline, check_top_keys,
+    solver_plans, world_of,
+};
+use crate::Error;
+use crate::deck::{DeckError, ParamList};
+use crate::output::exodus::ExodusOutput;
+use crate::output::fields::{Field, FrameData, Layout, Values};
+use crate::output::{ComputeClasses, OutputSettings, Variable, output_settings};
+use crate::parallel::comm::{Communicator, agree, exchange_vectors};
+use crate::parallel::decomposition::{bond_weights, recursive_bisection};
+use crate::parallel::ghosts::{ExchangePlan, LocalPoints, exchange_plan, local_points};
+use crate::parallel::local::local_model;
+use crate::world::{Model, build_model};
+
+/// What a rank of a distributed run holds besides its local world.
+pub(super) struct Distributed {
+    comm: Rc<dyn Communicator>,
+    plan: Rc<ExchangePlan>,
+    local: LocalPoints,
+    /// Local indices of the owned points, ascending.
+    owned: Vec<u32>,
+    /// Rank 0 only: per rank, the global indices of its owned points, ascending.
+    owned_of: Vec<Vec<u32>>,
+    /// Rank 0 only: the global points, blocks and materials the output is laid out on.
+    reference: Option<World>,
+    /// The fields every frame needs (outputs, globals and compute classes).
+    fields: Vec<Field>,
+    global_points: usize,
+    global_bonds: usize,
+    min_horizon: f64,
+    /// Whether the kinetic-energy check is on, and whether E₀ includes stored energy.
+    energy_check: Option<bool>,
+}
+
+/// The ghost exchange the Verlet step runs after its drift (a non-send resource: MPI
+/// communicators are not `Send`).
+struct GhostPositions {
+    comm: Rc<dyn Communicator>,
+    plan: Rc<ExchangePlan>,
+}
+
+/// After the drift: the ghosts' current positions from their owners.
+fn exchange_ghost_positions(world: &mut World) {
+    let Some(g) = world.get_non_send::<GhostPositions>() else {
+        return;
+    };
+    let (comm, plan) = (Rc::clone(&g.comm), Rc::clone(&g.plan));
+    let mut kin = world.resource_mut::<Kinematics>();
+    exchange_vectors(&*comm, &plan, &mut kin.current);
+}
+
+const NOT_YET: &str = "is not yet supported with more than one MPI rank (docs/MPI.md); run it on one rank";
+
+/// Refuses, with exit code 3, what a distributed run does not do yet.
+fn check_supported(
+    deck: &ParamList,
+    model: &Model,
+    solvers: &[SolverSpec],
+    outputs: &[OutputSettings],
+) -> Result<(), DeckError> {
+    let unsupported = |span: &crate::deck::Span, what: &str| {
+        Err(DeckError::unsupported(span, what, NOT_YET))
+    };
+    for (s, list) in solvers.iter().zip(
+        deck.sublists()
+            .filter(|l| l.name.contains("Solver"))
+            .collect::<Vec<_>>(),
+    ) {
+        let kind = match s.kind {
+            SolverKind::Verlet { .. } => continue,
+            SolverKind::QuasiStatic(_) => "QuasiStatic",
+            SolverKind::Implicit(_) => "Implicit",
+            SolverKind::NoxQuasiStatic(_) => "NOXQuasiStatic",
+        };
+        return unsupported(list.span_of(kind), &format!("Solver: {kind}"));
+    }
+    for key in ["Contact", "Restart", "Rerun"] {
+        if deck.contains(key) {
+            return unsupported(deck.span_of(key), key);
+        }
+    }
+    let materials = deck.req_sublist("Materials")?;
+    for (m, block) in model.materials.0.iter().zip(&model.blocks.0) {
+        // These read nothing of another point but its current position (and their own
+        // family's state): the velocity-reading correspondence models need the ghosts'
+        // velocities too.
+        let local = matches!(
+            m,
+            MaterialModel::Elastic(_)
+                | MaterialModel::ElasticBondBased(_)
+                | MaterialModel::ElasticPlastic(_)
+                | MaterialModel::ElasticPlasticHardening(_)
+                | MaterialModel::Viscoelastic(_)
+                | MaterialModel::Pals(_)
+                | MaterialModel::ElasticPartialVolume(_)
+                | MaterialModel::LinearLpsPartialVolume(_)
+        );
+        if !local {
+            let list = materials.sublist(&block.material_name)?;
+            let span = list.map_or(&materials.span, |l| l.span_of("Material Model"));
+            return unsupported(span, &format!("Material Model of {}", block.material_name));
+        }
+    }
+    let damage_list = deck.sublist("Damage Models")?;
+    for (d, block) in model.damage.0.iter().zip(&model.blocks.0) {
+        // Critical Energy reads the neighbour's dilatation, and Interface Aware judges rank
+        // deficiency over neighbourhoods: both reach a layer further than the ghosts.
+        if matches!(d, DamageModel::None | DamageModel::CriticalStretch(_)) {
+            continue;
+        }
+        let name = block.damage_name.clone().unwrap_or_default();
+        let span = damage_list
+            .and_then(|l| l.sublist(&name).ok().flatten())
+            .map_or(&deck.span, |l| l.span_of("Damage Model"));
+        return unsupported(span, &format!("Damage Model of {name}"));
+    }
+    for o in outputs {
+        if o.variables.contains(&Variable::BondDamage) {
+            return unsupported(&deck.span, "Output Variables: Bond_Damage");
+        }
+    }
+    Ok(())
+}
+
+/// A world with the global points, blocks and materials only: what output layout, compute
+/// classes and globals read besides the point fields (rank 0 of a distributed run).
+fn reference_world(model: &Model) -> World {
+    let mut w = World::new();
+    w.insert_resource(model.points.clone());
+    w.insert_resource(model.blocks.clone());
+    w.insert_resource(model.materials.clone());
+    w
+}
+
+/// The point fields the outputs and compute classes read at a frame, in a fixed order.
+fn frame_fields(outputs: &[OutputSettings], computes: &ComputeClasses) -> Vec<Field> {
+    let mut fields = Vec::new();
+    let mut add = |f: Field| {
+        if !fields.contains(&f) {
+            fields.push(f);
+        }
+    };
+    for o in outputs {
+        for v in &o.variables {
+            match v {
+                Variable::Point(f) => add(*f),
+                Variable::Global(g) => {
+                    if let Some(f) = g.field() {
+                        add(f);
+                    }
+                }
+                Variable::Compute(_) | Variable::BondDamage => {}
+            }
+        }
+    }
+    for c in &computes.0 {
+        add(c.variable);
+    }
+    fields
+}
+
+fn width(f: Field) -> usize {
+    match f.layout() {
+        Layout::NodalVector => 3,
+        Layout::ElementScalar | Layout::NodalScalar => 1,
+        Layout::ElementTensor => 9,
+    }
+}
+
+impl Simulation {
+    /// [`Simulation::prepare`] for one rank of a run on `comm.size()` ranks.
+    ///
+    /// # Errors
+    /// Any deck or mesh problem, a feature not distributed yet (exit code 3), or an error on
+    /// another rank ([`Error::OtherRank`]).
+    pub fn prepare_distributed(
+        deck: &ParamList,
+        base: &Path,
+        out_dir: &Path,
+        comm: Rc<dyn Communicator>,
+    ) -> Result<Self, Error> {
+        let prepared = Self::prepare_rank(deck, base, out_dir, Rc::clone(&comm));
+        agree(&*comm, prepared)
+    }
+
+    fn prepare_rank(
+        deck: &ParamList,
+        base: &Path,
+        out_dir: &Path,
+        comm: Rc<dyn Communicator>,
+    ) -> Result<Self, Error> {
+        check_top_keys(deck)?;
+        let model = build_model(deck, base)?;
+        let mut notes = model.notes.clone();
+        let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
+        let reference = reference_world(&model);
+        let computes = Arc::new(ComputeClasses::from_deck(deck, &reference, &model.node_sets)?);
+        let outputs = output_settings(deck, out_dir, &computes)?;
+        check_supported(deck, &model, &solvers, &outputs)?;
+        let rerun = crate::output::rerun::rerun_settings(
+            deck,
+            out_dir,
+            &computes,
+            &model.points,
+            plan.steps,
+        )?;
+
+        let ranks = comm.size() as usize;
+        let rank = comm.rank();
+        let owner = recursive_bisection(
+            &model.points.reference,
+            &bond_weights(&model.bonds.offsets),
+            ranks,
+        );
+        let all = local_points(&model.bonds, &owner, ranks);
+        let exchange = Rc::new(exchange_plan(&all, &owner, rank));
+        let owned_of: Vec<Vec<u32>> = if rank == 0 {
+            all.iter()
+                .map(|p| p.owned().iter().map(|&l| p.global[l as usize]).collect())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let local = all
+            .into_iter()
+            .nth(rank as usize)
+            .expect("invariant: one LocalPoints per rank");
+        let mut world = world_of(&local_model(&model, &local), &plan);
+        world.insert_non_send(GhostPositions {
+            comm: Rc::clone(&comm),
+            plan: Rc::clone(&exchange),
+        });
+        world.schedule_scope(VerletStep, |_, schedule| {
+            schedule.add_systems(
+                exchange_ghost_positions
+                    .after(VerletSystems::Drift)
+                    .before(VerletSystems::Evaluate),
+            );
+        });
+        let fields = frame_fields(&outputs, &computes);
+        let conditions = &model.conditions;
+        let loaded = conditions.0.iter().any(|c| {
+            !matches!(
+                c.kind,
+                BcKind::InitialVelocity | BcKind::InitialDisplacement
+            )
+        });
+        let displaced = conditions
+            .of_kind(BcKind::InitialDisplacement)
+            .next()
+            .is_some();
+        let energy_known = model.materials.0.iter().all(|m| {
+            matches!(
+                m,
+                MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_)
+            )
+        });
+        let energy_check = (!(loaded || (displaced && !energy_known))).then_some(displaced);
+        let dist = Distributed {
+            comm,
+            plan: exchange,
+            owned: local.owned(),
+            local,
+            owned_of,
+            reference: (rank == 0).then_some(reference),
+            fields,
+            global_points: model.points.len(),
+            global_bonds: model.bonds.n_bonds(),
+            min_horizon: model
+                .points
+                .horizon
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min),
+            energy_check,
+        };
+        let sim = Simulation {
+            world,
+            plan,
+            solvers,
+            outputs,
+            node_sets: model.node_sets,
+            computes,
+            timeline: Timeline {
+                origin: plan.initial_time,
+                offset: 0,
+            },
+            restart: None,
+            resume: None,
+            notes,
+            on_warning: Box::new(|_| {}),
+            stop: super::stop::StopRequest::new(),
+            rerun,
+            deck_source: None,
+            dist: Some(dist),
+        };
+        sim.check_status()?;
+        Ok(sim)
+    }
+
+    /// This rank and the number of ranks, for a distributed run.
+    pub fn ranks(&self) -> Option<(u32, u32)> {
+        self.dist
+            .as_ref()
+            .map(|d| (d.comm.rank(), d.comm.size()))
+    }
+
+    /// The frame of the current state: the owned points' fields gathered on rank 0 in global
+    /// order (`None` on the other ranks).
+    fn gather_frame(&self) -> Option<HashMap<Field, Values>> {
+        let d = self.dist.as_ref().expect("invariant: a distributed run");
+        let mut send = Vec::new();
+        for &f in &d.fields {
+            let owned = d.owned.iter().map(|&l| l as usize);
+            match f.values(&self.world) {
+                Values::Scalar(v) => send.extend(owned.map(|l| v[l])),
+                Values::Vector(v) => send.extend(owned.flat_map(|l| v[l].to_array())),
+                Values::Tensor(v) => send.extend(owned.flat_map(|l| v[l])),
+            }
+        }
+        let parts = d.comm.gather(&send)?;
+        let n = d.global_points;
+        let mut out = HashMap::new();
+        let mut at = vec![0usize; parts.len()];
+        for &f in &d.fields {
+            let w = width(f);
+            let mut flat = vec![0.0; n * w];
+            for (q, part) in parts.iter().enumerate() {
+                for (k, &g) in d.owned_of[q].iter().enumerate() {
+                    let src = at[q] + k * w;
+                    flat[g as usize * w..(g as usize + 1) * w].copy_from_slice(&part[src..src + w]);
+                }
+                at[q] += d.owned_of[q].len() * w;
+            }
+            if f == Field::ProcNum {
+                // Peridigm writes the owning rank.
+                for (q, owned) in d.owned_of.iter().enumerate() {
+                    for &g in owned {
+                        flat[g as usize] = q as f64;
+                    }
+                }
+            }
+            let values = match f.layout() {
+                Layout::NodalVector => {
+                    Values::Vector(flat.chunks_exact(3).map(DVec3::from_slice).collect())
+                }
+                Layout::ElementScalar | Layout::NodalScalar => Values::Scalar(flat),
+                Layout::ElementTensor => Values::Tensor(
+                    flat.chunks_exact(9)
+                        .map(|c| c.try_into().expect("invariant: 9 components"))
+                        .collect(),
+                ),
+            };
+            out.insert(f, values);
+        }
+        Some(out)
+    }
+
+    /// A frame to every sink (rank 0) from the gathered fields, or nothing to write.
+    fn frame_to_sinks(
+        &self,
+        sinks: &mut Sinks,
+        gathered: Option<HashMap<Field, Values>>,
+        write: impl FnOnce(&mut Sinks, &FrameData) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        let d = self.dist.as_ref().expect("invariant: a distributed run");
+        match &d.reference {
+            Some(reference) => {
+                let frame = FrameData::with_values(reference, gathered.unwrap_or_default());
+                write(sinks, &frame)
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// Σ over every rank's owned points of ½ ρ V |v|², each rank's sum in point order, the
+    /// ranks' sums in rank order (deterministic for a rank count, not the serial sum's bits).
+    fn kinetic_energy(&self) -> f64 {
+        let d = self.dist.as_ref().expect("invariant: a distributed run");
+        let points = self.world.resource::<PointData>();
+        let v = &self.world.resource::<Kinematics>().velocity;
+        let mine: f64 = d
+            .owned
+            .iter()
+            .map(|&l| {
+                let i = l as usize;
+                0.5 * points.density[i] * points.volume[i] * v[i].length_squared()
+            })
+            .sum();
+        d.comm.all_gather(&[mine]).iter().sum()
+    }
+
+    fn stored_energy(&self) -> f64 {
+        let d = self.dist.as_ref().expect("invariant: a distributed run");
+        let points = self.world.resource::<PointData>();
+        let w = crate::output::fields::strain_energy_density(&self.world);
+        let mine: f64 = d
+            .owned
+            .iter()
+            .map(|&l| w[l as usize] * points.volume[l as usize])
+            .sum();
+        d.comm.all_gather(&[mine]).iter().sum()
+    }
+
+    /// The checks of `super::stop::StepMonitor` over the ranks: the first runaway point in
+    /// global order, then the kinetic energy against E₀. The same answer on every rank.
+    fn distributed_trouble(
+        &mut self,
+        dt: f64,
+        initial_energy: Option<f64>,
+        step: u64,
+        time: f64,
+    ) -> Option<Error> {
+        let d = self.dist.as_ref().expect("invariant: a distributed run");
+        let comm = Rc::clone(&d.comm);
+        let mut steps: Vec<DVec3> = {
+            let kin = self.world.resource::<Kinematics>();
+            kin.velocity
+                .iter()
+                .zip(&kin.acceleration)
+                .map(|(v, a)| dt * (*v - 0.5 * dt * *a))
+                .collect()
+        };
+        let longest = d
+            .owned
+            .iter()
+            .map(|&l| steps[l as usize].length())
+            .fold(0.0, f64::max);
+        if 2.0 * comm.all_max(longest) > d.min_horizon {
+            // Ghosts' velocities and accelerations are not their owners': their step comes
+            // from the owner.
+            exchange_vectors(&*comm, &d.plan, &mut steps);
+            let points = self.world.resource::<PointData>();
+            let bonds = self.world.resource::<BondFamily>();
+            let damage = &self.world.resource::<BondDamage>().np1;
+            let found = d.owned.iter().find_map(|&l| {
+                let i = l as usize;
+                let h = points.horizon[i];
+                bonds
+                    .range(i)
+                    .filter(|&b| damage.get(b).is_none_or(|&x| x < 1.0))
+                    .map(|b| {
+                        let j = bonds.neighbors[b] as usize;
+                        (j, (steps[j] - steps[i]).length())
+                    })
+                    .find(|&(_, dist)| dist > h)
+                    .map(|(j, dist)| {
+                        [
+                            f64::from(d.local.global[i]),
+                            points.global_id[i] as f64,
+                            points.global_id[j] as f64,
+                            dist,
+                            h,
+                        ]
+                    })
+            });
+            let mine = found.unwrap_or([f64::INFINITY, 0.0, 0.0, 0.0, 0.0]);
+            let all = comm.all_gather(&mine);
+            let first = all
+                .chunks_exact(5)
+                .min_by(|a, b| a[0].total_cmp(&b[0]))
+                .expect("invariant: at least one rank");
+            if first[0].is_finite() {
+                return Some(Error::RunawayPoint {
+                    step,
+                    time,
+                    point: first[1] as u64 + 1,
+                    neighbor: first[2] as u64 + 1,
+                    distance: first[3],
+                    horizon: first[4],
+                    dt,
+                    critical_dt: self.plan.critical_dt.0,
+                });
+            }
+        }
+        let initial = initial_energy?;
+        let kinetic = self.kinetic_energy();
+        (kinetic > ENERGY_GROWTH_LIMIT * initial).then_some(Error::Unstable {
+            step,
+            time,
+            kinetic,
+            initial,
+            dt,
+            critical_dt: self.plan.critical_dt.0,
+        })
+    }
+
+    /// [`Simulation::run`] of a distributed run: the Verlet solvers of the sequence, rank 0
+    /// writing the outputs.
+    pub(super) fn run_distributed(
+        &mut self,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<RunSummary, Error> {
+        let start = Instant::now();
+        let comm = Rc::clone(&self.dist.as_ref().expect("invariant").comm);
+        let root = comm.rank() == 0;
+        let mut outputs = Vec::new();
+        if root {
+            let reference = self
+                .dist
+                .as_ref()
+                .and_then(|d| d.reference.as_ref())
+                .expect("invariant: rank 0 holds the reference world");
+            for s in &self.outputs {
+                let made = ExodusOutput::setup(
+                    s.clone(),
+                    Arc::clone(&self.computes),
+                    reference,
+                    &self.node_sets,
+                    None,
+                );
+                match made {
+                    Ok((o, _)) => outputs.push(o),
+                    Err(e) => {
+                        agree(&*comm, Err::<(), Error>(e.into()))?;
+                    }
+                }
+            }
+        }
+        agree(&*comm, Ok(()))?;
+        let n_outputs = outputs.len();
+        let mut sinks = Sinks::new(
+            outputs,
+            vec![true; n_outputs],
+            None,
+            Arc::clone(&self.computes),
+            0,
+            self.plan.steps,
+        );
+        let result = self.run_distributed_solvers(&mut sinks, progress);
+        let finished = if root { sinks.finish() } else { Ok(Vec::new()) };
+        let written = agree(&*comm, result.and(finished))?;
+        let d = self.dist.as_ref().expect("invariant");
+        Ok(RunSummary {
+            points: d.global_points,
+            bonds: d.global_bonds,
+            steps: self.plan.steps,
+            wall: start.elapsed(),
+            outputs: written,
+            restart: None,
+        })
+    }
+
+    fn run_distributed_solvers(
+        &mut self,
+        sinks: &mut Sinks,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        let comm = Rc::clone(&self.dist.as_ref().expect("invariant").comm);
+        let root = comm.rank() == 0;
+        let mut done = 0;
+        for (index, spec) in self.solvers.clone().iter().enumerate() {
+            let SolverKind::Verlet {
+                dt,
+                steps,
+                numerical_damping,
+            } = spec.kind
+            else {
+                unreachable!("invariant: check_supported admits Verlet solvers only")
+            };
+            self.world.insert_resource(VerletParams { numerical_damping });
+            self.initialize_verlet(spec.initial_time, dt);
+            agree(&*comm, self.check_status())?;
+            let timeline = if index == 0 {
+                self.timeline
+            } else {
+                Timeline {
+                    origin: spec.initial_time,
+                    offset: 0,
+                }
+            };
+            let gathered = self.gather_frame();
+            let written = self.frame_to_sinks(sinks, gathered, |s, f| {
+                s.initial_frame_of(f, index, timeline.time(0, dt))
+            });
+            agree(&*comm, written)?;
+            let energy_check = self.dist.as_ref().expect("invariant").energy_check;
+            let initial_energy = match energy_check {
+                None => None,
+                Some(displaced) => {
+                    let e0 = self.kinetic_energy()
+                        + if displaced { self.stored_energy() } else { 0.0 };
+                    (e0 > 0.0 && e0.is_finite()).then_some(e0)
+                }
+            };
+            for n in 0..steps {
+                let t_prev = timeline.time(n, dt);
+                let t = timeline.time(n + 1, dt);
+                *self.world.resource_mut::<components::time::SimTime>() =
+                    components::time::SimTime {
+                        t,
+                        t_prev,
+                        dt,
+                        step: timeline.offset + n + 1,
+                    };
+                self.world.run_schedule(VerletStep);
+                self.report_warnings();
+                agree(&*comm, self.check_status())?;
+                let step = timeline.offset + n + 1;
+                let trouble = self.distributed_trouble(dt, initial_energy, step, t);
+                // Rank 0 decides whether a frame is written and whether a stop was asked for
+                // (mpirun forwards the signal to every rank, not necessarily at once).
+                let signal = if root {
+                    self.stop.requested().unwrap_or(0) as u64
+                } else {
+                    0
+                };
+                let want = u64::from(root && sinks.writes_next());
+                let flags = comm.broadcast(want | (signal << 8));
+                let signal = (flags >> 8) as usize;
+                let force = trouble.is_some() || signal != 0;
+                let gathered = if flags & 1 == 1 || force {
+                    self.gather_frame()
+                } else {
+                    None
+                };
+                let written = self.frame_to_sinks(sinks, gathered, |s, f| {
+                    s.step_of(f, done + n + 1, t, force)
+                });
+                agree(&*comm, written)?;
+                if let Some(e) = trouble {
+                    return Err(if root {
+                        e
+                    } else {
+                        Error::OtherRank {
+                            code: e.exit_code(),
+                        }
+                    });
+                }
+                if signal != 0 {
+                    let e = Error::Stopped {
+                        signal,
+                        step: done + n + 1,
+                        steps: self.plan.steps,
+                        time: t,
+                        restart: None,
+                    };
+                    return Err(if root {
+                        e
+                    } else {
+                        Error::OtherRank {
+                            code: e.exit_code(),
+                        }
+                    });
+                }
+                progress(Progress {
+                    step: done + n + 1,
+                    steps: self.plan.steps,
+                    time: t,
+                    newton: None,
+                    verbose: false,
+                });
+            }
+            done += steps;
+        }
+        Ok(())
+    }
+}
