@@ -1,0 +1,253 @@
+//! Distributed runs (issue 13, docs/MPI.md): `mpirun -np 2` and `-np 3` of the `peridigm`
+//! binary give, in every frame, the same bits as the serial run for every variable but
+//! `Proc_Num` (which holds the owning rank), on a deck that breaks bonds under prescribed
+//! displacements, body force and initial velocity, and on the shared explicit Peridigm cases
+//! that a distributed run supports; the distributed result of each case also passes its gold
+//! under the case's `.comp` tolerances. What is not distributed yet ends with exit code 3.
+//!
+//! Needs the `mpi` feature and `mpirun` (OpenMPI or MPICH) on the PATH:
+//! `cargo test --release --features mpi --test mpi`.
+#![cfg(feature = "mpi")]
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use peridigm::exodus::{ExodusFile, read_exodus};
+
+const BIN: &str = env!("CARGO_BIN_EXE_peridigm");
+
+/// `mpirun -np n peridigm deck -o out` in `dir` (n = 1: the binary alone), one thread per
+/// rank: the CI machine has 2 cores.
+fn run(n: usize, deck: &str, dir: &Path, out: &Path) -> Output {
+    let mut command = if n == 1 {
+        Command::new(BIN)
+    } else {
+        let mut c = Command::new("mpirun");
+        // OpenMPI refuses root without these (CI runs as root) and more ranks than cores
+        // without --oversubscribe.
+        c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .args(["--oversubscribe", "-np", &n.to_string(), BIN]);
+        c
+    };
+    command
+        .arg(deck)
+        .arg("-o")
+        .arg(out)
+        .args(["--threads", "1"])
+        .current_dir(dir)
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("mpirun (or the binary) starts")
+}
+
+fn run_ok(n: usize, deck: &str, dir: &Path, out: &Path) {
+    let o = run(n, deck, dir, out);
+    assert!(
+        o.status.success(),
+        "{deck} on {n} rank(s) failed ({}): {}{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The first value whose bits differ between the two files, described, or `None`. Compares
+/// frame times, coordinates, maps, every global, nodal and element variable in every frame,
+/// except `Proc_Num`.
+fn first_difference(a: &ExodusFile, b: &ExodusFile) -> Option<String> {
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    if bits(&a.times) != bits(&b.times) {
+        return Some(format!("frame times {:?} vs {:?}", a.times, b.times));
+    }
+    let coords = |f: &ExodusFile| -> Vec<f64> { f.coords.iter().flatten().copied().collect() };
+    if bits(&coords(a)) != bits(&coords(b)) {
+        return Some("coordinates".into());
+    }
+    if a.elem_num_map != b.elem_num_map || a.node_num_map != b.node_num_map {
+        return Some("maps".into());
+    }
+    if a.global_var_names != b.global_var_names
+        || a.nodal_var_names != b.nodal_var_names
+        || a.element_var_names != b.element_var_names
+    {
+        return Some("variable names".into());
+    }
+    let differ = |what: &str, s: usize, x: &[f64], y: &[f64]| -> Option<String> {
+        (0..x.len())
+            .find(|&i| x[i].to_bits() != y[i].to_bits())
+            .map(|i| format!("{what}, frame {s}, entry {i}: {:e} vs {:e}", x[i], y[i]))
+    };
+    for s in 0..a.num_steps() {
+        if let Some(d) = differ("globals", s, &a.global_vars(s), &b.global_vars(s)) {
+            return Some(d);
+        }
+        for (k, name) in a.nodal_var_names.iter().enumerate() {
+            if let Some(d) = differ(name, s, &a.nodal_var(s, k), &b.nodal_var(s, k)) {
+                return Some(d);
+            }
+        }
+        for (k, name) in a.element_var_names.iter().enumerate() {
+            if name.eq_ignore_ascii_case("Proc_Num") {
+                continue;
+            }
+            let values = |f: &ExodusFile| -> Vec<f64> {
+                f.element_var(s, k)
+                    .into_iter()
+                    .map(|v| v.unwrap_or(f64::NAN))
+                    .collect()
+            };
+            if let Some(d) = differ(name, s, &values(a), &values(b)) {
+                return Some(d);
+            }
+        }
+    }
+    None
+}
+
+/// The deck of `tests/determinism.rs`: 3456 points, LPS with Critical Stretch, Prescribed
+/// Displacement, Body Force and Initial Velocity; bonds break, so damage, dilatation and the
+/// force gather run on a changing bond state on both sides of every cut.
+#[test]
+fn two_and_three_ranks_give_the_serial_bits_on_a_breaking_bar() {
+    let deck = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/decks/determinism.yaml");
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let serial = dir.path().join("serial");
+    run_ok(1, deck, dir.path(), &serial);
+    let one = read_exodus(&serial.join("determinism.e")).expect("serial output reads");
+    assert_eq!(one.num_steps(), 21, "frames written");
+    for n in [2, 3] {
+        let out = dir.path().join(format!("np{n}"));
+        run_ok(n, deck, dir.path(), &out);
+        let many = read_exodus(&out.join("determinism.e")).expect("distributed output reads");
+        assert_eq!(first_difference(&one, &many), None, "{n} ranks");
+        // Proc_Num holds the owning rank: every rank owns points.
+        let k = many
+            .element_var_names
+            .iter()
+            .position(|v| v == "Proc_Num")
+            .expect("the deck writes Proc_Num");
+        let mut ranks: Vec<i64> = many
+            .element_var(0, k)
+            .into_iter()
+            .map(|v| v.expect("one block") as i64)
+            .collect();
+        ranks.sort_unstable();
+        ranks.dedup();
+        assert_eq!(ranks, (0..n as i64).collect::<Vec<_>>(), "{n} ranks own points");
+        let csv = |d: &Path| std::fs::read_to_string(d.join("determinism.csv")).expect("csv");
+        assert_eq!(csv(&serial), csv(&out), "the CSV globals on {n} ranks");
+    }
+}
+
+/// Shared explicit cases a distributed run supports: (case folder, deck, output stem).
+const CASES: &[(&str, &str, &str)] = &[
+    (
+        "BondBreakingInitialVelocity",
+        "BondBreakingInitialVelocity.xml",
+        "BondBreakingInitialVelocity",
+    ),
+    (
+        "BondBreakingInitialVelocity-EP",
+        "BondBreakingInitialVelocity.xml",
+        "BondBreakingInitialVelocity",
+    ),
+    ("Body_Force", "Body_Force_Explicit.xml", "Body_Force_Explicit"),
+    ("Compression_2x1x1", "Compression_2x1x1.yaml", "Compression_2x1x1"),
+    (
+        "ElasticBondBased3D",
+        "ElasticBondBased3D.yaml",
+        "ElasticBondBased3D",
+    ),
+    (
+        "ElasticBondBased2D",
+        "ElasticBondBased2DPlaneStrain.yaml",
+        "ElasticBondBased2DPlaneStrain",
+    ),
+    ("ep_cube", "ep_cube.xml", "ep_cube"),
+    (
+        "ThermalExpansionBondFailure",
+        "ThermalExpansionBondFailure.xml",
+        "ThermalExpansionBondFailure",
+    ),
+    (
+        "WaveInBar_MultiBlock",
+        "WaveInBar_MultiBlock.xml",
+        "WaveInBar_MultiBlock",
+    ),
+    (
+        "DeformationGradient",
+        "DeformationGradient_SimpleShear.xml",
+        "DeformationGradient_SimpleShear",
+    ),
+];
+
+#[test]
+fn shared_explicit_cases_on_two_and_three_ranks_give_the_serial_bits_and_pass_their_gold() {
+    let mut failures = Vec::new();
+    for &(case, deck, stem) in CASES {
+        let Some(dir) = common::case(case) else {
+            return;
+        };
+        let tmp = tempfile::tempdir().expect("temporary directory");
+        let serial = tmp.path().join("serial");
+        run_ok(1, deck, &dir, &serial);
+        let one = read_exodus(&serial.join(format!("{stem}.e"))).expect("serial output reads");
+        for n in [2, 3] {
+            let out = tmp.path().join(format!("np{n}"));
+            run_ok(n, deck, &dir, &out);
+            let result = out.join(format!("{stem}.e"));
+            let many = read_exodus(&result).expect("distributed output reads");
+            if let Some(d) = first_difference(&one, &many) {
+                failures.push(format!("{case}/{deck} on {n} ranks: {d}"));
+            }
+            // The gold comparison, under the case's tolerances, as the acceptance runner does.
+            let gold = dir.join(format!("{stem}_gold.e"));
+            let comp = dir.join(format!("{stem}.comp"));
+            if gold.is_file() && comp.is_file() {
+                let report = peridigm::compare::compare_files(
+                    &result,
+                    &gold,
+                    &comp,
+                    &peridigm::compare::CompareOptions::default(),
+                )
+                .expect("the comparison runs");
+                if !report.passed {
+                    failures.push(format!("{case}/{deck} on {n} ranks against gold: {report}"));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// What is not distributed yet is refused, naming the feature, with exit code 3; the same
+/// deck runs on one rank.
+#[test]
+fn features_not_yet_distributed_end_with_exit_code_3_naming_the_feature() {
+    for (case, deck, feature) in [
+        (
+            "Compression_QS_3x2x2",
+            "Compression_QS_3x2x2.xml",
+            "Solver: QuasiStatic",
+        ),
+        ("Contact_2x1x1", "Contact_2x1x1.xml", "Contact"),
+    ] {
+        let Some(dir) = common::case(case) else {
+            return;
+        };
+        let tmp = tempfile::tempdir().expect("temporary directory");
+        let o = run(2, deck, &dir, tmp.path());
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{case}: {stderr}");
+        assert!(
+            stderr.contains(feature)
+                && stderr.contains("is not yet supported with more than one MPI rank"),
+            "{case}: {stderr}"
+        );
+        // Reported once, by rank 0.
+        assert_eq!(stderr.matches("error:").count(), 1, "{case}: {stderr}");
+    }
+}
