@@ -143,6 +143,32 @@ struct RunArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Under `mpirun -np N` with N > 1, every rank runs its share of the deck (docs/MPI.md);
+    // the universe lives until `main` returns, which finalises MPI.
+    #[cfg(feature = "mpi")]
+    let universe = mpi::initialize();
+    #[cfg(feature = "mpi")]
+    let ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>> =
+        universe.as_ref().and_then(|u| {
+            let comm = peridigm::parallel::comm::Mpi::new(u);
+            use peridigm::parallel::comm::Communicator as _;
+            (comm.size() > 1).then(|| {
+                std::rc::Rc::new(comm) as std::rc::Rc<dyn peridigm::parallel::comm::Communicator>
+            })
+        });
+    #[cfg(not(feature = "mpi"))]
+    let ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>> = None;
+    // Without the feature every rank of `mpirun -np N` would run the whole deck and write
+    // the same files: refuse instead.
+    #[cfg(not(feature = "mpi"))]
+    if let Some(n) = launcher_ranks().filter(|&n| n > 1) {
+        let e = peridigm::Error::NotBuilt {
+            what: format!("a run on {n} MPI ranks"),
+            feature: "mpi",
+        };
+        eprintln!("error: {e}");
+        return ExitCode::from(e.exit_code());
+    }
     let result = match cli.command {
         Some(Command::Compare {
             result,
@@ -155,13 +181,15 @@ fn main() -> ExitCode {
             to: _,
             output,
         }) => convert(&deck, output.as_deref()),
-        Some(Command::Run(args)) => run(args),
+        Some(Command::Run(args)) => run(args, ranks),
         Some(Command::Plot(args)) => plot(args),
         Some(Command::Snapshot(args)) => snapshot(args),
-        None => run(cli.run),
+        None => run(cli.run, ranks),
     };
     match result {
         Ok(code) => code,
+        // The rank that failed reports it.
+        Err(e @ peridigm::Error::OtherRank { .. }) => ExitCode::from(e.exit_code()),
         Err(e @ peridigm::Error::Stopped { .. }) => {
             eprintln!("peridigm: {e}");
             ExitCode::from(e.exit_code())
@@ -171,6 +199,15 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// The number of ranks an MPI launcher started (OpenMPI's `mpirun` sets
+/// `OMPI_COMM_WORLD_SIZE`, MPICH's Hydra and Slurm's PMI set `PMI_SIZE`).
+#[cfg(not(feature = "mpi"))]
+fn launcher_ranks() -> Option<u32> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+        .iter()
+        .find_map(|k| std::env::var(k).ok()?.trim().parse().ok())
 }
 
 /// SIGINT and SIGTERM ask the run to stop after its current step (`peridigm::run::stop`); a
@@ -297,7 +334,12 @@ fn snapshot(args: SnapshotArgs) -> Result<ExitCode, peridigm::Error> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
+fn run(
+    args: RunArgs,
+    ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>>,
+) -> Result<ExitCode, peridigm::Error> {
+    // Only rank 0 of a distributed run talks to the user.
+    let root = ranks.as_ref().is_none_or(|c| c.rank() == 0);
     let Some(deck) = args.deck else {
         return Err(peridigm::Error::Other(
             "no deck given: run `peridigm DECK.yaml` (see `peridigm --help`)".into(),
@@ -323,7 +365,10 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
             out_dir.display()
         ))
     })?;
-    let mut sim = peridigm::prepare(&deck, &out_dir)?;
+    let mut sim = match ranks {
+        Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm)?,
+        None => peridigm::prepare(&deck, &out_dir)?,
+    };
     if args.peridigm_order {
         sim.use_peridigm_order();
     }
@@ -331,9 +376,11 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         viewer: args.rerun,
         recording: args.rerun_save,
     })?;
-    sim.set_warning_handler(|w| eprintln!("warning: {w}"));
+    if root {
+        sim.set_warning_handler(|w| eprintln!("warning: {w}"));
+    }
     sim.set_stop_request(stop_on_signals()?);
-    for note in sim.notes() {
+    for note in sim.notes().iter().filter(|_| root) {
         eprintln!("note: {note}");
     }
     let notes_before = sim.notes().len();
@@ -346,7 +393,7 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         .expect("invariant: the template is valid"),
     );
     let start = Instant::now();
-    let interactive = std::io::stderr().is_terminal();
+    let interactive = root && std::io::stderr().is_terminal();
     let mut shown = false;
     let summary = sim.run(&mut |p| {
         // Only runs longer than a second get a bar, and only on a terminal.
@@ -384,10 +431,13 @@ fn run(args: RunArgs) -> Result<ExitCode, peridigm::Error> {
         }
     });
     bar.finish_and_clear();
-    for note in &sim.notes()[notes_before..] {
+    for note in sim.notes()[notes_before..].iter().filter(|_| root) {
         eprintln!("note: {note}");
     }
     let summary = summary?;
+    if !root {
+        return Ok(ExitCode::SUCCESS);
+    }
     let files: Vec<String> = summary
         .outputs
         .iter()

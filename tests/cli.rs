@@ -412,3 +412,32 @@ fn infinite_body_force_is_reported() {
         ],
     );
 }
+
+/// Under `mpirun -np 2` a build without the `mpi` feature would run the whole deck twice into
+/// the same files: it refuses, names the feature and writes nothing. (OpenMPI's launcher
+/// tells each rank the rank count in `OMPI_COMM_WORLD_SIZE`, MPICH's and Slurm's in
+/// `PMI_SIZE`.)
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn mpirun_without_the_mpi_feature_is_refused() {
+    for var in ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("deck.yaml"), GOOD).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
+            .arg("deck.yaml")
+            .current_dir(dir.path())
+            .env(var, "2")
+            .output()
+            .expect("the peridigm binary runs");
+        assert_error(&out, 3, &["2 MPI ranks", "--features mpi"]);
+        assert!(!dir.path().join("bar.e").exists(), "{var}: nothing written");
+        // One rank is a serial run.
+        let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
+            .arg("deck.yaml")
+            .current_dir(dir.path())
+            .env(var, "1")
+            .output()
+            .expect("the peridigm binary runs");
+        assert!(out.status.success(), "{var}=1: {out:?}");
+    }
+}

@@ -280,8 +280,13 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
         ("Bond_Damage_N".into(), damage.n.clone()),
         ("Bond_Damage_NP1".into(), damage.np1.clone()),
         (
+            // The pair-force path keeps no force state (`run::take_pair_force_path`): the
+            // state it would hold is written as zeros, what a fresh run starts with.
             "Bond_Force_State".into(),
-            world.resource::<BondForces>().t.clone(),
+            match &world.resource::<BondForces>().t {
+                t if t.is_empty() => vec![0.0; damage.n.len()],
+                t => t.clone(),
+            },
         ),
         ("Weighted_Volume".into(), lps.weighted_volume.clone()),
         ("Dilatation".into(), lps.dilatation.clone()),

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use bevy_ecs::prelude::*;
 use components::DVec3;
-use components::bonds::BondForces;
+use components::bonds::{BondFamily, BondForces};
 use components::point::{BlockIndex, Kinematics, PointId, ReferencePosition, Volume};
 use components::time::SimTime;
 use systems::bc::body_force::set_body_force;
@@ -36,6 +36,7 @@ use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
+mod distributed;
 pub mod implicit;
 mod sinks;
 pub mod stop;
@@ -165,6 +166,8 @@ pub struct Simulation {
     stop: StopRequest,
     rerun: RerunSettings,
     deck_source: Option<(String, String)>,
+    /// The rank's share of a distributed run (`distributed`); `None` in one process.
+    dist: Option<distributed::Distributed>,
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -609,7 +612,7 @@ impl Simulation {
             .all(|s| matches!(s.kind, SolverKind::Verlet { .. }))
             && let Ok(plan) = PairForcePlan::of(&world)
         {
-            world.insert_resource(PairForceEvaluation(Some(plan)));
+            take_pair_force_path(&mut world, plan);
         }
         let sim = Simulation {
             world,
@@ -626,6 +629,7 @@ impl Simulation {
             stop: StopRequest::new(),
             rerun,
             deck_source: None,
+            dist: None,
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -636,7 +640,14 @@ impl Simulation {
     /// summation order) even where the pair-force path applies: results then reproduce
     /// Peridigm's rounding, at 2–3× the cost of an explicit step (`docs/PERFORMANCE.md`).
     pub fn use_peridigm_order(&mut self) {
-        self.world.remove_resource::<PairForceEvaluation>();
+        if self
+            .world
+            .remove_resource::<PairForceEvaluation>()
+            .is_some()
+        {
+            let n_bonds = self.world.resource::<BondFamily>().n_bonds();
+            self.world.resource_mut::<BondForces>().t = vec![0.0; n_bonds];
+        }
     }
 
     /// Whether force evaluations take the pair-force path.
@@ -724,6 +735,9 @@ impl Simulation {
     /// An output file cannot be written, or a force becomes NaN/Inf (the frames written so far
     /// stay readable).
     pub fn run(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<RunSummary, Error> {
+        if self.dist.is_some() {
+            return self.run_distributed(progress);
+        }
         let start = Instant::now();
         let resume = self.resume.take();
         let mut outputs = Vec::with_capacity(self.outputs.len());
@@ -1302,4 +1316,11 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world
+}
+
+/// Puts the pair-force plan in the world. The path stores no force state, so the per-bond
+/// `BondForces` array (8 B a bond) is released; `Simulation::use_peridigm_order` restores it.
+pub(crate) fn take_pair_force_path(world: &mut World, plan: PairForcePlan) {
+    world.insert_resource(PairForceEvaluation(Some(plan)));
+    world.resource_mut::<BondForces>().t = Vec::new();
 }

@@ -91,6 +91,20 @@ impl PairForcePlan {
     /// # Errors
     /// The first condition that does not hold, in words.
     pub fn of(world: &World) -> Result<PairForcePlan, &'static str> {
+        Self::of_points(world, None)
+    }
+
+    /// [`PairForcePlan::of`] where the family conditions (symmetric families, influence
+    /// weights and damage) are checked on the families of `checked` points only: those a
+    /// rank of a distributed run owns, whose neighbours all have their whole family there
+    /// too. The plan holds for the global model when it holds on every rank's owned points.
+    ///
+    /// # Errors
+    /// The first condition that does not hold, in words.
+    pub fn of_points(
+        world: &World,
+        checked: Option<&[u32]>,
+    ) -> Result<PairForcePlan, &'static str> {
         let points = world.resource::<PointData>();
         let bonds = world.resource::<BondFamily>();
         let mats = &world.resource::<BlockMaterials>().0;
@@ -121,7 +135,7 @@ impl PairForcePlan {
                 }
                 let omega = &world.resource::<BondInfluence>().0;
                 if omega.len() != bonds.n_bonds()
-                    || (0..omega.len()).any(|b| {
+                    || checked_bonds(bonds, checked).any(|b| {
                         let r = bonds.reverse[b];
                         r == NO_REVERSE || omega[b] != omega[r as usize]
                     })
@@ -158,11 +172,15 @@ impl PairForcePlan {
         if bonds.partial.is_some() {
             return Err("the bonds have partial volumes");
         }
-        if !bonds.incoming_bonds.is_empty() {
+        let incoming = match checked {
+            None => !bonds.incoming_bonds.is_empty(),
+            Some(c) => c.iter().any(|&i| !bonds.incoming(i as usize).is_empty()),
+        };
+        if incoming {
             return Err("the families are not symmetric");
         }
         let symmetric = |d: &[f64]| {
-            (0..bonds.n_bonds()).all(|b| {
+            checked_bonds(bonds, checked).all(|b| {
                 let r = bonds.reverse[b];
                 r != NO_REVERSE && d[b] == d[r as usize]
             })
@@ -174,6 +192,17 @@ impl PairForcePlan {
             law,
             critical_stretch,
         })
+    }
+}
+
+/// The bonds of the `checked` points' families, or every bond.
+fn checked_bonds<'a>(
+    bonds: &'a BondFamily,
+    checked: Option<&'a [u32]>,
+) -> Box<dyn Iterator<Item = usize> + 'a> {
+    match checked {
+        None => Box::new(0..bonds.n_bonds()),
+        Some(c) => Box::new(c.iter().flat_map(|&i| bonds.range(i as usize))),
     }
 }
 
