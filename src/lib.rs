@@ -43,7 +43,9 @@ pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Erro
 }
 
 /// [`prepare`] for one rank of a distributed run (`mpirun -np N peridigm DECK`, docs/MPI.md):
-/// every rank calls it with the run's communicator.
+/// every rank calls it with the run's communicator. `peridigm_order` keeps Peridigm's force
+/// order where the pair-force path would apply (`--peridigm-order`; the ghost layers
+/// depend on it, so it is chosen here rather than after).
 ///
 /// # Errors
 /// As [`prepare`]; a feature not distributed yet (exit code 3); an error on another rank
@@ -52,9 +54,16 @@ pub fn prepare_distributed(
     deck_path: &Path,
     out_dir: &Path,
     comm: std::rc::Rc<dyn parallel::comm::Communicator>,
+    peridigm_order: bool,
 ) -> Result<run::Simulation, Error> {
     match deck::load(deck_path) {
-        Ok(deck) => run::Simulation::prepare_distributed(&deck, Path::new("."), out_dir, comm),
+        Ok(deck) => run::Simulation::prepare_distributed(
+            &deck,
+            Path::new("."),
+            out_dir,
+            comm,
+            peridigm_order,
+        ),
         Err(e) => parallel::comm::agree(&*comm, Err(e.into())),
     }
 }

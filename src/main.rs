@@ -366,7 +366,7 @@ fn run(
         ))
     })?;
     let mut sim = match ranks {
-        Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm)?,
+        Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm, args.peridigm_order)?,
         None => peridigm::prepare(&deck, &out_dir)?,
     };
     if args.peridigm_order {

@@ -21,6 +21,11 @@ const BIN: &str = env!("CARGO_BIN_EXE_peridigm");
 /// `mpirun -np n peridigm deck -o out` in `dir` (n = 1: the binary alone), one thread per
 /// rank: the CI machine has 2 cores.
 fn run(n: usize, deck: &str, dir: &Path, out: &Path) -> Output {
+    run_with(n, deck, dir, out, &[])
+}
+
+/// [`run`] with extra command-line arguments.
+fn run_with(n: usize, deck: &str, dir: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut command = if n == 1 {
         Command::new(BIN)
     } else {
@@ -37,14 +42,20 @@ fn run(n: usize, deck: &str, dir: &Path, out: &Path) -> Output {
         .arg("-o")
         .arg(out)
         .args(["--threads", "1"])
+        .args(extra)
         .current_dir(dir)
         .env_remove("RAYON_NUM_THREADS")
         .output()
         .expect("mpirun (or the binary) starts")
 }
 
-fn run_ok(n: usize, deck: &str, dir: &Path, out: &Path) {
-    let o = run(n, deck, dir, out);
+fn run_ok(n: usize, deck: &str, dir: &Path, out: &Path) -> String {
+    run_ok_with(n, deck, dir, out, &[])
+}
+
+/// [`run_ok`] with extra command-line arguments; the run's summary line (stdout).
+fn run_ok_with(n: usize, deck: &str, dir: &Path, out: &Path, extra: &[&str]) -> String {
+    let o = run_with(n, deck, dir, out, extra);
     assert!(
         o.status.success(),
         "{deck} on {n} rank(s) failed ({}): {}{}",
@@ -52,6 +63,7 @@ fn run_ok(n: usize, deck: &str, dir: &Path, out: &Path) {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// The first value whose bits differ between the two files, described, or `None`. Compares
@@ -120,7 +132,9 @@ fn two_and_three_ranks_give_the_serial_bits_on_a_breaking_bar() {
     assert_eq!(one.num_steps(), 21, "frames written");
     for n in [2, 3] {
         let out = dir.path().join(format!("np{n}"));
-        run_ok(n, deck, dir.path(), &out);
+        // The pair-force path (one ghost layer, θ and m exchanged between the passes).
+        let summary = run_ok(n, deck, dir.path(), &out);
+        assert!(summary.contains("(pair-force evaluation)"), "{summary}");
         let many = read_exodus(&out.join("determinism.e")).expect("distributed output reads");
         assert_eq!(first_difference(&one, &many), None, "{n} ranks");
         // Proc_Num holds the owning rank: every rank owns points.
@@ -144,6 +158,22 @@ fn two_and_three_ranks_give_the_serial_bits_on_a_breaking_bar() {
         let csv = |d: &Path| std::fs::read_to_string(d.join("determinism.csv")).expect("csv");
         assert_eq!(csv(&serial), csv(&out), "the CSV globals on {n} ranks");
     }
+}
+
+/// `--peridigm-order` on 2 ranks (two ghost layers, layer-1 families evaluated again) gives
+/// the bits of `--peridigm-order` on one.
+#[test]
+fn peridigm_order_on_two_ranks_gives_its_serial_bits() {
+    let deck = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/decks/determinism.yaml");
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let (serial, two) = (dir.path().join("serial"), dir.path().join("np2"));
+    let order = ["--peridigm-order"];
+    run_ok_with(1, deck, dir.path(), &serial, &order);
+    let summary = run_ok_with(2, deck, dir.path(), &two, &order);
+    assert!(summary.contains("(Peridigm's force order)"), "{summary}");
+    let one = read_exodus(&serial.join("determinism.e")).expect("serial output reads");
+    let many = read_exodus(&two.join("determinism.e")).expect("distributed output reads");
+    assert_eq!(first_difference(&one, &many), None);
 }
 
 /// Shared explicit cases a distributed run supports: (case folder, deck, output stem).

@@ -166,25 +166,64 @@ pub fn exchange_vectors(
     plan: &ExchangePlan,
     values: &mut [components::DVec3],
 ) {
+    exchange_packed(
+        comm,
+        plan,
+        3,
+        values,
+        |values, l, out| out.extend(values[l].to_array()),
+        |values, l, v| values[l] = components::DVec3::from_slice(v),
+    );
+}
+
+/// Overwrites the ghosts' entries of each of `fields` (one scalar per local point) with their
+/// owners', in one message per partner rank.
+pub fn exchange_scalars(comm: &dyn Communicator, plan: &ExchangePlan, fields: &mut [&mut [f64]]) {
+    exchange_packed(
+        comm,
+        plan,
+        fields.len(),
+        fields,
+        |fields, l, out| out.extend(fields.iter().map(|f| f[l])),
+        |fields, l, v| {
+            for (f, &x) in fields.iter_mut().zip(v) {
+                f[l] = x;
+            }
+        },
+    );
+}
+
+/// One exchange of `width` values per point of `state`: `pack(state, l, buffer)` appends the
+/// values of owned point `l` that a partner holds as a ghost, `unpack(state, l, values)`
+/// stores a ghost's values.
+fn exchange_packed<T: ?Sized>(
+    comm: &dyn Communicator,
+    plan: &ExchangePlan,
+    width: usize,
+    state: &mut T,
+    pack: impl Fn(&T, usize, &mut Vec<f64>),
+    unpack: impl Fn(&mut T, usize, &[f64]),
+) {
     let send: Vec<Vec<f64>> = plan
         .sends
         .iter()
         .map(|(_, points)| {
-            points
-                .iter()
-                .flat_map(|&l| values[l as usize].to_array())
-                .collect()
+            let mut buf = Vec::with_capacity(width * points.len());
+            for &l in points {
+                pack(state, l as usize, &mut buf);
+            }
+            buf
         })
         .collect();
     let mut receive: Vec<Vec<f64>> = plan
         .receives
         .iter()
-        .map(|(_, points)| vec![0.0; 3 * points.len()])
+        .map(|(_, points)| vec![0.0; width * points.len()])
         .collect();
     comm.exchange(plan, &send, &mut receive);
     for ((_, points), buf) in plan.receives.iter().zip(&receive) {
-        for (k, &l) in points.iter().enumerate() {
-            values[l as usize] = components::DVec3::from_slice(&buf[3 * k..3 * k + 3]);
+        for (&l, v) in points.iter().zip(buf.chunks_exact(width)) {
+            unpack(state, l as usize, v);
         }
     }
 }

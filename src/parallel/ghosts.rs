@@ -128,6 +128,45 @@ pub fn local_points(bonds: &BondFamily, owner: &[u32], ranks: usize) -> Vec<Loca
     out
 }
 
+/// The points every rank holds when only positions (and, for `Elastic`, θ and m) of other
+/// points are read: the pair-force path (`systems::material::pair_force`), where an owned
+/// point's force needs of a neighbour only its position, volume and per-point constants, and
+/// no bond state of the neighbour's family. Each rank keeps its owned points with their
+/// families and their families' other points as ghosts without a family (layer 2), so no
+/// family is evaluated twice. Needs symmetric families (no incoming-only bonds), as the path
+/// does.
+pub fn neighbour_ghosts(bonds: &BondFamily, owner: &[u32], ranks: usize) -> Vec<LocalPoints> {
+    let mut owned_by: Vec<Vec<u32>> = vec![Vec::new(); ranks];
+    for (i, &r) in owner.iter().enumerate() {
+        owned_by[r as usize].push(i as u32);
+    }
+    owned_by
+        .iter()
+        .enumerate()
+        .map(|(rank, owned)| {
+            let rank = rank as u32;
+            let mut ghosts: Vec<u32> = owned
+                .iter()
+                .flat_map(|&i| bonds.neighbors[bonds.range(i as usize)].iter().copied())
+                .filter(|&j| owner[j as usize] != rank)
+                .collect();
+            ghosts.sort_unstable();
+            ghosts.dedup();
+            let mut all: Vec<(u32, u8)> = owned
+                .iter()
+                .map(|&i| (i, 0))
+                .chain(ghosts.iter().map(|&j| (j, 2)))
+                .collect();
+            all.sort_unstable();
+            LocalPoints {
+                rank,
+                global: all.iter().map(|&(g, _)| g).collect(),
+                layer: all.iter().map(|&(_, l)| l).collect(),
+            }
+        })
+        .collect()
+}
+
 /// The exchange plan of `rank`: every ghost it holds comes from the ghost's owner; every owned
 /// point that another rank holds as a ghost goes to it.
 pub fn exchange_plan(all: &[LocalPoints], owner: &[u32], rank: u32) -> ExchangePlan {
@@ -179,6 +218,22 @@ mod tests {
             })
             .collect();
         BondFamily::from_lists(&lists, &x)
+    }
+
+    #[test]
+    fn neighbour_ghosts_hold_one_layer_without_families() {
+        // 12 points, horizon 2 spacings, ranks own 0..6 and 6..12: rank 0 reads 6 and 7.
+        let bonds = bar(12, 2);
+        let owner: Vec<u32> = (0..12).map(|i| u32::from(i >= 6)).collect();
+        let all = neighbour_ghosts(&bonds, &owner, 2);
+        assert_eq!(all[0].global, (0..8).collect::<Vec<u32>>());
+        assert_eq!(all[0].layer, vec![0, 0, 0, 0, 0, 0, 2, 2]);
+        assert!(!all[0].has_family(6));
+        assert_eq!(all[1].global, (4..12).collect::<Vec<u32>>());
+        assert_eq!(all[1].layer, vec![2, 2, 0, 0, 0, 0, 0, 0]);
+        let plan = exchange_plan(&all, &owner, 0);
+        assert_eq!(plan.receives, vec![(1, vec![6, 7])]);
+        assert_eq!(plan.sends, vec![(1, vec![4, 5])]);
     }
 
     #[test]

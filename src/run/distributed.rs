@@ -21,11 +21,13 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
-use systems::bc::BcKind;
 use systems::damage::DamageModel;
 use systems::material::MaterialModel;
-use systems::material::pair_force::PairForcePlan;
-use systems::schedule::{VerletStep, VerletSystems};
+use systems::material::elastic::LpsState;
+use systems::material::pair_force::{
+    PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces, pair_force_dilatation,
+};
+use systems::schedule::{ModelEvaluation, VerletStep, VerletSystems};
 use systems::solver::verlet::VerletParams;
 
 use super::sinks::Sinks;
@@ -39,9 +41,11 @@ use crate::deck::{DeckError, ParamList};
 use crate::output::exodus::ExodusOutput;
 use crate::output::fields::{Field, FrameData, Layout, Values};
 use crate::output::{ComputeClasses, OutputSettings, Variable, output_settings};
-use crate::parallel::comm::{Communicator, agree, exchange_vectors};
+use crate::parallel::comm::{Communicator, agree, exchange_scalars, exchange_vectors};
 use crate::parallel::decomposition::{bond_weights, recursive_bisection};
-use crate::parallel::ghosts::{ExchangePlan, LocalPoints, exchange_plan, local_points};
+use crate::parallel::ghosts::{
+    ExchangePlan, LocalPoints, exchange_plan, local_points, neighbour_ghosts,
+};
 use crate::parallel::local::local_model;
 use crate::world::{Model, build_model};
 
@@ -74,18 +78,43 @@ struct GhostPositions {
     spent: std::cell::Cell<std::time::Duration>,
 }
 
-/// After the drift: the ghosts' current positions from their owners.
-fn exchange_ghost_positions(world: &mut World) {
+/// Runs one ghost exchange with the run's communicator and plan, adding its time to the
+/// total.
+fn timed_exchange(
+    world: &mut World,
+    exchange: impl FnOnce(&dyn Communicator, &ExchangePlan, &mut World),
+) {
     let Some(g) = world.get_non_send::<GhostPositions>() else {
         return;
     };
     let start = Instant::now();
     let (comm, plan) = (Rc::clone(&g.comm), Rc::clone(&g.plan));
-    let mut kin = world.resource_mut::<Kinematics>();
-    exchange_vectors(&*comm, &plan, &mut kin.current);
+    exchange(&*comm, &plan, world);
     if let Some(g) = world.get_non_send::<GhostPositions>() {
         g.spent.set(g.spent.get() + start.elapsed());
     }
+}
+
+/// After the drift: the ghosts' current positions from their owners.
+fn exchange_ghost_positions(world: &mut World) {
+    timed_exchange(world, |comm, plan, world| {
+        exchange_vectors(comm, plan, &mut world.resource_mut::<Kinematics>().current);
+    });
+}
+
+/// Between the two passes of `Elastic` on the pair-force path: the ghosts' dilatation θ and
+/// weighted volume m from their owners (a ghost without its family has neither; the force
+/// pass reads both at the far end of every bond).
+fn exchange_ghost_dilatation(world: &mut World) {
+    timed_exchange(world, |comm, plan, world| {
+        let mut lps = world.resource_mut::<LpsState>();
+        let lps = &mut *lps;
+        exchange_scalars(
+            comm,
+            plan,
+            &mut [&mut lps.dilatation[..], &mut lps.weighted_volume[..]],
+        );
+    });
 }
 
 const NOT_YET: &str =
@@ -217,8 +246,9 @@ impl Simulation {
         base: &Path,
         out_dir: &Path,
         comm: Rc<dyn Communicator>,
+        peridigm_order: bool,
     ) -> Result<Self, Error> {
-        let prepared = Self::prepare_rank(deck, base, out_dir, Rc::clone(&comm));
+        let prepared = Self::prepare_rank(deck, base, out_dir, Rc::clone(&comm), peridigm_order);
         agree(&*comm, prepared)
     }
 
@@ -227,6 +257,7 @@ impl Simulation {
         base: &Path,
         out_dir: &Path,
         comm: Rc<dyn Communicator>,
+        peridigm_order: bool,
     ) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
@@ -255,8 +286,31 @@ impl Simulation {
             &bond_weights(&model.bonds.offsets),
             ranks,
         );
-        let all = local_points(&model.bonds, &owner, ranks);
-        let exchange = Rc::new(exchange_plan(&all, &owner, rank));
+        // The pair-force path as a serial run takes it, decided on the global model. It reads
+        // of a neighbour only its position (and for `Elastic` its θ and m), so the rank then
+        // holds one ghost layer without families instead of two: no family is evaluated
+        // twice.
+        let pair = (!peridigm_order
+            && solvers
+                .iter()
+                .all(|s| matches!(s.kind, SolverKind::Verlet { .. })))
+        .then(|| {
+            PairForcePlan::of_model(&PlanInputs {
+                points: &model.points,
+                bonds: &model.bonds,
+                materials: &model.materials.0,
+                damage_models: &model.damage.0,
+                damage: &model.bond_damage,
+                omega: &model.influence.0,
+            })
+            .ok()
+        })
+        .flatten();
+        let all = if pair.is_some() {
+            neighbour_ghosts(&model.bonds, &owner, ranks)
+        } else {
+            local_points(&model.bonds, &owner, ranks)
+        };
         let owned_of: Vec<Vec<u32>> = if rank == 0 {
             all.iter()
                 .map(|p| p.owned().iter().map(|&l| p.global[l as usize]).collect())
@@ -264,11 +318,17 @@ impl Simulation {
         } else {
             Vec::new()
         };
+        let exchange = exchange_plan(&all, &owner, rank);
         let local = all
             .into_iter()
             .nth(rank as usize)
             .expect("invariant: one LocalPoints per rank");
         let mut world = world_of(&local_model(&model, &local), &plan);
+        let lps_exchange = matches!(&pair, Some(p) if matches!(p.law, PairLaw::Lps { .. }));
+        if let Some(pair) = pair {
+            super::take_pair_force_path(&mut world, pair.restricted(&local.global));
+        }
+        let exchange = Rc::new(exchange);
         world.insert_non_send(GhostPositions {
             comm: Rc::clone(&comm),
             plan: Rc::clone(&exchange),
@@ -281,39 +341,17 @@ impl Simulation {
                     .before(VerletSystems::Evaluate),
             );
         });
-        // The pair-force path as a serial run takes it: its conditions checked on the owned
-        // families (every neighbour of an owned point has its whole family here), agreed by
-        // all ranks.
-        if solvers
-            .iter()
-            .all(|s| matches!(s.kind, SolverKind::Verlet { .. }))
-        {
-            let plan = PairForcePlan::of_points(&world, Some(&local.owned()));
-            if comm.all_max(if plan.is_ok() { 0.0 } else { 1.0 }) == 0.0
-                && let Ok(plan) = plan
-            {
-                super::take_pair_force_path(&mut world, plan);
-            }
+        if lps_exchange {
+            world.schedule_scope(ModelEvaluation, |_, schedule| {
+                schedule.add_systems(
+                    exchange_ghost_dilatation
+                        .after(pair_force_dilatation)
+                        .before(evaluate_pair_forces),
+                );
+            });
         }
         let fields = frame_fields(&outputs, &computes);
-        let conditions = &model.conditions;
-        let loaded = conditions.0.iter().any(|c| {
-            !matches!(
-                c.kind,
-                BcKind::InitialVelocity | BcKind::InitialDisplacement
-            )
-        });
-        let displaced = conditions
-            .of_kind(BcKind::InitialDisplacement)
-            .next()
-            .is_some();
-        let energy_known = model.materials.0.iter().all(|m| {
-            matches!(
-                m,
-                MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_)
-            )
-        });
-        let energy_check = (!(loaded || (displaced && !energy_known))).then_some(displaced);
+        let energy_check = super::stop::energy_check(&model.conditions, &model.materials.0);
         let dist = Distributed {
             comm,
             plan: exchange,

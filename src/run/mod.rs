@@ -640,6 +640,11 @@ impl Simulation {
     /// summation order) even where the pair-force path applies: results then reproduce
     /// Peridigm's rounding, at 2–3× the cost of an explicit step (`docs/PERFORMANCE.md`).
     pub fn use_peridigm_order(&mut self) {
+        // A distributed run's ghost layers follow the choice, which `prepare_distributed`
+        // made (its `peridigm_order`); it cannot change afterwards.
+        if self.dist.is_some() {
+            return;
+        }
         if self
             .world
             .remove_resource::<PairForceEvaluation>()

@@ -118,36 +118,47 @@ pub struct StepMonitor {
     min_horizon: f64,
 }
 
+/// Whether a run checks its energy against E₀, and if so whether E₀ includes the stored
+/// energy (`Some(true)`: there is an initial displacement). A run with any condition but an
+/// initial one may gain energy and is not checked (kinds added later included), nor one with
+/// an initial displacement of a material whose stored energy is not computed.
+pub(super) fn energy_check(
+    conditions: &BoundaryConditions,
+    materials: &[MaterialModel],
+) -> Option<bool> {
+    let loaded = conditions.0.iter().any(|c| {
+        !matches!(
+            c.kind,
+            BcKind::InitialVelocity | BcKind::InitialDisplacement
+        )
+    });
+    let displaced = conditions
+        .of_kind(BcKind::InitialDisplacement)
+        .next()
+        .is_some();
+    let energy_known = materials.iter().all(|m| {
+        matches!(
+            m,
+            MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_)
+        )
+    });
+    (!(loaded || (displaced && !energy_known))).then_some(displaced)
+}
+
 impl StepMonitor {
     /// Sets the checks up from the world at the start of the run (after initial conditions
     /// and the first model evaluation).
     pub fn new(world: &World) -> Self {
-        let conditions = world.resource::<BoundaryConditions>();
-        // Anything but an initial condition may put energy in (kinds added later included).
-        let loaded = conditions.0.iter().any(|c| {
-            !matches!(
-                c.kind,
-                BcKind::InitialVelocity | BcKind::InitialDisplacement
-            )
-        });
-        let displaced = conditions
-            .of_kind(BcKind::InitialDisplacement)
-            .next()
-            .is_some();
-        let energy_known = world.resource::<BlockMaterials>().0.iter().all(|m| {
-            matches!(
-                m,
-                MaterialModel::Elastic(_) | MaterialModel::ElasticBondBased(_)
-            )
-        });
-        let initial_energy = if loaded || (displaced && !energy_known) {
-            None
-        } else {
+        let check = energy_check(
+            world.resource::<BoundaryConditions>(),
+            &world.resource::<BlockMaterials>().0,
+        );
+        let initial_energy = check.and_then(|displaced| {
             let kinetic = kinetic_energy(world);
             let stored: f64 = if displaced { stored_energy(world) } else { 0.0 };
             let e0 = kinetic + stored;
             (e0 > 0.0 && e0.is_finite()).then_some(e0)
-        };
+        });
         let min_horizon = world
             .resource::<PointData>()
             .horizon

@@ -40,7 +40,9 @@ use crate::material::elastic_plastic_hardening::{
 use crate::material::linear_lps_partial_volume::{
     compute_force_linear_lps_partial_volume, initialize_linear_lps_partial_volume,
 };
-use crate::material::pair_force::{evaluate_pair_forces, pair_forces_on, peridigm_order};
+use crate::material::pair_force::{
+    evaluate_pair_forces, pair_force_dilatation, pair_forces_on, peridigm_order,
+};
 use crate::material::pals::{compute_force_pals, initialize_pals};
 use crate::material::partial_volume::{PartialVolumeForces, assemble_partial_volume_force};
 use crate::material::reserve_assembly_scratch;
@@ -226,7 +228,7 @@ pub fn model_evaluation_schedule() -> Schedule {
             .in_set(M::Assemble),
     );
     s.add_systems(
-        (evaluate_pair_forces, point_damage)
+        (pair_force_dilatation, evaluate_pair_forces, point_damage)
             .chain()
             .in_set(M::PairForce),
     );

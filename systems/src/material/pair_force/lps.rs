@@ -107,6 +107,12 @@ pub fn evaluate(
     constants: &mut [[f64; 2]],
     f: &mut [DVec3],
 ) {
+    damage_and_dilatation(input, damage, theta);
+    force(input, damage, theta, constants, f);
+}
+
+/// Pass 1: bond damage (with a critical stretch) and θ of every point with a family.
+pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &mut [f64]) {
     let bonds = input.bonds;
     match input.critical_stretch {
         None => {
@@ -128,8 +134,18 @@ pub fn evaluate(
             });
         }
     }
+}
+
+/// Pass 2: the per-point constants from θ and m, and the force density of every point.
+pub fn force(
+    input: &LpsInput,
+    damage: &BondDamage,
+    theta: &[f64],
+    constants: &mut [[f64; 2]],
+    f: &mut [DVec3],
+) {
+    let bonds = input.bonds;
     let (k, g) = (input.bulk_modulus, input.shear_modulus);
-    let theta = &*theta;
     par::fill_per_point(constants, |i| {
         let m = input.m[i];
         if m == 0.0 {

@@ -70,6 +70,23 @@ pub struct PairForcePlan {
     pub critical_stretch: Option<f64>,
 }
 
+/// What [`PairForcePlan::of_model`] decides from.
+#[derive(Clone, Copy)]
+pub struct PlanInputs<'a> {
+    /// The points.
+    pub points: &'a PointData,
+    /// The families.
+    pub bonds: &'a BondFamily,
+    /// The material of every block.
+    pub materials: &'a [MaterialModel],
+    /// The damage model of every block.
+    pub damage_models: &'a [DamageModel],
+    /// The initial bond damage.
+    pub damage: &'a BondDamage,
+    /// ω per bond.
+    pub omega: &'a [f64],
+}
+
 /// The pair-force plan of a run, present (and `Some`) when the run takes this path.
 #[derive(Resource, Debug, Clone, Default)]
 pub struct PairForceEvaluation(pub Option<PairForcePlan>);
@@ -85,31 +102,59 @@ pub fn peridigm_order(plan: Option<Res<PairForceEvaluation>>) -> bool {
 }
 
 impl PairForcePlan {
+    /// The plan of a subset of the points, `points[l]` the index in this plan of the subset's
+    /// point `l` (a rank's local points of a distributed run).
+    pub fn restricted(&self, points: &[u32]) -> PairForcePlan {
+        let law = match &self.law {
+            PairLaw::BondBased { micromodulus } => PairLaw::BondBased {
+                micromodulus: points.iter().map(|&g| micromodulus[g as usize]).collect(),
+            },
+            PairLaw::Lps {
+                bulk_modulus,
+                shear_modulus,
+                ..
+            } => PairLaw::Lps {
+                bulk_modulus: *bulk_modulus,
+                shear_modulus: *shear_modulus,
+                constants: vec![[0.0; 2]; points.len()],
+            },
+        };
+        PairForcePlan {
+            law,
+            critical_stretch: self.critical_stretch,
+        }
+    }
+
     /// The plan for the world's model, or why it takes Peridigm's order (see the module docs).
     /// The caller checks the solvers.
     ///
     /// # Errors
     /// The first condition that does not hold, in words.
     pub fn of(world: &World) -> Result<PairForcePlan, &'static str> {
-        Self::of_points(world, None)
+        Self::of_model(&PlanInputs {
+            points: world.resource::<PointData>(),
+            bonds: world.resource::<BondFamily>(),
+            materials: &world.resource::<BlockMaterials>().0,
+            damage_models: &world.resource::<BlockDamageModels>().0,
+            damage: world.resource::<BondDamage>(),
+            omega: &world.resource::<BondInfluence>().0,
+        })
     }
 
-    /// [`PairForcePlan::of`] where the family conditions (symmetric families, influence
-    /// weights and damage) are checked on the families of `checked` points only: those a
-    /// rank of a distributed run owns, whose neighbours all have their whole family there
-    /// too. The plan holds for the global model when it holds on every rank's owned points.
+    /// [`PairForcePlan::of`] from the model's parts (a distributed run decides on the global
+    /// model every rank holds, before it builds its local world).
     ///
     /// # Errors
     /// The first condition that does not hold, in words.
-    pub fn of_points(
-        world: &World,
-        checked: Option<&[u32]>,
-    ) -> Result<PairForcePlan, &'static str> {
-        let points = world.resource::<PointData>();
-        let bonds = world.resource::<BondFamily>();
-        let mats = &world.resource::<BlockMaterials>().0;
-        let damage_models = &world.resource::<BlockDamageModels>().0;
-        let damage = world.resource::<BondDamage>();
+    pub fn of_model(inputs: &PlanInputs) -> Result<PairForcePlan, &'static str> {
+        let PlanInputs {
+            points,
+            bonds,
+            materials: mats,
+            damage_models,
+            damage,
+            omega,
+        } = *inputs;
         if points.is_empty() || mats.is_empty() {
             return Err("there are no points");
         }
@@ -133,9 +178,8 @@ impl PairForcePlan {
                 if p.thermal_expansion != 0.0 {
                     return Err("the material has thermal strain");
                 }
-                let omega = &world.resource::<BondInfluence>().0;
                 if omega.len() != bonds.n_bonds()
-                    || checked_bonds(bonds, checked).any(|b| {
+                    || (0..omega.len()).any(|b| {
                         let r = bonds.reverse[b];
                         r == NO_REVERSE || omega[b] != omega[r as usize]
                     })
@@ -172,15 +216,11 @@ impl PairForcePlan {
         if bonds.partial.is_some() {
             return Err("the bonds have partial volumes");
         }
-        let incoming = match checked {
-            None => !bonds.incoming_bonds.is_empty(),
-            Some(c) => c.iter().any(|&i| !bonds.incoming(i as usize).is_empty()),
-        };
-        if incoming {
+        if !bonds.incoming_bonds.is_empty() {
             return Err("the families are not symmetric");
         }
         let symmetric = |d: &[f64]| {
-            checked_bonds(bonds, checked).all(|b| {
+            (0..bonds.n_bonds()).all(|b| {
                 let r = bonds.reverse[b];
                 r != NO_REVERSE && d[b] == d[r as usize]
             })
@@ -195,66 +235,94 @@ impl PairForcePlan {
     }
 }
 
-/// The bonds of the `checked` points' families, or every bond.
-fn checked_bonds<'a>(
+/// The `Elastic` inputs of both passes.
+fn lps_input<'a>(
     bonds: &'a BondFamily,
-    checked: Option<&'a [u32]>,
-) -> Box<dyn Iterator<Item = usize> + 'a> {
-    match checked {
-        None => Box::new(0..bonds.n_bonds()),
-        Some(c) => Box::new(c.iter().flat_map(|&i| bonds.range(i as usize))),
+    omega: &'a BondInfluence,
+    kin: &'a Kinematics,
+    points: &'a PointData,
+    lps: &'a LpsState,
+    plan: (f64, f64, Option<f64>),
+) -> lps::LpsInput<'a> {
+    lps::LpsInput {
+        bonds,
+        omega: &omega.0,
+        y: &kin.current,
+        volume: &points.volume,
+        m: &lps.weighted_volume,
+        bulk_modulus: plan.0,
+        shear_modulus: plan.1,
+        critical_stretch: plan.2,
     }
 }
 
-/// Model evaluation on the pair-force path: bond damage d^NP1 from d^N and the critical
-/// stretch, the force density of every point, and for `Elastic` the dilatation. Replaces the
-/// damage, internal-force and assembly phases of Peridigm's order (`schedule.rs`); point
-/// damage and contact follow as there.
+/// The first pass of an `Elastic` evaluation on the pair-force path: bond damage d^NP1 from
+/// d^N and the critical stretch, and the dilatation θ, which the force pass reads at both
+/// ends of every bond (a distributed run exchanges the ghosts' θ between the two passes,
+/// `run/distributed.rs`). Nothing for `Elastic Bond Based`, whose one pass does both.
+pub fn pair_force_dilatation(
+    points: Res<PointData>,
+    bonds: Res<BondFamily>,
+    omega: Res<BondInfluence>,
+    plan: Res<PairForceEvaluation>,
+    mut damage: ResMut<BondDamage>,
+    mut lps: ResMut<LpsState>,
+    kin: Res<Kinematics>,
+) {
+    let Some(plan) = plan.0.as_ref() else { return };
+    if let PairLaw::Lps {
+        bulk_modulus,
+        shear_modulus,
+        ..
+    } = &plan.law
+    {
+        let mut theta = std::mem::take(&mut lps.dilatation);
+        let constants = (*bulk_modulus, *shear_modulus, plan.critical_stretch);
+        let input = lps_input(&bonds, &omega, &kin, &points, &lps, constants);
+        lps::damage_and_dilatation(&input, &mut damage, &mut theta);
+        lps.dilatation = theta;
+    }
+}
+
+/// Model evaluation on the pair-force path after [`pair_force_dilatation`]: for `Elastic
+/// Bond Based` bond damage and force density in one pass, for `Elastic` the per-point
+/// constants and the force density. Together the two replace the damage, internal-force and
+/// assembly phases of Peridigm's order (`schedule.rs`); point damage and contact follow as
+/// there.
 pub fn evaluate_pair_forces(
     points: Res<PointData>,
     bonds: Res<BondFamily>,
     omega: Res<BondInfluence>,
     mut plan: ResMut<PairForceEvaluation>,
     mut damage: ResMut<BondDamage>,
-    mut lps: ResMut<LpsState>,
+    lps: Res<LpsState>,
     mut kin: ResMut<Kinematics>,
 ) {
     let Some(plan) = plan.0.as_mut() else { return };
-    let kin = &mut *kin;
-    let damage = &mut *damage;
     let critical_stretch = plan.critical_stretch;
     match &mut plan.law {
-        PairLaw::BondBased { micromodulus } => bond_based::evaluate(
-            &bonds,
-            &kin.current,
-            &points.volume,
-            micromodulus,
-            critical_stretch,
-            damage,
-            &mut kin.force_density,
-        ),
+        PairLaw::BondBased { micromodulus } => {
+            let kin = &mut *kin;
+            bond_based::evaluate(
+                &bonds,
+                &kin.current,
+                &points.volume,
+                micromodulus,
+                critical_stretch,
+                &mut damage,
+                &mut kin.force_density,
+            );
+        }
         PairLaw::Lps {
             bulk_modulus,
             shear_modulus,
             constants,
         } => {
-            let lps = &mut *lps;
-            lps::evaluate(
-                &lps::LpsInput {
-                    bonds: &bonds,
-                    omega: &omega.0,
-                    y: &kin.current,
-                    volume: &points.volume,
-                    m: &lps.weighted_volume,
-                    bulk_modulus: *bulk_modulus,
-                    shear_modulus: *shear_modulus,
-                    critical_stretch,
-                },
-                damage,
-                &mut lps.dilatation,
-                constants,
-                &mut kin.force_density,
-            );
+            let mut f = std::mem::take(&mut kin.force_density);
+            let law = (*bulk_modulus, *shear_modulus, critical_stretch);
+            let input = lps_input(&bonds, &omega, &kin, &points, &lps, law);
+            lps::force(&input, &damage, &lps.dilatation, constants, &mut f);
+            kin.force_density = f;
         }
     }
 }
