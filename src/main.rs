@@ -367,11 +367,14 @@ fn run(
     })?;
     let mut sim = match ranks {
         Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm, args.peridigm_order)?,
-        None => peridigm::prepare(&deck, &out_dir)?,
+        None => {
+            let mut sim = peridigm::prepare(&deck, &out_dir)?;
+            if args.peridigm_order {
+                sim.use_peridigm_order();
+            }
+            sim
+        }
     };
-    if args.peridigm_order {
-        sim.use_peridigm_order();
-    }
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,
         recording: args.rerun_save,

@@ -290,11 +290,7 @@ impl Simulation {
         // of a neighbour only its position (and for `Elastic` its θ and m), so the rank then
         // holds one ghost layer without families instead of two: no family is evaluated
         // twice.
-        let pair = (!peridigm_order
-            && solvers
-                .iter()
-                .all(|s| matches!(s.kind, SolverKind::Verlet { .. })))
-        .then(|| {
+        let pair = if !peridigm_order && super::all_explicit(&solvers) {
             PairForcePlan::of_model(&PlanInputs {
                 points: &model.points,
                 bonds: &model.bonds,
@@ -304,8 +300,9 @@ impl Simulation {
                 omega: &model.influence.0,
             })
             .ok()
-        })
-        .flatten();
+        } else {
+            None
+        };
         let all = if pair.is_some() {
             neighbour_ghosts(&model.bonds, &owner, ranks)
         } else {

@@ -607,9 +607,7 @@ impl Simulation {
         };
         // Explicit runs of the models the pair-force path covers take it (see
         // `systems::material::pair_force`); `use_peridigm_order` turns it off.
-        if solvers
-            .iter()
-            .all(|s| matches!(s.kind, SolverKind::Verlet { .. }))
+        if all_explicit(&solvers)
             && let Ok(plan) = PairForcePlan::of(&world)
         {
             take_pair_force_path(&mut world, plan);
@@ -639,9 +637,10 @@ impl Simulation {
     /// Evaluates forces in Peridigm's order (stored force states, reverse-bond gather, serial
     /// summation order) even where the pair-force path applies: results then reproduce
     /// Peridigm's rounding, at 2–3× the cost of an explicit step (`docs/PERFORMANCE.md`).
+    ///
+    /// A distributed run chooses in [`Simulation::prepare_distributed`] (its ghost layers
+    /// follow the choice); there this does nothing.
     pub fn use_peridigm_order(&mut self) {
-        // A distributed run's ghost layers follow the choice, which `prepare_distributed`
-        // made (its `peridigm_order`); it cannot change afterwards.
         if self.dist.is_some() {
             return;
         }
@@ -1321,6 +1320,14 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world
+}
+
+/// Whether every solver of the run is `Verlet`: the pair-force path needs that (the implicit
+/// solvers' tangents read the stored force states).
+pub(crate) fn all_explicit(solvers: &[SolverSpec]) -> bool {
+    solvers
+        .iter()
+        .all(|s| matches!(s.kind, SolverKind::Verlet { .. }))
 }
 
 /// Puts the pair-force plan in the world. The path stores no force state, so the per-bond

@@ -76,10 +76,11 @@ pub fn evaluate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::damage::critical_stretch::{CriticalStretchParams, break_bonds};
     use crate::material::elastic_bond_based::{ElasticBondBasedParams, bond_force_states};
     use crate::material::force_density;
-    use crate::material::pair_force::test_lattice::{lattice, perturbed};
+    use crate::material::pair_force::test_lattice::{
+        broken_every, critical_stretch_reference, lattice, max_difference, perturbed,
+    };
 
     /// On a perturbed lattice where some bonds break, the pair-force path gives Peridigm's
     /// order's force densities to rounding and exactly its broken bonds, on any thread count.
@@ -93,19 +94,9 @@ mod tests {
         };
         let s_c = 0.01;
         let n_bonds = bonds.n_bonds();
-        // Some bonds broken before: both copies, as a symmetric damage state has them.
-        let mut before = vec![0.0; n_bonds];
-        for b in (0..n_bonds).step_by(11) {
-            before[b] = 1.0;
-            before[bonds.reverse[b] as usize] = 1.0;
-        }
+        let before = broken_every(&bonds, 11);
         // Peridigm's order.
-        let mut d_ref = before.clone();
-        let cs = CriticalStretchParams {
-            critical_stretch: s_c,
-            thermal_expansion: 0.0,
-        };
-        break_bonds(&bonds, &y, |_| Some(cs), &mut d_ref);
+        let d_ref = critical_stretch_reference(&bonds, &y, &before, s_c);
         let mut t = vec![0.0; n_bonds];
         bond_force_states(&bonds, &horizon, &y, &d_ref, |_| Some(p), &mut t);
         let mut f_ref = vec![DVec3::ZERO; x.len()];
@@ -130,12 +121,7 @@ mod tests {
         let newly_broken = d_ref.iter().zip(&before).filter(|(a, b)| a != b).count();
         assert!(newly_broken > 50, "{newly_broken} bonds break");
         assert_eq!(d1, d_ref, "the same bonds break");
-        let scale = f_ref.iter().map(|v| v.length()).fold(0.0, f64::max);
-        let diff = f1
-            .iter()
-            .zip(&f_ref)
-            .map(|(a, b)| (*a - *b).length())
-            .fold(0.0, f64::max);
+        let (diff, scale) = max_difference(&f1, &f_ref);
         assert!(diff <= 1e-13 * scale, "max |Δf| = {diff:e} of {scale:e}");
         assert!(f1 == f3 && d1 == d3, "independent of the thread count");
         // Without a damage model the bonds keep their damage and the force is the same law.

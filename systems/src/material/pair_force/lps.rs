@@ -162,10 +162,11 @@ pub fn force(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::damage::critical_stretch::{CriticalStretchParams, break_bonds};
     use crate::material::elastic::{ElasticParams, bond_force_states, dilatation, weighted_volume};
     use crate::material::force_density;
-    use crate::material::pair_force::test_lattice::{lattice, perturbed};
+    use crate::material::pair_force::test_lattice::{
+        broken_every, critical_stretch_reference, lattice, max_difference, perturbed,
+    };
 
     /// On a perturbed lattice where some bonds break, with ω = 1/ζ: θ bit-identical to
     /// Peridigm's order, the same broken bonds, force densities equal to rounding, and the same
@@ -184,18 +185,9 @@ mod tests {
         let omega: Vec<f64> = bonds.length.iter().map(|z| 1.0 / z).collect();
         let mut m = vec![0.0; x.len()];
         weighted_volume(&bonds, &omega, &volume, |_| true, &mut m);
-        let mut before = vec![0.0; n_bonds];
-        for b in (0..n_bonds).step_by(13) {
-            before[b] = 1.0;
-            before[bonds.reverse[b] as usize] = 1.0;
-        }
+        let before = broken_every(&bonds, 13);
         // Peridigm's order.
-        let mut d_ref = before.clone();
-        let cs = CriticalStretchParams {
-            critical_stretch: s_c,
-            thermal_expansion: 0.0,
-        };
-        break_bonds(&bonds, &y, |_| Some(cs), &mut d_ref);
+        let d_ref = critical_stretch_reference(&bonds, &y, &before, s_c);
         let mut theta_ref = vec![0.0; x.len()];
         dilatation(
             &bonds,
@@ -253,12 +245,7 @@ mod tests {
         assert!(newly_broken > 50, "{newly_broken} bonds break");
         assert_eq!(d1, d_ref, "the same bonds break");
         assert_eq!(theta1, theta_ref, "θ bit for bit");
-        let scale = f_ref.iter().map(|v| v.length()).fold(0.0, f64::max);
-        let diff = f1
-            .iter()
-            .zip(&f_ref)
-            .map(|(a, b)| (*a - *b).length())
-            .fold(0.0, f64::max);
+        let (diff, scale) = max_difference(&f1, &f_ref);
         assert!(diff <= 1e-13 * scale, "max |Δf| = {diff:e} of {scale:e}");
         assert!(
             f1 == f3 && d1 == d3 && theta1 == theta3,

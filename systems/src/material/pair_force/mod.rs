@@ -30,6 +30,7 @@
 //!
 //! Otherwise the run takes Peridigm's order, as it does with `--peridigm-order`.
 use bevy_ecs::prelude::*;
+use components::DVec3;
 use components::bonds::{BondDamage, BondFamily, NO_REVERSE};
 use components::point::{Kinematics, PointData};
 
@@ -235,24 +236,24 @@ impl PairForcePlan {
     }
 }
 
-/// The `Elastic` inputs of both passes.
+/// The `Elastic` inputs of both passes; `law` is (K, G, s_c).
 fn lps_input<'a>(
     bonds: &'a BondFamily,
     omega: &'a BondInfluence,
-    kin: &'a Kinematics,
     points: &'a PointData,
-    lps: &'a LpsState,
-    plan: (f64, f64, Option<f64>),
+    y: &'a [DVec3],
+    m: &'a [f64],
+    law: (f64, f64, Option<f64>),
 ) -> lps::LpsInput<'a> {
     lps::LpsInput {
         bonds,
         omega: &omega.0,
-        y: &kin.current,
+        y,
         volume: &points.volume,
-        m: &lps.weighted_volume,
-        bulk_modulus: plan.0,
-        shear_modulus: plan.1,
-        critical_stretch: plan.2,
+        m,
+        bulk_modulus: law.0,
+        shear_modulus: law.1,
+        critical_stretch: law.2,
     }
 }
 
@@ -276,11 +277,17 @@ pub fn pair_force_dilatation(
         ..
     } = &plan.law
     {
-        let mut theta = std::mem::take(&mut lps.dilatation);
-        let constants = (*bulk_modulus, *shear_modulus, plan.critical_stretch);
-        let input = lps_input(&bonds, &omega, &kin, &points, &lps, constants);
-        lps::damage_and_dilatation(&input, &mut damage, &mut theta);
-        lps.dilatation = theta;
+        let lps = &mut *lps;
+        let law = (*bulk_modulus, *shear_modulus, plan.critical_stretch);
+        let input = lps_input(
+            &bonds,
+            &omega,
+            &points,
+            &kin.current,
+            &lps.weighted_volume,
+            law,
+        );
+        lps::damage_and_dilatation(&input, &mut damage, &mut lps.dilatation);
     }
 }
 
@@ -300,9 +307,9 @@ pub fn evaluate_pair_forces(
 ) {
     let Some(plan) = plan.0.as_mut() else { return };
     let critical_stretch = plan.critical_stretch;
+    let kin = &mut *kin;
     match &mut plan.law {
         PairLaw::BondBased { micromodulus } => {
-            let kin = &mut *kin;
             bond_based::evaluate(
                 &bonds,
                 &kin.current,
@@ -318,11 +325,22 @@ pub fn evaluate_pair_forces(
             shear_modulus,
             constants,
         } => {
-            let mut f = std::mem::take(&mut kin.force_density);
             let law = (*bulk_modulus, *shear_modulus, critical_stretch);
-            let input = lps_input(&bonds, &omega, &kin, &points, &lps, law);
-            lps::force(&input, &damage, &lps.dilatation, constants, &mut f);
-            kin.force_density = f;
+            let input = lps_input(
+                &bonds,
+                &omega,
+                &points,
+                &kin.current,
+                &lps.weighted_volume,
+                law,
+            );
+            lps::force(
+                &input,
+                &damage,
+                &lps.dilatation,
+                constants,
+                &mut kin.force_density,
+            );
         }
     }
 }
@@ -374,5 +392,43 @@ mod test_lattice {
                 *p + amplitude * DVec3::new(noise(k), noise(k + 1), noise(k + 2))
             })
             .collect()
+    }
+
+    /// Damage with every `every`-th bond broken at both copies, as a symmetric damage state
+    /// has them.
+    pub fn broken_every(bonds: &BondFamily, every: usize) -> Vec<f64> {
+        let mut d = vec![0.0; bonds.n_bonds()];
+        for b in (0..bonds.n_bonds()).step_by(every) {
+            d[b] = 1.0;
+            d[bonds.reverse[b] as usize] = 1.0;
+        }
+        d
+    }
+
+    /// Peridigm's order's damage after a `Critical Stretch` s_c test of `before` at `y`.
+    pub fn critical_stretch_reference(
+        bonds: &BondFamily,
+        y: &[DVec3],
+        before: &[f64],
+        s_c: f64,
+    ) -> Vec<f64> {
+        let mut d = before.to_vec();
+        let cs = crate::damage::critical_stretch::CriticalStretchParams {
+            critical_stretch: s_c,
+            thermal_expansion: 0.0,
+        };
+        crate::damage::critical_stretch::break_bonds(bonds, y, |_| Some(cs), &mut d);
+        d
+    }
+
+    /// (max_i |a_i − b_i|, max_i |b_i|).
+    pub fn max_difference(a: &[DVec3], b: &[DVec3]) -> (f64, f64) {
+        let scale = b.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let diff = a
+            .iter()
+            .zip(b)
+            .map(|(p, q)| (*p - *q).length())
+            .fold(0.0, f64::max);
+        (diff, scale)
     }
 }
