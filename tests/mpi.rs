@@ -176,93 +176,195 @@ fn peridigm_order_on_two_ranks_gives_its_serial_bits() {
     assert_eq!(first_difference(&one, &many), None);
 }
 
-/// Shared explicit cases a distributed run supports: (case folder, deck, output stem).
-const CASES: &[(&str, &str, &str)] = &[
+/// Shared explicit cases: (case folder, deck); the output is named after the deck.
+const EXPLICIT_CASES: &[(&str, &str)] = &[
     (
         "BondBreakingInitialVelocity",
         "BondBreakingInitialVelocity.xml",
-        "BondBreakingInitialVelocity",
     ),
     (
         "BondBreakingInitialVelocity-EP",
         "BondBreakingInitialVelocity.xml",
-        "BondBreakingInitialVelocity",
     ),
-    (
-        "Body_Force",
-        "Body_Force_Explicit.xml",
-        "Body_Force_Explicit",
-    ),
-    (
-        "Compression_2x1x1",
-        "Compression_2x1x1.yaml",
-        "Compression_2x1x1",
-    ),
-    (
-        "ElasticBondBased3D",
-        "ElasticBondBased3D.yaml",
-        "ElasticBondBased3D",
-    ),
-    (
-        "ElasticBondBased2D",
-        "ElasticBondBased2DPlaneStrain.yaml",
-        "ElasticBondBased2DPlaneStrain",
-    ),
-    ("ep_cube", "ep_cube.xml", "ep_cube"),
+    ("Body_Force", "Body_Force_Explicit.xml"),
+    ("Compression_2x1x1", "Compression_2x1x1.yaml"),
+    ("ElasticBondBased3D", "ElasticBondBased3D.yaml"),
+    ("ElasticBondBased2D", "ElasticBondBased2DPlaneStrain.yaml"),
+    ("ElasticBondBased2D", "ElasticBondBased2DPlaneStress.yaml"),
+    ("ep_cube", "ep_cube.xml"),
     (
         "ThermalExpansionBondFailure",
         "ThermalExpansionBondFailure.xml",
-        "ThermalExpansionBondFailure",
     ),
-    (
-        "WaveInBar_MultiBlock",
-        "WaveInBar_MultiBlock.xml",
-        "WaveInBar_MultiBlock",
-    ),
+    ("WaveInBar_MultiBlock", "WaveInBar_MultiBlock.xml"),
     (
         "DeformationGradient",
-        "DeformationGradient_SimpleShear.xml",
-        "DeformationGradient_SimpleShear",
+        "DeformationGradient_NoDeformation.xml",
+    ),
+    ("DeformationGradient", "DeformationGradient_NoLoad.xml"),
+    (
+        "DeformationGradient",
+        "DeformationGradient_PlaneStrainCompression.xml",
+    ),
+    ("DeformationGradient", "DeformationGradient_PureShear.xml"),
+    ("DeformationGradient", "DeformationGradient_SimpleShear.xml"),
+    (
+        "DeformationGradient",
+        "DeformationGradient_SolidRotation.xml",
+    ),
+    // Correspondence materials: the ghosts' velocities are exchanged too.
+    (
+        "IsotropicHardeningPlasticFullyPrescribedTension_NoFlaw",
+        "IsotropicHardeningPlasticFullyPrescribedTension_NoFlaw.xml",
+    ),
+    ("NeighborhoodVolume", "NeighborhoodVolume.xml"),
+];
+
+/// Shared cases with QuasiStatic, NOXQuasiStatic or Implicit solvers (some in a sequence
+/// with Verlet), which run on the solver world of every rank with the model on the ranks.
+const IMPLICIT_CASES: &[(&str, &str)] = &[
+    ("Bar_TwoBlocks_TwoDifferentMaterial_QS", "Bar.xml"),
+    ("Body_Force", "Body_Force_Implicit.xml"),
+    ("Body_Force", "Body_Force_QS.xml"),
+    ("Body_Force", "Body_Force_QS_NOX.xml"),
+    ("CompressionImplicit_2x1x1", "CompressionImplicit_2x1x1.xml"),
+    ("Compression_QS_3x2x2", "Compression_QS_3x2x2.xml"),
+    (
+        "Compression_QS_3x2x2_TextFile",
+        "Compression_QS_3x2x2_TextFile.xml",
+    ),
+    (
+        "Compression_QS_Explicit_3x2x2",
+        "Compression_QS_Explicit_3x2x2.xml",
+    ),
+    (
+        "ElasticCorrespondenceQSTension",
+        "ElasticCorrespondenceQSTension.xml",
+    ),
+    (
+        "InterfaceAwareDamageModel",
+        "InterfaceAwareDamageModelOneBlock.yaml",
+    ),
+    (
+        "InterfaceAwareDamageModel",
+        "InterfaceAwareDamageModelTwoBlocksDifferentValues.yaml",
+    ),
+    (
+        "InterfaceAwareDamageModel",
+        "InterfaceAwareDamageModelTwoBlocksSameValues.yaml",
+    ),
+    ("NOX_QS", "NOX_QS_MatrixFree_FullTangentPrec.yaml"),
+    ("NOX_QS", "NOX_QS_MatrixFree_NoPrec.yaml"),
+    ("NOX_QS", "NOX_QS_Newton_AztecOOPrec.yaml"),
+    ("NOX_QS", "NOX_QS_Newton_NoPrec.yaml"),
+    ("Pals_Simple_Shear", "Pals_Simple_Shear.xml"),
+    ("PrecrackedPlate", "PrecrackedPlate.xml"),
+    ("ThermalExpansionCube", "ThermalExpansionCube.xml"),
+];
+
+/// The four 51,200-point PredictorFromPreviousSolver decks (about 30 s a run on the CI
+/// machine): on 2 and 3 ranks against their gold only, without a serial run of their own
+/// (`tests/acceptance.rs` runs them serially).
+const LARGE_IMPLICIT_CASES: &[(&str, &str)] = &[
+    (
+        "PredictorFromPreviousSolver",
+        "PredictorFromPreviousSolverQSTrue.yaml",
+    ),
+    (
+        "PredictorFromPreviousSolver",
+        "PredictorFromPreviousSolverQSFalse.yaml",
+    ),
+    (
+        "PredictorFromPreviousSolver",
+        "PredictorFromPreviousSolverNOXTrue.yaml",
+    ),
+    (
+        "PredictorFromPreviousSolver",
+        "PredictorFromPreviousSolverNOXFalse.yaml",
     ),
 ];
 
-#[test]
-fn shared_explicit_cases_on_two_and_three_ranks_give_the_serial_bits_and_pass_their_gold() {
+/// A copy of case folder `case` with the `np1/` subfolder of links Peridigm's test harness
+/// runs in (some decks read `./../mesh.csv`); the decks run in the returned `np1/`.
+fn workspace(case: &Path) -> (tempfile::TempDir, std::path::PathBuf) {
+    let tmp = tempfile::tempdir().expect("temporary directory");
+    let np1 = tmp.path().join("np1");
+    std::fs::create_dir(&np1).expect("np1/");
+    for entry in std::fs::read_dir(case).expect("the case folder reads") {
+        let name = entry.expect("a folder entry").file_name();
+        std::fs::copy(case.join(&name), tmp.path().join(&name)).expect("a case file copies");
+        std::os::unix::fs::symlink(Path::new("..").join(&name), np1.join(&name))
+            .expect("a link in np1/");
+    }
+    (tmp, np1)
+}
+
+/// Runs each case on 2 and 3 ranks (and, with `serial`, on one, demanding the serial bits)
+/// and compares every distributed result with its gold under the case's `.comp` tolerances.
+fn check_cases(cases: &[(&str, &str)], serial: bool) {
     let mut failures = Vec::new();
-    for &(case, deck, stem) in CASES {
+    for &(case, deck) in cases {
         let Some(dir) = common::case(case) else {
             return;
         };
-        let tmp = tempfile::tempdir().expect("temporary directory");
-        let serial = tmp.path().join("serial");
-        run_ok(1, deck, &dir, &serial);
-        let one = read_exodus(&serial.join(format!("{stem}.e"))).expect("serial output reads");
+        let stem = deck.rsplit_once('.').map_or(deck, |(s, _)| s);
+        let (tmp, np1) = workspace(&dir);
+        let one = serial.then(|| {
+            let out = tmp.path().join("serial");
+            run_ok(1, deck, &np1, &out);
+            read_exodus(&out.join(format!("{stem}.e"))).expect("serial output reads")
+        });
         for n in [2, 3] {
-            let out = tmp.path().join(format!("np{n}"));
-            run_ok(n, deck, &dir, &out);
+            let out = tmp.path().join(format!("out{n}"));
+            run_ok(n, deck, &np1, &out);
             let result = out.join(format!("{stem}.e"));
             let many = read_exodus(&result).expect("distributed output reads");
-            if let Some(d) = first_difference(&one, &many) {
+            if let Some(d) = one.as_ref().and_then(|one| first_difference(one, &many)) {
                 failures.push(format!("{case}/{deck} on {n} ranks: {d}"));
             }
             // The gold comparison, under the case's tolerances, as the acceptance runner does.
             let gold = dir.join(format!("{stem}_gold.e"));
-            let comp = dir.join(format!("{stem}.comp"));
-            if gold.is_file() && comp.is_file() {
-                let report = peridigm::compare::compare_files(
-                    &result,
-                    &gold,
-                    &comp,
-                    &peridigm::compare::CompareOptions::default(),
-                )
-                .expect("the comparison runs");
-                if !report.passed {
-                    failures.push(format!("{case}/{deck} on {n} ranks against gold: {report}"));
-                }
+            let comps: Vec<_> = std::fs::read_dir(&dir)
+                .expect("the case folder reads")
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "comp"))
+                .collect();
+            let comp = match comps.as_slice() {
+                [only] => only.clone(),
+                _ => dir.join(format!("{stem}.comp")),
+            };
+            assert!(
+                gold.is_file() && comp.is_file(),
+                "{case}/{deck}: gold and .comp"
+            );
+            let report = peridigm::compare::compare_files(
+                &result,
+                &gold,
+                &comp,
+                &peridigm::compare::CompareOptions::default(),
+            )
+            .expect("the comparison runs");
+            if !report.passed {
+                failures.push(format!("{case}/{deck} on {n} ranks against gold: {report}"));
             }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn shared_explicit_cases_on_two_and_three_ranks_give_the_serial_bits_and_pass_their_gold() {
+    check_cases(EXPLICIT_CASES, true);
+}
+
+#[test]
+fn shared_implicit_cases_on_two_and_three_ranks_give_the_serial_bits_and_pass_their_gold() {
+    check_cases(IMPLICIT_CASES, true);
+}
+
+#[test]
+fn large_implicit_cases_on_two_and_three_ranks_pass_their_gold() {
+    check_cases(LARGE_IMPLICIT_CASES, false);
 }
 
 /// What is not distributed yet is refused, naming the feature, with exit code 3; the same
@@ -270,12 +372,8 @@ fn shared_explicit_cases_on_two_and_three_ranks_give_the_serial_bits_and_pass_th
 #[test]
 fn features_not_yet_distributed_end_with_exit_code_3_naming_the_feature() {
     for (case, deck, feature) in [
-        (
-            "Compression_QS_3x2x2",
-            "Compression_QS_3x2x2.xml",
-            "Solver: QuasiStatic",
-        ),
         ("Contact_2x1x1", "Contact_2x1x1.xml", "Contact"),
+        ("Contact_Cubes", "Contact_Cubes.xml", "Contact"),
     ] {
         let Some(dir) = common::case(case) else {
             return;

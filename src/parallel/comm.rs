@@ -15,6 +15,9 @@ pub trait Communicator {
     fn gather(&self, send: &[f64]) -> Option<Vec<Vec<f64>>>;
     /// Every rank's `values` (the same length on every rank), on every rank, in rank order.
     fn all_gather(&self, values: &[f64]) -> Vec<f64>;
+    /// Every rank's `send` on every rank, in rank order; `counts[q]` is the length of rank
+    /// q's `send` (every rank knows them all).
+    fn all_gather_varcount(&self, send: &[f64], counts: &[usize]) -> Vec<f64>;
     /// The largest `x` of all ranks, on every rank.
     fn all_max(&self, x: f64) -> f64;
     /// Rank 0's `x`, on every rank.
@@ -141,6 +144,27 @@ impl Communicator for Mpi {
         let mut out = vec![0.0; values.len() * self.size() as usize];
         self.world.all_gather_into(values, &mut out[..]);
         out
+    }
+
+    fn all_gather_varcount(&self, send: &[f64], counts: &[usize]) -> Vec<f64> {
+        use mpi::collective::CommunicatorCollectives as _;
+        use mpi::datatype::PartitionMut;
+        let counts: Vec<i32> = counts.iter().map(|&c| c as i32).collect();
+        let displs: Vec<i32> = counts
+            .iter()
+            .scan(0i32, |acc, &c| {
+                let d = *acc;
+                *acc += c;
+                Some(d)
+            })
+            .collect();
+        let total: i32 = counts.iter().sum();
+        let mut all = vec![0.0f64; total as usize];
+        {
+            let mut partition = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
+            self.world.all_gather_varcount_into(send, &mut partition);
+        }
+        all
     }
 
     fn all_max(&self, x: f64) -> f64 {

@@ -33,8 +33,7 @@ use systems::solver::verlet::VerletParams;
 use super::sinks::Sinks;
 use super::stop::ENERGY_GROWTH_LIMIT;
 use super::{
-    Progress, RunSummary, Simulation, SolverKind, SolverSpec, Timeline, check_top_keys,
-    solver_plans, world_of,
+    Progress, RunSummary, Simulation, SolverKind, Timeline, check_top_keys, solver_plans, world_of,
 };
 use crate::Error;
 use crate::deck::{DeckError, ParamList};
@@ -49,6 +48,8 @@ use crate::parallel::ghosts::{
 use crate::parallel::local::local_model;
 use crate::world::{Model, build_model};
 
+mod implicit;
+
 /// What a rank of a distributed run holds besides its local world.
 pub(super) struct Distributed {
     comm: Rc<dyn Communicator>,
@@ -56,8 +57,12 @@ pub(super) struct Distributed {
     local: LocalPoints,
     /// Local indices of the owned points, ascending.
     owned: Vec<u32>,
-    /// Rank 0 only: per rank, the global indices of its owned points, ascending.
-    owned_of: Vec<Vec<u32>>,
+    /// Per rank, the global indices of its owned points, ascending.
+    owned_of: Rc<Vec<Vec<u32>>>,
+    /// Runs with implicit or quasi-static solvers: the world of all the points those solvers
+    /// run on, on every rank (`implicit`); the rank's world is its model.
+    solver_world: Option<World>,
+
     /// Rank 0 only: the global points, blocks and materials the output is laid out on.
     reference: Option<World>,
     /// The fields every frame needs (outputs, globals and compute classes).
@@ -102,6 +107,16 @@ fn exchange_ghost_positions(world: &mut World) {
     });
 }
 
+/// After the drift, for materials that read their neighbours' velocities (correspondence):
+/// the ghosts' current positions and velocities from their owners.
+fn exchange_ghost_positions_and_velocities(world: &mut World) {
+    timed_exchange(world, |comm, plan, world| {
+        let mut kin = world.resource_mut::<Kinematics>();
+        exchange_vectors(comm, plan, &mut kin.current);
+        exchange_vectors(comm, plan, &mut kin.velocity);
+    });
+}
+
 /// Between the two passes of `Elastic` on the pair-force path: the ghosts' dilatation θ and
 /// weighted volume m from their owners (a ghost without its family has neither; the force
 /// pass reads both at the far end of every bond).
@@ -124,56 +139,20 @@ const NOT_YET: &str =
 fn check_supported(
     deck: &ParamList,
     model: &Model,
-    solvers: &[SolverSpec],
     outputs: &[OutputSettings],
 ) -> Result<(), DeckError> {
     let unsupported =
         |span: &crate::deck::Span, what: &str| Err(DeckError::unsupported(span, what, NOT_YET));
-    for (s, list) in solvers.iter().zip(
-        deck.sublists()
-            .filter(|l| l.name.contains("Solver"))
-            .collect::<Vec<_>>(),
-    ) {
-        let kind = match s.kind {
-            SolverKind::Verlet { .. } => continue,
-            SolverKind::QuasiStatic(_) => "QuasiStatic",
-            SolverKind::Implicit(_) => "Implicit",
-            SolverKind::NoxQuasiStatic(_) => "NOXQuasiStatic",
-        };
-        return unsupported(list.span_of(kind), &format!("Solver: {kind}"));
-    }
     for key in ["Contact", "Restart", "Rerun"] {
         if deck.contains(key) {
             return unsupported(deck.span_of(key), key);
         }
     }
-    let materials = deck.req_sublist("Materials")?;
-    for (m, block) in model.materials.0.iter().zip(&model.blocks.0) {
-        // These read nothing of another point but its current position (and their own
-        // family's state): the velocity-reading correspondence models need the ghosts'
-        // velocities too.
-        let local = matches!(
-            m,
-            MaterialModel::Elastic(_)
-                | MaterialModel::ElasticBondBased(_)
-                | MaterialModel::ElasticPlastic(_)
-                | MaterialModel::ElasticPlasticHardening(_)
-                | MaterialModel::Viscoelastic(_)
-                | MaterialModel::Pals(_)
-                | MaterialModel::ElasticPartialVolume(_)
-                | MaterialModel::LinearLpsPartialVolume(_)
-        );
-        if !local {
-            let list = materials.sublist(&block.material_name)?;
-            let span = list.map_or(&materials.span, |l| l.span_of("Material Model"));
-            return unsupported(span, &format!("Material Model of {}", block.material_name));
-        }
-    }
     let damage_list = deck.sublist("Damage Models")?;
     for (d, block) in model.damage.0.iter().zip(&model.blocks.0) {
-        // Critical Energy reads the neighbour's dilatation, and Interface Aware judges rank
-        // deficiency over neighbourhoods: both reach a layer further than the ghosts.
-        if matches!(d, DamageModel::None | DamageModel::CriticalStretch(_)) {
+        // Critical Energy reads the neighbour's dilatation: a ghost's bond damage would need
+        // the dilatation of a point a layer further than the ghosts.
+        if !matches!(d, DamageModel::CriticalEnergy(_)) {
             continue;
         }
         let name = block.damage_name.clone().unwrap_or_default();
@@ -235,6 +214,63 @@ fn width(f: Field) -> usize {
     }
 }
 
+/// The `fields` of the owned points (local indices `owned` of `world`), gathered on rank 0
+/// in global order for the `n` global points (`None` on the other ranks); `owned_of[q]` are
+/// rank q's owned points' global indices.
+fn gather_fields(
+    world: &World,
+    comm: &dyn Communicator,
+    owned: &[u32],
+    owned_of: &[Vec<u32>],
+    fields: &[Field],
+    n: usize,
+) -> Option<HashMap<Field, Values>> {
+    let mut send = Vec::new();
+    for &f in fields {
+        let owned = owned.iter().map(|&l| l as usize);
+        match f.values(world) {
+            Values::Scalar(v) => send.extend(owned.map(|l| v[l])),
+            Values::Vector(v) => send.extend(owned.flat_map(|l| v[l].to_array())),
+            Values::Tensor(v) => send.extend(owned.flat_map(|l| v[l])),
+        }
+    }
+    let parts = comm.gather(&send)?;
+    let mut out = HashMap::new();
+    let mut at = vec![0usize; parts.len()];
+    for &f in fields {
+        let w = width(f);
+        let mut flat = vec![0.0; n * w];
+        for (q, part) in parts.iter().enumerate() {
+            for (k, &g) in owned_of[q].iter().enumerate() {
+                let src = at[q] + k * w;
+                flat[g as usize * w..(g as usize + 1) * w].copy_from_slice(&part[src..src + w]);
+            }
+            at[q] += owned_of[q].len() * w;
+        }
+        if f == Field::ProcNum {
+            // Peridigm writes the owning rank.
+            for (q, owned) in owned_of.iter().enumerate() {
+                for &g in owned {
+                    flat[g as usize] = q as f64;
+                }
+            }
+        }
+        let values = match f.layout() {
+            Layout::NodalVector => {
+                Values::Vector(flat.chunks_exact(3).map(DVec3::from_slice).collect())
+            }
+            Layout::ElementScalar | Layout::NodalScalar => Values::Scalar(flat),
+            Layout::ElementTensor => Values::Tensor(
+                flat.chunks_exact(9)
+                    .map(|c| c.try_into().expect("invariant: 9 components"))
+                    .collect(),
+            ),
+        };
+        out.insert(f, values);
+    }
+    Some(out)
+}
+
 impl Simulation {
     /// [`Simulation::prepare`] for one rank of a run on `comm.size()` ranks.
     ///
@@ -270,7 +306,7 @@ impl Simulation {
             &model.node_sets,
         )?);
         let outputs = output_settings(deck, out_dir, &computes)?;
-        check_supported(deck, &model, &solvers, &outputs)?;
+        check_supported(deck, &model, &outputs)?;
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,
@@ -308,18 +344,23 @@ impl Simulation {
         } else {
             local_points(&model.bonds, &owner, ranks)
         };
-        let owned_of: Vec<Vec<u32>> = if rank == 0 {
+        let owned_of: Rc<Vec<Vec<u32>>> = Rc::new(
             all.iter()
                 .map(|p| p.owned().iter().map(|&l| p.global[l as usize]).collect())
-                .collect()
-        } else {
-            Vec::new()
-        };
+                .collect(),
+        );
         let exchange = exchange_plan(&all, &owner, rank);
         let local = all
             .into_iter()
             .nth(rank as usize)
             .expect("invariant: one LocalPoints per rank");
+        // Implicit solvers run on a world of all the points on every rank (`implicit`).
+        let solver_world = (!super::all_explicit(&solvers)).then(|| world_of(&model, &plan));
+        let velocities = model
+            .materials
+            .0
+            .iter()
+            .any(|m| matches!(m, MaterialModel::Correspondence(_)));
         let mut world = world_of(&local_model(&model, &local), &plan);
         let lps_exchange = matches!(&pair, Some(p) if matches!(p.law, PairLaw::Lps { .. }));
         if let Some(pair) = pair {
@@ -332,11 +373,19 @@ impl Simulation {
             spent: std::cell::Cell::default(),
         });
         world.schedule_scope(VerletStep, |_, schedule| {
-            schedule.add_systems(
-                exchange_ghost_positions
-                    .after(VerletSystems::Drift)
-                    .before(VerletSystems::Evaluate),
-            );
+            if velocities {
+                schedule.add_systems(
+                    exchange_ghost_positions_and_velocities
+                        .after(VerletSystems::Drift)
+                        .before(VerletSystems::Evaluate),
+                );
+            } else {
+                schedule.add_systems(
+                    exchange_ghost_positions
+                        .after(VerletSystems::Drift)
+                        .before(VerletSystems::Evaluate),
+                );
+            }
         });
         if lps_exchange {
             world.schedule_scope(ModelEvaluation, |_, schedule| {
@@ -355,6 +404,7 @@ impl Simulation {
             owned: local.owned(),
             local,
             owned_of,
+            solver_world,
             reference: (rank == 0).then_some(reference),
             fields,
             global_points: model.points.len(),
@@ -400,51 +450,14 @@ impl Simulation {
     /// order (`None` on the other ranks).
     fn gather_frame(&self) -> Option<HashMap<Field, Values>> {
         let d = self.dist.as_ref().expect("invariant: a distributed run");
-        let mut send = Vec::new();
-        for &f in &d.fields {
-            let owned = d.owned.iter().map(|&l| l as usize);
-            match f.values(&self.world) {
-                Values::Scalar(v) => send.extend(owned.map(|l| v[l])),
-                Values::Vector(v) => send.extend(owned.flat_map(|l| v[l].to_array())),
-                Values::Tensor(v) => send.extend(owned.flat_map(|l| v[l])),
-            }
-        }
-        let parts = d.comm.gather(&send)?;
-        let n = d.global_points;
-        let mut out = HashMap::new();
-        let mut at = vec![0usize; parts.len()];
-        for &f in &d.fields {
-            let w = width(f);
-            let mut flat = vec![0.0; n * w];
-            for (q, part) in parts.iter().enumerate() {
-                for (k, &g) in d.owned_of[q].iter().enumerate() {
-                    let src = at[q] + k * w;
-                    flat[g as usize * w..(g as usize + 1) * w].copy_from_slice(&part[src..src + w]);
-                }
-                at[q] += d.owned_of[q].len() * w;
-            }
-            if f == Field::ProcNum {
-                // Peridigm writes the owning rank.
-                for (q, owned) in d.owned_of.iter().enumerate() {
-                    for &g in owned {
-                        flat[g as usize] = q as f64;
-                    }
-                }
-            }
-            let values = match f.layout() {
-                Layout::NodalVector => {
-                    Values::Vector(flat.chunks_exact(3).map(DVec3::from_slice).collect())
-                }
-                Layout::ElementScalar | Layout::NodalScalar => Values::Scalar(flat),
-                Layout::ElementTensor => Values::Tensor(
-                    flat.chunks_exact(9)
-                        .map(|c| c.try_into().expect("invariant: 9 components"))
-                        .collect(),
-                ),
-            };
-            out.insert(f, values);
-        }
-        Some(out)
+        gather_fields(
+            &self.world,
+            &*d.comm,
+            &d.owned,
+            &d.owned_of,
+            &d.fields,
+            d.global_points,
+        )
     }
 
     /// A frame to every sink (rank 0) from the gathered fields, or nothing to write.
@@ -664,7 +677,9 @@ impl Simulation {
                 numerical_damping,
             } = spec.kind
             else {
-                unreachable!("invariant: check_supported admits Verlet solvers only")
+                self.run_distributed_implicit(index, spec, sinks, done, progress)?;
+                done += spec.steps();
+                continue;
             };
             self.world
                 .insert_resource(VerletParams { numerical_damping });

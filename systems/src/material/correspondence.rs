@@ -567,6 +567,12 @@ pub fn initialize_correspondence(
             let Some(params) = params_of(&mats, points.block[i]) else {
                 return;
             };
+            // A point without a family only occurs as the outer ghost layer of a distributed
+            // run (docs/MPI.md): nothing reads its state (a built model's correspondence
+            // points all have invertible shape tensors).
+            if bonds.range(i).is_empty() {
+                return;
+            }
             let k = shape_tensor(&bonds, &omega.0, x, &points.volume, i);
             let k_inv = shape_tensor_inverse(&k)
                 .expect("invariant: shape tensors are checked when the model is built");
@@ -671,6 +677,10 @@ pub fn compute_force_correspondence(
             let Some(params) = params_of(&mats, points.block[i]) else {
                 return;
             };
+            // The outer ghost layer of a distributed run (see `initialize_correspondence`).
+            if bonds.range(i).is_empty() {
+                return;
+            }
             let family = Family {
                 bonds: &bonds,
                 omega: &omega.0,

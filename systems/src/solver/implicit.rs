@@ -14,12 +14,10 @@
 //! Peridigm applies them once at t₀ and then lets those unknowns follow the predictor.
 use bevy_ecs::prelude::*;
 use components::DVec3;
-use components::bonds::BondDamage;
 use components::point::{Kinematics, PointData};
 
 use super::newton::{self, TangentCache};
 use super::sparse;
-use crate::schedule::ModelEvaluation;
 use crate::status::RunStatus;
 
 /// Settings of an `Implicit` list.
@@ -131,7 +129,7 @@ pub fn run<E>(
                     kin.current[i] = points.reference[i] + u[i];
                 }
             });
-            world.run_schedule(ModelEvaluation);
+            super::model_host::evaluate_model(world);
         };
         set_state(world, &u);
         let mut norm = residual(world, &mut r);
@@ -189,15 +187,7 @@ pub fn run<E>(
             },
         )
         .map_err(ImplicitError::Callback)?;
-        world.resource_mut::<BondDamage>().accept_step();
-        // Every material's state N ← NP1 too (spec §7.2).
-        world
-            .resource_mut::<crate::material::state::MaterialState>()
-            .accept_step();
-        // Output came before acceptance here, as in Peridigm: swap (see swap_step).
-        world
-            .resource_mut::<crate::material::correspondence::CorrespondenceState>()
-            .swap_step();
+        super::model_host::accept_step(world);
     }
     Ok(params.steps)
 }

@@ -3,6 +3,7 @@
 //! `crate::schedule`.
 pub mod critical_time_step;
 pub mod implicit;
+pub mod model_host;
 pub mod newton;
 pub mod nox_quasi_static;
 pub mod quasi_static;

@@ -13,7 +13,6 @@ use super::tangent;
 use crate::bc::body_force::set_body_force;
 use crate::bc::prescribed_displacement::increment;
 use crate::bc::{BcKind, BoundaryConditions, check_value, value_at};
-use crate::schedule::ModelEvaluation;
 use crate::status::RunStatus;
 
 /// How the tangent is computed.
@@ -66,6 +65,11 @@ impl TangentCache {
 
     /// K = ∂(fV)/∂y at the world's current (evaluated) state; `dt` scales velocity probes.
     pub fn assemble(&self, world: &mut World, dt: f64) -> BlockMatrix {
+        if let Some(k) =
+            super::model_host::with_host(world, |host, world| host.assemble(world, self, dt))
+        {
+            return k;
+        }
         match self.kind {
             TangentKind::Analytic => tangent::assemble_analytic(world, &self.pattern),
             TangentKind::ColouredFiniteDifference => tangent::assemble_finite_difference(
@@ -201,7 +205,7 @@ pub fn evaluate_at(world: &mut World, du: &[DVec3], dt: f64) {
             kin.velocity[i] = if dt > 0.0 { *d / dt } else { DVec3::ZERO };
         }
     });
-    world.run_schedule(ModelEvaluation);
+    super::model_host::evaluate_model(world);
 }
 
 /// R = (f + b) V per scalar unknown, zero on prescribed rows.

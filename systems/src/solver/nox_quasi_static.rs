@@ -26,7 +26,6 @@
 //! Newton solve is block Jacobi here (AztecOO's incomplete factorisations are not reproduced).
 use bevy_ecs::prelude::*;
 use components::DVec3;
-use components::bonds::BondDamage;
 use components::point::Kinematics;
 
 use super::NonlinearSolverIterations;
@@ -200,7 +199,7 @@ impl Problem<'_> {
                     self.base_velocity[i] + if dt > 0.0 { x[i] / dt } else { DVec3::ZERO };
             }
         });
-        world.run_schedule(crate::schedule::ModelEvaluation);
+        super::model_host::evaluate_model(world);
         newton::residual(world, self.prescribed, &mut self.r);
         let n = sparse::norm2(&self.r);
         if n.is_finite() { n } else { f64::INFINITY }
@@ -577,15 +576,7 @@ pub fn run<E>(
             },
         )
         .map_err(NoxError::Callback)?;
-        world.resource_mut::<BondDamage>().accept_step();
-        // Every material's state N ← NP1 too (spec §7.2).
-        world
-            .resource_mut::<crate::material::state::MaterialState>()
-            .accept_step();
-        // Output came before acceptance here, as in Peridigm: swap (see swap_step).
-        world
-            .resource_mut::<crate::material::correspondence::CorrespondenceState>()
-            .swap_step();
+        super::model_host::accept_step(world);
     }
     Ok(params.times.len().saturating_sub(1) as u64)
 }

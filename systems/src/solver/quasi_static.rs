@@ -25,7 +25,6 @@
 //! prints "Aborting analysis" and returns normally), unless `Adaptive Load-Stepping` halves it.
 use bevy_ecs::prelude::*;
 use components::DVec3;
-use components::bonds::BondDamage;
 use components::point::Kinematics;
 
 use super::newton::{self, TangentCache};
@@ -402,15 +401,7 @@ pub fn run<E>(
                     return Err(QuasiStaticError::NonFinite);
                 }
                 on_step(world, &report).map_err(QuasiStaticError::Callback)?;
-                world.resource_mut::<BondDamage>().accept_step();
-                // Every material's state N ← NP1 too (spec §7.2).
-                world
-                    .resource_mut::<crate::material::state::MaterialState>()
-                    .accept_step();
-                // Output came before acceptance here, as in Peridigm: swap (see swap_step).
-                world
-                    .resource_mut::<crate::material::correspondence::CorrespondenceState>()
-                    .swap_step();
+                super::model_host::accept_step(world);
                 times.pop_front();
                 t_prev = t;
                 step = number;

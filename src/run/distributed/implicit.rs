@@ -1,0 +1,555 @@
+//! The implicit and quasi-static solvers in a distributed run (docs/MPI.md, "Implicit and
+//! quasi-static solvers").
+//!
+//! Every rank runs the solver (QuasiStatic, NOXQuasiStatic with its line search or trust
+//! region, Implicit) unchanged on a world of all the points, the *solver world*: the same
+//! vectors, prescribed masks, rigid modes and Krylov iterations on every rank, so every rank
+//! takes the same decisions and no step needs agreeing on. What the solver asks of the model
+//! is done by the ranks, each for its owned points, on its own world of owned and ghost points
+//! ([`RanksModel`], the solver world's `systems::solver::model_host::ModelHost`):
+//!
+//! * a model evaluation copies the solver world's kinematics, temperatures and time onto the
+//!   rank's points (ghosts included, so no ghost exchange is needed), evaluates damage and
+//!   materials there, and all-gathers the owned points' force densities into the solver world;
+//! * a tangent assembly assembles the owned points' rows on the rank (the analytic tangent, or
+//!   finite differences with the serial run's colouring) and all-gathers them;
+//! * an accepted step accepts the model state (bond damage, material state) on the rank.
+//!
+//! Owned rows and forces are the serial run's bits (the rank's points are numbered in global
+//! order and hold the families every owned row reads), so the solver world sees the serial
+//! force vectors and tangents and the run gives the serial bits. What does not scale with the
+//! ranks: the Krylov vectors and the assembled matrix are held whole on every rank, and the
+//! linear solve is repeated on every rank.
+use std::collections::HashMap;
+use std::rc::Rc;
+use std::sync::Arc;
+
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::point::Kinematics;
+use components::thermal::Temperatures;
+use components::time::SimTime;
+use systems::damage::interface_aware::RankDeficientNodes;
+use systems::schedule::ModelEvaluation;
+use systems::solver::model_host::{HostedModel, ModelHost};
+use systems::solver::newton::{TangentCache, TangentKind};
+use systems::solver::sparse::BlockMatrix;
+use systems::solver::tangent;
+use systems::solver::{implicit as implicit_solver, newton, nox_quasi_static, quasi_static};
+
+use super::super::sinks::Sinks;
+use super::super::{NewtonProgress, Progress, Simulation, SolverKind, SolverSpec};
+use super::gather_fields;
+use crate::Error;
+use crate::output::fields::{Field, FrameData, Values};
+use crate::parallel::comm::{Communicator, agree};
+
+/// A rank's world as the model of the solver world.
+pub(super) struct RanksModel {
+    /// The rank's owned and ghost points.
+    local: World,
+    comm: Rc<dyn Communicator>,
+    /// Global index of every local point, ascending.
+    global: Vec<u32>,
+    /// Local indices of the owned points, ascending.
+    owned: Vec<u32>,
+    /// Per rank, the global indices of its owned points, ascending.
+    owned_of: Rc<Vec<Vec<u32>>>,
+    /// Whether an `Interface Aware` model can disconnect points (their node set is gathered).
+    interface_aware: bool,
+    /// Built at the first assembly.
+    tangent: Option<LocalTangent>,
+}
+
+/// The rank's share of the tangent: its own pattern and colouring, and where its owned rows'
+/// blocks go in the solver world's pattern.
+struct LocalTangent {
+    cache: TangentCache,
+    /// Per owned point (ascending): for each block of its local row, the block's place in the
+    /// solver world's row of that point.
+    places: Vec<Vec<u32>>,
+    /// Values each rank sends: 9 per block of its owned points' rows.
+    counts: Vec<usize>,
+}
+
+impl RanksModel {
+    /// The rank's world `local` as the model of the solver world `solver`.
+    pub(super) fn new(
+        local: World,
+        comm: Rc<dyn Communicator>,
+        global: Vec<u32>,
+        owned: Vec<u32>,
+        owned_of: Rc<Vec<Vec<u32>>>,
+    ) -> Self {
+        let interface_aware = local
+            .resource::<systems::damage::BlockDamageModels>()
+            .0
+            .iter()
+            .any(|m| matches!(m, systems::damage::DamageModel::InterfaceAware(_)));
+        RanksModel {
+            local,
+            comm,
+            global,
+            owned,
+            owned_of,
+            interface_aware,
+            tangent: None,
+        }
+    }
+
+    /// The rank's world back.
+    pub(super) fn into_local(self) -> World {
+        self.local
+    }
+
+    /// The solver world's kinematics, temperatures and time on the rank's points.
+    fn copy_state(&mut self, solver: &World) {
+        let from = solver.resource::<Kinematics>();
+        let global = &self.global;
+        {
+            let mut to = self.local.resource_mut::<Kinematics>();
+            let to = &mut *to;
+            for (l, &g) in global.iter().enumerate() {
+                let g = g as usize;
+                to.current[l] = from.current[g];
+                to.displacement[l] = from.displacement[g];
+                to.velocity[l] = from.velocity[g];
+                to.acceleration[l] = from.acceleration[g];
+                to.external_force_density[l] = from.external_force_density[g];
+            }
+        }
+        let from = solver.resource::<Temperatures>();
+        {
+            let mut to = self.local.resource_mut::<Temperatures>();
+            for (l, &g) in global.iter().enumerate() {
+                to.temperature[l] = from.temperature[g as usize];
+                to.change[l] = from.change[g as usize];
+            }
+        }
+        *self.local.resource_mut::<SimTime>() = *solver.resource::<SimTime>();
+    }
+
+    /// Sets up the rank's share of the tangent from the solver world's `cache`.
+    fn local_tangent(&self, cache: &TangentCache) -> LocalTangent {
+        let pattern = Arc::new(tangent::pattern_of(&self.local));
+        let colours = match cache.kind {
+            TangentKind::Analytic => Vec::new(),
+            TangentKind::ColouredFiniteDifference => self
+                .global
+                .iter()
+                .map(|&g| cache.colours[g as usize])
+                .collect(),
+        };
+        let global_pattern = &*cache.pattern;
+        let places = self
+            .owned
+            .iter()
+            .map(|&l| {
+                let l = l as usize;
+                let g = self.global[l] as usize;
+                let row =
+                    &global_pattern.cols[global_pattern.offsets[g]..global_pattern.offsets[g + 1]];
+                pattern.cols[pattern.offsets[l]..pattern.offsets[l + 1]]
+                    .iter()
+                    .map(|&p| {
+                        let q = self.global[p as usize];
+                        row.binary_search(&q).expect(
+                            "invariant: an owned point's local row couples to points of its \
+                             global row",
+                        ) as u32
+                    })
+                    .collect()
+            })
+            .collect();
+        let counts = self
+            .owned_of
+            .iter()
+            .map(|owned| {
+                owned
+                    .iter()
+                    .map(|&g| {
+                        let g = g as usize;
+                        9 * (global_pattern.offsets[g + 1] - global_pattern.offsets[g])
+                    })
+                    .sum()
+            })
+            .collect();
+        LocalTangent {
+            cache: TangentCache {
+                pattern,
+                colours,
+                n_colours: cache.n_colours,
+                epsilon: cache.epsilon,
+                kind: cache.kind,
+            },
+            places,
+            counts,
+        }
+    }
+
+    /// The current state's output fields of the owned points, gathered on rank 0 in global
+    /// order (`None` on the other ranks), after copying the solver world's state here.
+    fn frame(&mut self, solver: &World, fields: &[Field]) -> Option<HashMap<Field, Values>> {
+        self.copy_state(solver);
+        let n = solver.resource::<components::point::PointData>().len();
+        gather_fields(
+            &self.local,
+            &*self.comm,
+            &self.owned,
+            &self.owned_of,
+            fields,
+            n,
+        )
+    }
+}
+
+/// Each rank's values of its owned points (`width` ≤ 3 per point, `pick(l)` of local point
+/// l), on every rank, handed to `into(g, values)` for every global point g.
+fn all_gather_owned(
+    comm: &dyn Communicator,
+    owned: &[u32],
+    owned_of: &[Vec<u32>],
+    width: usize,
+    pick: impl Fn(usize) -> [f64; 3],
+    mut into: impl FnMut(usize, &[f64]),
+) {
+    let send: Vec<f64> = owned
+        .iter()
+        .flat_map(|&l| pick(l as usize).into_iter().take(width))
+        .collect();
+    let counts: Vec<usize> = owned_of.iter().map(|o| width * o.len()).collect();
+    let all = comm.all_gather_varcount(&send, &counts);
+    let mut at = 0;
+    for owned in owned_of {
+        for &g in owned {
+            into(g as usize, &all[at..at + width]);
+            at += width;
+        }
+    }
+}
+
+impl ModelHost for RanksModel {
+    fn evaluate(&mut self, solver: &mut World) {
+        self.copy_state(solver);
+        self.local.run_schedule(ModelEvaluation);
+        let local_kin = self.local.resource::<Kinematics>();
+        let mut force = std::mem::take(&mut solver.resource_mut::<Kinematics>().force_density);
+        all_gather_owned(
+            &*self.comm,
+            &self.owned,
+            &self.owned_of,
+            3,
+            |l| local_kin.force_density[l].to_array(),
+            |g, v| force[g] = DVec3::from_slice(v),
+        );
+        solver.resource_mut::<Kinematics>().force_density = force;
+        if self.interface_aware {
+            let local = self.local.resource::<RankDeficientNodes>();
+            let n = solver.resource::<components::point::PointData>().len();
+            let mut mask = vec![false; n];
+            all_gather_owned(
+                &*self.comm,
+                &self.owned,
+                &self.owned_of,
+                1,
+                |l| {
+                    [
+                        f64::from(u8::from(local.mask.get(l) == Some(&true))),
+                        0.0,
+                        0.0,
+                    ]
+                },
+                |g, v| mask[g] = v[0] != 0.0,
+            );
+            let mut deficient = solver.resource_mut::<RankDeficientNodes>();
+            deficient.points = (0..n as u32).filter(|&i| mask[i as usize]).collect();
+            deficient.mask = mask;
+        }
+    }
+
+    fn assemble(&mut self, solver: &mut World, cache: &TangentCache, dt: f64) -> BlockMatrix {
+        self.copy_state(solver);
+        if self.tangent.is_none() {
+            self.tangent = Some(self.local_tangent(cache));
+        }
+        let share = self.tangent.as_ref().expect("invariant: set just above");
+        let local = share.cache.assemble(&mut self.local, dt);
+        let global_pattern = &*cache.pattern;
+        let mut send = Vec::with_capacity(share.counts[self.comm.rank() as usize]);
+        for (k, &l) in self.owned.iter().enumerate() {
+            let (l, g) = (l as usize, self.global[l as usize] as usize);
+            let mut row = vec![[0.0; 9]; global_pattern.offsets[g + 1] - global_pattern.offsets[g]];
+            let first = local.pattern.offsets[l];
+            for (b, &place) in share.places[k].iter().enumerate() {
+                row[place as usize] = local.values[first + b];
+            }
+            send.extend(row.iter().flatten());
+        }
+        let all = self.comm.all_gather_varcount(&send, &share.counts);
+        let mut k = BlockMatrix::zeros(Arc::clone(&cache.pattern));
+        let mut at = 0;
+        for owned in self.owned_of.iter() {
+            for &g in owned {
+                let g = g as usize;
+                for b in global_pattern.offsets[g]..global_pattern.offsets[g + 1] {
+                    k.values[b].copy_from_slice(&all[at..at + 9]);
+                    at += 9;
+                }
+            }
+        }
+        k
+    }
+
+    fn accept_step(&mut self, _solver: &mut World) {
+        systems::solver::model_host::accept_step(&mut self.local);
+    }
+}
+
+impl Simulation {
+    /// The solver world at the rank's current state: the owned points' kinematics and
+    /// temperatures, all-gathered (a Verlet solver before this one moved them on the ranks).
+    fn solver_world_from_ranks(&mut self, mut solver: World) -> World {
+        let d = self.dist.as_ref().expect("invariant: a distributed run");
+        let gather =
+            |width, pick: &dyn Fn(usize) -> [f64; 3], into: &mut dyn FnMut(usize, &[f64])| {
+                all_gather_owned(&*d.comm, &d.owned, &d.owned_of, width, pick, into)
+            };
+        let kin = self.world.resource::<Kinematics>();
+        let temps = self.world.resource::<Temperatures>();
+        {
+            let mut to = solver.resource_mut::<Kinematics>();
+            let to = &mut *to;
+            for field in 0..5 {
+                let pick = |l: usize| match field {
+                    0 => kin.current[l],
+                    1 => kin.displacement[l],
+                    2 => kin.velocity[l],
+                    3 => kin.acceleration[l],
+                    _ => kin.force_density[l],
+                };
+                let into = match field {
+                    0 => &mut to.current,
+                    1 => &mut to.displacement,
+                    2 => &mut to.velocity,
+                    3 => &mut to.acceleration,
+                    _ => &mut to.force_density,
+                };
+                gather(3, &|l| pick(l).to_array(), &mut |g, v| {
+                    into[g] = DVec3::from_slice(v)
+                });
+            }
+        }
+        {
+            let mut to = solver.resource_mut::<Temperatures>();
+            let to = &mut *to;
+            gather(
+                2,
+                &|l| [temps.temperature[l], temps.change[l], 0.0],
+                &mut |g, v| {
+                    to.temperature[g] = v[0];
+                    to.change[g] = v[1];
+                },
+            );
+        }
+        solver
+    }
+
+    /// One implicit or quasi-static solver of a distributed run, number `index` of the
+    /// sequence, after `done` steps of it.
+    pub(super) fn run_distributed_implicit(
+        &mut self,
+        index: usize,
+        spec: &SolverSpec,
+        sinks: &mut Sinks,
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        let d = self.dist.as_mut().expect("invariant: a distributed run");
+        let solver = d
+            .solver_world
+            .take()
+            .expect("invariant: a run with implicit solvers has a solver world");
+        let mut solver = self.solver_world_from_ranks(solver);
+        let d = self.dist.as_ref().expect("invariant");
+        let (comm, fields) = (Rc::clone(&d.comm), d.fields.clone());
+        let root = comm.rank() == 0;
+        let local = std::mem::replace(&mut self.world, World::new());
+        solver.insert_non_send(HostedModel(Box::new(RanksModel::new(
+            local,
+            Rc::clone(&comm),
+            d.local.global.clone(),
+            d.owned.clone(),
+            Rc::clone(&d.owned_of),
+        ))));
+        let previous = match spec.kind {
+            SolverKind::QuasiStatic(_) | SolverKind::NoxQuasiStatic(_) => {
+                newton::take_velocity(&mut solver)
+            }
+            _ => Vec::new(),
+        };
+        let frame = |solver: &mut World| -> Option<HashMap<Field, Values>> {
+            let mut host = solver
+                .remove_non_send::<HostedModel>()
+                .expect("invariant: the solver world holds its model");
+            let ranks = (&mut *host.0 as &mut dyn std::any::Any)
+                .downcast_mut::<RanksModel>()
+                .expect("invariant: a distributed run's model is its ranks");
+            let gathered = ranks.frame(solver, &fields);
+            solver.insert_non_send(host);
+            gathered
+        };
+        let gathered = frame(&mut solver);
+        let written = if root {
+            let f = FrameData::with_values(&solver, gathered.unwrap_or_default());
+            sinks.initial_frame_of(&f, index, spec.initial_time)
+        } else {
+            Ok(())
+        };
+        agree(&*comm, written)?;
+
+        let (stop, total, verbose) = (self.stop.clone(), self.plan.steps, spec.verbose);
+        let mut warnings = Vec::new();
+        let mut converged = |solver: &mut World,
+                             step: u64,
+                             time: f64,
+                             newton: NewtonProgress|
+         -> Result<(), Error> {
+            let step = done + step;
+            let signal = if root {
+                stop.requested().unwrap_or(0) as u64
+            } else {
+                0
+            };
+            let want = u64::from(root && sinks.writes_next());
+            let flags = comm.broadcast(want | (signal << 8));
+            let signal = (flags >> 8) as usize;
+            if flags & 1 == 1 || signal != 0 {
+                let gathered = frame(solver);
+                let written = if root {
+                    let f = FrameData::with_values(solver, gathered.unwrap_or_default());
+                    sinks.step_of(&f, step, time, signal != 0)
+                } else {
+                    Ok(())
+                };
+                agree(&*comm, written)?;
+            }
+            if signal != 0 {
+                let e = Error::Stopped {
+                    signal,
+                    step,
+                    steps: total,
+                    time,
+                    restart: None,
+                };
+                return Err(if root {
+                    e
+                } else {
+                    Error::OtherRank {
+                        code: e.exit_code(),
+                    }
+                });
+            }
+            progress(Progress {
+                step,
+                steps: total,
+                time,
+                newton: Some(newton),
+                verbose,
+            });
+            Ok(())
+        };
+        let (kind, result) = match &spec.kind {
+            SolverKind::QuasiStatic(params) => (
+                "QuasiStatic",
+                quasi_static::run(
+                    &mut solver,
+                    params,
+                    &previous,
+                    &mut |w: &mut World, r: &quasi_static::StepReport| {
+                        converged(
+                            w,
+                            r.step,
+                            r.time,
+                            NewtonProgress {
+                                iterations: r.iterations,
+                                residual: r.residual,
+                                tolerance: r.tolerance,
+                                work: Some((r.assembly_time, r.solve_time, r.evaluations)),
+                            },
+                        )
+                    },
+                    &mut |w| warnings.push(w),
+                )
+                .map(|_| ()),
+            ),
+            SolverKind::Implicit(params) => (
+                "Implicit",
+                implicit_solver::run(
+                    &mut solver,
+                    params,
+                    &mut |w: &mut World, r: &implicit_solver::StepReport| {
+                        converged(
+                            w,
+                            r.step,
+                            r.time,
+                            NewtonProgress {
+                                iterations: r.iterations,
+                                residual: r.residual,
+                                tolerance: params.tolerance,
+                                work: None,
+                            },
+                        )
+                    },
+                    &mut |w| warnings.push(w),
+                )
+                .map(|_| ()),
+            ),
+            SolverKind::NoxQuasiStatic(params) => (
+                "NOXQuasiStatic",
+                nox_quasi_static::run(
+                    &mut solver,
+                    params,
+                    &previous,
+                    &mut |w: &mut World, r: &nox_quasi_static::StepReport| {
+                        converged(
+                            w,
+                            r.step,
+                            r.time,
+                            NewtonProgress {
+                                iterations: r.iterations,
+                                residual: r.residual,
+                                tolerance: r.tolerance,
+                                work: None,
+                            },
+                        )
+                    },
+                )
+                .map(|_| ()),
+            ),
+            SolverKind::Verlet { .. } => unreachable!("invariant: an implicit solver"),
+        };
+        for w in &warnings {
+            (self.on_warning)(w);
+        }
+        // The rank's world back, at the solver world's last state (a Verlet solver may follow).
+        let host = solver
+            .remove_non_send::<HostedModel>()
+            .expect("invariant: the solver world holds its model");
+        let mut ranks = (host.0 as Box<dyn std::any::Any>)
+            .downcast::<RanksModel>()
+            .expect("invariant: a distributed run's model is its ranks");
+        ranks.copy_state(&solver);
+        // The outcome is judged on the solver world (global point numbers, the same on every
+        // rank), then the worlds go back where they were.
+        self.world = solver;
+        self.report_warnings();
+        let outcome = self.solver_outcome(spec, kind, result);
+        let solver = std::mem::replace(&mut self.world, ranks.into_local());
+        self.dist
+            .as_mut()
+            .expect("invariant: a distributed run")
+            .solver_world = Some(solver);
+        self.report_warnings();
+        outcome
+    }
+}
