@@ -218,6 +218,9 @@ const EXPLICIT_CASES: &[(&str, &str)] = &[
         "IsotropicHardeningPlasticFullyPrescribedTension_NoFlaw.xml",
     ),
     ("NeighborhoodVolume", "NeighborhoodVolume.xml"),
+    // Contact: pairs searched over all ranks' points, contact ghosts exchanged every step.
+    ("Contact_2x1x1", "Contact_2x1x1.xml"),
+    ("Contact_Cubes", "Contact_Cubes.xml"),
 ];
 
 /// Shared cases with QuasiStatic, NOXQuasiStatic or Implicit solvers (some in a sequence
@@ -262,25 +265,31 @@ const IMPLICIT_CASES: &[(&str, &str)] = &[
     ("ThermalExpansionCube", "ThermalExpansionCube.xml"),
 ];
 
-/// The four 51,200-point PredictorFromPreviousSolver decks (about 30 s a run on the CI
-/// machine): on 2 and 3 ranks against their gold only, without a serial run of their own
-/// (`tests/acceptance.rs` runs them serially).
-const LARGE_IMPLICIT_CASES: &[(&str, &str)] = &[
+/// The four PredictorFromPreviousSolver decks (Verlet → QuasiStatic / NOXQuasiStatic
+/// sequences of a correspondence material, about 30 s a run on the CI machine, most of it the
+/// finite-difference tangent of 343 colours): each on one rank count, the QuasiStatic pair on
+/// 2 ranks and the NOX pair on 3, against their gold only (`tests/acceptance.rs` runs them
+/// serially), to keep CI inside its hour; `check_cases` runs all four on both.
+const LARGE_IMPLICIT_CASES: &[(&str, &str, usize)] = &[
     (
         "PredictorFromPreviousSolver",
         "PredictorFromPreviousSolverQSTrue.yaml",
+        2,
     ),
     (
         "PredictorFromPreviousSolver",
         "PredictorFromPreviousSolverQSFalse.yaml",
+        2,
     ),
     (
         "PredictorFromPreviousSolver",
         "PredictorFromPreviousSolverNOXTrue.yaml",
+        3,
     ),
     (
         "PredictorFromPreviousSolver",
         "PredictorFromPreviousSolverNOXFalse.yaml",
+        3,
     ),
 ];
 
@@ -302,8 +311,15 @@ fn workspace(case: &Path) -> (tempfile::TempDir, std::path::PathBuf) {
 /// Runs each case on 2 and 3 ranks (and, with `serial`, on one, demanding the serial bits)
 /// and compares every distributed result with its gold under the case's `.comp` tolerances.
 fn check_cases(cases: &[(&str, &str)], serial: bool) {
+    let cases: Vec<(&str, &str, &[usize])> =
+        cases.iter().map(|&(c, d)| (c, d, &[2, 3][..])).collect();
+    check_cases_on(&cases, serial);
+}
+
+/// [`check_cases`] with each case's rank counts.
+fn check_cases_on(cases: &[(&str, &str, &[usize])], serial: bool) {
     let mut failures = Vec::new();
-    for &(case, deck) in cases {
+    for &(case, deck, ranks) in cases {
         let Some(dir) = common::case(case) else {
             return;
         };
@@ -314,7 +330,7 @@ fn check_cases(cases: &[(&str, &str)], serial: bool) {
             run_ok(1, deck, &np1, &out);
             read_exodus(&out.join(format!("{stem}.e"))).expect("serial output reads")
         });
-        for n in [2, 3] {
+        for &n in ranks {
             let out = tmp.path().join(format!("out{n}"));
             run_ok(n, deck, &np1, &out);
             let result = out.join(format!("{stem}.e"));
@@ -363,31 +379,206 @@ fn shared_implicit_cases_on_two_and_three_ranks_give_the_serial_bits_and_pass_th
 }
 
 #[test]
-fn large_implicit_cases_on_two_and_three_ranks_pass_their_gold() {
-    check_cases(LARGE_IMPLICIT_CASES, false);
+fn large_implicit_cases_on_two_or_three_ranks_pass_their_gold() {
+    let cases: Vec<(&str, &str, &[usize])> = LARGE_IMPLICIT_CASES
+        .iter()
+        .map(|(c, d, n)| (*c, *d, std::slice::from_ref(n)))
+        .collect();
+    check_cases_on(&cases, false);
 }
 
-/// What is not distributed yet is refused, naming the feature, with exit code 3; the same
-/// deck runs on one rank.
+/// Contact_Perforation_With_Restart (a projectile through a plate, contact pairs moving
+/// across ranks): Run1 on 2 ranks writes a restart state in two parts, Run2 resumes it on 3
+/// ranks and gives the bits of the serial Run1 + Run2, its last frame passes against the
+/// serial FullSimulation under the case's tolerances (as `tests/acceptance.rs` checks the
+/// serial pair), and a serial Run2 resumes the 2-rank state with the same bits.
 #[test]
-fn features_not_yet_distributed_end_with_exit_code_3_naming_the_feature() {
-    for (case, deck, feature) in [
-        ("Contact_2x1x1", "Contact_2x1x1.xml", "Contact"),
-        ("Contact_Cubes", "Contact_Cubes.xml", "Contact"),
-    ] {
-        let Some(dir) = common::case(case) else {
-            return;
-        };
-        let tmp = tempfile::tempdir().expect("temporary directory");
-        let o = run(2, deck, &dir, tmp.path());
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(3), "{case}: {stderr}");
-        assert!(
-            stderr.contains(feature)
-                && stderr.contains("is not yet supported with more than one MPI rank"),
-            "{case}: {stderr}"
-        );
-        // Reported once, by rank 0.
-        assert_eq!(stderr.matches("error:").count(), 1, "{case}: {stderr}");
+fn a_restart_written_on_two_ranks_resumes_on_three_and_on_one_with_the_serial_bits() {
+    let Some(dir) = common::case("Contact_Perforation_With_Restart") else {
+        return;
+    };
+    let (run1, run2, full) = (
+        "Contact_Perforation_Run1.xml",
+        "Contact_Perforation_Run2.xml",
+        "Contact_Perforation_FullSimulation.xml",
+    );
+    let (_serial_ws, serial) = workspace(&dir);
+    run_ok(1, run1, &serial, &serial);
+    run_ok(1, run2, &serial, &serial);
+    run_ok(1, full, &serial, &serial);
+    let (_ws, many) = workspace(&dir);
+    run_ok(2, run1, &many, &many);
+    let parts: Vec<String> = std::fs::read_dir(many.join("restart-000001"))
+        .expect("the restart directory")
+        .map(|e| {
+            e.expect("an entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|n| n.starts_with("state-part-"))
+        .collect();
+    assert_eq!(parts.len(), 2, "one part per rank: {parts:?}");
+    let summary = run_ok(3, run2, &many, &many);
+    assert!(summary.contains("restart-000002"), "{summary}");
+    let read = |d: &Path| read_exodus(&d.join("Contact_Perforation_Run2.e")).expect("Run2 reads");
+    let reference = read(&serial);
+    assert_eq!(
+        first_difference(&reference, &read(&many)),
+        None,
+        "Run2 on 3 ranks"
+    );
+    let report = peridigm::compare::compare_files(
+        &many.join("Contact_Perforation_Run2.e"),
+        &serial.join("Contact_Perforation_FullSimulation.e"),
+        &dir.join("Contact_Perforation.comp"),
+        &peridigm::compare::CompareOptions {
+            last_step_only: true,
+        },
+    )
+    .expect("the comparison runs");
+    assert!(report.passed, "{report}");
+    // The 2-rank state again, resumed by a serial run (restart-000001 is at Run2's start).
+    std::fs::remove_dir_all(many.join("restart-000002")).expect("Run2's own state removed");
+    run_ok(1, run2, &many, &many);
+    assert_eq!(
+        first_difference(&reference, &read(&many)),
+        None,
+        "Run2 on 1 rank"
+    );
+}
+
+/// The determinism deck with `Critical Energy` damage (Tension 100 J/m², 45 steps; about a
+/// third of the points end damaged): the ranks hold a second ghost layer with families, so
+/// the layer-1 bonds' damage reads its far end's dilatation as the owner does; 2 and 3 ranks
+/// give the serial bits.
+#[test]
+fn critical_energy_damage_on_two_and_three_ranks_gives_the_serial_bits() {
+    let deck = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/determinism.yaml"
+    ))
+    .expect("the determinism deck");
+    let deck = deck
+        .replace(
+            "Damage Model: \"Critical Stretch\"\n      Critical Stretch: 1.0e-3",
+            "Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 100.0",
+        )
+        .replace("Final Time: 1.75e-2", "Final Time: 4.0e-3");
+    assert!(
+        deck.contains("Critical Energy Tension"),
+        "the damage model replaced"
+    );
+    let dir = tempfile::tempdir().expect("temporary directory");
+    std::fs::write(dir.path().join("energy.yaml"), deck).expect("deck written");
+    let serial = dir.path().join("serial");
+    run_ok(1, "energy.yaml", dir.path(), &serial);
+    let one = read_exodus(&serial.join("determinism.e")).expect("serial output reads");
+    let k = one
+        .element_var_names
+        .iter()
+        .position(|v| v == "Damage")
+        .expect("the deck writes Damage");
+    let last = one.num_steps() - 1;
+    let damaged = one
+        .element_var(last, k)
+        .into_iter()
+        .filter(|d| d.is_some_and(|d| d > 0.0))
+        .count();
+    assert!(damaged > 100, "bonds break: {damaged} damaged points");
+    for n in [2, 3] {
+        let out = dir.path().join(format!("np{n}"));
+        run_ok(n, "energy.yaml", dir.path(), &out);
+        let many = read_exodus(&out.join("determinism.e")).expect("distributed output reads");
+        assert_eq!(first_difference(&one, &many), None, "{n} ranks");
     }
+}
+
+/// `Bond_Damage` output: rank 0 writes the bonds' VTP series from the gathered bond damage
+/// and positions, the same files byte for byte as a serial run, for an explicit run (the
+/// determinism deck, 45 steps) and a quasi-static one (Compression_QS_3x2x2).
+#[test]
+fn bond_damage_output_on_two_ranks_writes_the_serial_files() {
+    let determinism = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/determinism.yaml"
+    ))
+    .expect("the determinism deck")
+    .replace(
+        "      Damage: true\n",
+        "      Damage: true\n      Bond_Damage: true\n",
+    )
+    .replace("Final Time: 1.75e-2", "Final Time: 4.0e-3");
+    let tmp = tempfile::tempdir().expect("temporary directory");
+    std::fs::write(tmp.path().join("bonds.yaml"), determinism).expect("deck written");
+    let mut runs = vec![(tmp.path().to_path_buf(), "bonds.yaml", "determinism")];
+    let _ws = common::case("Compression_QS_3x2x2").map(|dir| {
+        let (ws, np1) = workspace(&dir);
+        let deck = "Compression_QS_3x2x2.xml";
+        let text = std::fs::read_to_string(np1.join(deck)).expect("the case deck");
+        let text = text.replace(
+            "<ParameterList name=\"Output Variables\">",
+            "<ParameterList name=\"Output Variables\">\n<Parameter name=\"Bond_Damage\" type=\"bool\" value=\"true\"/>",
+        );
+        std::fs::remove_file(np1.join(deck)).expect("the link removed");
+        std::fs::write(np1.join(deck), text).expect("deck written");
+        runs.push((np1, deck, "Compression_QS_3x2x2"));
+        ws
+    });
+    for (dir, deck, stem) in runs {
+        let (one, two) = (dir.join("one"), dir.join("two"));
+        run_ok(1, deck, &dir, &one);
+        run_ok(2, deck, &dir, &two);
+        let frames = |d: &Path| -> Vec<(String, Vec<u8>)> {
+            let bonds = d.join(format!("{stem}_bonds"));
+            let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&bonds)
+                .expect("the bonds folder")
+                .map(|e| {
+                    let path = e.expect("an entry").path();
+                    let name = path
+                        .file_name()
+                        .expect("a name")
+                        .to_string_lossy()
+                        .into_owned();
+                    (name, std::fs::read(&path).expect("a frame reads"))
+                })
+                .collect();
+            files.sort();
+            files.push((
+                "pvd".into(),
+                std::fs::read(d.join(format!("{stem}_bonds.pvd"))).expect("the collection"),
+            ));
+            files
+        };
+        let serial = frames(&one);
+        assert!(serial.len() > 2, "{deck}: frames written");
+        assert!(serial == frames(&two), "{deck}: the VTP series differ");
+    }
+}
+
+/// What is not distributed yet is refused, naming the feature, with exit code 3 (once, by
+/// rank 0); the same deck runs on one rank.
+#[test]
+fn rerun_is_not_yet_distributed_and_ends_with_exit_code_3_naming_it() {
+    let deck = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/determinism.yaml"
+    ))
+    .expect("the determinism deck")
+    .replace(
+        "  Output:\n",
+        "  Rerun:\n    Recording File: \"run.rrd\"\n  Output:\n",
+    );
+    assert!(deck.contains("Rerun:"), "the deck changed");
+    let dir = tempfile::tempdir().expect("temporary directory");
+    std::fs::write(dir.path().join("rerun.yaml"), deck).expect("deck written");
+    let o = run(2, "rerun.yaml", dir.path(), dir.path());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("Rerun")
+            && stderr.contains("is not yet supported with more than one MPI rank"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.matches("error:").count(), 1, "{stderr}");
 }

@@ -62,6 +62,19 @@ impl Mpi {
     }
 }
 
+/// Where each rank's block starts in a gathered buffer of blocks of `counts` values.
+#[cfg(feature = "mpi")]
+fn displacements(counts: &[i32]) -> Vec<i32> {
+    counts
+        .iter()
+        .scan(0i32, |acc, &c| {
+            let d = *acc;
+            *acc += c;
+            Some(d)
+        })
+        .collect()
+}
+
 #[cfg(feature = "mpi")]
 impl Communicator for Mpi {
     fn rank(&self) -> u32 {
@@ -116,14 +129,7 @@ impl Communicator for Mpi {
         }
         let mut counts = vec![0i32; self.size() as usize];
         root.gather_into_root(&count, &mut counts[..]);
-        let displs: Vec<i32> = counts
-            .iter()
-            .scan(0i32, |acc, &c| {
-                let d = *acc;
-                *acc += c;
-                Some(d)
-            })
-            .collect();
+        let displs = displacements(&counts);
         let total: i32 = counts.iter().sum();
         let mut all = vec![0.0f64; total as usize];
         {
@@ -150,14 +156,7 @@ impl Communicator for Mpi {
         use mpi::collective::CommunicatorCollectives as _;
         use mpi::datatype::PartitionMut;
         let counts: Vec<i32> = counts.iter().map(|&c| c as i32).collect();
-        let displs: Vec<i32> = counts
-            .iter()
-            .scan(0i32, |acc, &c| {
-                let d = *acc;
-                *acc += c;
-                Some(d)
-            })
-            .collect();
+        let displs = displacements(&counts);
         let total: i32 = counts.iter().sum();
         let mut all = vec![0.0f64; total as usize];
         {

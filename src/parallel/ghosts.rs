@@ -79,6 +79,20 @@ impl ExchangePlan {
 
 /// The points of every rank, from the global families and the owner of each point.
 pub fn local_points(bonds: &BondFamily, owner: &[u32], ranks: usize) -> Vec<LocalPoints> {
+    layered_points(bonds, owner, ranks, 1)
+}
+
+/// [`local_points`] with `family_layers` ≥ 1 layers of ghosts that keep their families: the
+/// families of layer-1 points are held too when `family_layers` is 2, for a damage model
+/// that reads, for a bond, a state of the far end's family (`Critical Energy` reads the far
+/// end's dilatation), so that layer-1 bond states come out as their owner's. The outermost
+/// layer, without families, holds the remaining points of the last family layer's families.
+pub fn layered_points(
+    bonds: &BondFamily,
+    owner: &[u32],
+    ranks: usize,
+    family_layers: usize,
+) -> Vec<LocalPoints> {
     let n = owner.len();
     let mut owned_by: Vec<Vec<u32>> = vec![Vec::new(); ranks];
     for (i, &r) in owner.iter().enumerate() {
@@ -103,8 +117,22 @@ pub fn local_points(bonds: &BondFamily, owner: &[u32], ranks: usize) -> Vec<Loca
         layer1.retain(|&j| owner[j as usize] != rank);
         layer1.sort_unstable();
         layer1.dedup();
+        // Further layers with families: the rest of the last layer's families.
+        let mut frontier = layer1.clone();
+        for _ in 1..family_layers.max(1) {
+            let mut next: Vec<u32> = frontier
+                .iter()
+                .flat_map(|&j| bonds.neighbors[bonds.range(j as usize)].iter().copied())
+                .filter(|&k| owner[k as usize] != rank && layer1.binary_search(&k).is_err())
+                .collect();
+            next.sort_unstable();
+            next.dedup();
+            layer1.extend_from_slice(&next);
+            layer1.sort_unstable();
+            frontier = next;
+        }
         let mut layer2: Vec<u32> = Vec::new();
-        for &j in &layer1 {
+        for &j in &frontier {
             layer2.extend_from_slice(&bonds.neighbors[bonds.range(j as usize)]);
         }
         layer2.retain(|&k| owner[k as usize] != rank && layer1.binary_search(&k).is_err());
@@ -253,6 +281,22 @@ mod tests {
         let plan1 = exchange_plan(&all, &owner, 1);
         assert_eq!(plan1.receives, vec![(0, vec![0, 1, 2, 3])]);
         assert_eq!(plan1.sends, vec![(0, vec![4, 5, 6, 7])]);
+    }
+
+    #[test]
+    fn a_second_family_layer_holds_the_layer_1_families_points_with_their_families() {
+        // As above, with two layers keeping families (Critical Energy): rank 0 holds 6..10
+        // with families and 10, 11 without.
+        let bonds = bar(12, 2);
+        let owner: Vec<u32> = (0..12).map(|i| u32::from(i >= 6)).collect();
+        let all = layered_points(&bonds, &owner, 2, 2);
+        assert_eq!(all[0].global, (0..12).collect::<Vec<u32>>());
+        assert_eq!(all[0].layer, vec![0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2]);
+        assert_eq!(all[1].layer, vec![2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0]);
+        assert_eq!(
+            layered_points(&bonds, &owner, 2, 1),
+            local_points(&bonds, &owner, 2)
+        );
     }
 
     #[test]

@@ -2,7 +2,9 @@
 //! every `Restart Frequency` steps), from which a later run of the same model continues.
 //!
 //! Where: as in Peridigm, numbered directories `restart-000001`, `restart-000002`, … in the
-//! output directory (the current directory by default), each holding `state.bin` and, for
+//! output directory (the current directory by default), each holding `state.bin` (a
+//! distributed run: one `state-part-NNNNNN.bin` per rank, each rank's owned points, which
+//! [`read`] assembles, so a state resumes on any number of ranks) and, for
 //! people, `currentTime.txt` (Peridigm's two lines `Current time is` / the time, here written
 //! with every digit). A new directory is numbered one past the highest present, and appears
 //! whole (it is written under a temporary name, synced, then renamed). A run writing every
@@ -504,8 +506,11 @@ pub fn find(dir: &Path, t0: f64, dt: f64) -> Result<Found, RestartError> {
     Ok((found, others))
 }
 
-/// Reads and checks `<dir>/state.bin`: magic, version, checksum, then the model hash and the
-/// point and bond counts against `model_hash` and `model`.
+/// Reads and checks the state of restart directory `dir`: its `state.bin`, or, as a
+/// distributed run writes it, one `state-part-NNNNNN.bin` per rank, assembled into the state of
+/// all the points (the same arrays a serial run's `state.bin` holds). Each file's magic,
+/// version and checksum are checked, then the model hash and the point and bond counts against
+/// `model_hash` and `model`.
 ///
 /// # Errors
 /// See [`RestartError`].
@@ -514,7 +519,152 @@ pub fn read(
     model_hash: &[u8; 32],
     model: &Model,
 ) -> Result<RestartState, RestartError> {
-    let path = dir.join(STATE_FILE);
+    let whole = dir.join(STATE_FILE);
+    if whole.exists() {
+        let (header, payload) = read_file(&whole, model_hash, model)?;
+        return Ok(RestartState {
+            dir: dir.to_path_buf(),
+            header,
+            payload,
+        });
+    }
+    let mut parts = Vec::new();
+    let entries = fs::read_dir(dir).map_err(io(dir))?;
+    for entry in entries {
+        let path = entry.map_err(io(dir))?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+        if name.is_some_and(|n| n.starts_with("state-part-") && n.ends_with(".bin")) {
+            parts.push(path);
+        }
+    }
+    if parts.is_empty() {
+        // The error a missing state.bin gives.
+        read_file(&whole, model_hash, model)?;
+    }
+    parts.sort();
+    let mut read = Vec::with_capacity(parts.len());
+    for path in &parts {
+        read.push((path.clone(), read_file(path, model_hash, model)?));
+    }
+    assemble_parts(dir, read, model)
+}
+
+/// Name of rank `rank`'s state file in a restart directory of a distributed run.
+pub fn part_file(rank: u32) -> String {
+    format!("state-part-{rank:06}.bin")
+}
+
+/// The global indices (as f64) of the points a part of a distributed state holds.
+pub const PART_POINTS: &str = "Part_Points";
+/// Per array of a part (in order, the two `Part_` arrays excluded): the values per point, or
+/// −1 for an array with one value per bond of the part's points.
+pub const PART_LAYOUT: &str = "Part_Layout";
+
+/// The state of all points from the parts of a distributed run's restart directory.
+fn assemble_parts(
+    dir: &Path,
+    parts: Vec<(PathBuf, (Header, Payload))>,
+    model: &Model,
+) -> Result<RestartState, RestartError> {
+    let n = model.points.len();
+    let offsets = &model.bonds.offsets;
+    let corrupt = |path: &Path, what: String| RestartError::Corrupt {
+        path: path.to_path_buf(),
+        what,
+    };
+    let mut arrays: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut outputs = Vec::new();
+    let mut header = None;
+    let mut covered = vec![false; n];
+    for (path, (h, payload)) in parts {
+        let get = |name: &str| {
+            payload
+                .arrays
+                .iter()
+                .find(|(k, _)| k == name)
+                .map(|(_, v)| v.clone())
+                .ok_or_else(|| corrupt(&path, format!("a part without {name}")))
+        };
+        let points = get(PART_POINTS)?;
+        let layout = get(PART_LAYOUT)?;
+        let data: Vec<&(String, Vec<f64>)> = payload
+            .arrays
+            .iter()
+            .filter(|(k, _)| k != PART_POINTS && k != PART_LAYOUT)
+            .collect();
+        if layout.len() != data.len() {
+            return Err(corrupt(&path, "layout length".into()));
+        }
+        if arrays.is_empty() {
+            arrays = data
+                .iter()
+                .zip(&layout)
+                .map(|((name, _), &w)| {
+                    let len = if w < 0.0 {
+                        model.bonds.n_bonds()
+                    } else {
+                        n * w as usize
+                    };
+                    (name.clone(), vec![0.0; len])
+                })
+                .collect();
+        }
+        if data.len() != arrays.len() || data.iter().zip(&arrays).any(|(a, b)| a.0 != b.0) {
+            return Err(corrupt(&path, "parts hold different arrays".into()));
+        }
+        let ids: Vec<usize> = points.iter().map(|&g| g as usize).collect();
+        if ids.iter().any(|&g| g >= n || covered[g]) {
+            return Err(corrupt(
+                &path,
+                "a point out of range or in two parts".into(),
+            ));
+        }
+        for &g in &ids {
+            covered[g] = true;
+        }
+        for (((_, values), &w), (_, global)) in data.iter().zip(&layout).zip(arrays.iter_mut()) {
+            let mut at = 0;
+            for &g in &ids {
+                let range = if w < 0.0 {
+                    offsets[g]..offsets[g + 1]
+                } else {
+                    let w = w as usize;
+                    g * w..(g + 1) * w
+                };
+                let len = range.len();
+                if at + len > values.len() {
+                    return Err(corrupt(&path, "an array shorter than its points".into()));
+                }
+                global[range].copy_from_slice(&values[at..at + len]);
+                at += len;
+            }
+            if at != values.len() {
+                return Err(corrupt(&path, "an array longer than its points".into()));
+            }
+        }
+        outputs.extend(payload.outputs.iter().cloned());
+        header.get_or_insert(h);
+    }
+    if let Some(g) = covered.iter().position(|&c| !c) {
+        return Err(RestartError::Corrupt {
+            path: dir.to_path_buf(),
+            what: format!("no part holds point {}", g + 1),
+        });
+    }
+    Ok(RestartState {
+        dir: dir.to_path_buf(),
+        header: header.expect("invariant: at least one part"),
+        payload: Payload { arrays, outputs },
+    })
+}
+
+/// Reads and checks one state file (see [`read`]).
+fn read_file(
+    path: &Path,
+    model_hash: &[u8; 32],
+    model: &Model,
+) -> Result<(Header, Payload), RestartError> {
+    let path = path.to_path_buf();
     let mut bytes = Vec::new();
     File::open(&path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
@@ -572,11 +722,7 @@ pub fn read(
     if &header.model_hash != model_hash {
         return Err(other("the model hash differs".into()));
     }
-    Ok(RestartState {
-        dir: dir.to_path_buf(),
-        header,
-        payload,
-    })
+    Ok((header, payload))
 }
 
 /// Writes a new restart directory `restart-<number>` in `dir` holding `header` and `payload`.
@@ -589,13 +735,34 @@ pub fn write(
     header: &Header,
     payload: &Payload,
 ) -> Result<PathBuf, RestartError> {
-    let name = format!("restart-{number:06}");
-    let target = dir.join(&name);
-    let partial = dir.join(format!(".{name}.partial"));
+    let partial = begin_directory(dir, number)?;
+    write_file(&partial.join(STATE_FILE), header, payload)?;
+    finish_directory(dir, number, header.time)
+}
+
+/// The temporary directory restart directory `number` is written in, created empty.
+///
+/// # Errors
+/// It cannot be created.
+pub fn begin_directory(dir: &Path, number: u32) -> Result<PathBuf, RestartError> {
+    let partial = partial_directory(dir, number);
     if partial.exists() {
         fs::remove_dir_all(&partial).map_err(io(&partial))?;
     }
     fs::create_dir_all(&partial).map_err(io(&partial))?;
+    Ok(partial)
+}
+
+/// Where restart directory `number` is written before it appears whole.
+pub fn partial_directory(dir: &Path, number: u32) -> PathBuf {
+    dir.join(format!(".restart-{number:06}.partial"))
+}
+
+/// Writes one state file (`state.bin`, or a distributed run's part), synced.
+///
+/// # Errors
+/// It cannot be written.
+pub fn write_file(path: &Path, header: &Header, payload: &Payload) -> Result<(), RestartError> {
     let header_bytes = postcard::to_allocvec(header).expect("invariant: a header serialises");
     let payload_bytes = postcard::to_allocvec(payload).expect("invariant: a payload serialises");
     let mut body = Vec::with_capacity(header_bytes.len() + payload_bytes.len() + 64);
@@ -607,15 +774,26 @@ pub fn write(
     body.extend_from_slice(&payload_bytes);
     let sum = Sha256::digest(&body);
     body.extend_from_slice(&sum);
-    let write_synced = |path: PathBuf, bytes: &[u8]| -> Result<(), RestartError> {
-        let mut f = File::create(&path).map_err(io(&path))?;
-        f.write_all(bytes).map_err(io(&path))?;
-        f.sync_all().map_err(io(&path))
-    };
-    write_synced(partial.join(STATE_FILE), &body)?;
+    write_synced(path, &body)
+}
+
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), RestartError> {
+    let mut f = File::create(path).map_err(io(path))?;
+    f.write_all(bytes).map_err(io(path))?;
+    f.sync_all().map_err(io(path))
+}
+
+/// Adds the time file to the partial directory of restart `number` and renames it into
+/// place, replacing an older directory of that number.
+///
+/// # Errors
+/// A file cannot be written or the directory renamed.
+pub fn finish_directory(dir: &Path, number: u32, time: f64) -> Result<PathBuf, RestartError> {
+    let partial = partial_directory(dir, number);
+    let target = dir.join(format!("restart-{number:06}"));
     write_synced(
-        partial.join(TIME_FILE),
-        format!("Current time is\n{:?}\n", header.time).as_bytes(),
+        &partial.join(TIME_FILE),
+        format!("Current time is\n{time:?}\n").as_bytes(),
     )?;
     if target.exists() {
         fs::remove_dir_all(&target).map_err(io(&target))?;
@@ -626,6 +804,26 @@ pub fn write(
         let _ = d.sync_all();
     }
     Ok(target)
+}
+
+/// Names of the arrays [`capture`] writes with one value per bond (the rest hold a fixed
+/// number of values per point).
+pub fn bond_arrays(world: &World) -> Vec<String> {
+    let mut names: Vec<String> = ["Bond_Damage_N", "Bond_Damage_NP1", "Bond_Force_State"]
+        .map(String::from)
+        .to_vec();
+    for f in world.resource::<MaterialState>().fields() {
+        if f.relation == systems::material::state::Relation::Bond {
+            match &f.steps {
+                Steps::Constant(_) => names.push(format!("Material_{}", f.name)),
+                Steps::TwoStep { .. } => {
+                    names.push(format!("Material_{}_N", f.name));
+                    names.push(format!("Material_{}_NP1", f.name));
+                }
+            }
+        }
+    }
+    names
 }
 
 /// One past the highest restart number in `dir` (1 when there is none).

@@ -12,7 +12,7 @@
 //! global model. What is not distributed yet is refused with exit code 3 by
 //! [`check_supported`].
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Instant;
@@ -27,7 +27,7 @@ use systems::material::elastic::LpsState;
 use systems::material::pair_force::{
     PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces, pair_force_dilatation,
 };
-use systems::schedule::{ModelEvaluation, VerletStep, VerletSystems};
+use systems::schedule::{ModelEvaluation, ModelEvaluationSystems, VerletStep, VerletSystems};
 use systems::solver::verlet::VerletParams;
 
 use super::sinks::Sinks;
@@ -37,18 +37,20 @@ use super::{
 };
 use crate::Error;
 use crate::deck::{DeckError, ParamList};
-use crate::output::exodus::ExodusOutput;
+use crate::output::exodus::{ExodusOutput, Start};
 use crate::output::fields::{Field, FrameData, Layout, Values};
 use crate::output::{ComputeClasses, OutputSettings, Variable, output_settings};
 use crate::parallel::comm::{Communicator, agree, exchange_scalars, exchange_vectors};
 use crate::parallel::decomposition::{bond_weights, recursive_bisection};
 use crate::parallel::ghosts::{
-    ExchangePlan, LocalPoints, exchange_plan, local_points, neighbour_ghosts,
+    ExchangePlan, LocalPoints, exchange_plan, layered_points, neighbour_ghosts,
 };
 use crate::parallel::local::local_model;
 use crate::world::{Model, build_model};
 
+mod contact;
 mod implicit;
+mod restart;
 
 /// What a rank of a distributed run holds besides its local world.
 pub(super) struct Distributed {
@@ -59,6 +61,8 @@ pub(super) struct Distributed {
     owned: Vec<u32>,
     /// Per rank, the global indices of its owned points, ascending.
     owned_of: Rc<Vec<Vec<u32>>>,
+    /// With `Bond_Damage` output: the global families' CSR offsets (its bonds are gathered).
+    bond_offsets: Option<Rc<Vec<usize>>>,
     /// Runs with implicit or quasi-static solvers: the world of all the points those solvers
     /// run on, on every rank (`implicit`); the rank's world is its model.
     solver_world: Option<World>,
@@ -136,37 +140,24 @@ const NOT_YET: &str =
     "is not yet supported with more than one MPI rank (docs/MPI.md); run it on one rank";
 
 /// Refuses, with exit code 3, what a distributed run does not do yet.
-fn check_supported(
-    deck: &ParamList,
-    model: &Model,
-    outputs: &[OutputSettings],
-) -> Result<(), DeckError> {
-    let unsupported =
-        |span: &crate::deck::Span, what: &str| Err(DeckError::unsupported(span, what, NOT_YET));
-    for key in ["Contact", "Restart", "Rerun"] {
-        if deck.contains(key) {
-            return unsupported(deck.span_of(key), key);
-        }
-    }
-    let damage_list = deck.sublist("Damage Models")?;
-    for (d, block) in model.damage.0.iter().zip(&model.blocks.0) {
-        // Critical Energy reads the neighbour's dilatation: a ghost's bond damage would need
-        // the dilatation of a point a layer further than the ghosts.
-        if !matches!(d, DamageModel::CriticalEnergy(_)) {
-            continue;
-        }
-        let name = block.damage_name.clone().unwrap_or_default();
-        let span = damage_list
-            .and_then(|l| l.sublist(&name).ok().flatten())
-            .map_or(&deck.span, |l| l.span_of("Damage Model"));
-        return unsupported(span, &format!("Damage Model of {name}"));
-    }
-    for o in outputs {
-        if o.variables.contains(&Variable::BondDamage) {
-            return unsupported(&deck.span, "Output Variables: Bond_Damage");
-        }
+fn check_supported(deck: &ParamList) -> Result<(), DeckError> {
+    if deck.contains("Rerun") {
+        return Err(DeckError::unsupported(
+            deck.span_of("Rerun"),
+            "Rerun",
+            NOT_YET,
+        ));
     }
     Ok(())
+}
+
+/// Rank 0 removes an older periodic restart directory.
+fn remove_periodic(root: bool, old: Option<PathBuf>) -> Result<(), Error> {
+    match old {
+        Some(old) if root => std::fs::remove_dir_all(&old)
+            .map_err(|source| crate::restart::RestartError::Io { path: old, source }.into()),
+        _ => Ok(()),
+    }
 }
 
 /// A world with the global points, blocks and materials only: what output layout, compute
@@ -177,6 +168,44 @@ fn reference_world(model: &Model) -> World {
     w.insert_resource(model.blocks.clone());
     w.insert_resource(model.materials.clone());
     w
+}
+
+/// What `Bond_Damage`'s VTP series reads besides that: the families, their damage and the
+/// current positions (the last two gathered for every frame, `Simulation::gather_frame`).
+fn add_bond_state(w: &mut World, model: &Model) {
+    w.insert_resource(model.bonds.clone());
+    w.insert_resource(model.bond_damage.clone());
+    w.insert_resource(Kinematics::at_rest(&model.points.reference));
+}
+
+/// Bond damage (NP1) of the owned points' families (local indices `owned` of `world`),
+/// gathered on rank 0 in global bond order (`global_offsets`: the global families' CSR
+/// offsets); `None` on the other ranks.
+fn gather_bond_damage(
+    world: &World,
+    comm: &dyn Communicator,
+    owned: &[u32],
+    owned_of: &[Vec<u32>],
+    global_offsets: &[usize],
+) -> Option<Vec<f64>> {
+    let bonds = world.resource::<BondFamily>();
+    let damage = &world.resource::<BondDamage>().np1;
+    let send: Vec<f64> = owned
+        .iter()
+        .flat_map(|&l| damage[bonds.range(l as usize)].iter().copied())
+        .collect();
+    let parts = comm.gather(&send)?;
+    let mut all = vec![0.0; global_offsets.last().copied().unwrap_or(0)];
+    for (part, owned) in parts.iter().zip(owned_of) {
+        let mut at = 0;
+        for &g in owned {
+            let range = global_offsets[g as usize]..global_offsets[g as usize + 1];
+            let len = range.len();
+            all[range].copy_from_slice(&part[at..at + len]);
+            at += len;
+        }
+    }
+    Some(all)
 }
 
 /// The point fields the outputs and compute classes read at a frame, in a fixed order.
@@ -299,14 +328,20 @@ impl Simulation {
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
         let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
-        let reference = reference_world(&model);
+        let mut reference = reference_world(&model);
         let computes = Arc::new(ComputeClasses::from_deck(
             deck,
             &reference,
             &model.node_sets,
         )?);
         let outputs = output_settings(deck, out_dir, &computes)?;
-        check_supported(deck, &model, &outputs)?;
+        check_supported(deck)?;
+        let bond_output = outputs
+            .iter()
+            .any(|o| o.variables.contains(&Variable::BondDamage));
+        if bond_output {
+            add_bond_state(&mut reference, &model);
+        }
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,
@@ -342,7 +377,19 @@ impl Simulation {
         let all = if pair.is_some() {
             neighbour_ghosts(&model.bonds, &owner, ranks)
         } else {
-            local_points(&model.bonds, &owner, ranks)
+            // Critical Energy reads the far end's dilatation for a bond: the layer-1 families'
+            // points need their own families too.
+            let critical_energy = model
+                .damage
+                .0
+                .iter()
+                .any(|d| matches!(d, DamageModel::CriticalEnergy(_)));
+            layered_points(
+                &model.bonds,
+                &owner,
+                ranks,
+                1 + usize::from(critical_energy),
+            )
         };
         let owned_of: Rc<Vec<Vec<u32>>> = Rc::new(
             all.iter()
@@ -362,6 +409,53 @@ impl Simulation {
             .iter()
             .any(|m| matches!(m, MaterialModel::Correspondence(_)));
         let mut world = world_of(&local_model(&model, &local), &plan);
+        let (restart_plan, resume, timeline) = super::resume_plan(
+            deck,
+            &model,
+            &solvers,
+            &plan,
+            out_dir,
+            &mut notes,
+            |state| {
+                restart::restore_local(
+                    &mut world,
+                    &local,
+                    &model.bonds.offsets,
+                    &state.payload.arrays,
+                )
+            },
+        )?;
+        // Contact runs on the ranks' own systems (`contact`): the serial ones find no
+        // settings in the rank's world.
+        if let Some(settings) = world.remove_resource::<systems::contact::ContactSettings>() {
+            world.insert_non_send(contact::DistributedContact::new(
+                settings,
+                Rc::clone(&comm),
+                local.global.clone(),
+                local.owned(),
+                Rc::clone(&owned_of),
+                owner.clone(),
+                &model.points,
+            ));
+            world.schedule_scope(VerletStep, |_, schedule| {
+                schedule.add_systems((
+                    contact::search_contact_on_ranks
+                        .in_set(VerletSystems::ContactSearch)
+                        .after(systems::contact::search::search_contact_pairs),
+                    contact::exchange_contact_ghosts
+                        .after(exchange_ghost_positions)
+                        .after(exchange_ghost_positions_and_velocities)
+                        .before(VerletSystems::Evaluate),
+                ));
+            });
+            world.schedule_scope(ModelEvaluation, |_, schedule| {
+                schedule.add_systems(
+                    contact::contact_force_on_ranks
+                        .in_set(ModelEvaluationSystems::Contact)
+                        .after(systems::contact::short_range_force::compute_contact_force),
+                );
+            });
+        }
         let lps_exchange = matches!(&pair, Some(p) if matches!(p.law, PairLaw::Lps { .. }));
         if let Some(pair) = pair {
             super::take_pair_force_path(&mut world, pair.restricted(&local.global));
@@ -396,7 +490,10 @@ impl Simulation {
                 );
             });
         }
-        let fields = frame_fields(&outputs, &computes);
+        let mut fields = frame_fields(&outputs, &computes);
+        if bond_output && !fields.contains(&Field::Coordinates) {
+            fields.push(Field::Coordinates);
+        }
         let energy_check = super::stop::energy_check(&model.conditions, &model.materials.0);
         let dist = Distributed {
             comm,
@@ -404,6 +501,7 @@ impl Simulation {
             owned: local.owned(),
             local,
             owned_of,
+            bond_offsets: bond_output.then(|| Rc::new(model.bonds.offsets.clone())),
             solver_world,
             reference: (rank == 0).then_some(reference),
             fields,
@@ -424,12 +522,9 @@ impl Simulation {
             outputs,
             node_sets: model.node_sets,
             computes,
-            timeline: Timeline {
-                origin: plan.initial_time,
-                offset: 0,
-            },
-            restart: None,
-            resume: None,
+            timeline,
+            restart: restart_plan,
+            resume,
             notes,
             on_warning: Box::new(|_| {}),
             stop: super::stop::StopRequest::new(),
@@ -448,16 +543,28 @@ impl Simulation {
 
     /// The frame of the current state: the owned points' fields gathered on rank 0 in global
     /// order (`None` on the other ranks).
-    fn gather_frame(&self) -> Option<HashMap<Field, Values>> {
-        let d = self.dist.as_ref().expect("invariant: a distributed run");
-        gather_fields(
+    fn gather_frame(&mut self) -> Option<HashMap<Field, Values>> {
+        let d = self.dist.as_mut().expect("invariant: a distributed run");
+        let gathered = gather_fields(
             &self.world,
             &*d.comm,
             &d.owned,
             &d.owned_of,
             &d.fields,
             d.global_points,
-        )
+        );
+        if let Some(offsets) = &d.bond_offsets {
+            let damage = gather_bond_damage(&self.world, &*d.comm, &d.owned, &d.owned_of, offsets);
+            if let (Some(reference), Some(damage), Some(values)) =
+                (d.reference.as_mut(), damage, gathered.as_ref())
+            {
+                reference.resource_mut::<BondDamage>().np1 = damage;
+                if let Some(Values::Vector(y)) = values.get(&Field::Coordinates) {
+                    reference.resource_mut::<Kinematics>().current.clone_from(y);
+                }
+            }
+        }
+        gathered
     }
 
     /// A frame to every sink (rank 0) from the gathered fields, or nothing to write.
@@ -598,7 +705,9 @@ impl Simulation {
         let start = Instant::now();
         let comm = Rc::clone(&self.dist.as_ref().expect("invariant").comm);
         let root = comm.rank() == 0;
+        let resume = self.resume.take();
         let mut outputs = Vec::new();
+        let mut initial = Vec::new();
         if root {
             let reference = self
                 .dist
@@ -606,15 +715,25 @@ impl Simulation {
                 .and_then(|d| d.reference.as_ref())
                 .expect("invariant: rank 0 holds the reference world");
             for s in &self.outputs {
+                let file = s
+                    .path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                let saved = resume.as_ref().and_then(|r| r.output(&file));
                 let made = ExodusOutput::setup(
                     s.clone(),
                     Arc::clone(&self.computes),
                     reference,
                     &self.node_sets,
-                    None,
+                    saved,
                 );
                 match made {
-                    Ok((o, _)) => outputs.push(o),
+                    Ok((o, started)) => {
+                        self.notes.extend(super::recreated_note(&s.path, &started));
+                        initial.push(started != Start::Continued);
+                        outputs.push(o);
+                    }
                     Err(e) => {
                         agree(&*comm, Err::<(), Error>(e.into()))?;
                     }
@@ -622,17 +741,50 @@ impl Simulation {
             }
         }
         agree(&*comm, Ok(()))?;
-        let n_outputs = outputs.len();
         let mut sinks = Sinks::new(
             outputs,
-            vec![true; n_outputs],
+            initial,
             None,
             Arc::clone(&self.computes),
-            0,
+            self.timeline.offset,
             self.plan.steps,
         );
+        let mut restart_number = match &self.restart {
+            Some(r) => {
+                let next = if root {
+                    crate::restart::next_number(&r.out_dir).map_err(Error::from)
+                } else {
+                    Ok(0)
+                };
+                Some(comm.broadcast(u64::from(agree(&*comm, next)?)) as u32)
+            }
+            None => None,
+        };
         let steps_start = Instant::now();
-        let result = self.run_distributed_solvers(&mut sinks, progress);
+        let mut periodic = None;
+        let result = self.run_distributed_solvers(
+            &mut sinks,
+            resume.is_some(),
+            &mut restart_number,
+            &mut periodic,
+            progress,
+        );
+        let mut restart_dir = None;
+        let result = match (result, restart_number) {
+            (Ok(()), Some(number)) => {
+                let written = self.write_distributed_restart(
+                    number,
+                    self.timeline,
+                    self.plan.steps,
+                    &sinks.exodus,
+                );
+                written.and_then(|dir| {
+                    restart_dir = Some(dir);
+                    remove_periodic(root, periodic.take())
+                })
+            }
+            (result, _) => result,
+        };
         let finished = if root { sinks.finish() } else { Ok(Vec::new()) };
         let written = agree(&*comm, result.and(finished))?;
         // The exchange's share of the step loop, the largest over the ranks (issue 13 asks
@@ -658,13 +810,19 @@ impl Simulation {
             steps: self.plan.steps,
             wall: start.elapsed(),
             outputs: written,
-            restart: None,
+            restart: restart_dir,
         })
     }
 
+    /// The solvers of the sequence; `resumed`: the first (Verlet) solver continues a restart
+    /// state. With restart on, writes every `Restart Frequency` steps (keeping the newest
+    /// such state in `periodic`) and when a stop is asked for.
     fn run_distributed_solvers(
         &mut self,
         sinks: &mut Sinks,
+        resumed: bool,
+        restart_number: &mut Option<u32>,
+        periodic: &mut Option<PathBuf>,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<(), Error> {
         let comm = Rc::clone(&self.dist.as_ref().expect("invariant").comm);
@@ -683,8 +841,10 @@ impl Simulation {
             };
             self.world
                 .insert_resource(VerletParams { numerical_damping });
-            self.initialize_verlet(spec.initial_time, dt);
-            agree(&*comm, self.check_status())?;
+            if !resumed || index > 0 {
+                self.initialize_verlet(spec.initial_time, dt);
+                agree(&*comm, self.check_status())?;
+            }
             let timeline = if index == 0 {
                 self.timeline
             } else {
@@ -751,12 +911,19 @@ impl Simulation {
                     });
                 }
                 if signal != 0 {
+                    let mut restart = None;
+                    if let Some(number) = *restart_number {
+                        let dir =
+                            self.write_distributed_restart(number, timeline, n + 1, &sinks.exodus)?;
+                        remove_periodic(root, periodic.take())?;
+                        restart = Some(dir);
+                    }
                     let e = Error::Stopped {
                         signal,
                         step: done + n + 1,
                         steps: self.plan.steps,
                         time: t,
-                        restart: None,
+                        restart,
                     };
                     return Err(if root {
                         e
@@ -765,6 +932,17 @@ impl Simulation {
                             code: e.exit_code(),
                         }
                     });
+                }
+                if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
+                    && let Some(f) = r.settings.frequency
+                    && (n + 1) % f == 0
+                    && n + 1 < steps
+                {
+                    let dir =
+                        self.write_distributed_restart(*number, timeline, n + 1, &sinks.exodus)?;
+                    *number += 1;
+                    // Only the newest periodic state is kept (see `crate::restart`).
+                    remove_periodic(root, periodic.replace(dir))?;
                 }
                 progress(Progress {
                     step: done + n + 1,

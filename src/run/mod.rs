@@ -128,6 +128,46 @@ pub struct NewtonProgress {
     pub work: Option<(Duration, Duration, u32)>,
 }
 
+impl NewtonProgress {
+    fn of_quasi_static(r: &quasi_static::StepReport) -> Self {
+        NewtonProgress {
+            iterations: r.iterations,
+            residual: r.residual,
+            tolerance: r.tolerance,
+            work: Some((r.assembly_time, r.solve_time, r.evaluations)),
+        }
+    }
+
+    fn of_implicit(r: &implicit_solver::StepReport, tolerance: f64) -> Self {
+        NewtonProgress {
+            iterations: r.iterations,
+            residual: r.residual,
+            tolerance,
+            work: None,
+        }
+    }
+
+    fn of_nox(r: &nox_quasi_static::StepReport) -> Self {
+        NewtonProgress {
+            iterations: r.iterations,
+            residual: r.residual,
+            tolerance: r.tolerance,
+            work: None,
+        }
+    }
+}
+
+/// The note for an output that a resumed run writes anew instead of continuing it.
+fn recreated_note(path: &Path, started: &Start) -> Option<String> {
+    match started {
+        Start::Recreated(why) => Some(format!(
+            "{} is written anew rather than continued: {why}",
+            path.display()
+        )),
+        _ => None,
+    }
+}
+
 /// Step k of the run is at `origin + k·dt`; a fresh run has `origin` = Initial Time and
 /// `offset` 0, a resumed one continues the timeline of the run it resumes (same values of t
 /// to the last bit when Δt is unchanged).
@@ -538,73 +578,15 @@ impl Simulation {
             )
             .into());
         }
-        let mut timeline = Timeline {
-            origin: plan.initial_time,
-            offset: 0,
-        };
-        let mut resume = None;
-        let restart = match restart::settings(deck)? {
-            None => None,
-            Some(_)
-                if solvers.len() > 1 || !matches!(solvers[0].kind, SolverKind::Verlet { .. }) =>
-            {
-                return Err(DeckError::unsupported(
-                    &deck.span_of("Restart").clone(),
-                    "Restart",
-                    "restart is implemented for a single Verlet solver only",
-                )
-                .into());
-            }
-            Some(settings) => {
-                let model_hash = restart::model_hash(deck, &model);
-                let (found, others) = restart::find(out_dir, plan.initial_time, plan.dt)?;
-                match found {
-                    Some(dir) => {
-                        let state = restart::read(&dir, &model_hash, &model)?;
-                        restart::restore(&mut world, &state.payload.arrays).map_err(|what| {
-                            restart::RestartError::OtherModel {
-                                path: dir.join(restart::STATE_FILE),
-                                what,
-                            }
-                        })?;
-                        let h = &state.header;
-                        timeline = if h.dt == plan.dt {
-                            Timeline {
-                                origin: h.origin,
-                                offset: h.step,
-                            }
-                        } else {
-                            Timeline {
-                                origin: h.time,
-                                offset: 0,
-                            }
-                        };
-                        notes.push(format!(
-                            "resuming from {} (t = {:?}, step {})",
-                            dir.display(),
-                            h.time,
-                            h.step
-                        ));
-                        resume = Some(state);
-                    }
-                    None if !others.is_empty() => notes.push(format!(
-                        "no restart state at the Initial Time {:?}, so the run starts afresh; saved states: {}",
-                        plan.initial_time,
-                        others
-                            .iter()
-                            .map(|(d, t)| format!("{} (t = {t:?})", d.display()))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )),
-                    None => {}
-                }
-                Some(RestartPlan {
-                    settings,
-                    model_hash,
-                    out_dir: out_dir.to_path_buf(),
-                })
-            }
-        };
+        let (restart, resume, timeline) = resume_plan(
+            deck,
+            &model,
+            &solvers,
+            &plan,
+            out_dir,
+            &mut notes,
+            |state| restart::restore(&mut world, &state.payload.arrays),
+        )?;
         // Explicit runs of the models the pair-force path covers take it (see
         // `systems::material::pair_force`); `use_peridigm_order` turns it off.
         if all_explicit(&solvers)
@@ -762,12 +744,7 @@ impl Simulation {
                 &self.node_sets,
                 saved,
             )?;
-            if let Start::Recreated(why) = &started {
-                self.notes.push(format!(
-                    "{} is written anew rather than continued: {why}",
-                    s.path.display()
-                ));
-            }
+            self.notes.extend(recreated_note(&s.path, &started));
             initial.push(started != Start::Continued);
             outputs.push(o);
         }
@@ -1006,17 +983,7 @@ impl Simulation {
             params,
             previous_velocity,
             &mut |world: &mut World, r: &quasi_static::StepReport| -> Result<(), Error> {
-                steps.converged(
-                    world,
-                    r.step,
-                    r.time,
-                    NewtonProgress {
-                        iterations: r.iterations,
-                        residual: r.residual,
-                        tolerance: r.tolerance,
-                        work: Some((r.assembly_time, r.solve_time, r.evaluations)),
-                    },
-                )
+                steps.converged(world, r.step, r.time, NewtonProgress::of_quasi_static(r))
             },
             &mut |w| warnings.push(w),
         );
@@ -1098,12 +1065,7 @@ impl Simulation {
                     world,
                     r.step,
                     r.time,
-                    NewtonProgress {
-                        iterations: r.iterations,
-                        residual: r.residual,
-                        tolerance: params.tolerance,
-                        work: None,
-                    },
+                    NewtonProgress::of_implicit(r, params.tolerance),
                 )
             },
             &mut |w| warnings.push(w),
@@ -1131,17 +1093,7 @@ impl Simulation {
             params,
             previous_velocity,
             &mut |world: &mut World, r: &nox_quasi_static::StepReport| -> Result<(), Error> {
-                steps.converged(
-                    world,
-                    r.step,
-                    r.time,
-                    NewtonProgress {
-                        iterations: r.iterations,
-                        residual: r.residual,
-                        tolerance: r.tolerance,
-                        work: None,
-                    },
-                )
+                steps.converged(world, r.step, r.time, NewtonProgress::of_nox(r))
             },
         );
         self.report_warnings();
@@ -1178,24 +1130,42 @@ impl Simulation {
             .restart
             .as_ref()
             .expect("invariant: called only with restart on");
-        let header = restart::Header {
-            code_version: env!("CARGO_PKG_VERSION").into(),
-            model_hash: r.model_hash,
-            points: self.world.resource::<components::point::PointData>().len() as u64,
-            bonds: self
-                .world
+        let header = self.restart_header(
+            r,
+            self.world.resource::<components::point::PointData>().len(),
+            self.world
                 .resource::<components::bonds::BondFamily>()
-                .n_bonds() as u64,
-            time: timeline.time(steps, self.plan.dt),
-            origin: timeline.origin,
-            step: timeline.offset + steps,
-            dt: self.plan.dt,
-        };
+                .n_bonds(),
+            timeline,
+            steps,
+        );
         let payload = restart::Payload {
             arrays: restart::capture(&self.world),
             outputs: outputs.iter().map(ExodusOutput::resume_info).collect(),
         };
         Ok(restart::write(&r.out_dir, number, &header, &payload)?)
+    }
+
+    /// The header of a restart state of `points` points and `bonds` bonds after `steps`
+    /// steps of `timeline`.
+    fn restart_header(
+        &self,
+        r: &RestartPlan,
+        points: usize,
+        bonds: usize,
+        timeline: Timeline,
+        steps: u64,
+    ) -> restart::Header {
+        restart::Header {
+            code_version: env!("CARGO_PKG_VERSION").into(),
+            model_hash: r.model_hash,
+            points: points as u64,
+            bonds: bonds as u64,
+            time: timeline.time(steps, self.plan.dt),
+            origin: timeline.origin,
+            step: timeline.offset + steps,
+            dt: self.plan.dt,
+        }
     }
 
     /// Verlet initialisation (spec §6.2): model evaluation at t₀, body force b(t₀),
@@ -1251,6 +1221,91 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// The deck's `Restart` plan, and the saved state the run resumes from (restored by
+/// `restore`) with the timeline it continues, or a fresh start (with a note naming the saved
+/// states that did not match the `Initial Time`).
+///
+/// # Errors
+/// Restart with a solver other than one Verlet, a restart directory that cannot be read or
+/// holds another model's state.
+fn resume_plan(
+    deck: &ParamList,
+    model: &Model,
+    solvers: &[SolverSpec],
+    plan: &SolverPlan,
+    out_dir: &Path,
+    notes: &mut Vec<String>,
+    restore: impl FnOnce(&RestartState) -> Result<(), String>,
+) -> Result<(Option<RestartPlan>, Option<RestartState>, Timeline), Error> {
+    let mut timeline = Timeline {
+        origin: plan.initial_time,
+        offset: 0,
+    };
+    let Some(settings) = restart::settings(deck)? else {
+        return Ok((None, None, timeline));
+    };
+    if solvers.len() > 1 || !matches!(solvers[0].kind, SolverKind::Verlet { .. }) {
+        return Err(DeckError::unsupported(
+            &deck.span_of("Restart").clone(),
+            "Restart",
+            "restart is implemented for a single Verlet solver only",
+        )
+        .into());
+    }
+    let model_hash = restart::model_hash(deck, model);
+    let (found, others) = restart::find(out_dir, plan.initial_time, plan.dt)?;
+    let mut resume = None;
+    match found {
+        Some(dir) => {
+            let mut state = restart::read(&dir, &model_hash, model)?;
+            restore(&state).map_err(|what| restart::RestartError::OtherModel {
+                path: dir.join(restart::STATE_FILE),
+                what,
+            })?;
+            // Restored: only the header and the output positions are read from here on.
+            state.payload.arrays = Vec::new();
+            let h = &state.header;
+            timeline = if h.dt == plan.dt {
+                Timeline {
+                    origin: h.origin,
+                    offset: h.step,
+                }
+            } else {
+                Timeline {
+                    origin: h.time,
+                    offset: 0,
+                }
+            };
+            notes.push(format!(
+                "resuming from {} (t = {:?}, step {})",
+                dir.display(),
+                h.time,
+                h.step
+            ));
+            resume = Some(state);
+        }
+        None if !others.is_empty() => notes.push(format!(
+            "no restart state at the Initial Time {:?}, so the run starts afresh; saved states: {}",
+            plan.initial_time,
+            others
+                .iter()
+                .map(|(d, t)| format!("{} (t = {t:?})", d.display()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+        None => {}
+    }
+    Ok((
+        Some(RestartPlan {
+            settings,
+            model_hash,
+            out_dir: out_dir.to_path_buf(),
+        }),
+        resume,
+        timeline,
+    ))
 }
 
 /// Spawns the point entities, inserts the resources, applies the initial conditions and runs

@@ -57,6 +57,8 @@ pub(super) struct RanksModel {
     owned_of: Rc<Vec<Vec<u32>>>,
     /// Whether an `Interface Aware` model can disconnect points (their node set is gathered).
     interface_aware: bool,
+    /// With `Bond_Damage` output: the global families' CSR offsets.
+    bond_offsets: Option<Rc<Vec<usize>>>,
     /// Built at the first assembly.
     tangent: Option<LocalTangent>,
 }
@@ -80,6 +82,7 @@ impl RanksModel {
         global: Vec<u32>,
         owned: Vec<u32>,
         owned_of: Rc<Vec<Vec<u32>>>,
+        bond_offsets: Option<Rc<Vec<usize>>>,
     ) -> Self {
         let interface_aware = local
             .resource::<systems::damage::BlockDamageModels>()
@@ -93,6 +96,7 @@ impl RanksModel {
             owned,
             owned_of,
             interface_aware,
+            bond_offsets,
             tangent: None,
         }
     }
@@ -127,6 +131,13 @@ impl RanksModel {
             }
         }
         *self.local.resource_mut::<SimTime>() = *solver.resource::<SimTime>();
+        if let Some(mut contact) = self
+            .local
+            .get_non_send_mut::<super::contact::DistributedContact>()
+        {
+            let from = solver.resource::<Kinematics>();
+            contact.copy_ghosts_from(&from.current, &from.velocity);
+        }
     }
 
     /// Sets up the rank's share of the tangent from the solver world's `cache`.
@@ -188,18 +199,31 @@ impl RanksModel {
     }
 
     /// The current state's output fields of the owned points, gathered on rank 0 in global
-    /// order (`None` on the other ranks), after copying the solver world's state here.
-    fn frame(&mut self, solver: &World, fields: &[Field]) -> Option<HashMap<Field, Values>> {
+    /// order (`None` on the other ranks), after copying the solver world's state here; with
+    /// `Bond_Damage` output, the bond damage too, into the solver world on rank 0.
+    fn frame(&mut self, solver: &mut World, fields: &[Field]) -> Option<HashMap<Field, Values>> {
         self.copy_state(solver);
         let n = solver.resource::<components::point::PointData>().len();
-        gather_fields(
+        let gathered = gather_fields(
             &self.local,
             &*self.comm,
             &self.owned,
             &self.owned_of,
             fields,
             n,
-        )
+        );
+        if let Some(offsets) = &self.bond_offsets
+            && let Some(damage) = super::gather_bond_damage(
+                &self.local,
+                &*self.comm,
+                &self.owned,
+                &self.owned_of,
+                offsets,
+            )
+        {
+            solver.resource_mut::<components::bonds::BondDamage>().np1 = damage;
+        }
+        gathered
     }
 }
 
@@ -380,6 +404,7 @@ impl Simulation {
             d.local.global.clone(),
             d.owned.clone(),
             Rc::clone(&d.owned_of),
+            d.bond_offsets.clone(),
         ))));
         let previous = match spec.kind {
             SolverKind::QuasiStatic(_) | SolverKind::NoxQuasiStatic(_) => {
@@ -466,17 +491,7 @@ impl Simulation {
                     params,
                     &previous,
                     &mut |w: &mut World, r: &quasi_static::StepReport| {
-                        converged(
-                            w,
-                            r.step,
-                            r.time,
-                            NewtonProgress {
-                                iterations: r.iterations,
-                                residual: r.residual,
-                                tolerance: r.tolerance,
-                                work: Some((r.assembly_time, r.solve_time, r.evaluations)),
-                            },
-                        )
+                        converged(w, r.step, r.time, NewtonProgress::of_quasi_static(r))
                     },
                     &mut |w| warnings.push(w),
                 )
@@ -492,12 +507,7 @@ impl Simulation {
                             w,
                             r.step,
                             r.time,
-                            NewtonProgress {
-                                iterations: r.iterations,
-                                residual: r.residual,
-                                tolerance: params.tolerance,
-                                work: None,
-                            },
+                            NewtonProgress::of_implicit(r, params.tolerance),
                         )
                     },
                     &mut |w| warnings.push(w),
@@ -511,17 +521,7 @@ impl Simulation {
                     params,
                     &previous,
                     &mut |w: &mut World, r: &nox_quasi_static::StepReport| {
-                        converged(
-                            w,
-                            r.step,
-                            r.time,
-                            NewtonProgress {
-                                iterations: r.iterations,
-                                residual: r.residual,
-                                tolerance: r.tolerance,
-                                work: None,
-                            },
-                        )
+                        converged(w, r.step, r.time, NewtonProgress::of_nox(r))
                     },
                 )
                 .map(|_| ()),

@@ -90,6 +90,9 @@ pub struct ContactPairs {
     pub neighbors: Vec<u32>,
     /// The model of each pair.
     pub model: Vec<u16>,
+    /// Per pair (i, j): whether (j, i) is a pair too, so both sides' τ act (they differ where
+    /// the families are not symmetric: j bonded to i without i bonded to j).
+    pub mutual: Vec<bool>,
     /// Current positions at the last search (to detect points that moved past the margin).
     pub positions_at_search: Vec<components::DVec3>,
     /// Step of the last search.

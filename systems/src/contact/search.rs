@@ -71,6 +71,21 @@ pub fn search(
     (offsets, neighbors, model)
 }
 
+/// Per pair (i, j) of the CSR lists: whether j's list holds i.
+pub fn mutual_pairs(offsets: &[usize], neighbors: &[u32]) -> Vec<bool> {
+    (0..offsets.len().saturating_sub(1))
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            neighbors[offsets[i]..offsets[i + 1]].iter().map(move |&j| {
+                let j = j as usize;
+                neighbors[offsets[j]..offsets[j + 1]]
+                    .binary_search(&(i as u32))
+                    .is_ok()
+            })
+        })
+        .collect()
+}
+
 /// Rebuilds the pair list at initialisation (step 0) and every `Search Frequency` steps, from
 /// the positions at the start of the step (spec §6.2 step 2).
 pub fn search_contact_pairs(
@@ -87,6 +102,7 @@ pub fn search_contact_pairs(
         return;
     }
     let (offsets, neighbors, model) = search(&settings, &kin.current, &points.block, &bonds);
+    pairs.mutual = mutual_pairs(&offsets, &neighbors);
     pairs.offsets = offsets;
     pairs.neighbors = neighbors;
     pairs.model = model;

@@ -29,12 +29,19 @@ fn tau(spring_constant: f64, contact_radius: f64, horizon: f64, d: f64) -> f64 {
     c * (contact_radius - d) / horizon
 }
 
-/// Contact force density of every point from the pair list.
+/// Contact force density of every point with a row in the pair list (`fc` has one entry per
+/// row). `y`, `v`, `horizon` and `volume` are indexed by the pairs' points, which may go
+/// beyond the rows (a distributed run's contact ghosts).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the point fields are passed as slices so that a distributed run can extend them"
+)]
 pub fn contact_force_density(
     settings: &ContactSettings,
     pairs: &ContactPairs,
     t: f64,
-    points: &PointData,
+    horizon: &[f64],
+    volume: &[f64],
     y: &[DVec3],
     v: &[DVec3],
     fc: &mut [DVec3],
@@ -59,22 +66,11 @@ pub fn contact_force_density(
             }
             let n = eta / d;
             // j visits the pair too only if i is in j's list (families may be asymmetric).
-            let theirs = &pairs.neighbors[pairs.offsets[j]..pairs.offsets[j + 1]];
-            let mut both = tau(
-                model.spring_constant,
-                model.contact_radius,
-                points.horizon[i],
-                d,
-            );
-            if theirs.binary_search(&(i as u32)).is_ok() {
-                both += tau(
-                    model.spring_constant,
-                    model.contact_radius,
-                    points.horizon[j],
-                    d,
-                );
+            let mut both = tau(model.spring_constant, model.contact_radius, horizon[i], d);
+            if pairs.mutual[p] {
+                both += tau(model.spring_constant, model.contact_radius, horizon[j], d);
             }
-            let normal = both * points.volume[j];
+            let normal = both * volume[j];
             sum -= normal * n;
             if mu[m] != 0.0 {
                 let perp = |w: DVec3| w - w.dot(n) * n;
@@ -106,7 +102,8 @@ pub fn compute_contact_force(
         &settings,
         &pairs,
         time.t,
-        &points,
+        &points.horizon,
+        &points.volume,
         &kin.current,
         &kin.velocity,
         &mut kin.contact_force_density,
