@@ -1,9 +1,11 @@
 //! Distributed runs (issue 13, docs/MPI.md): `mpirun -np 2` and `-np 3` of the `peridigm`
 //! binary give, in every frame, the same bits as the serial run for every variable but
-//! `Proc_Num` (which holds the owning rank), on a deck that breaks bonds under prescribed
-//! displacements, body force and initial velocity, and on the shared explicit Peridigm cases
-//! that a distributed run supports; the distributed result of each case also passes its gold
-//! under the case's `.comp` tolerances. What is not distributed yet ends with exit code 3.
+//! `Proc_Num` (which holds the owning rank): on a deck that breaks bonds under prescribed
+//! displacements, body force and initial velocity, on the same deck with Critical Energy
+//! damage, and on every shared Peridigm case that passes serially (explicit, quasi-static,
+//! implicit and NOX solvers, contact, restart across rank counts), each of which also passes
+//! its gold under the case's `.comp` tolerances. `Bond_Damage` output writes the serial files;
+//! what is not distributed yet (`Rerun`) ends with exit code 3.
 //!
 //! Needs the `mpi` feature and `mpirun` (OpenMPI or MPICH) on the PATH:
 //! `cargo test --release --features mpi --test mpi`.
