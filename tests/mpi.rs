@@ -1,10 +1,10 @@
 //! Distributed runs (issue 13, docs/MPI.md): `mpirun -np 2` and `-np 3` of the `peridigm`
 //! binary give, in every frame, the same bits as the serial run for every variable but
 //! `Proc_Num` (which holds the owning rank): on a deck that breaks bonds under prescribed
-//! displacements, body force and initial velocity, on the same deck with Critical Energy
-//! damage, and on every shared Peridigm case that passes serially (explicit, quasi-static,
-//! implicit and NOX solvers, contact, restart across rank counts), each of which also passes
-//! its gold under the case's `.comp` tolerances. `Bond_Damage` output writes the serial files;
+//! displacements, body force and initial velocity, on the same deck with Critical Energy and
+//! Time Dependent Critical Stretch damage, and on every shared Peridigm case that passes
+//! serially (explicit, quasi-static, implicit and NOX solvers, contact, restart across rank
+//! counts), each of which also passes its gold under the case's `.comp` tolerances. `Bond_Damage` output writes the serial files;
 //! what is not distributed yet (`Rerun`) ends with exit code 3.
 //!
 //! Needs the `mpi` feature and `mpirun` (OpenMPI or MPICH) on the PATH:
@@ -450,49 +450,60 @@ fn a_restart_written_on_two_ranks_resumes_on_three_and_on_one_with_the_serial_bi
     );
 }
 
-/// The determinism deck with `Critical Energy` damage (Tension 100 J/m², 45 steps; about a
-/// third of the points end damaged): the ranks hold a second ghost layer with families, so
-/// the layer-1 bonds' damage reads its far end's dilatation as the owner does; 2 and 3 ranks
+/// The determinism deck (45 steps) with `Critical Energy` damage (Tension 100 J/m²; about a
+/// third of the points end damaged; the ranks hold a second ghost layer with families, so
+/// the layer-1 bonds' damage reads its far end's dilatation as the owner does) and with a
+/// `Time Dependent Critical Stretch` that drops from 2e-3 to 1e-3 at t = 2 ms: 2 and 3 ranks
 /// give the serial bits.
 #[test]
-fn critical_energy_damage_on_two_and_three_ranks_gives_the_serial_bits() {
+fn critical_energy_and_time_dependent_damage_on_two_and_three_ranks_give_the_serial_bits() {
     let deck = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/decks/determinism.yaml"
     ))
     .expect("the determinism deck");
-    let deck = deck
-        .replace(
-            "Damage Model: \"Critical Stretch\"\n      Critical Stretch: 1.0e-3",
+    let critical_stretch = "Damage Model: \"Critical Stretch\"\n      Critical Stretch: 1.0e-3";
+    for (name, damage) in [
+        (
+            "energy.yaml",
             "Damage Model: \"Critical Energy\"\n      Critical Energy Tension: 100.0",
-        )
-        .replace("Final Time: 1.75e-2", "Final Time: 4.0e-3");
-    assert!(
-        deck.contains("Critical Energy Tension"),
-        "the damage model replaced"
-    );
-    let dir = tempfile::tempdir().expect("temporary directory");
-    std::fs::write(dir.path().join("energy.yaml"), deck).expect("deck written");
-    let serial = dir.path().join("serial");
-    run_ok(1, "energy.yaml", dir.path(), &serial);
-    let one = read_exodus(&serial.join("determinism.e")).expect("serial output reads");
-    let k = one
-        .element_var_names
-        .iter()
-        .position(|v| v == "Damage")
-        .expect("the deck writes Damage");
-    let last = one.num_steps() - 1;
-    let damaged = one
-        .element_var(last, k)
-        .into_iter()
-        .filter(|d| d.is_some_and(|d| d > 0.0))
-        .count();
-    assert!(damaged > 100, "bonds break: {damaged} damaged points");
-    for n in [2, 3] {
-        let out = dir.path().join(format!("np{n}"));
-        run_ok(n, "energy.yaml", dir.path(), &out);
-        let many = read_exodus(&out.join("determinism.e")).expect("distributed output reads");
-        assert_eq!(first_difference(&one, &many), None, "{n} ranks");
+        ),
+        (
+            "time.yaml",
+            "Damage Model: \"Time Dependent Critical Stretch\"\n      Time Dependent Critical \
+             Stretch: \"if(t <= 2.0e-3){ value = 2.0e-3; } else { value = 1.0e-3; }\"",
+        ),
+    ] {
+        let deck = deck
+            .replace(critical_stretch, damage)
+            .replace("Final Time: 1.75e-2", "Final Time: 4.0e-3");
+        assert!(deck.contains(damage), "{name}: the damage model replaced");
+        let dir = tempfile::tempdir().expect("temporary directory");
+        std::fs::write(dir.path().join(name), deck).expect("deck written");
+        let serial = dir.path().join("serial");
+        run_ok(1, name, dir.path(), &serial);
+        let one = read_exodus(&serial.join("determinism.e")).expect("serial output reads");
+        let k = one
+            .element_var_names
+            .iter()
+            .position(|v| v == "Damage")
+            .expect("the deck writes Damage");
+        let last = one.num_steps() - 1;
+        let damaged = one
+            .element_var(last, k)
+            .into_iter()
+            .filter(|d| d.is_some_and(|d| d > 0.0))
+            .count();
+        assert!(
+            damaged > 100,
+            "{name}: bonds break: {damaged} damaged points"
+        );
+        for n in [2, 3] {
+            let out = dir.path().join(format!("np{n}"));
+            run_ok(n, name, dir.path(), &out);
+            let many = read_exodus(&out.join("determinism.e")).expect("distributed output reads");
+            assert_eq!(first_difference(&one, &many), None, "{name} on {n} ranks");
+        }
     }
 }
 
