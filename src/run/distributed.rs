@@ -178,6 +178,31 @@ fn add_bond_state(w: &mut World, model: &Model) {
     w.insert_resource(Kinematics::at_rest(&model.points.reference));
 }
 
+/// Each rank's values of its owned points (`width` ≤ 3 per point, `pick(l)` of local point
+/// l), on every rank, handed to `into(g, values)` for every global point g.
+pub(super) fn all_gather_owned(
+    comm: &dyn Communicator,
+    owned: &[u32],
+    owned_of: &[Vec<u32>],
+    width: usize,
+    pick: impl Fn(usize) -> [f64; 3],
+    mut into: impl FnMut(usize, &[f64]),
+) {
+    let send: Vec<f64> = owned
+        .iter()
+        .flat_map(|&l| pick(l as usize).into_iter().take(width))
+        .collect();
+    let counts: Vec<usize> = owned_of.iter().map(|o| width * o.len()).collect();
+    let all = comm.all_gather_varcount(&send, &counts);
+    let mut at = 0;
+    for owned in owned_of {
+        for &g in owned {
+            into(g as usize, &all[at..at + width]);
+            at += width;
+        }
+    }
+}
+
 /// Bond damage (NP1) of the owned points' families (local indices `owned` of `world`),
 /// gathered on rank 0 in global bond order (`global_offsets`: the global families' CSR
 /// offsets); `None` on the other ranks.

@@ -101,21 +101,15 @@ impl DistributedContact {
 
     /// The owned points' current positions from every rank, per global point.
     fn global_positions(&self, y: &[DVec3]) -> Vec<DVec3> {
-        let send: Vec<f64> = self
-            .owned
-            .iter()
-            .flat_map(|&l| y[l as usize].to_array())
-            .collect();
-        let counts: Vec<usize> = self.owned_of.iter().map(|o| 3 * o.len()).collect();
-        let all = self.comm.all_gather_varcount(&send, &counts);
         let mut out = vec![DVec3::ZERO; self.owner.len()];
-        let mut at = 0;
-        for owned in self.owned_of.iter() {
-            for &g in owned {
-                out[g as usize] = DVec3::from_slice(&all[at..at + 3]);
-                at += 3;
-            }
-        }
+        super::all_gather_owned(
+            &*self.comm,
+            &self.owned,
+            &self.owned_of,
+            3,
+            |l| y[l].to_array(),
+            |g, v| out[g] = DVec3::from_slice(v),
+        );
         out
     }
 

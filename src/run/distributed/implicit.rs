@@ -39,7 +39,7 @@ use systems::solver::{implicit as implicit_solver, newton, nox_quasi_static, qua
 
 use super::super::sinks::Sinks;
 use super::super::{NewtonProgress, Progress, Simulation, SolverKind, SolverSpec};
-use super::gather_fields;
+use super::{all_gather_owned, gather_fields};
 use crate::Error;
 use crate::output::fields::{Field, FrameData, Values};
 use crate::parallel::comm::{Communicator, agree};
@@ -227,31 +227,6 @@ impl RanksModel {
     }
 }
 
-/// Each rank's values of its owned points (`width` ≤ 3 per point, `pick(l)` of local point
-/// l), on every rank, handed to `into(g, values)` for every global point g.
-fn all_gather_owned(
-    comm: &dyn Communicator,
-    owned: &[u32],
-    owned_of: &[Vec<u32>],
-    width: usize,
-    pick: impl Fn(usize) -> [f64; 3],
-    mut into: impl FnMut(usize, &[f64]),
-) {
-    let send: Vec<f64> = owned
-        .iter()
-        .flat_map(|&l| pick(l as usize).into_iter().take(width))
-        .collect();
-    let counts: Vec<usize> = owned_of.iter().map(|o| width * o.len()).collect();
-    let all = comm.all_gather_varcount(&send, &counts);
-    let mut at = 0;
-    for owned in owned_of {
-        for &g in owned {
-            into(g as usize, &all[at..at + width]);
-            at += width;
-        }
-    }
-}
-
 impl ModelHost for RanksModel {
     fn evaluate(&mut self, solver: &mut World) {
         self.copy_state(solver);
@@ -299,15 +274,18 @@ impl ModelHost for RanksModel {
         let share = self.tangent.as_ref().expect("invariant: set just above");
         let local = share.cache.assemble(&mut self.local, dt);
         let global_pattern = &*cache.pattern;
-        let mut send = Vec::with_capacity(share.counts[self.comm.rank() as usize]);
+        // Each owned row in the solver world's layout: its blocks at their places there, the
+        // blocks the rank's row does not couple to zero.
+        let mut send = vec![0.0; share.counts[self.comm.rank() as usize]];
+        let mut row_start = 0;
         for (k, &l) in self.owned.iter().enumerate() {
             let (l, g) = (l as usize, self.global[l as usize] as usize);
-            let mut row = vec![[0.0; 9]; global_pattern.offsets[g + 1] - global_pattern.offsets[g]];
             let first = local.pattern.offsets[l];
             for (b, &place) in share.places[k].iter().enumerate() {
-                row[place as usize] = local.values[first + b];
+                let at = row_start + 9 * place as usize;
+                send[at..at + 9].copy_from_slice(&local.values[first + b]);
             }
-            send.extend(row.iter().flatten());
+            row_start += 9 * (global_pattern.offsets[g + 1] - global_pattern.offsets[g]);
         }
         let all = self.comm.all_gather_varcount(&send, &share.counts);
         let mut k = BlockMatrix::zeros(Arc::clone(&cache.pattern));
