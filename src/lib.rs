@@ -32,14 +32,18 @@ use std::path::Path;
 pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Error> {
     let deck = deck::load(deck_path)?;
     let mut sim = run::Simulation::prepare(&deck, Path::new("."), out_dir)?;
-    // The deck text goes into rerun recordings as a document; `load` has read it already.
+    set_deck_source(&mut sim, deck_path);
+    Ok(sim)
+}
+
+/// The deck text goes into rerun recordings as a document; `load` has read it already.
+fn set_deck_source(sim: &mut run::Simulation, deck_path: &Path) {
     if let Ok(text) = std::fs::read_to_string(deck_path) {
         let name = deck_path
             .file_name()
             .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         sim.set_deck_source(name, text);
     }
-    Ok(sim)
 }
 
 /// [`prepare`] for one rank of a distributed run (`mpirun -np N peridigm DECK`, docs/MPI.md):
@@ -48,7 +52,7 @@ pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Erro
 /// depend on it, so it is chosen here rather than after).
 ///
 /// # Errors
-/// As [`prepare`]; a feature not distributed yet (exit code 3); an error on another rank
+/// As [`prepare`]; an error on another rank
 /// ([`Error::OtherRank`]).
 pub fn prepare_distributed(
     deck_path: &Path,
@@ -57,13 +61,17 @@ pub fn prepare_distributed(
     peridigm_order: bool,
 ) -> Result<run::Simulation, Error> {
     match deck::load(deck_path) {
-        Ok(deck) => run::Simulation::prepare_distributed(
-            &deck,
-            Path::new("."),
-            out_dir,
-            comm,
-            peridigm_order,
-        ),
+        Ok(deck) => {
+            let mut sim = run::Simulation::prepare_distributed(
+                &deck,
+                Path::new("."),
+                out_dir,
+                comm,
+                peridigm_order,
+            )?;
+            set_deck_source(&mut sim, deck_path);
+            Ok(sim)
+        }
         Err(e) => parallel::comm::agree(&*comm, Err(e.into())),
     }
 }

@@ -1,11 +1,12 @@
 //! Distributed runs (issue 13, docs/MPI.md): `mpirun -np 2` and `-np 3` of the `peridigm`
 //! binary give, in every frame, the same bits as the serial run for every variable but
 //! `Proc_Num` (which holds the owning rank): on a deck that breaks bonds under prescribed
-//! displacements, body force and initial velocity, on the same deck with Critical Energy and
-//! Time Dependent Critical Stretch damage, and on every shared Peridigm case that passes
+//! displacements, body force and initial velocity, on the same deck with Critical Energy,
+//! Time Dependent Critical Stretch and Initial Damage, and on every shared Peridigm case that passes
 //! serially (explicit, quasi-static, implicit and NOX solvers, contact, restart across rank
-//! counts), each of which also passes its gold under the case's `.comp` tolerances. `Bond_Damage` output writes the serial files;
-//! what is not distributed yet (`Rerun`) ends with exit code 3.
+//! counts), each of which also passes its gold under the case's `.comp` tolerances.
+//! `Bond_Damage` output writes the serial files, and a `Rerun` recording holds what the serial
+//! run's holds (with the `rerun` feature).
 //!
 //! Needs the `mpi` feature and `mpirun` (OpenMPI or MPICH) on the PATH:
 //! `cargo test --release --features mpi --test mpi`.
@@ -20,13 +21,8 @@ use peridigm::exodus::{ExodusFile, read_exodus};
 
 const BIN: &str = env!("CARGO_BIN_EXE_peridigm");
 
-/// `mpirun -np n peridigm deck -o out` in `dir` (n = 1: the binary alone), one thread per
-/// rank: the CI machine has 2 cores.
-fn run(n: usize, deck: &str, dir: &Path, out: &Path) -> Output {
-    run_with(n, deck, dir, out, &[])
-}
-
-/// [`run`] with extra command-line arguments.
+/// `mpirun -np n peridigm deck -o out extra…` in `dir` (n = 1: the binary alone), one
+/// thread per rank: the CI machine has 2 cores.
 fn run_with(n: usize, deck: &str, dir: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut command = if n == 1 {
         Command::new(BIN)
@@ -453,10 +449,11 @@ fn a_restart_written_on_two_ranks_resumes_on_three_and_on_one_with_the_serial_bi
 /// The determinism deck (45 steps) with `Critical Energy` damage (Tension 100 J/m²; about a
 /// third of the points end damaged; the ranks hold a second ghost layer with families, so
 /// the layer-1 bonds' damage reads its far end's dilatation as the owner does) and with a
-/// `Time Dependent Critical Stretch` that drops from 2e-3 to 1e-3 at t = 2 ms: 2 and 3 ranks
-/// give the serial bits.
+/// `Time Dependent Critical Stretch` that drops from 2e-3 to 1e-3 at t = 2 ms, and with
+/// `Initial Damage` cutting every bond across the plane x = 12: 2 and 3 ranks give the serial
+/// bits.
 #[test]
-fn critical_energy_and_time_dependent_damage_on_two_and_three_ranks_give_the_serial_bits() {
+fn critical_energy_time_dependent_and_initial_damage_on_two_and_three_ranks_give_the_serial_bits() {
     let deck = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/decks/determinism.yaml"
@@ -472,6 +469,15 @@ fn critical_energy_and_time_dependent_damage_on_two_and_three_ranks_give_the_ser
             "time.yaml",
             "Damage Model: \"Time Dependent Critical Stretch\"\n      Time Dependent Critical \
              Stretch: \"if(t <= 2.0e-3){ value = 2.0e-3; } else { value = 1.0e-3; }\"",
+        ),
+        (
+            "initial.yaml",
+            "Damage Model: \"Initial Damage\"\n      Bond Filters:\n        Cut:\n          \
+             Type: \"Rectangular_Plane\"\n          Normal_X: 1.0\n          Normal_Y: 0.0\n          \
+             Normal_Z: 0.0\n          Lower_Left_Corner_X: 12.0\n          Lower_Left_Corner_Y: -1.0\n          \
+             Lower_Left_Corner_Z: 13.0\n          Bottom_Unit_Vector_X: 0.0\n          \
+             Bottom_Unit_Vector_Y: 1.0\n          Bottom_Unit_Vector_Z: 0.0\n          \
+             Bottom_Length: 14.0\n          Side_Length: 14.0",
         ),
     ] {
         let deck = deck
@@ -569,29 +575,162 @@ fn bond_damage_output_on_two_ranks_writes_the_serial_files() {
     }
 }
 
-/// What is not distributed yet is refused, naming the feature, with exit code 3 (once, by
-/// rank 0); the same deck runs on one rank.
-#[test]
-fn rerun_is_not_yet_distributed_and_ends_with_exit_code_3_naming_it() {
-    let deck = std::fs::read_to_string(concat!(
+/// The determinism deck (explicit, bonds breaking) and a QuasiStatic → Verlet sequence on a
+/// small bar, with a `Rerun` section: recording, point scalars and arrows, a global, and the
+/// bonds of one point.
+fn rerun_decks() -> [(&'static str, String); 2] {
+    let rerun = "  Rerun:\n    Recording File: \"run.rrd\"\n    Frequency: 20\n    Bonds Of Point: 100\n    Variables:\n      Velocity: true\n      Dilatation: true\n      Global_Kinetic_Energy: true\n";
+    let determinism = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/decks/determinism.yaml"
     ))
     .expect("the determinism deck")
-    .replace(
-        "  Output:\n",
-        "  Rerun:\n    Recording File: \"run.rrd\"\n  Output:\n",
+    .replace("  Output:\n", &format!("{rerun}  Output:\n"));
+    let bar = r#"Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: 12.0
+      Y Length: 2.0
+      Z Length: 2.0
+      Number Points X: 12
+      Number Points Y: 2
+      Number Points Z: 2
+  Materials:
+    Steel:
+      Material Model: "Elastic"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+  Blocks:
+    Bar:
+      Block Names: "block_1"
+      Material: "Steel"
+      Horizon: 1.75
+  Boundary Conditions:
+    Left Node Set: "1 13 25 37"
+    Right Node Set: "12 24 36 48"
+    Fixed:
+      Type: "Prescribed Displacement"
+      Node Set: "Left Node Set"
+      Coordinate: "x"
+      Value: "0.0"
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Right Node Set"
+      Coordinate: "x"
+      Value: "1.0e-3*t"
+  Solver1:
+    Initial Time: 0.0
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 3
+      Absolute Tolerance: 1.0e-2
+  Solver2:
+    Initial Time: 1.0
+    Final Time: 1.00001
+    Verlet:
+      Fixed dt: 2.5e-6
+  Rerun:
+    Recording File: "run.rrd"
+    Frequency: 1
+    Color By: "Displacement"
+    Bonds Of Point: 5
+    Variables:
+      Force_Density: true
+      Global_Strain_Energy: true
+"#;
+    [("determinism", determinism), ("bar", bar.to_string())]
+}
+
+/// `Rerun` on two ranks: rank 0 logs the frames gathered from the ranks, so the recording
+/// holds what the serial run's holds (rerun's own Python reader compares every entity, row
+/// by row, `tests/rerun/check_rrd.py --same-as`); the summary counts the same frames.
+#[cfg(feature = "rerun")]
+#[test]
+fn rerun_on_two_ranks_records_what_the_serial_run_records() {
+    let python = std::env::var_os("PERIDIGM_RERUN_PYTHON");
+    assert!(
+        python.is_some() || std::env::var("CI").as_deref() != Ok("true"),
+        "PERIDIGM_RERUN_PYTHON must name a Python with rerun-sdk==0.36.3 under CI"
     );
-    assert!(deck.contains("Rerun:"), "the deck changed");
+    let entities: [&[&str]; 2] = [
+        &[
+            "/points",
+            "/bonds/point_100",
+            "/arrows/Velocity",
+            "/fields/Dilatation",
+            "/globals/Global_Kinetic_Energy",
+        ],
+        &[
+            "/points",
+            "/bonds/point_5",
+            "/arrows/Force_Density",
+            "/globals/Global_Strain_Energy",
+        ],
+    ];
+    for ((name, deck), entities) in rerun_decks().into_iter().zip(entities) {
+        let dir = tempfile::tempdir().expect("temporary directory");
+        std::fs::write(dir.path().join("rerun.yaml"), deck).expect("deck written");
+        let (serial, ranks) = (dir.path().join("serial"), dir.path().join("ranks"));
+        let summary = |out: String| -> String {
+            let at = out
+                .find("run.rrd (")
+                .unwrap_or_else(|| panic!("{name}: {out}"));
+            out[at..].lines().next().unwrap_or_default().to_string()
+        };
+        let one = summary(run_ok(1, "rerun.yaml", dir.path(), &serial));
+        let two = summary(run_ok(2, "rerun.yaml", dir.path(), &ranks));
+        assert_eq!(one, two, "{name}: frames recorded");
+        let Some(python) = &python else {
+            eprintln!("note: PERIDIGM_RERUN_PYTHON is not set, so the recordings are not compared");
+            continue;
+        };
+        let frames: String = one
+            .trim_start_matches("run.rrd (")
+            .chars()
+            .take_while(char::is_ascii_digit)
+            .collect();
+        let points = if name == "bar" { "48" } else { "3456" };
+        let checked = Command::new(python)
+            .arg(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/rerun/check_rrd.py"
+            ))
+            .arg(ranks.join("run.rrd"))
+            .args(["--points", points, "--frames", &frames])
+            .args(entities.iter().flat_map(|&e| ["--entity", e]))
+            .arg("--same-as")
+            .arg(serial.join("run.rrd"))
+            .output()
+            .expect("python starts");
+        let report = String::from_utf8_lossy(&checked.stdout);
+        assert!(
+            checked.status.success() && report.trim_end().ends_with("ok"),
+            "{name}: {report}{}",
+            String::from_utf8_lossy(&checked.stderr)
+        );
+        eprintln!("{name}: {report}");
+    }
+}
+
+/// Without the `rerun` feature a `Rerun` section is refused on two ranks as on one: exit
+/// code 3 naming the feature, reported once.
+#[cfg(not(feature = "rerun"))]
+#[test]
+fn rerun_without_the_feature_is_refused_on_two_ranks_as_on_one() {
+    let [(_, deck), _] = rerun_decks();
     let dir = tempfile::tempdir().expect("temporary directory");
     std::fs::write(dir.path().join("rerun.yaml"), deck).expect("deck written");
-    let o = run(2, "rerun.yaml", dir.path(), dir.path());
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{stderr}");
-    assert!(
-        stderr.contains("Rerun")
-            && stderr.contains("is not yet supported with more than one MPI rank"),
-        "{stderr}"
-    );
-    assert_eq!(stderr.matches("error:").count(), 1, "{stderr}");
+    for n in [1, 2] {
+        let o = run_with(n, "rerun.yaml", dir.path(), dir.path(), &[]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{n} rank(s): {stderr}");
+        assert!(stderr.contains("rerun"), "{n} rank(s): {stderr}");
+        assert_eq!(stderr.matches("error:").count(), 1, "{n} rank(s): {stderr}");
+    }
 }

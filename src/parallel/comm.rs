@@ -183,6 +183,38 @@ impl Communicator for Mpi {
     }
 }
 
+/// A sparse all-to-all: each `(rank, values)` of `sends` goes to that rank (one message per
+/// partner; an empty list sends nothing). Every rank learns what it will receive from an
+/// all-gather of P counts a rank, so only the values themselves travel point to point.
+/// Returns what every rank sent this one, `(rank, values)` in rank order.
+pub fn exchange_lists(
+    comm: &dyn Communicator,
+    sends: Vec<(u32, Vec<f64>)>,
+) -> Vec<(u32, Vec<f64>)> {
+    let (me, ranks) = (comm.rank() as usize, comm.size() as usize);
+    let mut row = vec![0.0; ranks];
+    let mut plan = ExchangePlan::default();
+    let mut send = Vec::new();
+    for (q, values) in sends {
+        if !values.is_empty() && q as usize != me {
+            row[q as usize] = values.len() as f64;
+            plan.sends.push((q, Vec::new()));
+            send.push(values);
+        }
+    }
+    let counts = comm.all_gather(&row);
+    let mut receive = Vec::new();
+    for q in (0..ranks).filter(|&q| q != me) {
+        let count = counts[q * ranks + me] as usize;
+        if count > 0 {
+            plan.receives.push((q as u32, Vec::new()));
+            receive.push(vec![0.0; count]);
+        }
+    }
+    comm.exchange(&plan, &send, &mut receive);
+    plan.receives.iter().map(|&(q, _)| q).zip(receive).collect()
+}
+
 /// Overwrites the ghosts' entries of `values` (one vector per local point) with their owners'.
 pub fn exchange_vectors(
     comm: &dyn Communicator,

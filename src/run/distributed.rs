@@ -9,8 +9,7 @@
 //! Owned points compute exactly what the serial run computes for them, bit for bit: ghosts
 //! hold the positions the owner computed, the local numbering keeps global order (so every
 //! per-point sum adds the same terms in the same order), and the time step comes from the
-//! global model. What is not distributed yet is refused with exit code 3 by
-//! [`check_supported`].
+//! global model. Rank 0 also streams the gathered frames to rerun, as a serial run does.
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -30,13 +29,13 @@ use systems::material::pair_force::{
 use systems::schedule::{ModelEvaluation, ModelEvaluationSystems, VerletStep, VerletSystems};
 use systems::solver::verlet::VerletParams;
 
-use super::sinks::Sinks;
+use super::sinks::{RerunStart, Sinks};
 use super::stop::ENERGY_GROWTH_LIMIT;
 use super::{
     Progress, RunSummary, Simulation, SolverKind, Timeline, check_top_keys, solver_plans, world_of,
 };
 use crate::Error;
-use crate::deck::{DeckError, ParamList};
+use crate::deck::ParamList;
 use crate::output::exodus::{ExodusOutput, Start};
 use crate::output::fields::{Field, FrameData, Layout, Values};
 use crate::output::{ComputeClasses, OutputSettings, Variable, output_settings};
@@ -134,21 +133,6 @@ fn exchange_ghost_dilatation(world: &mut World) {
             &mut [&mut lps.dilatation[..], &mut lps.weighted_volume[..]],
         );
     });
-}
-
-const NOT_YET: &str =
-    "is not yet supported with more than one MPI rank (docs/MPI.md); run it on one rank";
-
-/// Refuses, with exit code 3, what a distributed run does not do yet.
-fn check_supported(deck: &ParamList) -> Result<(), DeckError> {
-    if deck.contains("Rerun") {
-        return Err(DeckError::unsupported(
-            deck.span_of("Rerun"),
-            "Rerun",
-            NOT_YET,
-        ));
-    }
-    Ok(())
 }
 
 /// Rank 0 removes an older periodic restart directory.
@@ -260,6 +244,26 @@ fn frame_fields(outputs: &[OutputSettings], computes: &ComputeClasses) -> Vec<Fi
     fields
 }
 
+/// `extra` added to `fields`, each once.
+fn add_fields(fields: &mut Vec<Field>, extra: impl IntoIterator<Item = Field>) {
+    for f in extra {
+        if !fields.contains(&f) {
+            fields.push(f);
+        }
+    }
+}
+
+impl Simulation {
+    /// After rerun was enabled: a distributed run gathers the fields its frames read too.
+    pub(super) fn gather_rerun_fields(&mut self) {
+        if let Some(d) = &mut self.dist
+            && self.rerun.sinks.any()
+        {
+            add_fields(&mut d.fields, self.rerun.fields());
+        }
+    }
+}
+
 fn width(f: Field) -> usize {
     match f.layout() {
         Layout::NodalVector => 3,
@@ -360,13 +364,6 @@ impl Simulation {
             &model.node_sets,
         )?);
         let outputs = output_settings(deck, out_dir, &computes)?;
-        check_supported(deck)?;
-        let bond_output = outputs
-            .iter()
-            .any(|o| o.variables.contains(&Variable::BondDamage));
-        if bond_output {
-            add_bond_state(&mut reference, &model);
-        }
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,
@@ -374,6 +371,16 @@ impl Simulation {
             &model.points,
             plan.steps,
         )?;
+        // Bond damage is gathered for `Bond_Damage` output and for rerun's `Bonds Of Point`
+        // (whether rerun logs is known only once the command line's flags are in,
+        // `Simulation::enable_rerun`).
+        let bond_output = outputs
+            .iter()
+            .any(|o| o.variables.contains(&Variable::BondDamage))
+            || rerun.bonds_of_point.is_some();
+        if bond_output {
+            add_bond_state(&mut reference, &model);
+        }
 
         let ranks = comm.size() as usize;
         let rank = comm.rank();
@@ -458,7 +465,6 @@ impl Simulation {
                 Rc::clone(&comm),
                 local.global.clone(),
                 local.owned(),
-                Rc::clone(&owned_of),
                 owner.clone(),
                 &model.points,
             ));
@@ -516,8 +522,11 @@ impl Simulation {
             });
         }
         let mut fields = frame_fields(&outputs, &computes);
-        if bond_output && !fields.contains(&Field::Coordinates) {
-            fields.push(Field::Coordinates);
+        if bond_output {
+            add_fields(&mut fields, [Field::Coordinates]);
+        }
+        if rerun.sinks.any() {
+            add_fields(&mut fields, rerun.fields());
         }
         let energy_check = super::stop::energy_check(&model.conditions, &model.materials.0);
         let dist = Distributed {
@@ -766,10 +775,15 @@ impl Simulation {
             }
         }
         agree(&*comm, Ok(()))?;
+        let rerun = root.then(|| RerunStart {
+            settings: self.rerun.clone(),
+            node_sets: self.node_sets.clone(),
+            deck: self.deck_source.clone(),
+        });
         let mut sinks = Sinks::new(
             outputs,
             initial,
-            None,
+            rerun,
             Arc::clone(&self.computes),
             self.timeline.offset,
             self.plan.steps,
@@ -914,7 +928,7 @@ impl Simulation {
                 } else {
                     0
                 };
-                let want = u64::from(root && sinks.writes_next());
+                let want = u64::from(root && sinks.writes_at(done + n + 1));
                 let flags = comm.broadcast(want | (signal << 8));
                 let signal = (flags >> 8) as usize;
                 let force = trouble.is_some() || signal != 0;

@@ -681,6 +681,7 @@ impl Simulation {
         if sinks.recording.is_some() {
             self.rerun.sinks.recording = sinks.recording;
         }
+        self.gather_rerun_fields();
         Ok(())
     }
 

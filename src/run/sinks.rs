@@ -145,9 +145,13 @@ impl Sinks {
         }
     }
 
-    /// Whether the next [`Sinks::step`] writes a frame to some sink (rerun included).
-    pub fn writes_next(&self) -> bool {
-        self.rerun.is_some() || self.exodus.iter().any(ExodusOutput::writes_next)
+    /// Whether [`Sinks::step`] of step `step`, the next one, writes a frame to some sink
+    /// (rerun included); a distributed run gathers the frame only then.
+    pub fn writes_at(&self, step: u64) -> bool {
+        self.rerun
+            .as_ref()
+            .is_some_and(|r| r.logs(self.offset + step, self.last_step))
+            || self.exodus.iter().any(ExodusOutput::writes_next)
     }
 
     /// Closes every sink; returns each Exodus output's and CSV's path with its frame count,

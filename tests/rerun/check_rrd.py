@@ -1,12 +1,16 @@
 """Reads a peridigm rerun recording with the rerun-sdk Python package (0.36.x) and checks it.
 
-Usage: check_rrd.py FILE.rrd --points N --frames F [--entity PATH]...
+Usage: check_rrd.py FILE.rrd --points N --frames F [--entity PATH]... [--same-as OTHER.rrd]
 
 Independent of the Rust SDK that wrote the file: it uses rerun's own reader
 (`rerun.experimental.RrdReader`). Checks that every given entity path is in the recording, that
 `/points` has F rows on the timelines `step` and `time`, each with N positions and N colours, and
 that the colours of the first and the last frame differ (damage grew). Prints one `key: value`
 line per finding and `ok` at the end; exits 1 with the reason on the first failed check.
+
+With --same-as: every entity of both recordings holds the same rows (static ones, and per `step`
+the same values of every component), apart from rerun's own row ids, log times and recording
+properties: a distributed run records what the serial run records.
 """
 import argparse
 import sys
@@ -26,7 +30,24 @@ ap.add_argument("rrd")
 ap.add_argument("--points", type=int, required=True)
 ap.add_argument("--frames", type=int, required=True)
 ap.add_argument("--entity", action="append", default=[])
+ap.add_argument("--same-as")
 args = ap.parse_args()
+
+
+def content(path):
+    """Entity path -> sorted rows (step or None, ((column, value), ...)) of a recording."""
+    out = {}
+    for c in RrdReader(path).stream().to_chunks():
+        entity = str(c.entity_path)
+        if entity.startswith("/__"):
+            continue
+        rb = c.to_record_batch()
+        keep = [n for n in rb.schema.names if "RowId" not in n and "log_" not in n and n != "time"]
+        columns = {n: rb.column(n).to_pylist() for n in keep}
+        for k in range(rb.num_rows):
+            row = tuple((n, repr(columns[n][k])) for n in keep if n != "step")
+            out.setdefault(entity, []).append((columns["step"][k] if "step" in columns else -1, row))
+    return {e: sorted(rows) for e, rows in out.items()}
 
 print("rerun-sdk:", rr.__version__)
 reader = RrdReader(args.rrd)
@@ -83,4 +104,12 @@ moved = max(abs(a[0] - b[0]) + abs(a[1] - b[1]) + abs(a[2] - b[2]) for a, b in z
 print("largest position change:", moved)
 if not moved > 0:
     fail("the points did not move")
+if args.same_as:
+    mine, theirs = content(args.rrd), content(args.same_as)
+    if sorted(mine) != sorted(theirs):
+        fail(f"entities differ: {sorted(set(mine) ^ set(theirs))}")
+    for e in sorted(mine):
+        if mine[e] != theirs[e]:
+            fail(f"{e} differs from {args.same_as}")
+    print("same as:", args.same_as, f"({len(mine)} entities)")
 print("ok")

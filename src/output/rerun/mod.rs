@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use components::DVec3;
 use components::blocks::Blocks;
 use components::bonds::{BondDamage, BondFamily};
-use components::point::{Kinematics, PointData};
+use components::point::PointData;
 
 use super::fields::{FIELDS, Field, FrameData, Layout, Values};
 use super::globals::GLOBALS;
@@ -120,6 +120,18 @@ impl RerunSettings {
             Variable::Point(f) if f.layout() == Layout::NodalVector => Some(*f),
             _ => None,
         })
+    }
+
+    /// The point fields a frame reads (a distributed run gathers them from the ranks).
+    pub fn fields(&self) -> Vec<Field> {
+        let mut fields = vec![Field::Displacement, self.color_by];
+        fields.extend(self.extra_scalars());
+        fields.extend(self.arrows());
+        fields.extend(self.variables.iter().filter_map(|v| match v {
+            Variable::Global(g) => g.field(),
+            Variable::Point(_) | Variable::Compute(_) | Variable::BondDamage => None,
+        }));
+        fields
     }
 
     /// Whether the frame after `step` steps is logged (`last`: the run's final step).
@@ -436,12 +448,17 @@ impl RerunFrame {
         time: f64,
     ) -> Self {
         let world = frame.world;
-        let kin = world.resource::<Kinematics>();
         let points = world.resource::<PointData>();
+        // Through the frame, not the world's kinematics: a distributed run's frame holds the
+        // ranks' gathered displacements on a world at rest.
+        let displacement = frame.values(Field::Displacement);
+        let Values::Vector(displacement) = &*displacement else {
+            unreachable!("invariant: Displacement is a vector field")
+        };
         let positions: Vec<[f32; 3]> = points
             .reference
             .iter()
-            .zip(&kin.displacement)
+            .zip(displacement)
             .map(|(x, u)| f32x3(*x + *u))
             .collect();
         let color = scalar_of(&frame.values(settings.color_by));
@@ -565,6 +582,11 @@ impl RerunLogger {
         #[cfg(not(feature = "rerun"))]
         drop(data);
         Ok(())
+    }
+
+    /// Whether the frame after `step` steps is logged (`last`: the run's final step).
+    pub fn logs(&self, step: u64, last: u64) -> bool {
+        self.settings.logs(step, last)
     }
 
     /// The recording file, if one is written, with the number of frames logged so far.

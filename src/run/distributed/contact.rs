@@ -3,10 +3,11 @@
 //! A contact pair joins points that are not bonded, so its far end may be anywhere: on the
 //! rank, in its ghost layers or on a rank the owned point shares no bond with, and it moves.
 //! At every contact search (the first step and every `Search Frequency` steps, as in a serial
-//! run) the ranks all-gather their owned points' current positions; each rank searches the
-//! pairs of its owned points among the points within the search radius of its owned points'
-//! bounding box, exactly as the serial search does (same positions, same tests, the same
-//! sorted lists), and asks the owners of every far end it does not own for that point. Those
+//! run) each rank receives from the others their owned points within the search radius of
+//! its owned points' bounding box (the ranks all-gather only the boxes and the counts), and
+//! searches the pairs of its owned points among those and its own, exactly as the serial
+//! search does (same positions, same tests, the same sorted lists); it asks the owners of
+//! every far end it does not own for that point. Those
 //! *contact ghosts* get their position and velocity from their owners after every drift, one
 //! message per partner rank; the contact force of an owned point then sums over its pairs in
 //! the serial order with the serial values, so it is the serial bits.
@@ -25,7 +26,7 @@ use systems::contact::short_range_force::contact_force_density;
 use systems::contact::{ContactPairs, ContactSettings};
 use systems::status::RunStatus;
 
-use crate::parallel::comm::Communicator;
+use crate::parallel::comm::{Communicator, exchange_lists};
 use crate::parallel::ghosts::ExchangePlan;
 
 /// A rank's contact: settings, the global point data the search reads, and the contact
@@ -37,8 +38,6 @@ pub(super) struct DistributedContact {
     global: Vec<u32>,
     /// Local indices of the owned points, ascending.
     owned: Vec<u32>,
-    /// Per rank, the global indices of its owned points, ascending.
-    owned_of: Rc<Vec<Vec<u32>>>,
     /// Owning rank of every global point.
     owner: Vec<u32>,
     /// Block, horizon and volume of every global point.
@@ -72,7 +71,6 @@ impl DistributedContact {
         comm: Rc<dyn Communicator>,
         global: Vec<u32>,
         owned: Vec<u32>,
-        owned_of: Rc<Vec<Vec<u32>>>,
         owner: Vec<u32>,
         points: &PointData,
     ) -> Self {
@@ -81,7 +79,6 @@ impl DistributedContact {
             comm,
             global,
             owned,
-            owned_of,
             owner,
             block: points.block.clone(),
             horizon: points.horizon.clone(),
@@ -99,50 +96,71 @@ impl DistributedContact {
         }
     }
 
-    /// The owned points' current positions from every rank, per global point.
-    fn global_positions(&self, y: &[DVec3]) -> Vec<DVec3> {
-        let mut out = vec![DVec3::ZERO; self.owner.len()];
-        super::all_gather_owned(
-            &*self.comm,
-            &self.owned,
-            &self.owned_of,
-            3,
-            |l| y[l].to_array(),
-            |g, v| out[g] = DVec3::from_slice(v),
-        );
-        out
-    }
-
-    /// The search at the rank's current positions `y` (its ghosts' are current too):
-    /// the owned points' pairs, the contact ghosts and the exchange plan.
-    fn search(&mut self, bonds: &BondFamily, y: &[DVec3], v: &[DVec3]) {
-        let y_all = self.global_positions(y);
-        let n_local = self.global.len();
-        let r2 = self.settings.search_radius * self.settings.search_radius;
-        // Candidates: the points within r_s of the owned points' bounding box.
+    /// The points within the search radius of the owned points' bounding box, from every
+    /// rank, the owned points included: (global index, current position), ascending. The
+    /// ranks all-gather their padded boxes (6 values a rank) and how many points each sends
+    /// each (P values a rank); each rank then sends every other rank its owned points inside
+    /// that rank's box, one message per partner.
+    fn candidates(&self, y: &[DVec3]) -> Vec<(u32, DVec3)> {
         let (lo, hi) = self.owned.iter().fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), &l| (lo.min(y[l as usize]), hi.max(y[l as usize])),
         );
         let pad = DVec3::splat(self.settings.search_radius * (1.0 + 1e-9));
         let (lo, hi) = (lo - pad, hi + pad);
-        let candidates: Vec<u32> = (0..y_all.len() as u32)
-            .filter(|&g| {
-                let p = y_all[g as usize];
-                p.cmpge(lo).all() && p.cmple(hi).all()
+        let boxes = self.comm.all_gather(&[lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]);
+        let sends = boxes
+            .chunks_exact(6)
+            .enumerate()
+            .map(|(q, b)| {
+                let (lo, hi) = (DVec3::from_slice(&b[..3]), DVec3::from_slice(&b[3..]));
+                let inside: Vec<f64> = self
+                    .owned
+                    .iter()
+                    .filter(|&&l| {
+                        let p = y[l as usize];
+                        p.cmpge(lo).all() && p.cmple(hi).all()
+                    })
+                    .flat_map(|&l| {
+                        let p = y[l as usize];
+                        [f64::from(self.global[l as usize]), p.x, p.y, p.z]
+                    })
+                    .collect();
+                (q as u32, inside)
             })
             .collect();
-        let coords: Vec<[f64; 3]> = candidates
+        let receive = exchange_lists(&*self.comm, sends);
+        let mut out: Vec<(u32, DVec3)> = self
+            .owned
             .iter()
-            .map(|&g| y_all[g as usize].to_array())
+            .map(|&l| (self.global[l as usize], y[l as usize]))
+            .chain(
+                receive
+                    .iter()
+                    .flat_map(|(_, r)| r.chunks_exact(4))
+                    .map(|c| (c[0] as u32, DVec3::from_slice(&c[1..]))),
+            )
             .collect();
+        out.sort_unstable_by_key(|&(g, _)| g);
+        out
+    }
+
+    /// The search at the rank's current positions `y` (its ghosts' are current too):
+    /// the owned points' pairs, the contact ghosts and the exchange plan.
+    fn search(&mut self, bonds: &BondFamily, y: &[DVec3], v: &[DVec3]) {
+        let n_local = self.global.len();
+        let r2 = self.settings.search_radius * self.settings.search_radius;
+        let found = self.candidates(y);
+        let candidates: Vec<u32> = found.iter().map(|&(g, _)| g).collect();
+        let positions: Vec<DVec3> = found.iter().map(|&(_, p)| p).collect();
+        let coords: Vec<[f64; 3]> = positions.iter().map(|p| p.to_array()).collect();
         let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&coords).ok();
         let mut lists: Vec<Vec<(u32, u16, bool)>> = vec![Vec::new(); n_local];
         for &l in &self.owned {
             let l = l as usize;
             let Some(tree) = &tree else { break };
             let g = self.global[l] as usize;
-            let yi = y_all[g];
+            let yi = y[l];
             // Reference family and incoming bonds, as global indices (both ascending in the
             // local numbering, which keeps global order).
             let family: Vec<u32> = bonds.neighbors[bonds.range(l)]
@@ -161,7 +179,7 @@ impl DistributedContact {
                 .unsorted()
                 .visit(|r| {
                     let j = candidates[r.item as usize];
-                    if j as usize == g || (y_all[j as usize] - yi).length_squared() > r2 {
+                    if j as usize == g || (positions[r.item as usize] - yi).length_squared() > r2 {
                         return;
                     }
                     let Some(m) = self
@@ -230,53 +248,42 @@ impl DistributedContact {
         self.volume_ext = (self.global.iter().chain(&ghosts))
             .map(|&g| self.volume[g as usize])
             .collect();
-        self.ghost_y = ghosts.iter().map(|&g| y_all[g as usize]).collect();
+        // Set by the exchange below.
+        self.ghost_y = vec![DVec3::ZERO; ghosts.len()];
         self.ghost_v = vec![DVec3::ZERO; ghosts.len()];
         self.ghosts = ghosts;
         self.exchange(y, v);
         self.searched = true;
     }
 
-    /// Who sends what: every rank all-gathers the contact ghosts it asks for.
+    /// Who sends what: each rank sends every owner the contact ghosts it asks of it (their
+    /// global indices, ascending).
     fn exchange_plan(&self, ghosts: &[u32]) -> ExchangePlan {
-        let ranks = self.comm.size() as usize;
-        let me = self.comm.rank();
-        let counts: Vec<usize> = self
-            .comm
-            .all_gather(&[ghosts.len() as f64])
-            .iter()
-            .map(|&c| c as usize)
-            .collect();
-        let asked: Vec<f64> = ghosts.iter().map(|&g| f64::from(g)).collect();
-        let all = self.comm.all_gather_varcount(&asked, &counts);
+        // Per owner: the ghosts' slots and global indices, both ascending.
+        let mut by_owner: std::collections::BTreeMap<u32, (Vec<u32>, Vec<f64>)> =
+            std::collections::BTreeMap::new();
+        for (k, &g) in ghosts.iter().enumerate() {
+            let (slots, asked) = by_owner.entry(self.owner[g as usize]).or_default();
+            slots.push(k as u32);
+            asked.push(f64::from(g));
+        }
         let mut plan = ExchangePlan::default();
-        let mut at = 0;
-        for (q, &count) in counts.iter().enumerate().take(ranks) {
-            let theirs = &all[at..at + count];
-            at += count;
-            if q as u32 == me {
-                continue;
-            }
-            let sends: Vec<u32> = theirs
+        let mut asks = Vec::with_capacity(by_owner.len());
+        for (q, (slots, asked)) in by_owner {
+            plan.receives.push((q, slots));
+            asks.push((q, asked));
+        }
+        for (q, asked) in exchange_lists(&*self.comm, asks) {
+            let sends = asked
                 .iter()
-                .map(|&g| g as u32)
-                .filter(|&g| self.owner[g as usize] == me)
-                .map(|g| {
+                .map(|&g| {
                     self.global
-                        .binary_search(&g)
-                        .expect("invariant: an owned point is a local point")
+                        .binary_search(&(g as u32))
+                        .expect("invariant: asked of its owner, a local point there")
                         as u32
                 })
                 .collect();
-            if !sends.is_empty() {
-                plan.sends.push((q as u32, sends));
-            }
-            let receives: Vec<u32> = (0..ghosts.len() as u32)
-                .filter(|&k| self.owner[ghosts[k as usize] as usize] == q as u32)
-                .collect();
-            if !receives.is_empty() {
-                plan.receives.push((q as u32, receives));
-            }
+            plan.sends.push((q, sends));
         }
         plan
     }

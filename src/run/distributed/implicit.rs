@@ -12,14 +12,20 @@
 //!   rank's points (ghosts included, so no ghost exchange is needed), evaluates damage and
 //!   materials there, and all-gathers the owned points' force densities into the solver world;
 //! * a tangent assembly assembles the owned points' rows on the rank (the analytic tangent, or
-//!   finite differences with the serial run's colouring) and all-gathers them;
+//!   finite differences with the serial run's colouring) and keeps them: the tangent is a
+//!   row-distributed matrix (`sparse::RowSplit`), each rank holding its owned rows, whose
+//!   products, diagonal and block-Jacobi inverses each rank computes for its rows and
+//!   all-gathers ([`RankRows`]); only the direct LU (the `Full Tangent` preconditioner of a
+//!   small system, the fallback where CG fails) and the trust region's transposed product
+//!   gather the whole matrix;
 //! * an accepted step accepts the model state (bond damage, material state) on the rank.
 //!
 //! Owned rows and forces are the serial run's bits (the rank's points are numbered in global
 //! order and hold the families every owned row reads), so the solver world sees the serial
 //! force vectors and tangents and the run gives the serial bits. What does not scale with the
-//! ranks: the Krylov vectors and the assembled matrix are held whole on every rank, and the
-//! linear solve is repeated on every rank.
+//! ranks: the Krylov vectors are held whole on every rank (each product all-gathers 3N values)
+//! and the vector updates and dot products of the Krylov and Newton iterations are repeated on
+//! every rank.
 use std::collections::HashMap;
 use std::rc::Rc;
 use std::sync::Arc;
@@ -33,7 +39,7 @@ use systems::damage::interface_aware::RankDeficientNodes;
 use systems::schedule::ModelEvaluation;
 use systems::solver::model_host::{HostedModel, ModelHost};
 use systems::solver::newton::{TangentCache, TangentKind};
-use systems::solver::sparse::BlockMatrix;
+use systems::solver::sparse::{BlockMatrix, BlockPattern, RowExchange, RowSplit};
 use systems::solver::tangent;
 use systems::solver::{implicit as implicit_solver, newton, nox_quasi_static, quasi_static};
 
@@ -70,8 +76,50 @@ struct LocalTangent {
     /// Per owned point (ascending): for each block of its local row, the block's place in the
     /// solver world's row of that point.
     places: Vec<Vec<u32>>,
-    /// Values each rank sends: 9 per block of its owned points' rows.
-    counts: Vec<usize>,
+    /// The solver world's rows of the owned points, in owned order: the pattern of the
+    /// rank's share of the distributed tangent.
+    held: Arc<BlockPattern>,
+    /// The owned rows among every rank's.
+    split: Rc<RowSplit>,
+}
+
+/// The ranks as the processes of a row-distributed tangent: each holds its owned points'
+/// rows, in the order of `owned_of`.
+struct RankRows {
+    comm: Rc<dyn Communicator>,
+    owned_of: Rc<Vec<Vec<u32>>>,
+    /// The solver world's pattern (all rows).
+    global: Arc<BlockPattern>,
+    /// Values each rank holds: 9 per block of its owned points' rows.
+    matrix_counts: Vec<usize>,
+}
+
+impl RowExchange for RankRows {
+    fn all_gather_rows(&self, mine: &[f64], width: usize, full: &mut [f64]) {
+        let counts: Vec<usize> = self.owned_of.iter().map(|o| width * o.len()).collect();
+        let all = self.comm.all_gather_varcount(mine, &counts);
+        let mut at = 0;
+        for &g in self.owned_of.iter().flatten() {
+            let g = g as usize;
+            full[width * g..width * (g + 1)].copy_from_slice(&all[at..at + width]);
+            at += width;
+        }
+    }
+
+    fn all_gather_matrix(&self, mine: &BlockMatrix) -> BlockMatrix {
+        let send: Vec<f64> = mine.values.iter().flatten().copied().collect();
+        let all = self.comm.all_gather_varcount(&send, &self.matrix_counts);
+        let mut k = BlockMatrix::zeros(Arc::clone(&self.global));
+        let mut at = 0;
+        for &g in self.owned_of.iter().flatten() {
+            let g = g as usize;
+            for b in self.global.offsets[g]..self.global.offsets[g + 1] {
+                k.values[b].copy_from_slice(&all[at..at + 9]);
+                at += 9;
+            }
+        }
+        k
+    }
 }
 
 impl RanksModel {
@@ -172,19 +220,37 @@ impl RanksModel {
                     .collect()
             })
             .collect();
-        let counts = self
+        let row_length = |g: u32| {
+            let g = g as usize;
+            global_pattern.offsets[g + 1] - global_pattern.offsets[g]
+        };
+        let matrix_counts = self
             .owned_of
             .iter()
-            .map(|owned| {
-                owned
-                    .iter()
-                    .map(|&g| {
-                        let g = g as usize;
-                        9 * (global_pattern.offsets[g + 1] - global_pattern.offsets[g])
-                    })
-                    .sum()
-            })
+            .map(|owned| owned.iter().map(|&g| 9 * row_length(g)).sum())
             .collect();
+        let mine = &self.owned_of[self.comm.rank() as usize];
+        let mut held = BlockPattern {
+            offsets: vec![0],
+            cols: Vec::new(),
+        };
+        for &g in mine {
+            let g = g as usize;
+            held.cols.extend_from_slice(
+                &global_pattern.cols[global_pattern.offsets[g]..global_pattern.offsets[g + 1]],
+            );
+            held.offsets.push(held.cols.len());
+        }
+        let split = Rc::new(RowSplit {
+            rows: mine.clone(),
+            n_points: global_pattern.n_points(),
+            exchange: Rc::new(RankRows {
+                comm: Rc::clone(&self.comm),
+                owned_of: Rc::clone(&self.owned_of),
+                global: Arc::clone(&cache.pattern),
+                matrix_counts,
+            }),
+        });
         LocalTangent {
             cache: TangentCache {
                 pattern,
@@ -194,7 +260,8 @@ impl RanksModel {
                 kind: cache.kind,
             },
             places,
-            counts,
+            held: Arc::new(held),
+            split,
         }
     }
 
@@ -273,30 +340,14 @@ impl ModelHost for RanksModel {
         }
         let share = self.tangent.as_ref().expect("invariant: set just above");
         let local = share.cache.assemble(&mut self.local, dt);
-        let global_pattern = &*cache.pattern;
         // Each owned row in the solver world's layout: its blocks at their places there, the
         // blocks the rank's row does not couple to zero.
-        let mut send = vec![0.0; share.counts[self.comm.rank() as usize]];
-        let mut row_start = 0;
-        for (k, &l) in self.owned.iter().enumerate() {
-            let (l, g) = (l as usize, self.global[l as usize] as usize);
-            let first = local.pattern.offsets[l];
-            for (b, &place) in share.places[k].iter().enumerate() {
-                let at = row_start + 9 * place as usize;
-                send[at..at + 9].copy_from_slice(&local.values[first + b]);
-            }
-            row_start += 9 * (global_pattern.offsets[g + 1] - global_pattern.offsets[g]);
-        }
-        let all = self.comm.all_gather_varcount(&send, &share.counts);
-        let mut k = BlockMatrix::zeros(Arc::clone(&cache.pattern));
-        let mut at = 0;
-        for owned in self.owned_of.iter() {
-            for &g in owned {
-                let g = g as usize;
-                for b in global_pattern.offsets[g]..global_pattern.offsets[g + 1] {
-                    k.values[b].copy_from_slice(&all[at..at + 9]);
-                    at += 9;
-                }
+        let mut k = BlockMatrix::zeros_split(Arc::clone(&share.held), Rc::clone(&share.split));
+        for (row, &l) in self.owned.iter().enumerate() {
+            let first = local.pattern.offsets[l as usize];
+            let start = share.held.offsets[row];
+            for (b, &place) in share.places[row].iter().enumerate() {
+                k.values[start + place as usize] = local.values[first + b];
             }
         }
         k
@@ -423,7 +474,7 @@ impl Simulation {
             } else {
                 0
             };
-            let want = u64::from(root && sinks.writes_next());
+            let want = u64::from(root && sinks.writes_at(step));
             let flags = comm.broadcast(want | (signal << 8));
             let signal = (flags >> 8) as usize;
             if flags & 1 == 1 || signal != 0 {

@@ -9,6 +9,12 @@
 //! preconditioner); where CG breaks down, a sparse direct LU with an AMD fill-reducing ordering
 //! from the `rsparse` crate (a port of Davis' CSparse) for up to [`DIRECT_LIMIT`] unknowns. GMRES
 //! for the non-symmetric Jacobians of `NOXQuasiStatic`. No dense matrices are formed.
+//!
+//! A matrix may hold only some of the rows ([`RowSplit`]): in a distributed run (`docs/MPI.md`)
+//! each rank holds the rows of the points it owns, computes their part of every product and
+//! all-gathers the result, so each row is summed exactly as a matrix of all rows sums it and
+//! the solvers' vectors, which every rank holds whole, take the serial run's bits.
+use std::rc::Rc;
 use std::sync::Arc;
 
 use rayon::prelude::*;
@@ -47,13 +53,49 @@ impl BlockPattern {
     }
 }
 
-/// A 3N × 3N matrix of 3×3 blocks (row-major within a block) on a [`BlockPattern`].
-#[derive(Debug, Clone)]
+/// The processes the rows of a matrix are split over (the ranks of a distributed run), as a
+/// [`RowSplit`] sees them.
+pub trait RowExchange {
+    /// Every process's `width` values per row it holds (`mine`, in the order of its
+    /// [`RowSplit::rows`]), on every process, in `full` at `width` per global row point.
+    fn all_gather_rows(&self, mine: &[f64], width: usize, full: &mut [f64]);
+    /// Every process's rows, on every process: the matrix of all rows (no split) on the
+    /// global pattern.
+    fn all_gather_matrix(&self, mine: &BlockMatrix) -> BlockMatrix;
+}
+
+/// Which rows of the global matrix a [`BlockMatrix`] holds.
+#[derive(Clone)]
+pub struct RowSplit {
+    /// Global row point of each row held (the matrix's pattern row of the same index).
+    pub rows: Vec<u32>,
+    /// Number of global row points.
+    pub n_points: usize,
+    /// The other processes.
+    pub exchange: Rc<dyn RowExchange>,
+}
+
+/// A 3N × 3N matrix of 3×3 blocks (row-major within a block) on a [`BlockPattern`]: all
+/// its rows, or with a [`RowSplit`] the rows of some row points (the pattern's rows are then
+/// those, in the split's order, with global column points).
+#[derive(Clone)]
 pub struct BlockMatrix {
     /// The shared pattern.
     pub pattern: Arc<BlockPattern>,
     /// One row-major 3×3 block per pattern entry.
     pub values: Vec<[f64; 9]>,
+    /// The rows held, where they are not all of them.
+    pub split: Option<Rc<RowSplit>>,
+}
+
+impl std::fmt::Debug for BlockMatrix {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BlockMatrix")
+            .field("dim", &self.dim())
+            .field("rows_held", &self.pattern.n_points())
+            .field("blocks", &self.pattern.n_blocks())
+            .finish()
+    }
 }
 
 impl BlockMatrix {
@@ -63,33 +105,78 @@ impl BlockMatrix {
         BlockMatrix {
             pattern,
             values: vec![[0.0; 9]; n],
+            split: None,
+        }
+    }
+
+    /// The zero matrix holding the rows of `split` on `pattern` (one pattern row per
+    /// `split.rows` entry, global column points).
+    pub fn zeros_split(pattern: Arc<BlockPattern>, split: Rc<RowSplit>) -> Self {
+        debug_assert_eq!(pattern.n_points(), split.rows.len());
+        BlockMatrix {
+            split: Some(split),
+            ..BlockMatrix::zeros(pattern)
         }
     }
 
     /// Number of scalar rows (3N).
     pub fn dim(&self) -> usize {
-        3 * self.pattern.n_points()
+        3 * self
+            .split
+            .as_ref()
+            .map_or(self.pattern.n_points(), |s| s.n_points)
     }
 
-    /// Entry (r, c) of the scalar matrix (0 outside the pattern).
+    /// Global row point of held row `i`.
+    #[inline]
+    fn global_row(&self, i: usize) -> usize {
+        self.split.as_ref().map_or(i, |s| s.rows[i] as usize)
+    }
+
+    /// The matrix of all rows: itself, or with a split every process's rows gathered.
+    pub fn gathered(&self) -> std::borrow::Cow<'_, BlockMatrix> {
+        match &self.split {
+            None => std::borrow::Cow::Borrowed(self),
+            Some(s) => std::borrow::Cow::Owned(s.exchange.all_gather_matrix(self)),
+        }
+    }
+
+    /// Entry (r, c) of the scalar matrix (0 outside the pattern, and in a row not held).
     pub fn get(&self, r: usize, c: usize) -> f64 {
-        match self.pattern.find(r / 3, c / 3) {
+        let i = match &self.split {
+            None => Some(r / 3),
+            Some(s) => s.rows.iter().position(|&g| g as usize == r / 3),
+        };
+        match i.and_then(|i| self.pattern.find(i, c / 3)) {
             Some(k) => self.values[k][3 * (r % 3) + c % 3],
             None => 0.0,
         }
     }
 
-    /// y = A x, each row summed in column order (independent of the thread count).
+    /// y = A x, each row summed in column order (independent of the thread count); with a
+    /// split, the held rows' values all-gathered (the same sums).
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
-        let p = &*self.pattern;
+        match &self.split {
+            None => self.mul_vec_held(x, y),
+            Some(s) => {
+                let mut mine = vec![0.0; 3 * self.pattern.n_points()];
+                self.mul_vec_held(x, &mut mine);
+                s.exchange.all_gather_rows(&mine, 3, y);
+            }
+        }
+    }
+
+    /// The held rows of A x, in held order.
+    fn mul_vec_held(&self, x: &[f64], y: &mut [f64]) {
+        let (p, values) = (&*self.pattern, &self.values);
         y.par_chunks_mut(3)
             .with_min_len(256)
             .enumerate()
             .for_each(|(i, yi)| {
                 let mut s = [0.0; 3];
-                for k in p.offsets[i]..p.offsets[i + 1] {
-                    let c = 3 * p.cols[k] as usize;
-                    let b = &self.values[k];
+                let row = p.offsets[i]..p.offsets[i + 1];
+                for (&col, b) in p.cols[row.clone()].iter().zip(&values[row]) {
+                    let c = 3 * col as usize;
                     for (d, sd) in s.iter_mut().enumerate() {
                         *sd += b[3 * d] * x[c] + b[3 * d + 1] * x[c + 1] + b[3 * d + 2] * x[c + 2];
                     }
@@ -99,8 +186,12 @@ impl BlockMatrix {
     }
 
     /// y = Aᵀ x (the gradient JᵀF of NOX's trust-region Cauchy step), accumulated row point
-    /// by row point in a fixed order, so independent of the thread count.
+    /// by row point in a fixed order, so independent of the thread count. With a split, on
+    /// the gathered matrix (once per trust-region linearisation).
     pub fn mul_vec_transposed(&self, x: &[f64], y: &mut [f64]) {
+        if self.split.is_some() {
+            return self.gathered().mul_vec_transposed(x, y);
+        }
         let p = &*self.pattern;
         y.fill(0.0);
         for i in 0..p.n_points() {
@@ -115,18 +206,25 @@ impl BlockMatrix {
         }
     }
 
-    /// The scalar diagonal.
+    /// The scalar diagonal (all of it, also with a split).
     pub fn diagonal(&self) -> Vec<f64> {
         let p = &*self.pattern;
-        let mut d = vec![0.0; self.dim()];
+        let mut d = vec![0.0; 3 * p.n_points()];
         for i in 0..p.n_points() {
-            if let Some(k) = p.find(i, i) {
+            if let Some(k) = p.find(i, self.global_row(i)) {
                 for c in 0..3 {
                     d[3 * i + c] = self.values[k][4 * c];
                 }
             }
         }
-        d
+        match &self.split {
+            None => d,
+            Some(s) => {
+                let mut full = vec![0.0; self.dim()];
+                s.exchange.all_gather_rows(&d, 3, &mut full);
+                full
+            }
+        }
     }
 
     /// Every entry multiplied by `s`.
@@ -142,9 +240,10 @@ impl BlockMatrix {
     pub fn add_to_diagonal(&mut self, s: &[f64]) {
         let p = Arc::clone(&self.pattern);
         for i in 0..p.n_points() {
-            if let Some(k) = p.find(i, i) {
+            let g = self.global_row(i);
+            if let Some(k) = p.find(i, g) {
                 for c in 0..3 {
-                    self.values[k][4 * c] += s[3 * i + c];
+                    self.values[k][4 * c] += s[3 * g + c];
                 }
             }
         }
@@ -160,13 +259,14 @@ impl BlockMatrix {
         let mean = diag.iter().map(|v| v.abs()).sum::<f64>() / n as f64;
         let p = Arc::clone(&self.pattern);
         for i in 0..p.n_points() {
+            let g = self.global_row(i);
             for k in p.offsets[i]..p.offsets[i + 1] {
                 let j = p.cols[k] as usize;
                 let b = &mut self.values[k];
                 for r in 0..3 {
                     for c in 0..3 {
-                        if prescribed[3 * i + r] || prescribed[3 * j + c] {
-                            b[3 * r + c] = if i == j && r == c { -mean } else { 0.0 };
+                        if prescribed[3 * g + r] || prescribed[3 * j + c] {
+                            b[3 * r + c] = if g == j && r == c { -mean } else { 0.0 };
                         }
                     }
                 }
@@ -325,7 +425,7 @@ impl LuFactors {
     /// # Errors
     /// A zero pivot.
     pub fn new(a: &BlockMatrix) -> Result<Self, LinearSolveError> {
-        let csc = a.to_csc();
+        let csc = a.gathered().to_csc();
         let mut symbolic = rsparse::sqr(&csc, 1, false);
         let numeric = rsparse::lu(&csc, &mut symbolic, 1.0)
             .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
@@ -367,17 +467,29 @@ pub struct BlockJacobi {
 }
 
 impl BlockJacobi {
-    /// Inverts the diagonal blocks of `a`.
+    /// Inverts the diagonal blocks of `a` (with a split, the held rows' blocks, then
+    /// all-gathered: 9 values per point once per preconditioner, none per application).
     pub fn new(a: &BlockMatrix) -> Self {
         let p = &*a.pattern;
-        let inv = (0..p.n_points())
+        let inv: Vec<[f64; 9]> = (0..p.n_points())
             .map(|i| {
-                p.find(i, i)
+                p.find(i, a.global_row(i))
                     .and_then(|k| invert3(&a.values[k]))
                     .unwrap_or([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
             })
             .collect();
-        BlockJacobi { inv }
+        let Some(s) = &a.split else {
+            return BlockJacobi { inv };
+        };
+        let mine: Vec<f64> = inv.iter().flatten().copied().collect();
+        let mut full = vec![0.0; 9 * s.n_points];
+        s.exchange.all_gather_rows(&mine, 9, &mut full);
+        BlockJacobi {
+            inv: full
+                .chunks_exact(9)
+                .map(|c| c.try_into().expect("invariant: chunks of 9"))
+                .collect(),
+        }
     }
 
     /// z = M⁻¹ r.
@@ -740,6 +852,96 @@ mod tests {
         assert_eq!(a.get(3, 4), 0.0);
         assert_eq!(a.get(1, 4), 0.0);
         assert_eq!(a.get(0, 1), 0.1);
+    }
+
+    /// One process holding every row, in `order`: the split's bookkeeping without ranks.
+    struct OneProcess {
+        order: Vec<u32>,
+        global: Arc<BlockPattern>,
+    }
+
+    impl RowExchange for OneProcess {
+        fn all_gather_rows(&self, mine: &[f64], width: usize, full: &mut [f64]) {
+            for (i, &g) in self.order.iter().enumerate() {
+                let g = g as usize;
+                full[width * g..width * (g + 1)].copy_from_slice(&mine[width * i..width * (i + 1)]);
+            }
+        }
+
+        fn all_gather_matrix(&self, mine: &BlockMatrix) -> BlockMatrix {
+            let mut k = BlockMatrix::zeros(Arc::clone(&self.global));
+            for (i, &g) in self.order.iter().enumerate() {
+                let g = g as usize;
+                let row = &mine.values[mine.pattern.offsets[i]..mine.pattern.offsets[i + 1]];
+                k.values[self.global.offsets[g]..self.global.offsets[g + 1]].copy_from_slice(row);
+            }
+            k
+        }
+    }
+
+    /// `a`'s rows in reverse order, as a split matrix.
+    fn reversed(a: &BlockMatrix) -> BlockMatrix {
+        let p = &*a.pattern;
+        let order: Vec<u32> = (0..p.n_points() as u32).rev().collect();
+        let mut held = BlockPattern {
+            offsets: vec![0],
+            cols: Vec::new(),
+        };
+        let mut values = Vec::new();
+        for &g in &order {
+            let range = p.offsets[g as usize]..p.offsets[g as usize + 1];
+            held.cols.extend_from_slice(&p.cols[range.clone()]);
+            values.extend_from_slice(&a.values[range]);
+            held.offsets.push(held.cols.len());
+        }
+        let split = Rc::new(RowSplit {
+            rows: order.clone(),
+            n_points: p.n_points(),
+            exchange: Rc::new(OneProcess {
+                order,
+                global: Arc::clone(&a.pattern),
+            }),
+        });
+        let mut k = BlockMatrix::zeros_split(Arc::new(held), split);
+        k.values = values;
+        k
+    }
+
+    #[test]
+    fn a_split_matrix_gives_the_bits_of_the_matrix_of_all_rows() {
+        let mut a = chain(7);
+        for (k, b) in a.values.iter_mut().enumerate() {
+            b[1] += 0.3 * k as f64;
+            b[5] -= 0.07 * k as f64;
+        }
+        let mut fixed = vec![false; 21];
+        fixed[4] = true;
+        fixed[17] = true;
+        let add: Vec<f64> = (0..21).map(|k| 0.01 * k as f64).collect();
+        let mut split = reversed(&a);
+        for m in [&mut a, &mut split] {
+            m.apply_kinematic_bcs(&fixed);
+            m.scale(-1.5);
+            m.add_to_diagonal(&add);
+        }
+        assert_eq!(split.dim(), 21);
+        assert_eq!(split.diagonal(), a.diagonal());
+        assert_eq!(split.get(4, 4), a.get(4, 4));
+        let x: Vec<f64> = (0..21).map(|k| (k as f64 * 0.91).cos()).collect();
+        let (mut y, mut z) = (vec![0.0; 21], vec![0.0; 21]);
+        a.mul_vec(&x, &mut y);
+        split.mul_vec(&x, &mut z);
+        assert_eq!(y, z);
+        a.mul_vec_transposed(&x, &mut y);
+        split.mul_vec_transposed(&x, &mut z);
+        assert_eq!(y, z);
+        BlockJacobi::new(&a).apply(&x, &mut y);
+        BlockJacobi::new(&split).apply(&x, &mut z);
+        assert_eq!(y, z);
+        LuFactors::new(&a).unwrap().solve(&x, &mut y);
+        LuFactors::new(&split).unwrap().solve(&x, &mut z);
+        assert_eq!(y, z);
+        assert_eq!(solve(&a, &x, 1e-12), solve(&split, &x, 1e-12));
     }
 
     #[test]
