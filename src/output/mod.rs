@@ -62,6 +62,18 @@ pub enum Variable {
     BondDamage,
 }
 
+impl Variable {
+    /// The point field its values are computed from: the field itself, or the one a global
+    /// sums (a distributed run gathers these from the ranks).
+    pub fn point_field(&self) -> Option<Field> {
+        match self {
+            Variable::Point(f) => Some(*f),
+            Variable::Global(g) => g.field(),
+            Variable::Compute(_) | Variable::BondDamage => None,
+        }
+    }
+}
+
 /// `Output Format`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

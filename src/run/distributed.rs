@@ -220,27 +220,13 @@ fn gather_bond_damage(
 /// The point fields the outputs and compute classes read at a frame, in a fixed order.
 fn frame_fields(outputs: &[OutputSettings], computes: &ComputeClasses) -> Vec<Field> {
     let mut fields = Vec::new();
-    let mut add = |f: Field| {
-        if !fields.contains(&f) {
-            fields.push(f);
-        }
-    };
-    for o in outputs {
-        for v in &o.variables {
-            match v {
-                Variable::Point(f) => add(*f),
-                Variable::Global(g) => {
-                    if let Some(f) = g.field() {
-                        add(f);
-                    }
-                }
-                Variable::Compute(_) | Variable::BondDamage => {}
-            }
-        }
-    }
-    for c in &computes.0 {
-        add(c.variable);
-    }
+    add_fields(
+        &mut fields,
+        outputs
+            .iter()
+            .flat_map(|o| o.variables.iter().filter_map(Variable::point_field))
+            .chain(computes.0.iter().map(|c| c.variable)),
+    );
     fields
 }
 

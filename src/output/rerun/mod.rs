@@ -124,14 +124,10 @@ impl RerunSettings {
 
     /// The point fields a frame reads (a distributed run gathers them from the ranks).
     pub fn fields(&self) -> Vec<Field> {
-        let mut fields = vec![Field::Displacement, self.color_by];
-        fields.extend(self.extra_scalars());
-        fields.extend(self.arrows());
-        fields.extend(self.variables.iter().filter_map(|v| match v {
-            Variable::Global(g) => g.field(),
-            Variable::Point(_) | Variable::Compute(_) | Variable::BondDamage => None,
-        }));
-        fields
+        [Field::Displacement, self.color_by]
+            .into_iter()
+            .chain(self.variables.iter().filter_map(Variable::point_field))
+            .collect()
     }
 
     /// Whether the frame after `step` steps is logged (`last`: the run's final step).
