@@ -18,6 +18,11 @@ const DT: f64 = 7.62939453125e-6;
 
 /// A 8×8×8 LPS block with a smooth initial velocity, output every 20 steps, a restart state
 /// every 100 steps, and far more steps than the test lets it run.
+///
+/// Nothing here may depend on the machine's speed: the killed run is long enough (10^9 steps)
+/// that no machine finishes it, and the poll accepts whichever periodic restart state exists
+/// (the run keeps only the newest, so a fast run may have replaced `restart-000001` before the
+/// first poll).
 fn deck(t0: f64, tf: f64, restart: bool) -> String {
     let mut d = format!(
         r#"Peridigm:
@@ -137,7 +142,7 @@ fn vtk_check(file: &Path) {
 #[test]
 fn a_killed_run_leaves_every_written_frame_and_resumes_from_its_restart_state() {
     let dir = tempfile::tempdir().unwrap();
-    let long = deck(0.0, 400_000.0 * DT, true);
+    let long = deck(0.0, 1e9 * DT, true);
     std::fs::write(dir.path().join("deck.yaml"), &long).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_peridigm"))
         .arg("deck.yaml")
@@ -147,7 +152,14 @@ fn a_killed_run_leaves_every_written_frame_and_resumes_from_its_restart_state() 
         .spawn()
         .unwrap();
     let file = dir.path().join("crash.e");
-    let restart = dir.path().join("restart-000001");
+    let has_restart_state = || {
+        std::fs::read_dir(dir.path()).is_ok_and(|entries| {
+            entries.filter_map(Result::ok).any(|e| {
+                e.file_name().to_string_lossy().starts_with("restart-")
+                    && e.path().join("state.bin").is_file()
+            })
+        })
+    };
     let started = Instant::now();
     // Poll until the file holds 6 frames (100 steps) and a periodic restart state exists.
     let seen = loop {
@@ -159,9 +171,9 @@ fn a_killed_run_leaves_every_written_frame_and_resumes_from_its_restart_state() 
             child.try_wait().unwrap().is_none(),
             "the run ended before it was killed"
         );
-        if let Ok(f) = read_exodus(&file)
+        if has_restart_state()
+            && let Ok(f) = read_exodus(&file)
             && f.num_steps() >= 6
-            && restart.join("state.bin").is_file()
         {
             break f.num_steps();
         }

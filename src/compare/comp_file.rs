@@ -634,7 +634,10 @@ mod tests {
         assert_eq!(floored.to_string(), "relative 1e-6 floor 1e-10");
     }
 
-    /// Every `.comp` file of the cases folder parses, with the template's tolerances.
+    /// Every `.comp` file of the cases folder parses. Files differ in their tolerances (the
+    /// hand-written template, or `exodiff -summary` output with exodiff's compiled defaults), so
+    /// only what the file itself says is asserted: a file without a `DEFAULT TOLERANCE` line
+    /// gets exodiff's compiled default, and the named files below their own values.
     #[test]
     fn every_case_comp_file_parses() {
         let Some(dir) = crate::compare::tests::cases_dir() else {
@@ -644,25 +647,46 @@ mod tests {
         assert!(files.len() >= 29, "found {}", files.len());
         for path in &files {
             let c = CompFile::read(path).unwrap_or_else(|e| panic!("{e}"));
-            assert!(c.coordinates_given && c.time_given, "{}", path.display());
             assert!(
                 c.nodal.is_some() || c.element.is_some() || c.global.is_some(),
                 "{}",
                 path.display()
             );
+            let text = std::fs::read_to_string(path).unwrap().to_ascii_uppercase();
             let name = path.file_name().unwrap().to_string_lossy().to_string();
-            if name == "Pals_Simple_Shear.comp" {
-                assert_eq!(c.coordinates, abs(1e-9));
-                let n = c.nodal.as_ref().unwrap();
-                assert_eq!(n.variables.len(), 9);
-                assert_eq!(n.tolerance_for("ForceX").value, 1e-5);
-                assert_eq!(c.element.as_ref().unwrap().variables.len(), 18);
-            } else {
+            if !text
+                .lines()
+                .any(|l| l.trim_start().starts_with("DEFAULT TOLERANCE"))
+            {
+                assert_eq!(c.default, Tolerance::DEFAULT, "{name}");
+            }
+            let template = ["NOX_QS.comp", "Body_Force.comp", "Compression_2x1x1.comp"];
+            if template.contains(&name.as_str()) {
+                assert!(c.coordinates_given && c.time_given, "{name}");
                 assert_eq!(c.default, abs(1e-9), "{name}");
                 assert_eq!(c.coordinates, abs(1e-12), "{name}");
                 assert_eq!(c.time, abs(1e-14), "{name}");
             }
             match name.as_str() {
+                "Pals_Simple_Shear.comp" => {
+                    assert_eq!(c.coordinates, abs(1e-9));
+                    let n = c.nodal.as_ref().unwrap();
+                    assert_eq!(n.variables.len(), 9);
+                    assert_eq!(n.tolerance_for("ForceX").value, 1e-5);
+                    assert_eq!(c.element.as_ref().unwrap().variables.len(), 18);
+                }
+                // `exodiff -summary` output: no DEFAULT TOLERANCE line, relative sections,
+                // absolute per-variable tolerances.
+                "Notched_Plate_Data_Loader.comp" => {
+                    assert_eq!(c.default, Tolerance::DEFAULT);
+                    assert_eq!(c.coordinates, abs(1e-6));
+                    assert_eq!(c.time, Tolerance::new(ToleranceKind::Relative, 1e-6, 0.0));
+                    let n = c.nodal.as_ref().unwrap();
+                    assert_eq!(n.variables.len(), 10);
+                    assert_eq!(n.tolerance_for("ForceX"), abs(5.3160294e3));
+                    assert_eq!(n.tolerance_for("External_Force_DensityX"), abs(0.0));
+                    assert!(c.element.is_none() && c.global.is_none());
+                }
                 "NOX_QS.comp" => {
                     let g = c.global.as_ref().unwrap();
                     assert_eq!(g.variables[0].name, "Nonlinear_Solver_Iterations");

@@ -7,13 +7,15 @@ use std::path::{Path, PathBuf};
 
 use super::*;
 pub(crate) use crate::exodus::tests::{case_files, cases_dir};
-use crate::exodus::{ExodusWriter, OutputBlock, OutputMesh, OutputNodeSet, OutputVariables};
+use crate::exodus::{
+    ElementShape, ExodusWriter, OutputBlock, OutputMesh, OutputNodeSet, OutputVariables,
+};
 
 type Tweak<'a> = &'a dyn Fn(&str, &str, usize, &mut [f64]);
 
 /// How to write a gold's data again.
 #[derive(Default)]
-struct Rewrite<'a> {
+pub(crate) struct Rewrite<'a> {
     /// New node index -> gold node index.
     perm: Option<Vec<usize>>,
     /// Gold steps to write (all when `None`).
@@ -25,7 +27,7 @@ struct Rewrite<'a> {
     tweak: Option<Tweak<'a>>,
 }
 
-fn rewrite(gold: &Path, out: &Path, how: &Rewrite) {
+pub(crate) fn rewrite(gold: &Path, out: &Path, how: &Rewrite) {
     let f = read_exodus(gold).unwrap();
     let n = f.num_nodes();
     let perm: Vec<usize> = how.perm.clone().unwrap_or_else(|| (0..n).collect());
@@ -46,6 +48,24 @@ fn rewrite(gold: &Path, out: &Path, how: &Rewrite) {
             p[c] = x;
         }
     }
+    // Blocks of points keep their SPHERE elements (one per node, so they follow the node
+    // order); other blocks (the QUAD4/TRI3 faces of an interfaces output) keep their element
+    // type, order and ids, with their connectivity renumbered.
+    let mut first_elem = 0;
+    let shapes: Vec<Option<ElementShape>> = f
+        .blocks
+        .iter()
+        .map(|b| {
+            let ids = &f.elem_num_map[first_elem..first_elem + b.num_elems];
+            first_elem += b.num_elems;
+            (!b.elem_type.eq_ignore_ascii_case("SPHERE")).then(|| ElementShape {
+                elem_type: b.elem_type.clone(),
+                nodes_per_elem: b.nodes_per_elem,
+                ids: ids.to_vec(),
+            })
+        })
+        .collect();
+    let points_only = shapes.iter().all(Option::is_none);
     let mesh = OutputMesh {
         title: f.title.clone(),
         coords,
@@ -53,10 +73,12 @@ fn rewrite(gold: &Path, out: &Path, how: &Rewrite) {
         blocks: f
             .blocks
             .iter()
-            .map(|b| OutputBlock {
+            .zip(&shapes)
+            .map(|(b, shape)| OutputBlock {
                 id: b.id,
                 name: b.name.clone(),
                 elems: b.connectivity.iter().map(|&o| inverse[o]).collect(),
+                shape: shape.clone(),
             })
             .collect(),
         node_sets: f
@@ -109,13 +131,24 @@ fn rewrite(gold: &Path, out: &Path, how: &Rewrite) {
             .collect();
         let element: Vec<Vec<f64>> = (0..f.element_var_names.len())
             .map(|k| {
-                let mut full = vec![0.0; n];
+                let len = if points_only {
+                    n
+                } else {
+                    f.num_elements().max(n)
+                };
+                let mut full = vec![0.0; len];
+                let mut first = 0;
                 for (b, blk) in f.blocks.iter().enumerate() {
                     if let Some(v) = f.element_block_values(s, k, b) {
-                        for (&old, &x) in blk.connectivity.iter().zip(v) {
-                            full[inverse[old]] = x;
+                        if shapes[b].is_none() {
+                            for (&old, &x) in blk.connectivity.iter().zip(v) {
+                                full[inverse[old]] = x;
+                            }
+                        } else {
+                            full[first..first + blk.num_elems].copy_from_slice(v);
                         }
                     }
+                    first += blk.num_elems;
                 }
                 tweak("element", &f.element_var_names[k], s, &mut full);
                 full

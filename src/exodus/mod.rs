@@ -27,7 +27,9 @@ pub(crate) mod tests;
 use std::path::{Path, PathBuf};
 
 pub use read::{ExodusBlock, ExodusFile, ExodusNodeSet, read_exodus, read_exodus_bytes};
-pub use write::{ExodusWriter, OutputBlock, OutputMesh, OutputNodeSet, OutputVariables};
+pub use write::{
+    ElementShape, ExodusWriter, OutputBlock, OutputMesh, OutputNodeSet, OutputVariables,
+};
 
 /// Longest name (block, node set, variable, coordinate) Exodus stores: the golds' global attribute
 /// `maximum_name_length`.

@@ -77,16 +77,19 @@ fn sample() -> (OutputMesh, OutputVariables) {
                 id: 1,
                 name: "block_1".into(),
                 elems: vec![0, 1, 2, 3],
+                shape: None,
             },
             OutputBlock {
                 id: 7,
                 name: "block_7".into(),
                 elems: vec![9, 5, 7],
+                shape: None,
             },
             OutputBlock {
                 id: 3,
                 name: "block_3".into(),
                 elems: vec![4, 6, 8],
+                shape: None,
             },
         ],
         node_sets: vec![
@@ -464,6 +467,7 @@ fn minimal_files() {
             id: 1,
             name: "block_1".into(),
             elems: vec![0],
+            shape: None,
         }],
         node_sets: vec![],
     };
@@ -500,6 +504,7 @@ fn minimal_files() {
         id: 2,
         name: "block_2".into(),
         elems: vec![],
+        shape: None,
     });
     let vars = OutputVariables {
         element: vec!["Damage".into()],
@@ -562,12 +567,125 @@ fn reads_every_case_file() {
                 assert_eq!(f.element_var(s, k).len(), f.num_elements());
             }
         }
+        // Each block's node count is its element type's: Peridigm's point output is SPHERE,
+        // and other files (a mesh, the interfaces output of `Construct Interfaces`) hold
+        // hex, tet, quad or tri elements, several types in one file.
+        for b in &f.blocks {
+            let expected = match b.elem_type.to_ascii_uppercase().as_str() {
+                "SPHERE" | "CIRCLE" => Some(1),
+                "TRI3" | "TRI" | "TRIANGLE" | "TRISHELL" | "TRISHELL3" => Some(3),
+                "QUAD4" | "QUAD" | "SHELL4" | "SHELL" | "TETRA" | "TETRA4" | "TET4" => Some(4),
+                "HEX8" | "HEX" => Some(8),
+                _ => None,
+            };
+            if let Some(n) = expected {
+                assert_eq!(b.nodes_per_elem, n, "{} {}", path.display(), b.elem_type);
+            }
+        }
         if path.to_string_lossy().ends_with("_gold.e") {
             assert_eq!(f.format, "CDF-2");
-            assert_eq!(f.title, "Peridigm");
             assert!(f.num_steps() > 0, "{}", path.display());
-            assert!(f.blocks.iter().all(|b| b.elem_type == "SPHERE"));
         }
+    }
+}
+
+/// Blocks of elements other than points (QUAD4 and TRI3 faces, as `Construct Interfaces`
+/// writes) keep their type, connectivity, ids and per-element values.
+#[test]
+fn element_blocks_of_several_nodes_round_trip() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("faces.e");
+    let mesh = OutputMesh {
+        title: "interfaces.e".into(),
+        coords: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [2.0, 0.0, 0.0],
+        ],
+        node_num_map: vec![1, 2, 3, 4, 5],
+        blocks: vec![
+            OutputBlock {
+                id: 1,
+                name: "block_1".into(),
+                elems: vec![0, 1, 2, 3],
+                shape: Some(ElementShape {
+                    elem_type: "QUAD4".into(),
+                    nodes_per_elem: 4,
+                    ids: vec![7],
+                }),
+            },
+            OutputBlock {
+                id: 2,
+                name: "block_2".into(),
+                elems: vec![1, 4, 2, 0, 1, 3],
+                shape: Some(ElementShape {
+                    elem_type: "TRI3".into(),
+                    nodes_per_elem: 3,
+                    ids: vec![8, 9],
+                }),
+            },
+        ],
+        node_sets: vec![],
+    };
+    let vars = OutputVariables {
+        element: vec!["interface_aperture".into()],
+        truth_table: vec![vec![true], vec![true]],
+        ..OutputVariables::default()
+    };
+    let mut w = ExodusWriter::create(&path, &mesh, &vars).unwrap();
+    w.write_frame(0.5, &[], &[], &[&[0.1, 0.2, 0.3]]).unwrap();
+    // An element array must hold one value per element, not per node.
+    assert!(w.write_frame(1.0, &[], &[], &[&[0.0; 5]]).is_err());
+    w.finish().unwrap();
+    let f = read_exodus(&path).unwrap();
+    let shapes: Vec<_> = f
+        .blocks
+        .iter()
+        .map(|b| (b.elem_type.as_str(), b.num_elems, b.nodes_per_elem))
+        .collect();
+    assert_eq!(shapes, [("QUAD4", 1, 4), ("TRI3", 2, 3)]);
+    assert_eq!(f.blocks[1].connectivity, [1, 4, 2, 0, 1, 3]);
+    assert_eq!(f.elem_num_map, [7, 8, 9]);
+    assert_eq!(f.element_var(0, 0), [Some(0.1), Some(0.2), Some(0.3)]);
+    // A connectivity that is not a whole number of elements is refused.
+    let mut short = mesh.clone();
+    short.blocks[1].elems.pop();
+    let e = ExodusWriter::create(&tmp.path().join("bad.e"), &short, &vars).unwrap_err();
+    assert!(e.to_string().contains("5 connectivity entries"), "{e}");
+}
+
+/// Titles and element types of golds that differ from the usual "Peridigm" file of SPHERE
+/// points: an empty title (Compression_QS_Explicit_MultiFreqOutput_3x2x2) and the interfaces
+/// output of `Construct Interfaces`, which holds a QUAD4 and a TRI3 block (read independently
+/// with netCDF4-python).
+#[test]
+fn gold_titles_and_mixed_element_types() {
+    let Some(dir) = cases_dir() else { return };
+    let f = read_exodus(&dir.join("Compression_2x1x1/Compression_2x1x1_gold.e")).unwrap();
+    assert_eq!(f.title, "Peridigm");
+    assert!(f.blocks.iter().all(|b| b.elem_type == "SPHERE"));
+    let multi = dir.join(
+        "Compression_QS_Explicit_MultiFreqOutput_3x2x2/\
+         Compression_QS_Explicit_MultiFreqOutput_3x2x2_gold.e",
+    );
+    if multi.exists() {
+        assert_eq!(read_exodus(&multi).unwrap().title, "");
+    }
+    let interfaces = dir.join("Interfaces/Interfaces_gold.e");
+    if interfaces.exists() {
+        let f = read_exodus(&interfaces).unwrap();
+        assert_eq!(f.title, "interfaces.e");
+        assert_eq!(f.num_nodes(), 156);
+        assert_eq!(f.num_elements(), 260);
+        let shapes: Vec<_> = f
+            .blocks
+            .iter()
+            .map(|b| (b.elem_type.as_str(), b.num_elems, b.nodes_per_elem))
+            .collect();
+        assert_eq!(shapes, [("QUAD4", 144, 4), ("TRI3", 116, 3)]);
+        assert_eq!(f.element_var_names, ["interface_aperture"]);
     }
 }
 
@@ -652,67 +770,9 @@ fn rewritten_golds_match_their_layout() {
     }
 }
 
-/// Writes `gold`'s mesh and every frame to `out` (only single-node SPHERE blocks).
+/// Writes `gold`'s mesh and every frame to `out`, nodes and elements in the gold's order.
 pub(crate) fn rewrite(gold: &Path, out: &Path) {
-    let f = read_exodus(gold).unwrap();
-    let mesh = OutputMesh {
-        title: f.title.clone(),
-        coords: f.coords.clone(),
-        node_num_map: f.node_num_map.clone(),
-        blocks: f
-            .blocks
-            .iter()
-            .map(|b| OutputBlock {
-                id: b.id,
-                name: b.name.clone(),
-                elems: b.connectivity.clone(),
-            })
-            .collect(),
-        node_sets: f
-            .node_sets
-            .iter()
-            .map(|s| OutputNodeSet {
-                name: s.name.clone(),
-                nodes: s.nodes.clone(),
-            })
-            .collect(),
-    };
-    let vars = OutputVariables {
-        global: f.global_var_names.clone(),
-        nodal: f.nodal_var_names.clone(),
-        element: f.element_var_names.clone(),
-        truth_table: (0..f.blocks.len())
-            .map(|b| {
-                (0..f.element_var_names.len())
-                    .map(|k| f.element_var_held(k, b))
-                    .collect()
-            })
-            .collect(),
-    };
-    let mut w = ExodusWriter::create(out, &mesh, &vars).unwrap();
-    let n = f.num_nodes();
-    for s in 0..f.num_steps() {
-        let nodal: Vec<Vec<f64>> = (0..vars.nodal.len()).map(|k| f.nodal_var(s, k)).collect();
-        // Element values back to node order through the connectivity.
-        let element: Vec<Vec<f64>> = (0..vars.element.len())
-            .map(|k| {
-                let mut full = vec![0.0; n];
-                for (b, blk) in f.blocks.iter().enumerate() {
-                    if let Some(v) = f.element_block_values(s, k, b) {
-                        for (&node, &x) in blk.connectivity.iter().zip(v) {
-                            full[node] = x;
-                        }
-                    }
-                }
-                full
-            })
-            .collect();
-        let nodal: Vec<&[f64]> = nodal.iter().map(Vec::as_slice).collect();
-        let element: Vec<&[f64]> = element.iter().map(Vec::as_slice).collect();
-        w.write_frame(f.times[s], &f.global_vars(s), &nodal, &element)
-            .unwrap();
-    }
-    w.finish().unwrap();
+    crate::compare::tests::rewrite(gold, out, &Default::default());
 }
 
 /// Write throughput for a large mesh; run with `--ignored --nocapture` in release mode.
@@ -740,11 +800,13 @@ fn write_throughput() {
                 id: 1,
                 name: "block_1".into(),
                 elems: (0..n / 2).collect(),
+                shape: None,
             },
             OutputBlock {
                 id: 2,
                 name: "block_2".into(),
                 elems: (n / 2..n).collect(),
+                shape: None,
             },
         ],
         node_sets: vec![],

@@ -16,7 +16,7 @@
 //! `num_nod_ns{k}`, `num_el_in_blk{b}`/`num_nod_per_el{b}`, `num_glo_var`, `num_nod_var`,
 //! `num_elem_var`; variables `time_whole`, `eb_status`, `eb_prop1`, `ns_status`, `ns_prop1`,
 //! `coordx/y/z`, `eb_names`, `ns_names`, `coor_names`, `qa_records`, `node_ns{k}`, `connect{b}`
-//! (`elem_type = "SPHERE"`), `node_num_map`, `elem_num_map`, `name_glo_var`, `vals_glo_var`,
+//! (`elem_type = "SPHERE"`, or a block's [`ElementShape`]), `node_num_map`, `elem_num_map`, `name_glo_var`, `vals_glo_var`,
 //! `vals_nod_var{k}` (one variable per nodal variable), `name_nod_var`, `name_elem_var`,
 //! `vals_elem_var{k}eb{b}` (only where the truth table holds), `elem_var_tab`.
 //! A dimension of length zero cannot exist in the classic format (length 0 marks the unlimited
@@ -45,16 +45,50 @@ pub struct OutputMesh {
     pub node_sets: Vec<OutputNodeSet>,
 }
 
-/// One element block: the points of one Peridigm block.
+/// One element block: the points of one Peridigm block, or (with a [`ElementShape`]) elements
+/// of several nodes each, such as the faces of Peridigm's `Construct Interfaces` output.
 #[derive(Debug, Clone, Default)]
 pub struct OutputBlock {
     /// Block id (the `N` of `block_N`).
     pub id: i64,
     /// Block name (`eb_names`), at most 32 bytes.
     pub name: String,
-    /// 0-based node indices of the block's points. `elem_num_map` is `node_num_map[elem]`
-    /// concatenated block by block.
+    /// Connectivity, 0-based node indices. Points (`shape: None`): one node per element, and
+    /// `elem_num_map` is `node_num_map[elem]` concatenated block by block.
     pub elems: Vec<usize>,
+    /// `None`: SPHERE elements of one node each, Peridigm's points (spec §10.2).
+    pub shape: Option<ElementShape>,
+}
+
+/// The elements of a block that are not points: `elems` holds `nodes_per_elem` node indices per
+/// element. Element values of such a block are read from the element arrays at the element's
+/// position in the file (elements of earlier blocks first), not at a node index.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ElementShape {
+    /// Exodus element type (`QUAD4`, `TRI3`, `HEX8`, ...): the `elem_type` attribute.
+    pub elem_type: String,
+    /// Nodes per element (`num_nod_per_el`), at least 1.
+    pub nodes_per_elem: usize,
+    /// Element ids (`elem_num_map`), one per element.
+    pub ids: Vec<i64>,
+}
+
+impl OutputBlock {
+    /// Nodes per element: 1 for points.
+    pub fn nodes_per_elem(&self) -> usize {
+        self.shape.as_ref().map_or(1, |s| s.nodes_per_elem.max(1))
+    }
+
+    /// Number of elements.
+    pub fn num_elems(&self) -> usize {
+        self.elems.len() / self.nodes_per_elem()
+    }
+
+    fn elem_type(&self) -> &str {
+        self.shape
+            .as_ref()
+            .map_or("SPHERE", |s| s.elem_type.as_str())
+    }
 }
 
 /// One node set.
@@ -473,6 +507,27 @@ fn build_layout<'a>(
                 format!("block id {} appears twice", b.id),
             ));
         }
+        if let Some(shape) = &b.shape {
+            check_name(path, "element type", &shape.elem_type)?;
+            let per = shape.nodes_per_elem;
+            if per == 0 || b.elems.len() % per != 0 || shape.ids.len() * per != b.elems.len() {
+                return Err(ExodusError::invalid(
+                    path,
+                    format!(
+                        "block {} has {} connectivity entries and {} element ids for {per} nodes \
+                         per element",
+                        b.id,
+                        b.elems.len(),
+                        shape.ids.len()
+                    ),
+                ));
+            }
+            to_i32(
+                path,
+                "element id",
+                shape.ids.iter().copied().max().unwrap_or(0),
+            )?;
+        }
         if let Some(&bad) = b.elems.iter().find(|&&e| e >= n_nodes) {
             return Err(ExodusError::invalid(
                 path,
@@ -480,7 +535,7 @@ fn build_layout<'a>(
             ));
         }
     }
-    let n_elem: usize = mesh.blocks.iter().map(|b| b.elems.len()).sum();
+    let n_elem: usize = mesh.blocks.iter().map(OutputBlock::num_elems).sum();
     for ns in &mesh.node_sets {
         check_name(path, "node set", &ns.name)?;
         if let Some(&bad) = ns.nodes.iter().find(|&&e| e >= n_nodes) {
@@ -584,8 +639,9 @@ fn build_layout<'a>(
         .iter()
         .enumerate()
         .map(|(b, blk)| {
-            let n = l.dim(format!("num_el_in_blk{}", b + 1), blk.elems.len());
-            let per = n.and_then(|_| l.dim(format!("num_nod_per_el{}", b + 1), 1));
+            let n = l.dim(format!("num_el_in_blk{}", b + 1), blk.num_elems());
+            let per =
+                n.and_then(|_| l.dim(format!("num_nod_per_el{}", b + 1), blk.nodes_per_elem()));
             (n, per)
         })
         .collect();
@@ -701,7 +757,7 @@ fn build_layout<'a>(
             NC_INT,
             vec![Attr {
                 name: "elem_type",
-                value: text("SPHERE"),
+                value: text(blk.elem_type()),
             }],
             Fixed::OneBased(&blk.elems),
         );
@@ -906,8 +962,13 @@ fn write_fixed(layout: &Layout, sink: &mut dyn Sink) -> std::io::Result<()> {
             }
             Fixed::ElemIds(ids, blocks) => {
                 for b in blocks.iter() {
-                    for &e in &b.elems {
-                        chunk.extend_from_slice(&(ids[e] as i32).to_be_bytes());
+                    let block_ids: Box<dyn Iterator<Item = i64>> = match &b.shape {
+                        None => Box::new(b.elems.iter().map(|&e| ids[e])),
+                        Some(shape) => Box::new(shape.ids.iter().copied()),
+                    };
+                    for id in block_ids {
+                        // Checked against i32 when the layout was built.
+                        chunk.extend_from_slice(&(id as i32).to_be_bytes());
                         emit(&mut chunk, false, sink)?;
                     }
                 }
@@ -922,6 +983,37 @@ fn write_fixed(layout: &Layout, sink: &mut dyn Sink) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Where each element of each block reads its element values: a point at its node, another
+/// element at its position in the file.
+fn element_value_indices(mesh: &OutputMesh) -> Vec<Vec<usize>> {
+    let mut first = 0;
+    mesh.blocks
+        .iter()
+        .map(|b| {
+            let n = b.num_elems();
+            let at = match b.shape {
+                None => b.elems.clone(),
+                Some(_) => (first..first + n).collect(),
+            };
+            first += n;
+            at
+        })
+        .collect()
+}
+
+/// Length of an element array: see [`ExodusWriter::write_frame`].
+fn element_len(mesh: &OutputMesh) -> usize {
+    if mesh.blocks.iter().all(|b| b.shape.is_none()) {
+        return mesh.coords.len();
+    }
+    let elements: usize = mesh.blocks.iter().map(OutputBlock::num_elems).sum();
+    if mesh.blocks.iter().any(|b| b.shape.is_none()) {
+        elements.max(mesh.coords.len())
+    } else {
+        elements
+    }
+}
+
 /// Appends frames to an Exodus II (CDF-2) file; see the module documentation.
 pub struct ExodusWriter {
     path: PathBuf,
@@ -930,8 +1022,12 @@ pub struct ExodusWriter {
     num_global: usize,
     num_nodal: usize,
     num_element: usize,
-    /// The `elems` of each block.
+    /// For each block, the index into an element array of each of its elements: the node of a
+    /// point, the file position of another element.
     blocks: Vec<Vec<usize>>,
+    /// Values an element array holds: the nodes when every block holds points, else at least
+    /// the elements (and the nodes, when some blocks hold points).
+    element_len: usize,
     records: Vec<RecordItem>,
     record_start: u64,
     record_size: u64,
@@ -1076,7 +1172,8 @@ impl ExodusWriter {
             num_global: vars.global.len(),
             num_nodal: vars.nodal.len(),
             num_element: vars.element.len(),
-            blocks: mesh.blocks.iter().map(|b| b.elems.clone()).collect(),
+            blocks: element_value_indices(mesh),
+            element_len: element_len(mesh),
             records: layout.records.clone(),
             record_start: enc.record_start,
             record_size: enc.record_size,
@@ -1088,7 +1185,9 @@ impl ExodusWriter {
 
     /// Appends one frame at `time`. `global` holds one value per global variable; `nodal[k]` and
     /// `element[k]` are full arrays over all nodes in node order (`coords.len()` values each).
-    /// Element values are scattered per block through the block's `elems`, and blocks whose
+    /// Element values are scattered per block through the block's `elems`; where blocks hold
+    /// elements other than points ([`ElementShape`]), `element[k]` holds one value per element
+    /// in file order instead (or the longer of the two, with points as well), and blocks whose
     /// truth-table entry is false are skipped. Once the record is written the header's record
     /// count is updated in place, so readers only ever see complete frames.
     pub fn write_frame(
@@ -1129,16 +1228,16 @@ impl ExodusWriter {
                     arrays.len()
                 )));
             }
-            if let Some((k, a)) = arrays
-                .iter()
-                .enumerate()
-                .find(|(_, a)| a.len() != self.num_nodes)
-            {
+            let (len, of) = if what == "nodal" || self.element_len == self.num_nodes {
+                (self.num_nodes, "nodes")
+            } else {
+                (self.element_len, "elements")
+            };
+            if let Some((k, a)) = arrays.iter().enumerate().find(|(_, a)| a.len() != len) {
                 return Err(bad(format!(
-                    "{what} variable {} has {} values for {} nodes",
+                    "{what} variable {} has {} values for {len} {of}",
                     k + 1,
                     a.len(),
-                    self.num_nodes
                 )));
             }
         }

@@ -281,6 +281,7 @@ fn layout(
                 id: 1,
                 name: String::new(),
                 elems: vec![0],
+                shape: None,
             }],
             node_sets: vec![],
         }
@@ -296,6 +297,7 @@ fn layout(
                     id: b.id,
                     name: b.name.clone(),
                     elems: b.points.iter().map(|&p| p as usize).collect(),
+                    shape: None,
                 })
                 .collect(),
             node_sets: node_sets
