@@ -546,3 +546,57 @@ fn implicit_solvers_apply_the_prescribed_temperature_at_every_step() {
         );
     }
 }
+
+/// A `Body Force` whose value depends on x, y, z and t is evaluated at the reference
+/// coordinates X (Peridigm's `BoundaryCondition::evaluateParser` reads `getX()`), and every
+/// implicit solver applies it at its initial time before its first frame (`executeQuasiStatic`,
+/// `executeNOXQuasiStatic`, `executeImplicit`: "Apply BC at time zero"), so frame 0 shows
+/// b(X, t₀) with t₀ = 1, not zero. QuasiStatic and NOXQuasiStatic evaluate load step k at its
+/// end time t_k; Implicit at the step's start t_{k−1} (its `timeCurrent` is advanced after
+/// the step). The initial displacement (a shift of 0.25 in x) makes the current coordinates
+/// differ from X, so a value read at y = X + u would be off by 0.25·c·(y + z)·(1 + t).
+#[test]
+fn position_dependent_body_force_is_evaluated_at_the_reference_coordinates() {
+    // b_x = c (x − 2)(y + z)(1 + t): self-equilibrated on the 4×2×2 grid (x̄ = 2), so no
+    // support is needed and the tangents' rigid modes stay free.
+    let c = 1.0e-3;
+    let bc = "  Boundary Conditions:\n    Shift:\n      Type: \"Initial Displacement\"\n      Node Set: \"Full Domain\"\n      Coordinate: \"x\"\n      Value: \"0.25\"\n    Spin:\n      Type: \"Body Force\"\n      Node Set: \"Full Domain\"\n      Coordinate: \"x\"\n      Value: \"1.0e-3*(x - 2.0)*(y + z)*(1.0 + t)\"\n";
+    let solvers = [
+        (
+            "    QuasiStatic:\n      Number of Load Steps: 2\n      Absolute Tolerance: 1.0e-12\n",
+            [1.0, 2.0, 3.0],
+        ),
+        (
+            "    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: 2\n      Absolute Tolerance: 1.0e-12\n      Direction:\n        Method: \"Newton\"\n",
+            [1.0, 2.0, 3.0],
+        ),
+        (
+            "    Implicit:\n      Fixed dt: 1.0\n      Absolute Tolerance: 1.0e-12\n",
+            [1.0, 1.0, 2.0],
+        ),
+    ];
+    for (solver, load_times) in solvers {
+        let text = format!(
+            "Peridigm:\n{}{ELASTIC}{bc}  Solver:\n    Initial Time: 1.0\n    Final Time: 3.0\n{solver}  Output:\n    Output Filename: \"run\"\n    Output Frequency: 1\n    Output Variables:\n      Displacement: true\n      External_Force_Density: true\n",
+            grid(4, 2, 2, 1.75)
+        );
+        let (file, _dir) = run(&text);
+        assert_eq!(file.times, vec![1.0, 2.0, 3.0], "{solver}");
+        for (k, t) in load_times.iter().enumerate() {
+            let bx = nodal(&file, k, "External_Force_DensityX");
+            let ux = nodal(&file, k, "DisplacementX");
+            for (i, x) in file.coords.iter().enumerate() {
+                let expected = c * (x[0] - 2.0) * (x[1] + x[2]) * (1.0 + t);
+                assert!(
+                    (bx[i] - expected).abs() <= 1e-15,
+                    "{solver}frame {k}, point {i}: {} against {expected}",
+                    bx[i]
+                );
+                assert!(ux[i] > 0.2, "{solver}frame {k}: the shift is kept");
+            }
+            for name in ["External_Force_DensityY", "External_Force_DensityZ"] {
+                assert!(nodal(&file, k, name).iter().all(|&v| v == 0.0));
+            }
+        }
+    }
+}

@@ -807,15 +807,21 @@ impl Simulation {
                 }
                 SolverKind::QuasiStatic(params) => {
                     let previous = newton::take_velocity(&mut self.world);
+                    newton::apply_start_conditions(&mut self.world, spec.initial_time);
+                    self.check_status()?;
                     sinks.initial_frame(&self.world, index, spec.initial_time)?;
                     self.run_quasi_static(spec, params, &previous, &mut sinks, done, progress)
                 }
                 SolverKind::Implicit(params) => {
+                    newton::apply_start_conditions(&mut self.world, spec.initial_time);
+                    self.check_status()?;
                     sinks.initial_frame(&self.world, index, spec.initial_time)?;
                     self.run_implicit(spec, params, &mut sinks, done, progress)
                 }
                 SolverKind::NoxQuasiStatic(params) => {
                     let previous = newton::take_velocity(&mut self.world);
+                    newton::apply_start_conditions(&mut self.world, spec.initial_time);
+                    self.check_status()?;
                     sinks.initial_frame(&self.world, index, spec.initial_time)?;
                     self.run_nox(spec, params, &previous, &mut sinks, done, progress)
                 }
@@ -1178,6 +1184,9 @@ impl Simulation {
             dt,
             step: 0,
         };
+        // T = g(X, t₀) at every solver's start (`executeExplicit` applies the boundary
+        // conditions at (t₀, t₀) before its first evaluation); the body force follows below.
+        newton::apply_prescribed_temperature(&mut self.world, t0, t0);
         self.world.run_schedule(ModelEvaluation);
         self.world
             .resource_scope(|world, mut kin: Mut<Kinematics>| {

@@ -452,6 +452,8 @@ impl Simulation {
             solver.insert_non_send(host);
             gathered
         };
+        // b(t₀) and T(t₀) before the initial frame, as in the serial run (`newton`).
+        newton::apply_start_conditions(&mut solver, spec.initial_time);
         let gathered = frame(&mut solver);
         let written = if root {
             let f = FrameData::with_values(&solver, gathered.unwrap_or_default());

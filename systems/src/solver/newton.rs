@@ -168,6 +168,18 @@ pub fn apply_body_force(world: &mut World, t: f64) {
     });
 }
 
+/// The conditions every solver applies at its initial time t₀ before it writes its initial
+/// frame: the body force b(t₀) and the prescribed temperatures at (t₀, t₀) (T = g(X, t₀), ΔT
+/// left alone). Peridigm's `executeQuasiStatic`, `executeNOXQuasiStatic` and `executeImplicit`
+/// (`src/core/Peridigm.cpp`, "Apply BC at time zero for the sake of I/O") call
+/// `applyBoundaryConditions(t₀, t₀)` and `applyForceContributions(t₀, t₀)` there, so the first
+/// frame shows b(t₀) (the `CentrifugalLoad` gold); prescribed displacements do nothing at
+/// t = t_prev (`DirichletIncrementBC::apply` returns).
+pub fn apply_start_conditions(world: &mut World, t0: f64) {
+    apply_body_force(world, t0);
+    apply_prescribed_temperature(world, t0, t0);
+}
+
 /// Prescribed temperatures at (t, t_prev): T = g(X, t), ΔT = g(X, t) − g(X, 0) (spec §8.2).
 pub fn apply_prescribed_temperature(world: &mut World, t: f64, t_prev: f64) {
     world.resource_scope(|world, mut temps: Mut<components::thermal::Temperatures>| {
