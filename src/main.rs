@@ -31,13 +31,16 @@ enum Command {
     Run(RunArgs),
     /// Compares an Exodus result with a gold file under an exodiff `.comp` command file;
     /// exit 0 when within tolerance, 1 when not, 2 on error.
+    ///
+    /// `peridigm compare RESULT… GOLD COMP`: several results (the files of a run's several
+    /// output lists) are joined into one time series in the order given, as Peridigm's
+    /// regression scripts join them with SEACAS `conjoin`; a later file supersedes an earlier
+    /// one from its first time on.
     Compare {
-        /// The file to check.
-        result: PathBuf,
-        /// The reference file.
-        gold: PathBuf,
-        /// exodiff command file with the tolerances.
-        comp: PathBuf,
+        /// The result file(s) to check, then the reference (gold) file, then the exodiff
+        /// command file with the tolerances.
+        #[arg(num_args = 3.., value_names = ["RESULT", "GOLD", "COMP"], required = true)]
+        files: Vec<PathBuf>,
         /// Compare only the given steps: `last` compares the final frame only.
         #[arg(long, value_parser = ["last"])]
         steps: Option<String>,
@@ -170,12 +173,10 @@ fn main() -> ExitCode {
         return ExitCode::from(e.exit_code());
     }
     let result = match cli.command {
-        Some(Command::Compare {
-            result,
-            gold,
-            comp,
-            steps,
-        }) => compare(&result, &gold, &comp, steps.is_some()),
+        Some(Command::Compare { files, steps }) => {
+            let (results, rest) = files.split_at(files.len() - 2);
+            compare(results, &rest[0], &rest[1], steps.is_some())
+        }
         Some(Command::Convert {
             deck,
             to: _,
@@ -241,13 +242,13 @@ fn stop_on_signals() -> Result<peridigm::run::stop::StopRequest, peridigm::Error
 }
 
 fn compare(
-    result: &std::path::Path,
+    results: &[PathBuf],
     gold: &std::path::Path,
     comp: &std::path::Path,
     last_step_only: bool,
 ) -> Result<ExitCode, peridigm::Error> {
     let opts = peridigm::compare::CompareOptions { last_step_only };
-    let report = peridigm::compare::compare_files(result, gold, comp, &opts)?;
+    let report = peridigm::compare::compare_joined_files(results, gold, comp, &opts)?;
     println!("{report}");
     Ok(if report.passed {
         ExitCode::SUCCESS

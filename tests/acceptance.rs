@@ -14,12 +14,15 @@
 //! The binary's contract: exit 0 = success, with `<Output Filename>.e` written to the current
 //! directory; exit 3 = an unsupported keyword, with a stderr line
 //! `error: unsupported: <keyword> (<file>:<line>:<col>): <reason>`; 101 = a panic (always a
-//! failure); any other exit = an error. `peridigm compare RESULT GOLD COMP [--steps last]` exits
+//! failure); any other exit = an error. `peridigm compare RESULT… GOLD COMP [--steps last]` exits
 //! 0 within tolerance, 1 outside it (its table marks the failing rows `FAIL`), 2 on error.
 //!
 //! Pairing outputs with golds: every `X.e` a deck writes is compared with `X_gold.e` from the
 //! case folder when that exists, under the case's only `.comp` file, or under `X.comp` when the
-//! case has several. A deck that writes no `.e` with a gold fails with `no output`. The restart
+//! case has several. When no output has its own gold but the case has `<deck>_gold.e`, the
+//! deck's outputs `<deck>….e` are joined in the order of their first times and compared with
+//! it (`peridigm compare A.e B.e GOLD COMP`), as Peridigm's scripts `conjoin` a deck's several
+//! output files. A deck that writes no `.e` with a gold fails with `no output`. The restart
 //! case (decks `*_Run1`, `*_Run2`, `*_FullSimulation`, no gold) runs Run1 then Run2 in one `np1/`
 //! and compares the last step of Run2's output with FullSimulation's output (`--steps last`).
 
@@ -497,7 +500,7 @@ fn run_plain_deck(case: &Case, deck: &str, timeout: Duration) -> Line {
     let run = run_deck(&ws, deck, timeout);
     let started = Instant::now();
     let status = match run.outcome {
-        Outcome::Success => compare_with_golds(case, &run.written),
+        Outcome::Success => compare_with_golds(case, deck, &run.written),
         _ => run.outcome.status(),
     };
     Line::new(
@@ -538,7 +541,7 @@ fn run_restart(
                     reference.status_without_gold()
                 )),
                 (Some(result), Some(gold)) => match case.comp_for(&file_stem_of(result)) {
-                    Some(comp) => compare(result, gold, &comp, true),
+                    Some(comp) => compare(&[result.as_path()], gold, &comp, true),
                     None => Status::fail("no .comp file"),
                 },
             }
@@ -587,8 +590,12 @@ fn run_deck(ws: &Workspace, deck: &str, timeout: Duration) -> DeckRun {
     }
 }
 
-/// Compares every written `X.e` that has an `X_gold.e`; fails if there is none.
-fn compare_with_golds(case: &Case, written: &[PathBuf]) -> Status {
+/// Compares every written `X.e` that has an `X_gold.e`. When none has one but the case has a
+/// gold named after the deck, the outputs named `<deck>…` are joined (in the order of their
+/// first times) and compared with it, as Peridigm's scripts `conjoin` the files of a deck's
+/// several output lists (`Compression_QS_Explicit_MultiFreqOutput_3x2x2`). Fails if nothing
+/// was compared.
+fn compare_with_golds(case: &Case, deck: &str, written: &[PathBuf]) -> Status {
     let mut compared = 0;
     for output in written {
         let stem = file_stem_of(output);
@@ -599,9 +606,33 @@ fn compare_with_golds(case: &Case, written: &[PathBuf]) -> Status {
             return Status::fail(format!("no .comp file for {stem}"));
         };
         compared += 1;
-        let status = compare(output, &gold, &comp, false);
+        let status = compare(&[output.as_path()], &gold, &comp, false);
         if !status.is_pass() {
             return status;
+        }
+    }
+    let stem = file_stem(deck);
+    if compared == 0
+        && let Some(gold) = case.gold_for(stem)
+    {
+        let Some(comp) = case.comp_for(stem) else {
+            return Status::fail(format!("no .comp file for {stem}"));
+        };
+        let mut parts: Vec<(f64, &Path)> = written
+            .iter()
+            .filter(|p| file_stem_of(p).starts_with(stem))
+            .map(|p| {
+                let first = peridigm::exodus::read_exodus(p)
+                    .ok()
+                    .and_then(|f| f.times.first().copied())
+                    .unwrap_or(f64::INFINITY);
+                (first, p.as_path())
+            })
+            .collect();
+        parts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(b.1)));
+        if !parts.is_empty() {
+            let parts: Vec<&Path> = parts.into_iter().map(|(_, p)| p).collect();
+            return compare(&parts, &gold, &comp, false);
         }
     }
     if compared == 0 {
@@ -611,10 +642,10 @@ fn compare_with_golds(case: &Case, written: &[PathBuf]) -> Status {
     }
 }
 
-/// Runs `peridigm compare RESULT GOLD COMP [--steps last]`.
-fn compare(result: &Path, gold: &Path, comp: &Path, last_step_only: bool) -> Status {
+/// Runs `peridigm compare RESULT… GOLD COMP [--steps last]`.
+fn compare(results: &[&Path], gold: &Path, comp: &Path, last_step_only: bool) -> Status {
     let mut command = Command::new(BIN);
-    command.arg("compare").arg(result).arg(gold).arg(comp);
+    command.arg("compare").args(results).arg(gold).arg(comp);
     if last_step_only {
         command.args(["--steps", "last"]);
     }

@@ -344,6 +344,23 @@ fn compare_exit_codes_say_pass_fail_and_error() {
     assert_eq!(fail.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&fail.stdout).contains("VelocityX"));
     assert_eq!(compare(&a.path().join("missing.e")).status.code(), Some(2));
+    // Several results are joined first (SEACAS conjoin): both runs start at t = 0, so the
+    // later file supersedes the whole earlier one; `b a` is a, `a b` is b.
+    let joined = |first: &Path, second: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_peridigm"))
+            .arg("compare")
+            .arg(first)
+            .arg(second)
+            .arg(a.path().join("out.e"))
+            .arg(&comp)
+            .output()
+            .unwrap()
+            .status
+            .code()
+    };
+    let (ea, eb) = (a.path().join("out.e"), b.path().join("out.e"));
+    assert_eq!(joined(&eb, &ea), Some(0));
+    assert_eq!(joined(&ea, &eb), Some(1));
 }
 
 #[test]

@@ -154,3 +154,48 @@ fn output_variables_match_their_definitions() {
         assert_eq!(e[i], w[i] * volume[i]);
     }
 }
+
+/// Several output lists at several frequencies across a QuasiStatic → Verlet → Implicit
+/// sequence. As in Peridigm (`Peridigm_OutputManager_ExodusII.cpp`), every solver's initial
+/// write and every step is one call c = 1, 2, … of every list's counter, which runs on across
+/// the sequence, and a list writes call c when (c − 1) mod f = 0 and Initial Output Step ≤ c ≤
+/// Final Output Step + 1. Calls: QuasiStatic 1 (t = 0) and 2–5 (0.25 … 1); Verlet 6 (its
+/// initial write, t = 1) and 7–14 (1 + k/64); Implicit 15 (t = 1.125) and 16–17 (1.375,
+/// 1.625). The times are binary fractions, so ⌊(t_f − t₀)/Δt⌋ counts the steps exactly.
+/// `Compression_QS_Explicit_MultiFreqOutput_3x2x2` is this rule's gold.
+#[test]
+fn several_outputs_count_every_solvers_writes_in_one_sequence() {
+    let mesh = DECK.split("  Boundary Conditions:").next().unwrap();
+    let list = |name: &str, extra: &str| {
+        format!(
+            "  Output{name}:\n    Output Filename: \"{name}\"\n{extra}    Output Variables:\n      Displacement: true\n"
+        )
+    };
+    let deck = format!(
+        "{mesh}  Solver1:\n    Initial Time: 0.0\n    Final Time: 1.0\n    QuasiStatic:\n      Number of Load Steps: 4\n      Absolute Tolerance: 1.0e-10\n  Solver2:\n    Initial Time: 1.0\n    Final Time: 1.125\n    Verlet:\n      Fixed dt: 0.015625\n  Solver3:\n    Initial Time: 1.125\n    Final Time: 1.625\n    Implicit:\n      Fixed dt: 0.25\n{}{}{}{}",
+        list("A", "    Output Frequency: 1\n    Final Output Step: 4\n"),
+        list("B", "    Output Frequency: 5\n    Initial Output Step: 6\n"),
+        list("C", "    Output Frequency: 4\n"),
+        list(
+            "D",
+            "    Output Frequency: 1\n    Initial Output Step: 15\n"
+        ),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let parsed = peridigm::deck::parse_yaml(&deck, std::path::Path::new("seq.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&parsed, dir.path(), dir.path()).unwrap();
+    sim.run(&mut |_| {}).unwrap();
+    let expected: [(&str, &[f64]); 4] = [
+        ("A", &[0.0, 0.25, 0.5, 0.75, 1.0]),
+        ("B", &[1.0, 1.078125, 1.375]),
+        ("C", &[0.0, 1.0, 1.046875, 1.109375, 1.625]),
+        ("D", &[1.125, 1.375, 1.625]),
+    ];
+    for (name, times) in expected {
+        let file = read_exodus(&dir.path().join(format!("{name}.e"))).unwrap();
+        assert_eq!(file.times.len(), times.len(), "{name}: {:?}", file.times);
+        for (got, want) in file.times.iter().zip(times) {
+            assert!((got - want).abs() < 1e-12, "{name}: {:?}", file.times);
+        }
+    }
+}

@@ -99,6 +99,28 @@ pub fn compare_files(
     Ok(compare(&result, &gold, &comp, opts))
 }
 
+/// As [`compare_files`] for a result written as several files (one per output list of a run):
+/// they are joined in the order given, as Peridigm's regression scripts join them with SEACAS
+/// `conjoin` before exodiff ([`crate::exodus::conjoin`]). One file is compared as it is.
+///
+/// # Errors
+/// A file cannot be read, or the results are not parts of one model.
+pub fn compare_joined_files(
+    results: &[PathBuf],
+    gold: &Path,
+    comp: &Path,
+    opts: &CompareOptions,
+) -> Result<CompareReport, CompareError> {
+    let comp = CompFile::read(comp)?;
+    let parts = results
+        .iter()
+        .map(|r| read_exodus(r))
+        .collect::<Result<Vec<_>, _>>()?;
+    let result = crate::exodus::conjoin::conjoin(parts)?;
+    let gold = read_exodus(gold)?;
+    Ok(compare(&result, &gold, &comp, opts))
+}
+
 /// Compares `result` against `gold` under `comp`.
 pub fn compare(
     result: &ExodusFile,

@@ -15,6 +15,7 @@
 //! described in spec §10.2 and `docs/exodus-io-notes.md`.
 
 pub mod cdl;
+pub mod conjoin;
 mod header_check;
 #[cfg(feature = "netcdf")]
 mod netcdf4;
@@ -58,6 +59,13 @@ pub enum ExodusError {
     /// What the caller asked to write does not fit the format or is inconsistent.
     #[error("{}: cannot write: {message}", path.display())]
     InvalidOutput { path: PathBuf, message: String },
+    /// Two results cannot be joined into one time series ([`conjoin::conjoin`]).
+    #[error("{}: cannot be joined with {}: {message}", path.display(), first.display())]
+    Conjoin {
+        path: PathBuf,
+        first: PathBuf,
+        message: String,
+    },
     /// A frame does not match the variables declared in [`ExodusWriter::create`].
     #[error("{}: frame {frame}: {message}", path.display())]
     BadFrame {

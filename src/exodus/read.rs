@@ -75,11 +75,11 @@ pub struct ExodusFile {
     pub nodal_var_names: Vec<String>,
     pub element_var_names: Vec<String>,
     /// `[step]` -> one value per global variable.
-    globals: Vec<Vec<f64>>,
+    pub(super) globals: Vec<Vec<f64>>,
     /// `[k]` -> steps x nodes values.
-    nodal: Vec<Vec<f64>>,
+    pub(super) nodal: Vec<Vec<f64>>,
     /// `[k][block]` -> steps x elements-of-block values, `None` where the block lacks the variable.
-    element: Vec<Vec<Option<Vec<f64>>>>,
+    pub(super) element: Vec<Vec<Option<Vec<f64>>>>,
 }
 
 impl ExodusFile {
