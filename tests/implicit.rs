@@ -600,3 +600,39 @@ fn position_dependent_body_force_is_evaluated_at_the_reference_coordinates() {
         }
     }
 }
+
+/// In a solver sequence each solver applies the conditions at its own initial time before its
+/// first frame: a second QuasiStatic that starts at t = 2 after a first that ended at t = 1
+/// shows b(X, 2) and T = g(X, 2) in its initial frame, not the values of t = 1 left by the
+/// first (Peridigm's `executeQuasiStatic` applies them at `timeSteps[0]` of every solver).
+#[test]
+fn a_later_solver_applies_body_force_and_temperature_at_its_own_initial_time() {
+    let bc = "  Boundary Conditions:\n    Spin:\n      Type: \"Body Force\"\n      Node Set: \"Full Domain\"\n      Coordinate: \"x\"\n      Value: \"1.0e-3*(x - 2.0)*(1.0 + t)\"\n    Heat:\n      Type: \"Prescribed Temperature\"\n      Node Set: \"Full Domain\"\n      Value: \"100.0*t + x\"\n";
+    let qs = |name: &str, t0: f64, t1: f64| {
+        format!(
+            "  {name}:\n    Initial Time: {t0:?}\n    Final Time: {t1:?}\n    QuasiStatic:\n      Number of Load Steps: 1\n      Absolute Tolerance: 1.0e-12\n"
+        )
+    };
+    let text = format!(
+        "Peridigm:\n{}{ELASTIC}{bc}{}{}  Output:\n    Output Filename: \"run\"\n    Output Frequency: 1\n    Output Variables:\n      Temperature: true\n      External_Force_Density: true\n",
+        grid(4, 2, 2, 1.75),
+        qs("Solver1", 0.0, 1.0),
+        qs("Solver2", 2.0, 3.0)
+    );
+    let (file, _dir) = run(&text);
+    assert_eq!(file.times, vec![0.0, 1.0, 2.0, 3.0]);
+    for (k, &t) in file.times.iter().enumerate() {
+        let bx = nodal(&file, k, "External_Force_DensityX");
+        let temperature = nodal(&file, k, "Temperature");
+        for (i, x) in file.coords.iter().enumerate() {
+            let b = 1.0e-3 * (x[0] - 2.0) * (1.0 + t);
+            assert!((bx[i] - b).abs() <= 1e-15, "t = {t}, point {i}: {}", bx[i]);
+            let g = 100.0 * t + x[0];
+            assert!(
+                (temperature[i] - g).abs() <= 1e-12,
+                "t = {t}, point {i}: T = {}",
+                temperature[i]
+            );
+        }
+    }
+}
