@@ -5,6 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
+#[path = "common/genesis.rs"]
+mod genesis;
+
 /// Runs a YAML deck in a temporary directory; returns the directory and the output file.
 fn run_yaml(deck: &str, output: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
@@ -304,6 +307,62 @@ fn initial_damage_and_precracks_shown_as_damage_agree() {
         }
     }
     assert!(cut_points >= 8, "{cut_points} points next to the notch");
+}
+
+/// The notch of `plate_deck` (x = 0, y ∈ [−3, 0], z ∈ [−1, 1]) as the shell mesh `notch.g`
+/// of `Initial Damage`: runs the deck with the mesh written next to it; returns the last
+/// frame's Damage and the run's notes.
+fn initial_damage_from_shell_mesh(ty: &str, npe: usize, conn: &[usize]) -> (Vec<f64>, Vec<String>) {
+    let deck = plate_deck("      Damage Model: \"Initial Damage\"\n", "", false);
+    let start = deck.find("Type: \"Rectangular_Plane\"").unwrap();
+    let end = deck.find("Side_Length: 2.0").unwrap() + "Side_Length: 2.0".len();
+    let deck = format!(
+        "{}Type: \"Exodus Mesh\"\n          File Name: \"notch.g\"{}",
+        &deck[..start],
+        &deck[end..]
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let corners = [
+        [0.0, -3.0, 1.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+        [0.0, -3.0, -1.0],
+    ];
+    genesis::write_surface_mesh(&dir.path().join("notch.g"), ty, npe, &corners, conn);
+    let d = peridigm::deck::parse_yaml(&deck, Path::new("deck.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let notes = sim.notes().to_vec();
+    sim.run(&mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let f = peridigm::exodus::read_exodus(&dir.path().join("plate.e")).unwrap();
+    (element_var(&f, "Damage", f.num_steps() - 1), notes)
+}
+
+#[test]
+fn initial_damage_from_a_shell_mesh_matches_the_same_rectangle() {
+    let (_a, rect) = run_yaml(
+        &plate_deck("      Damage Model: \"Initial Damage\"\n", "", false),
+        "plate",
+    );
+    let f = peridigm::exodus::read_exodus(&rect).unwrap();
+    let rect = element_var(&f, "Damage", f.num_steps() - 1);
+    // Two triangles covering the rectangle damage exactly the same bonds.
+    let (tri, notes) = initial_damage_from_shell_mesh("TRI3", 3, &[0, 1, 2, 0, 2, 3]);
+    assert!(notes.is_empty(), "{notes:?}");
+    assert_eq!(tri, rect);
+    assert!(rect.iter().any(|&d| d > 0.0));
+    // A quad: Peridigm's Initial Damage keeps the triangle of its first three nodes only
+    // (y ∈ [−1.5, 0] at z = 0), so it damages a subset, with a note saying so.
+    let (quad, notes) = initial_damage_from_shell_mesh("QUAD4", 4, &[0, 1, 2, 3]);
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("first three nodes") && n.starts_with("deck.yaml:")),
+        "{notes:?}"
+    );
+    assert!(quad.iter().zip(&rect).all(|(q, r)| q <= r));
+    let (sq, sr) = (quad.iter().sum::<f64>(), rect.iter().sum::<f64>());
+    assert!(sq > 0.0 && sq < sr, "{sq} vs {sr}");
 }
 
 #[test]

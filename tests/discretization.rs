@@ -10,6 +10,9 @@ use peridigm::run::Simulation;
 use systems::material::elastic::LpsState;
 use systems::schedule::ModelEvaluation;
 
+#[path = "common/genesis.rs"]
+mod genesis;
+
 /// A text mesh of an nx × ny × nz lattice of unit cells; points with x < `split` are block 1,
 /// the others block 2.
 fn lattice(n: [usize; 3], split: f64) -> String {
@@ -227,4 +230,61 @@ fn rectangular_plane_filter_removes_exactly_the_crossing_bonds() {
         }
     }
     assert!(removed > 0, "the filter cut something");
+}
+
+#[test]
+fn exodus_mesh_filter_cuts_exactly_the_bonds_through_its_faces() {
+    // The rectangle of the test above, x = 2.5, y ∈ [0, 1.5], z ∈ [−0.5, 2], as a surface
+    // mesh: two TRI3 (split along a diagonal) or one QUAD4. Bonds through its edges (q.y = 0
+    // or 1.5) are cut, as Peridigm's barycentric test with tolerance 10⁻¹⁴ cuts them.
+    let corners = [
+        [2.5, 0.0, -0.5],
+        [2.5, 1.5, -0.5],
+        [2.5, 1.5, 2.0],
+        [2.5, 0.0, 2.0],
+    ];
+    let filter = "    Bond Filters:\n      Crack:\n        Type: \"Exodus Mesh\"\n        File Name: \"crack.g\"";
+    for (ty, npe, conn) in [
+        ("TRI3", 3, vec![0, 1, 2, 0, 2, 3]),
+        ("QUAD4", 4, vec![0, 1, 2, 3]),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("mesh.txt"), lattice([6, 4, 2], 2.5)).unwrap();
+        genesis::write_surface_mesh(&dir.path().join("crack.g"), ty, npe, &corners, &conn);
+        let d =
+            peridigm::deck::parse_yaml(&deck("1.5", filter, ""), Path::new("deck.yaml")).unwrap();
+        let sim = Simulation::prepare(&d, dir.path(), dir.path()).unwrap_or_else(|e| panic!("{e}"));
+        let points = sim.world().resource::<PointData>();
+        let bonds = sim.world().resource::<BondFamily>();
+        let x = &points.reference;
+        let (mut removed, mut on_edges) = (0, 0);
+        for (i, family) in brute_force(points).iter().enumerate() {
+            for &j in family {
+                let (a, b) = (x[i], x[j as usize]);
+                let q = a + (2.5 - a.x) / (b.x - a.x) * (b - a);
+                let crosses = (a.x - 2.5) * (b.x - 2.5) < 0.0;
+                let cut = crosses && (0.0..=1.5).contains(&q.y) && (-0.5..=2.0).contains(&q.z);
+                let kept = bonds.neighbors[bonds.range(i)].contains(&j);
+                assert_eq!(kept, !cut, "{ty}: bond {i} -> {j}");
+                removed += cut as usize;
+                on_edges += (cut && (q.y == 0.0 || q.y == 1.5)) as usize;
+            }
+        }
+        assert!(
+            removed > 0 && on_edges > 0,
+            "{ty}: {removed} cut, {on_edges} on edges"
+        );
+    }
+    // A missing file is a deck error naming the key.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("mesh.txt"), lattice([6, 4, 2], 2.5)).unwrap();
+    let d = peridigm::deck::parse_yaml(&deck("1.5", filter, ""), Path::new("deck.yaml")).unwrap();
+    let err = Simulation::prepare(&d, dir.path(), dir.path())
+        .err()
+        .expect("a missing shell mesh is refused")
+        .to_string();
+    assert!(
+        err.contains("File Name") && err.contains("crack.g"),
+        "{err}"
+    );
 }

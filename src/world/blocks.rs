@@ -5,6 +5,8 @@
 //! names of an Exodus mesh's blocks); an entry naming `default` covers every block of the
 //! discretization not named elsewhere. The blocks of the deck must match the discretization's
 //! exactly, as in Peridigm.
+use std::path::Path;
+
 use systems::damage::critical_energy::{CriticalEnergyParams, EnergyCriterion};
 use systems::damage::critical_stretch::CriticalStretchParams;
 use systems::damage::{
@@ -208,6 +210,8 @@ pub fn resolve(
     materials: &ParamList,
     damage_models: Option<&ParamList>,
     blocks_span: &Span,
+    base: &Path,
+    notes: &mut Vec<String>,
 ) -> Result<Vec<ResolvedBlock>, DeckError> {
     let mut order: Vec<(usize, &BlockEntry)> = Vec::new();
     let mut default: Option<&BlockEntry> = None;
@@ -287,7 +291,7 @@ pub fn resolve(
                                 ),
                             ),
                         })?;
-                    let entry = damage_model(list)?;
+                    let entry = damage_model(list, base, notes)?;
                     if matches!(entry.model, DamageModel::CriticalEnergy(_))
                         && !matches!(material, MaterialModel::Elastic(_))
                     {
@@ -752,7 +756,11 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
 /// # Errors
 /// Unknown model names, models that are not supported (`Unsupported`), parameters a model does
 /// not use, non-positive critical values.
-pub fn damage_model(list: &ParamList) -> Result<DamageEntry, DeckError> {
+pub fn damage_model(
+    list: &ParamList,
+    base: &Path,
+    notes: &mut Vec<String>,
+) -> Result<DamageEntry, DeckError> {
     let model = list
         .choice("Damage Model", "damage model", PERIDIGM_DAMAGE_MODELS)?
         .ok_or_else(|| DeckError::MissingKey {
@@ -788,7 +796,12 @@ pub fn damage_model(list: &ParamList) -> Result<DamageEntry, DeckError> {
         "Critical Energy" => return Ok(entry(DamageModel::CriticalEnergy(critical_energy(list)?))),
         "Initial Damage" => {
             list.check_keys(&["Damage Model", "Bond Filters", "Damage Weighting"])?;
-            let filters = bond_filters::read(list.req_sublist("Bond Filters")?)?;
+            let filters = bond_filters::read(
+                list.req_sublist("Bond Filters")?,
+                bond_filters::Reader::InitialDamage,
+                base,
+                notes,
+            )?;
             return Ok(DamageEntry {
                 model: DamageModel::InitialDamage,
                 weighting,

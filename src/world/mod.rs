@@ -92,12 +92,15 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         })
     };
     let disc = discretization::discretize(disc_list, base, &horizon_of)?;
+    let mut notes = Vec::new();
     let resolved = blocks::resolve(
         &entries,
         &disc.blocks,
         deck.req_sublist("Materials")?,
         deck.sublist("Damage Models")?,
         &blocks_list.span,
+        base,
+        &mut notes,
     )?;
 
     let p = &disc.points;
@@ -153,7 +156,12 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         }
     };
     let filters = match disc_list.sublist("Bond Filters")? {
-        Some(f) => bond_filters::read_with_display(f)?,
+        Some(f) => bond_filters::read_with_display(
+            f,
+            bond_filters::Reader::Discretization,
+            base,
+            &mut notes,
+        )?,
         None => Vec::new(),
     };
     let block_index = |name: &str| -> Option<u32> {
@@ -365,7 +373,6 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     // Peridigm accepts `Hourglass Coefficient` in any material list and uses it only in the
     // correspondence models; upstream decks (InterfaceAwareDamageModel) set it on Pals. It is
     // accepted there too, with a note, rather than silently.
-    let mut notes = Vec::new();
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
         if list.contains("Hourglass Coefficient") && model.eq_ignore_ascii_case("Pals") {

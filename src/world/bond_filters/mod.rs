@@ -11,10 +11,21 @@
 //! **`Disk`**: centre c, normal n, radius R; the same t (parallel tolerance 10⁻¹⁵), cut iff
 //! |q − c|² < R² (strict).
 //!
+//! **`Exodus Mesh`**: `File Name` of an Exodus surface mesh (relative to the current directory,
+//! as Peridigm opens it); a bond that crosses one of its triangles or quads is cut (module
+//! [`shell`]).
+//!
 //! **Omit Bonds Between Blocks**: `All` keeps a bond only between points of one block; `None`
 //! (default) keeps all; beyond Peridigm, a list of block pairs `"block_1 block_2, block_2
 //! block_3"` omits only the bonds between those pairs.
+use std::path::Path;
+use std::sync::Arc;
+
 use crate::deck::{DeckError, ParamList};
+
+pub mod shell;
+
+pub use shell::ShellMesh;
 
 /// One geometric filter.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,6 +52,8 @@ pub enum BondFilter {
         /// Radius R.
         radius: f64,
     },
+    /// The faces of an Exodus surface mesh (`Type: Exodus Mesh`).
+    Mesh(Arc<ShellMesh>),
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -114,6 +127,7 @@ impl BondFilter {
                 let r = sub(q, center);
                 dot(r, r) < radius * radius
             }
+            BondFilter::Mesh(ref mesh) => mesh.cuts(p0, p1),
         }
     }
 }
@@ -141,12 +155,29 @@ fn unit(list: &ParamList, prefix: &str) -> Result<[f64; 3], DeckError> {
     Ok(v)
 }
 
-/// Reads the `Bond Filters` list.
+/// Which model reads a `Bond Filters` list: the two build `Exodus Mesh` quads differently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reader {
+    /// The discretization's filters (`Peridigm_Discretization.cpp`).
+    Discretization,
+    /// The `Initial Damage` model's (`Peridigm_InitialDamageModel.cpp`): a quad gives the
+    /// triangle of its first three nodes.
+    InitialDamage,
+}
+
+/// Reads the `Bond Filters` list. Relative `File Name`s resolve against `base` (the current
+/// directory, as in Peridigm); notes (input Peridigm takes that deserves a word) go to `notes`.
 ///
 /// # Errors
-/// Unknown filter types or keys, missing values, non-unit or non-orthogonal vectors.
-pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
-    Ok(read_with_display(list)?
+/// Unknown filter types or keys, missing values, non-unit or non-orthogonal vectors, a shell
+/// mesh that cannot be read or has elements a filter cannot use.
+pub fn read(
+    list: &ParamList,
+    reader: Reader,
+    base: &Path,
+    notes: &mut Vec<String>,
+) -> Result<Vec<BondFilter>, DeckError> {
+    Ok(read_with_display(list, reader, base, notes)?
         .into_iter()
         .map(|(f, _)| f)
         .collect())
@@ -158,7 +189,12 @@ pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
 ///
 /// # Errors
 /// As [`read`].
-pub fn read_with_display(list: &ParamList) -> Result<Vec<(BondFilter, bool)>, DeckError> {
+pub fn read_with_display(
+    list: &ParamList,
+    reader: Reader,
+    base: &Path,
+    notes: &mut Vec<String>,
+) -> Result<Vec<(BondFilter, bool)>, DeckError> {
     let mut out = Vec::new();
     for f in list.sublists() {
         let shown = f.bool("Show As Damage")?.unwrap_or(false);
@@ -225,11 +261,18 @@ pub fn read_with_display(list: &ParamList) -> Result<Vec<(BondFilter, bool)>, De
                 out.push((filter, shown));
             }
             _ => {
-                return Err(DeckError::unsupported(
-                    f.span_of("Type"),
-                    "Type: Exodus Mesh (bond filter)",
-                    "surface-mesh bond filters are not implemented yet; use Rectangular_Plane or Disk filters",
-                ));
+                f.check_keys(&["Type", "File Name", "Show As Damage"])?;
+                let name = f.req_str("File Name")?;
+                let mut mesh_notes = Vec::new();
+                let mesh = ShellMesh::read(
+                    &base.join(name),
+                    reader == Reader::InitialDamage,
+                    &mut mesh_notes,
+                )
+                .map_err(|m| DeckError::invalid(f.span_of("File Name"), "File Name", m))?;
+                let at = f.span_of("File Name");
+                notes.extend(mesh_notes.into_iter().map(|n| format!("{at}: {n}")));
+                out.push((BondFilter::Mesh(Arc::new(mesh)), shown));
             }
         }
     }
