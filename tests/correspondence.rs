@@ -243,3 +243,95 @@ fn viscoplastic_needleman_deck_flows_at_the_needleman_flow_stress() {
         "eqps {eqps} vs {plastic}"
     );
 }
+
+/// The cube of [`deck`] held still (every displacement zero) while its temperature rises by
+/// ΔT = 100 t, with `Thermal Expansion Coefficient` α = 1e-5 on the model `model` (and its
+/// extra parameters).
+fn thermal_deck(model: &str, extra: &str) -> String {
+    let output = r#"  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "heated"
+    Output Frequency: 10
+    Output Variables:
+      Temperature_Change: true
+      Unrotated_Cauchy_Stress: true"#;
+    deck(5, 1.75, output)
+        .replace("\"1.0e-4*x*t\"", "\"0.0\"")
+        .replace(
+            "Material Model: \"Elastic Correspondence\"",
+            &format!("Material Model: \"{model}\"\n      Thermal Expansion Coefficient: 1.0e-5{extra}"),
+        )
+        .replace(
+            "  Solver:",
+            "    Heat:\n      Type: \"Prescribed Temperature\"\n      Node Set: \"Full Domain\"\n      Value: \"273.0 + 100.0*t\"\n  Solver:",
+        )
+}
+
+#[test]
+fn held_heated_elastic_correspondence_cube_carries_the_thermal_pressure() {
+    let (dir, result) = run(&thermal_deck("Elastic Correspondence", ""));
+    result.unwrap();
+    let f = read_exodus(&dir.path().join("heated.e")).unwrap();
+    let var = |name: &str| {
+        let k = f.element_var_names.iter().position(|n| n == name).unwrap();
+        f.element_var(1, k)
+    };
+    // Every point is held, so d = 0 and σ̂ = −3Kα ΔT I at t = 1 (ΔT = 100 K), at every point:
+    // −3.9e8 Pa, to the rounding of ten increments (1e-9 relative is ample). A ΔT_n not carried
+    // between steps would give the sum of the step values, 5.5 times too much.
+    let expected = -3.0 * 130.0e9 * 1.0e-5 * 100.0;
+    for name in ["XX", "YY", "ZZ"] {
+        for (i, s) in var(&format!("Unrotated_Cauchy_Stress{name}"))
+            .iter()
+            .enumerate()
+        {
+            let s = s.unwrap();
+            assert!(
+                (s - expected).abs() < 1e-9 * expected.abs(),
+                "{name} at {i}: {s}"
+            );
+        }
+    }
+    for name in ["XY", "YZ", "ZX"] {
+        for s in var(&format!("Unrotated_Cauchy_Stress{name}")) {
+            assert!(s.unwrap().abs() < 1e-6, "{name}: {s:?}");
+        }
+    }
+}
+
+#[test]
+fn thermal_expansion_on_other_correspondence_models_is_as_peridigm_takes_it() {
+    // Elastic Plastic Correspondence: Peridigm aborts on the key.
+    let (_dir, result) = run(&thermal_deck(
+        "Elastic Plastic Correspondence",
+        "\n      Yield Stress: 1.0e9",
+    ));
+    let message = result.unwrap_err();
+    assert!(
+        message.contains("Thermal Expansion Coefficient") && message.contains("Peridigm rejects"),
+        "{message}"
+    );
+    // Isotropic Hardening Correspondence: Peridigm never reads it, so the block is heated
+    // without stress; a note names the key.
+    let text = thermal_deck(
+        "Isotropic Hardening Correspondence",
+        "\n      Yield Stress: 1.0e9\n      Hardening Modulus: 1.0e9",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(&text, Path::new("deck.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
+    assert!(
+        sim.notes().iter().any(|n| n.contains("deck.yaml:")
+            && n.contains("`Thermal Expansion Coefficient` has no effect")),
+        "{:?}",
+        sim.notes()
+    );
+    sim.run(&mut |_| {}).unwrap();
+    let f = read_exodus(&dir.path().join("heated.e")).unwrap();
+    let k = f
+        .element_var_names
+        .iter()
+        .position(|n| n == "Unrotated_Cauchy_StressXX")
+        .unwrap();
+    assert!(f.element_var(1, k).iter().all(|s| s.unwrap().abs() < 1e-6));
+}

@@ -432,7 +432,11 @@ pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), S
             .try_into()
             .expect("invariant: lengths checked above")
     };
+    let change = &world.resource::<components::thermal::Temperatures>().change;
     for (k, p) in corr.points.iter_mut().enumerate() {
+        // ΔT_N of the correspondence state is the accepted step's `Temperature_Change`,
+        // which the restart holds (the next step's ΔT_{n+1} is set by its own BCs).
+        p.temperature_change = [change[k]; 2];
         p.left_stretch = [tensor(&stretch, k); 2];
         p.rotation = [tensor(&rotation, k); 2];
         p.unrotated_cauchy_stress = [tensor(&stress, k); 2];

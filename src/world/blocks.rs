@@ -13,6 +13,7 @@ use systems::damage::{
 use systems::material::correspondence::{CorrespondenceLaw, CorrespondenceParams};
 use systems::material::elastic::ElasticParams;
 use systems::material::elastic_bond_based::ElasticBondBasedParams;
+use systems::material::elastic_correspondence::ElasticCorrespondenceParams;
 use systems::material::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
 use systems::material::isotropic_hardening_correspondence::{
     Flaw, IsotropicHardeningCorrespondenceParams,
@@ -506,14 +507,32 @@ fn correspondence_model(
             ));
         }
     }
-    for key in ["Thermal Expansion Coefficient", "Compute Partial Stress"] {
-        if list.contains(key) {
-            return Err(DeckError::unsupported(
-                list.span_of(key),
-                key,
-                format!("not yet implemented for {model}"),
-            ));
-        }
+    if list.contains("Compute Partial Stress") {
+        return Err(DeckError::unsupported(
+            list.span_of("Compute Partial Stress"),
+            "Compute Partial Stress",
+            format!("not yet implemented for {model}"),
+        ));
+    }
+    // Peridigm: `Elastic Correspondence` reads `Thermal Expansion Coefficient`, `Elastic
+    // Plastic Correspondence` aborts on it ("Thermal expansion is not currently supported for
+    // the selected correspondence material model"), and the isotropic-hardening and
+    // Needleman models never read it (a note says so, see `world::build_model`)
+    // (`Peridigm_*CorrespondenceMaterial.cpp`).
+    let thermal_expansion = list.f64("Thermal Expansion Coefficient")?.unwrap_or(0.0);
+    if !thermal_expansion.is_finite() {
+        return Err(DeckError::invalid(
+            list.span_of("Thermal Expansion Coefficient"),
+            "Thermal Expansion Coefficient",
+            format!("must be finite, found {thermal_expansion}"),
+        ));
+    }
+    if model == "Elastic Plastic Correspondence" && list.contains("Thermal Expansion Coefficient") {
+        return Err(DeckError::invalid(
+            list.span_of("Thermal Expansion Coefficient"),
+            "Thermal Expansion Coefficient",
+            "Peridigm rejects it for Elastic Plastic Correspondence (thermal expansion is not supported for this correspondence model); remove it",
+        ));
     }
     let unused = MODEL_SPECIFIC_KEYS
         .iter()
@@ -535,7 +554,9 @@ fn correspondence_model(
     }
     let hourglass = required_nonnegative(list, "Hourglass Coefficient", false)?;
     let law = match model {
-        "Elastic Correspondence" => CorrespondenceLaw::Elastic,
+        "Elastic Correspondence" => {
+            CorrespondenceLaw::Elastic(ElasticCorrespondenceParams { thermal_expansion })
+        }
         "Elastic Plastic Correspondence" => {
             CorrespondenceLaw::ElasticPlastic(ElasticPlasticCorrespondenceParams {
                 yield_stress: required_nonnegative(list, "Yield Stress", true)?,

@@ -374,6 +374,21 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
                 list.span_of("Hourglass Coefficient")
             ));
         }
+        // Peridigm reads `Thermal Expansion Coefficient` in `Elastic Correspondence` only; its
+        // isotropic-hardening and Needleman correspondence models ignore it (no thermal strain).
+        if list.contains("Thermal Expansion Coefficient")
+            && [
+                "Isotropic Hardening Correspondence",
+                "Viscoplastic Needleman Correspondence",
+            ]
+            .iter()
+            .any(|m| model.eq_ignore_ascii_case(m))
+        {
+            notes.push(format!(
+                "{}: `Thermal Expansion Coefficient` has no effect on {model} (Peridigm's model has no thermal strain; only Elastic Correspondence reads it); accepted as Peridigm accepts it",
+                list.span_of("Thermal Expansion Coefficient")
+            ));
+        }
     }
     Ok(Model {
         notes,

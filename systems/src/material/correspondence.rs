@@ -42,6 +42,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondFamily, NO_REVERSE};
 use components::point::{Kinematics, PointData};
+use components::thermal::Temperatures;
 use components::time::SimTime;
 use rayon::prelude::*;
 
@@ -348,8 +349,8 @@ pub struct StressUpdate {
 /// Which constitutive update a correspondence block uses, with its own parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CorrespondenceLaw {
-    /// `Elastic Correspondence` (spec §3.6).
-    Elastic,
+    /// `Elastic Correspondence` (spec §3.6), with its optional thermal expansion.
+    Elastic(super::elastic_correspondence::ElasticCorrespondenceParams),
     /// `Elastic Plastic Correspondence` (spec §3.7).
     ElasticPlastic(super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams),
     /// `Isotropic Hardening Correspondence` (spec §3.8).
@@ -380,7 +381,7 @@ impl CorrespondenceParams {
     /// The deck name of the model.
     pub fn model_name(&self) -> &'static str {
         match self.law {
-            CorrespondenceLaw::Elastic => "Elastic Correspondence",
+            CorrespondenceLaw::Elastic(_) => "Elastic Correspondence",
             CorrespondenceLaw::ElasticPlastic(_) => "Elastic Plastic Correspondence",
             CorrespondenceLaw::IsotropicHardening(_) => "Isotropic Hardening Correspondence",
             CorrespondenceLaw::ViscoplasticNeedleman(_) => "Viscoplastic Needleman Correspondence",
@@ -389,10 +390,12 @@ impl CorrespondenceParams {
 
     /// Whether the model has `Von_Mises_Stress` and `Equivalent_Plastic_Strain`.
     pub fn is_plastic(&self) -> bool {
-        !matches!(self.law, CorrespondenceLaw::Elastic)
+        !matches!(self.law, CorrespondenceLaw::Elastic(_))
     }
 
-    /// σ̂_{n+1} for unrotated rate of deformation `d` over `dt` at reference position `x`.
+    /// σ̂_{n+1} for unrotated rate of deformation `d` over `dt` at reference position `x`, with
+    /// temperature changes `[ΔT_n, ΔT_{n+1}]` (read by the elastic law only: Peridigm's other
+    /// correspondence models have no thermal strain).
     pub fn update_stress(
         &self,
         d: &Tensor,
@@ -400,11 +403,19 @@ impl CorrespondenceParams {
         stress_n: &Tensor,
         eqps_n: f64,
         x: DVec3,
+        delta_temperature: [f64; 2],
     ) -> StressUpdate {
         let (k, g) = (self.bulk_modulus, self.shear_modulus);
         match &self.law {
-            CorrespondenceLaw::Elastic => StressUpdate {
-                stress: super::elastic_correspondence::update_stress(k, g, d, dt, stress_n),
+            CorrespondenceLaw::Elastic(p) => StressUpdate {
+                stress: super::elastic_correspondence::update_stress(
+                    k,
+                    g,
+                    d,
+                    dt,
+                    stress_n,
+                    p.thermal_strain_increment(delta_temperature),
+                ),
                 von_mises: 0.0,
                 equivalent_plastic_strain: eqps_n,
             },
@@ -452,6 +463,10 @@ pub struct CorrespondencePoint {
     pub von_mises_stress: [f64; 2],
     /// ε̄ᵖ at N and NP1.
     pub equivalent_plastic_strain: [f64; 2],
+    /// `Temperature_Change` ΔT at N and NP1: NP1 is the value the last evaluation read, N the
+    /// one of the last accepted step (Peridigm's two-step field, which the thermal strain
+    /// increment of `Elastic Correspondence` reads).
+    pub temperature_change: [f64; 2],
 }
 
 /// Index of state N in the two-step arrays.
@@ -471,6 +486,7 @@ impl Default for CorrespondencePoint {
             cauchy_stress: [ZERO; 2],
             von_mises_stress: [0.0; 2],
             equivalent_plastic_strain: [0.0; 2],
+            temperature_change: [0.0; 2],
         }
     }
 }
@@ -507,6 +523,7 @@ impl CorrespondenceState {
             p.cauchy_stress[N] = p.cauchy_stress[NP1];
             p.von_mises_stress[N] = p.von_mises_stress[NP1];
             p.equivalent_plastic_strain[N] = p.equivalent_plastic_strain[NP1];
+            p.temperature_change[N] = p.temperature_change[NP1];
         });
     }
 
@@ -527,6 +544,7 @@ impl CorrespondenceState {
             p.cauchy_stress.swap(N, NP1);
             p.von_mises_stress.swap(N, NP1);
             p.equivalent_plastic_strain.swap(N, NP1);
+            p.temperature_change.swap(N, NP1);
         });
     }
 }
@@ -600,7 +618,12 @@ pub struct Family<'a> {
 
 /// One evaluation of point `i` (spec §3.6 steps 2–8): updates the NP1 state of `p` from its
 /// N state and returns (F, A = P K⁻¹), or `None` when F cannot be inverted. `y` and `v` are
-/// the current positions and velocities of all points.
+/// the current positions and velocities of all points, `delta_temperature` the point's
+/// current `Temperature_Change` (its NP1 value).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the state one point's evaluation reads, each named"
+)]
 pub fn evaluate_point(
     params: &CorrespondenceParams,
     family: &Family,
@@ -608,6 +631,7 @@ pub fn evaluate_point(
     v: &[DVec3],
     dt: f64,
     i: usize,
+    delta_temperature: f64,
     p: &mut CorrespondencePoint,
 ) -> Option<(Tensor, Tensor)> {
     let Family {
@@ -625,12 +649,14 @@ pub fn evaluate_point(
     p.left_stretch[NP1] = inc.left_stretch;
     p.rotation[NP1] = inc.rotation;
     p.unrotated_rate_of_deformation = inc.unrotated_rate_of_deformation;
+    p.temperature_change[NP1] = delta_temperature;
     let update = params.update_stress(
         &inc.unrotated_rate_of_deformation,
         dt,
         &p.unrotated_cauchy_stress[N],
         p.equivalent_plastic_strain[N],
         x[i],
+        p.temperature_change,
     );
     p.unrotated_cauchy_stress[NP1] = update.stress;
     p.von_mises_stress[NP1] = update.von_mises;
@@ -659,6 +685,7 @@ pub fn compute_force_correspondence(
     omega: Res<BondInfluence>,
     mats: Res<BlockMaterials>,
     time: Res<SimTime>,
+    temperatures: Res<Temperatures>,
     mut state: ResMut<CorrespondenceState>,
     mut status: ResMut<RunStatus>,
 ) {
@@ -687,7 +714,18 @@ pub fn compute_force_correspondence(
                 x,
                 volume: &points.volume,
             };
-            match evaluate_point(params, &family, &kin.current, &kin.velocity, dt, i, p) {
+            // `Temperatures` is sized to the model's points, or empty without thermal fields.
+            let delta_temperature = temperatures.change.get(i).copied().unwrap_or(0.0);
+            match evaluate_point(
+                params,
+                &family,
+                &kin.current,
+                &kin.velocity,
+                dt,
+                i,
+                delta_temperature,
+                p,
+            ) {
                 Some((f_i, a_i)) => {
                     *f = f_i;
                     *a = a_i;

@@ -161,7 +161,8 @@ fn drive(law: CorrespondenceLaw, rate: &Tensor, dt: f64, steps: usize) -> Corres
             g[c] += n as f64 * dt * rate[c];
         }
         let y = l.map(&g);
-        evaluate_point(&params, &l.family(), &y, &v, dt, CENTRE, &mut p).expect("F invertible");
+        evaluate_point(&params, &l.family(), &y, &v, dt, CENTRE, 0.0, &mut p)
+            .expect("F invertible");
         let mut s = CorrespondenceState {
             points: vec![p],
             active: true,
@@ -179,7 +180,12 @@ fn elastic_correspondence_stress_equals_hooke_for_small_homogeneous_strain() {
     let eps = [1.0e-6, 0.5e-6, 0.0, 0.5e-6, -0.3e-6, 0.0, 0.0, 0.0, 0.2e-6];
     let (dt, steps) = (1.0e-3, 100);
     let rate: Tensor = eps.map(|e| e / (dt * steps as f64));
-    let p = drive(CorrespondenceLaw::Elastic, &rate, dt, steps);
+    let p = drive(
+        CorrespondenceLaw::Elastic(Default::default()),
+        &rate,
+        dt,
+        steps,
+    );
     let (k, g) = (130.0e9, 78.0e9);
     let tr = eps[0] + eps[4] + eps[8];
     let mut hooke = [0.0; 9];
@@ -202,7 +208,7 @@ fn elastic_correspondence_stress_equals_hooke_for_small_homogeneous_strain() {
 #[test]
 fn rigid_rotation_of_sixty_degrees_leaves_no_stress() {
     let l = lattice();
-    let params = params(CorrespondenceLaw::Elastic);
+    let params = params(CorrespondenceLaw::Elastic(Default::default()));
     let mut p = l.fresh_point(CENTRE);
     let steps = 600;
     let total = std::f64::consts::PI / 3.0;
@@ -214,7 +220,8 @@ fn rigid_rotation_of_sixty_degrees_leaves_no_stress() {
         let y = l.map(&r);
         // v = W y: the spin of the current configuration, so L = Ḟ F⁻¹ = W exactly.
         let v: Vec<DVec3> = y.iter().map(|&q| mul_vec(&spin, q)).collect();
-        evaluate_point(&params, &l.family(), &y, &v, dt, CENTRE, &mut p).expect("F invertible");
+        evaluate_point(&params, &l.family(), &y, &v, dt, CENTRE, 0.0, &mut p)
+            .expect("F invertible");
         let mut s = CorrespondenceState {
             points: vec![p],
             active: true,
@@ -264,7 +271,7 @@ fn uniaxial_update_over(
     let mut eqps = 0.0;
     let mut out = Vec::new();
     for _ in 0..steps {
-        let u = p.update_stress(&d, dt, &stress, eqps, DVec3::ZERO);
+        let u = p.update_stress(&d, dt, &stress, eqps, DVec3::ZERO, [0.0; 2]);
         stress = u.stress;
         eqps = u.equivalent_plastic_strain;
         out.push((stress[0] - stress[4], u.von_mises, eqps));
@@ -366,14 +373,14 @@ fn homogeneous_deformation_gives_zero_force_at_the_centre() {
     let n = l.x.len();
     let g = [1.001, 0.0002, 0.0, 0.0, 0.9995, 0.0, 0.0, 0.0003, 1.0];
     let y = l.map(&g);
-    let mut params = params(CorrespondenceLaw::Elastic);
+    let mut params = params(CorrespondenceLaw::Elastic(Default::default()));
     params.hourglass_coefficient = 0.05;
     let mut points: Vec<CorrespondencePoint> = (0..n).map(|i| l.fresh_point(i)).collect();
     let v: Vec<DVec3> = l.x.iter().map(|&p| mul_vec(&g, p) - p).collect();
     let mut f = vec![ZERO; n];
     let mut a = vec![ZERO; n];
     for i in 0..n {
-        let (fi, ai) = evaluate_point(&params, &l.family(), &y, &v, 1.0, i, &mut points[i])
+        let (fi, ai) = evaluate_point(&params, &l.family(), &y, &v, 1.0, i, 0.0, &mut points[i])
             .expect("F invertible");
         f[i] = fi;
         a[i] = ai;
@@ -553,7 +560,8 @@ fn viscoplastic_needleman_below_yield_is_hooke_and_rigid_rotation_is_stress_free
     for n in 1..=600 {
         let y = l.map(&rotation_z(n as f64 * total / 600.0));
         let v: Vec<DVec3> = y.iter().map(|&q| mul_vec(&spin, q)).collect();
-        evaluate_point(&params, &l.family(), &y, &v, dt, CENTRE, &mut p).expect("F invertible");
+        evaluate_point(&params, &l.family(), &y, &v, dt, CENTRE, 0.0, &mut p)
+            .expect("F invertible");
         p.unrotated_cauchy_stress[N] = p.unrotated_cauchy_stress[NP1];
         p.left_stretch[N] = p.left_stretch[NP1];
         p.rotation[N] = p.rotation[NP1];
@@ -600,13 +608,13 @@ fn viscoplastic_needleman_without_rate_hardening_follows_g_and_unloads_elastical
     let (mut stress, mut eqps) = (ZERO, 0.0);
     let load = [1.0, 0.0, 0.0, 0.0, -0.5, 0.0, 0.0, 0.0, -0.5].map(|c| c * 1.0e-5);
     for _ in 0..800 {
-        let u = p.update_stress(&load, 1.0, &stress, eqps, DVec3::ZERO);
+        let u = p.update_stress(&load, 1.0, &stress, eqps, DVec3::ZERO, [0.0; 2]);
         (stress, eqps) = (u.stress, u.equivalent_plastic_strain);
     }
     let unload = load.map(|c| -c);
     for n in 1..=20 {
         let before = stress[0] - stress[4];
-        let u = p.update_stress(&unload, 1.0, &stress, eqps, DVec3::ZERO);
+        let u = p.update_stress(&unload, 1.0, &stress, eqps, DVec3::ZERO, [0.0; 2]);
         assert_eq!(
             u.equivalent_plastic_strain, eqps,
             "unloading step {n} is elastic"
@@ -619,4 +627,79 @@ fn viscoplastic_needleman_without_rate_hardening_follows_g_and_unloads_elastical
         );
         stress = u.stress;
     }
+}
+
+/// `Elastic Correspondence` with `Thermal Expansion Coefficient` α (Peridigm
+/// `elastic_correspondence.cxx`): the thermal strain is volumetric, so a free expansion at the
+/// thermal rate d = α dΔT/dt I leaves no stress, and a held point (d = 0) carries
+/// σ = −3Kα ΔT I with no deviator, whatever the steps ΔT took to get there (the increment is
+/// α ΔT_{n+1} − α ΔT_n with ΔT_n the accepted step's value).
+#[test]
+fn thermal_strain_of_elastic_correspondence_is_volumetric_and_incremental() {
+    use crate::material::elastic_correspondence::ElasticCorrespondenceParams;
+    let alpha = 1.0e-5;
+    let params = params(CorrespondenceLaw::Elastic(ElasticCorrespondenceParams {
+        thermal_expansion: alpha,
+    }));
+    let k = params.bulk_modulus;
+    // ΔT rises unevenly over the steps to 100 K.
+    let history = [10.0, 35.0, 35.0, 60.0, 100.0];
+    let dt = 0.5;
+    // Held: y = X, v = 0.
+    let l = lattice();
+    let mut p = l.fresh_point(CENTRE);
+    let mut prev = 0.0;
+    for &delta in &history {
+        evaluate_point(
+            &params,
+            &l.family(),
+            &l.x,
+            &vec![DVec3::ZERO; l.x.len()],
+            dt,
+            CENTRE,
+            delta,
+            &mut p,
+        )
+        .expect("F invertible");
+        let mut s = CorrespondenceState {
+            points: vec![p],
+            active: true,
+            ..Default::default()
+        };
+        // Alternate the Verlet acceptance and the implicit swap: both must carry ΔT_N.
+        if delta == prev {
+            s.swap_step()
+        } else {
+            s.accept_step()
+        }
+        prev = delta;
+        p = s.points[0];
+    }
+    let expected = -3.0 * k * alpha * 100.0;
+    let stress = p.unrotated_cauchy_stress[N];
+    for c in 0..9 {
+        let want = if c % 4 == 0 { expected } else { 0.0 };
+        // Rounding of five increments of order 1e8 Pa: 1e-6 relative is ample; a ΔT_N that
+        // stayed 0 would give the sum of the ΔT values (240 K), 2.4 times too much.
+        assert!(
+            (stress[c] - want).abs() <= 1e-6 * expected.abs(),
+            "component {c}: {stress:?}"
+        );
+    }
+    // Free expansion: d = (α ΔṪ) I over each step leaves σ̂ at zero (to rounding).
+    let mut stress = ZERO;
+    let mut before = 0.0;
+    for &delta in &history {
+        let rate = alpha * (delta - before) / dt;
+        let d = [rate, 0.0, 0.0, 0.0, rate, 0.0, 0.0, 0.0, rate];
+        stress = params
+            .update_stress(&d, dt, &stress, 0.0, DVec3::ZERO, [before, delta])
+            .stress;
+        before = delta;
+    }
+    assert!(max_abs_diff(&stress, &ZERO) < 1e-6, "{stress:?}");
+    // Without the coefficient the temperature change is not read.
+    let plain = self::params(CorrespondenceLaw::Elastic(Default::default()));
+    let u = plain.update_stress(&ZERO, dt, &ZERO, 0.0, DVec3::ZERO, [0.0, 100.0]);
+    assert_eq!(u.stress, ZERO);
 }
