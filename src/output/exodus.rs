@@ -348,6 +348,9 @@ fn layout(
 
 /// Peridigm's spelling of a field.
 pub fn name_of(f: super::Field) -> &'static str {
+    if let super::Field::Loaded(name) = f {
+        return name;
+    }
     super::fields::FIELDS
         .iter()
         .find(|(_, g)| *g == f)

@@ -106,6 +106,9 @@ pub enum Field {
     /// A point field of a material model's state (`systems::material::state`), by its
     /// Peridigm name; 0 on the points of models without it.
     State(&'static str),
+    /// The nodal scalar a `Data Loader` reads (its `Field Name`), interpolated at the
+    /// frame's time (`world::data_loader`).
+    Loaded(&'static str),
     /// F, for every material (Peridigm's `Deformation_Gradient` compute class, spec §3.6).
     DeformationGradient,
     /// K⁻¹ (correspondence blocks).
@@ -294,7 +297,7 @@ impl Field {
             | UnrotatedRateOfDeformation
             | UnrotatedCauchyStress
             | CauchyStress => Layout::ElementTensor,
-            Temperature | TemperatureChange => Layout::NodalScalar,
+            Temperature | TemperatureChange | Loaded(_) => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
     }
@@ -418,6 +421,7 @@ impl Field {
                 .collect(),
             Field::Temperature => world.resource::<Temperatures>().temperature.clone(),
             Field::TemperatureChange => world.resource::<Temperatures>().change.clone(),
+            Field::Loaded(_) => loaded_values(world),
             Field::State(name) => match world.resource::<MaterialState>().get(name) {
                 Some(f) => f.current().to_vec(),
                 None => vec![0.0; n],
@@ -627,4 +631,24 @@ fn hourglass_force_density(world: &World) -> Vec<DVec3> {
         &mut out,
     );
     out
+}
+
+/// The `Data Loader` field at the world's time, for its points (by global id). The setup
+/// checks that the solvers' times lie in the file's range; a frame time past an end by
+/// rounding takes the end's value.
+fn loaded_values(world: &World) -> Vec<f64> {
+    let points = world.resource::<PointData>();
+    let Some(loader) = world
+        .get_resource::<crate::world::data_loader::LoadedField>()
+        .and_then(|l| l.0.clone())
+    else {
+        return vec![0.0; points.len()];
+    };
+    let t = world.resource::<components::time::SimTime>().t;
+    let first = loader.times[0];
+    let last = loader.times[loader.times.len() - 1];
+    loader
+        .values_at(t, &points.global_id)
+        .or_else(|| loader.values_at(t.clamp(first, last), &points.global_id))
+        .expect("invariant: a clamped time lies in the file's range")
 }

@@ -151,10 +151,11 @@ pub fn output_settings(
     deck: &ParamList,
     out_dir: &Path,
     computes: &ComputeClasses,
+    loaded: Option<&'static str>,
 ) -> Result<Vec<OutputSettings>, DeckError> {
     let mut out: Vec<(OutputSettings, String)> = Vec::new();
     for list in deck.sublists().filter(|l| l.name.contains("Output")) {
-        let (s, base) = settings(list, out_dir, computes)?;
+        let (s, base) = settings(list, out_dir, computes, loaded)?;
         if let Some((other, _)) = out.iter().find(|(o, _)| o.path == s.path) {
             return Err(DeckError::invalid(
                 list.span_of("Output Filename"),
@@ -192,6 +193,7 @@ fn settings(
     list: &ParamList,
     out_dir: &Path,
     computes: &ComputeClasses,
+    loaded: Option<&'static str>,
 ) -> Result<(OutputSettings, String), DeckError> {
     list.check_keys(OUTPUT_KEYS)?;
     if let Some(t) = list.str("Output File Type")?
@@ -237,7 +239,7 @@ fn settings(
         ));
     }
     let variables = match list.sublist("Output Variables")? {
-        Some(v) => variables(v, computes)?,
+        Some(v) => variables(v, computes, loaded)?,
         None => Vec::new(),
     };
     let mut s = OutputSettings {
@@ -258,7 +260,11 @@ fn settings(
     Ok((s, base))
 }
 
-fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable>, DeckError> {
+fn variables(
+    list: &ParamList,
+    computes: &ComputeClasses,
+    loaded: Option<&'static str>,
+) -> Result<Vec<Variable>, DeckError> {
     let mut out = Vec::new();
     for entry in list.entries() {
         // Peridigm ignores the boolean (spec §10.1, Appendix A.21); users expect `false` to
@@ -291,7 +297,13 @@ fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable
                     .find(|(n, _)| n.eq_ignore_ascii_case(name))
                     .map(|(_, g)| Variable::Global(*g))
             })
-            .or_else(|| computes.find(name).map(Variable::Compute));
+            .or_else(|| computes.find(name).map(Variable::Compute))
+            // The `Data Loader` field, by its exact name as Peridigm's field manager.
+            .or_else(|| {
+                loaded
+                    .filter(|n| *n == name)
+                    .map(|n| Variable::Point(Field::Loaded(n)))
+            });
         if let Some(v) = found {
             if !out.contains(&v) {
                 out.push(v);

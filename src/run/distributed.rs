@@ -349,7 +349,15 @@ impl Simulation {
             &reference,
             &model.node_sets,
         )?);
-        let outputs = output_settings(deck, out_dir, &computes)?;
+        if let Some(list) = deck.sublist("Data Loader")? {
+            return Err(crate::deck::DeckError::unsupported(
+                &list.span,
+                "Data Loader in a distributed run",
+                "not implemented for more than one rank; run it in one process",
+            )
+            .into());
+        }
+        let outputs = output_settings(deck, out_dir, &computes, None)?;
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,

@@ -64,6 +64,7 @@ const TOP_KEYS: &[&str] = &[
     "Solver",
     "Output",
     "Rerun",
+    "Data Loader",
 ];
 
 /// The settings of the one solver this build runs.
@@ -492,6 +493,9 @@ fn solver_plans(
                 "the points it disconnects (RANK_DEFICIENT_NODES) are held by Verlet and QuasiStatic only; use one of those",
             ));
         }
+        if let Some(loader) = &model.data_loader {
+            check_data_loader_solver(deck, loader, l, &spec)?;
+        }
         specs.push(spec);
     }
     let first = &specs[0];
@@ -514,6 +518,40 @@ fn solver_plans(
         critical_dt: critical,
     };
     Ok((specs, plan))
+}
+
+/// A `Data Loader` with solver `spec` (list `l`): Peridigm loads the field in its explicit
+/// solver (`Peridigm::executeExplicit`) at every step's time, and stops when a time is outside
+/// the file's (`DataLoader::loadDataFromFile`).
+fn check_data_loader_solver(
+    deck: &ParamList,
+    loader: &crate::world::data_loader::DataLoader,
+    l: &ParamList,
+    spec: &SolverSpec,
+) -> Result<(), DeckError> {
+    let list = deck.req_sublist("Data Loader")?;
+    if !matches!(spec.kind, SolverKind::Verlet { .. }) {
+        return Err(DeckError::unsupported(
+            &l.span,
+            "Data Loader with an implicit or quasi-static solver",
+            "Peridigm's data loader is called by its explicit (Verlet) solver; use Verlet",
+        ));
+    }
+    let (first, last) = (loader.times[0], loader.times[loader.times.len() - 1]);
+    if spec.initial_time < first || spec.final_time > last {
+        return Err(DeckError::invalid(
+            list.span_of("File Name"),
+            "File Name",
+            format!(
+                "{} stores times {first:?} to {last:?}, but {} runs from {:?} to {:?}; Peridigm stops (\"requested time is outside the range of times in the data file\")",
+                loader.path.display(),
+                spec.name,
+                spec.initial_time,
+                spec.final_time
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// What every converged step of an implicit or quasi-static solver does: its frame to the
@@ -563,7 +601,12 @@ impl Simulation {
         let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
-        let outputs = output_settings(deck, out_dir, &computes)?;
+        let outputs = output_settings(
+            deck,
+            out_dir,
+            &computes,
+            model.data_loader.as_ref().map(|l| l.field),
+        )?;
         let rerun = rerun_settings(deck, out_dir, &computes, &model.points, plan.steps)?;
         if !cfg!(feature = "rerun")
             && let Some(list) = deck.sublist("Rerun")?
@@ -1373,6 +1416,9 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     if let Some(c) = &model.contact {
         world.insert_resource(c.clone());
     }
+    world.insert_resource(crate::world::data_loader::LoadedField(
+        model.data_loader.clone(),
+    ));
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world

@@ -20,6 +20,7 @@ pub mod blocks;
 pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
+pub mod data_loader;
 pub mod discretization;
 pub mod material_params;
 pub mod neighbors;
@@ -56,6 +57,8 @@ pub struct Model {
     pub contact: Option<systems::contact::ContactSettings>,
     /// Things the user should know about the deck that do not stop the run.
     pub notes: Vec<String>,
+    /// The `Data Loader` field, if the deck has one.
+    pub data_loader: Option<std::sync::Arc<data_loader::DataLoader>>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -390,8 +393,17 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             ));
         }
     }
+    let data_loader = match deck.sublist("Data Loader")? {
+        Some(list) => Some(std::sync::Arc::new(data_loader::read(
+            list,
+            base,
+            &p.global_id,
+        )?)),
+        None => None,
+    };
     Ok(Model {
         notes,
+        data_loader,
         points: PointData {
             reference,
             volume: p.volume.clone(),

@@ -240,7 +240,7 @@ pub fn rerun_settings(
         }
     }
     if let Some(v) = list.sublist("Variables")? {
-        s.variables = super::variables(v, computes)?;
+        s.variables = super::variables(v, computes, None)?;
         if s.variables.contains(&Variable::BondDamage) {
             let key = v
                 .entries()
