@@ -20,6 +20,7 @@ pub mod blocks;
 pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
+pub mod data_loader;
 pub mod discretization;
 pub mod material_params;
 pub mod neighbors;
@@ -56,6 +57,8 @@ pub struct Model {
     pub contact: Option<systems::contact::ContactSettings>,
     /// Things the user should know about the deck that do not stop the run.
     pub notes: Vec<String>,
+    /// The `Data Loader` field, if the deck has one.
+    pub data_loader: Option<std::sync::Arc<data_loader::DataLoader>>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -381,9 +384,33 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
                 list.span_of("Hourglass Coefficient")
             ));
         }
+        // Peridigm reads `Thermal Expansion Coefficient` in `Elastic Correspondence` only; its
+        // isotropic-hardening and Needleman correspondence models ignore it (no thermal strain).
+        if list.contains("Thermal Expansion Coefficient")
+            && [
+                "Isotropic Hardening Correspondence",
+                "Viscoplastic Needleman Correspondence",
+            ]
+            .iter()
+            .any(|m| model.eq_ignore_ascii_case(m))
+        {
+            notes.push(format!(
+                "{}: `Thermal Expansion Coefficient` has no effect on {model} (Peridigm's model has no thermal strain; only Elastic Correspondence reads it); accepted as Peridigm accepts it",
+                list.span_of("Thermal Expansion Coefficient")
+            ));
+        }
     }
+    let data_loader = match deck.sublist("Data Loader")? {
+        Some(list) => Some(std::sync::Arc::new(data_loader::read(
+            list,
+            base,
+            &p.global_id,
+        )?)),
+        None => None,
+    };
     Ok(Model {
         notes,
+        data_loader,
         points: PointData {
             reference,
             volume: p.volume.clone(),
