@@ -50,3 +50,5 @@ Peridigm:
       Dilatation: true
       Stored_Elastic_Energy: true
       Element_Id: true
+      Global_Kinetic_Energy: true
+      Global_Strain_Energy: true

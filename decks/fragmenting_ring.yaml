@@ -57,3 +57,5 @@ Peridigm:
       Damage: true
       Number_Of_Neighbors: true
       Element_Id: true
+      Global_Kinetic_Energy: true
+      Global_Strain_Energy: true

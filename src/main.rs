@@ -139,6 +139,11 @@ struct RunArgs {
     /// `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
     rerun_save: Option<PathBuf>,
+    /// Also write the last step's frame to every output whose `Output Frequency` skips it, so
+    /// that the final state is in the files. Off by default: Peridigm writes only every
+    /// `Output Frequency`-th step, and so do we.
+    #[arg(long)]
+    write_last_frame: bool,
 }
 
 fn main() -> ExitCode {
@@ -379,10 +384,14 @@ fn run(
         viewer: args.rerun,
         recording: args.rerun_save,
     })?;
+    sim.write_last_frame(args.write_last_frame);
     if root {
         sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     }
     sim.set_stop_request(stop_on_signals()?);
+    for warning in sim.startup_warnings().iter().filter(|_| root) {
+        eprintln!("warning: {warning}");
+    }
     for note in sim.notes().iter().filter(|_| root) {
         eprintln!("note: {note}");
     }
@@ -451,10 +460,11 @@ fn run(
         files.push(format!("restart state {}", dir.display()));
     }
     println!(
-        "peridigm: {} points, {} bonds, {} steps in {:.3} s ({}); wrote {}",
+        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s ({}); wrote {}",
         summary.points,
         summary.bonds,
         summary.steps,
+        sim.time_steps(),
         summary.wall.as_secs_f64(),
         if sim.uses_pair_forces() {
             "pair-force evaluation"

@@ -201,6 +201,20 @@ pub fn snapshot(req: &SnapshotRequest, out: &Path) -> Result<(f64, f64), PlotErr
     Ok(range)
 }
 
+/// The ranges that show `x` and `y` at one scale in a plotting area of `pixels` (width,
+/// height): the range that would be drawn larger per unit is widened about its centre.
+pub fn equal_aspect(x: (f64, f64), y: (f64, f64), pixels: (u32, u32)) -> ((f64, f64), (f64, f64)) {
+    let (w, h) = (f64::from(pixels.0.max(1)), f64::from(pixels.1.max(1)));
+    let (dx, dy) = (x.1 - x.0, y.1 - y.0);
+    // Units per pixel each way; the larger one is the common scale.
+    let scale = (dx / w).max(dy / h);
+    let widen = |r: (f64, f64), n: f64| {
+        let (mid, half) = (0.5 * (r.0 + r.1), 0.5 * scale * n);
+        (mid - half, mid + half)
+    };
+    (widen(x, w), widen(y, h))
+}
+
 /// The colour of `value` on the viridis map over `range` (clamped).
 pub fn colour_of(value: f64, range: (f64, f64)) -> RGBColor {
     let span = range.1 - range.0;
@@ -234,13 +248,26 @@ fn draw<DB: DrawingBackend>(
     };
     let (x0, x1) = bounds(|p| p.0);
     let (y0, y1) = bounds(|p| p.1);
-    let mut chart = ChartBuilder::on(&main)
-        .caption(caption, (crate::plot::FONT_NAME, 20))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
+    // The caption takes its own strip, so that the chart below it has the plain layout of
+    // margins and label areas and its plotting area is known before the ranges are chosen.
+    let main = main
+        .titled(caption, (crate::plot::FONT_NAME, 20))
         .map_err(s)?;
+    let builder = |(x0, x1): (f64, f64), (y0, y1): (f64, f64)| {
+        ChartBuilder::on(&main)
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+    };
+    // A picture of a body keeps its shape: one length is the same number of pixels across and
+    // up, whatever the picture's size, so the shorter side's range is widened about its centre.
+    let (w, h) = builder((x0, x1), (y0, y1))
+        .map_err(s)?
+        .plotting_area()
+        .dim_in_pixel();
+    let (xr, yr) = equal_aspect((x0, x1), (y0, y1), (w, h));
+    let mut chart = builder(xr, yr).map_err(s)?;
     chart
         .configure_mesh()
         .disable_mesh()
@@ -292,5 +319,61 @@ mod tests {
         assert_eq!(colour_of(7.0, (0.0, 1.0)), hi);
         // Viridis runs from dark purple to yellow.
         assert!(lo.2 > lo.1 && hi.0 > hi.2);
+    }
+
+    /// The drawn extent (columns, rows) of the coloured pixels left of the colour bar.
+    fn drawn_extent(frame: &FramePoints, size: (u32, u32)) -> (u32, u32) {
+        crate::plot::register_font();
+        let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            draw(&root, frame, (0.0, 1.0), "ring").unwrap();
+            root.present().unwrap();
+        }
+        let (mut c0, mut c1, mut r0, mut r1) = (u32::MAX, 0, u32::MAX, 0);
+        for r in 0..size.1 {
+            for c in 0..size.0 - 110 {
+                let p = &buf[((r * size.0 + c) * 3) as usize..][..3];
+                let (hi, lo) = (*p.iter().max().unwrap(), *p.iter().min().unwrap());
+                // Viridis colours are far from grey; text, axes and background are grey.
+                if hi - lo > 40 {
+                    (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
+                }
+            }
+        }
+        assert!(c1 >= c0 && r1 >= r0, "nothing drawn");
+        (c1 - c0 + 1, r1 - r0 + 1)
+    }
+
+    #[test]
+    fn a_ring_is_drawn_round_in_any_picture_shape() {
+        // A ring of outer radius 1 and inner radius 0.8, every point at the middle colour.
+        let mut points = Vec::new();
+        for k in 0..720 {
+            let a = k as f64 * std::f64::consts::TAU / 720.0;
+            for r in [0.8, 0.9, 1.0] {
+                points.push((r * a.cos(), r * a.sin(), 0.5));
+            }
+        }
+        let frame = FramePoints {
+            points,
+            time: 0.0,
+            step: 0,
+        };
+        for size in [(1200, 500), (500, 1200), (800, 600), (640, 640)] {
+            let (w, h) = drawn_extent(&frame, size);
+            assert!(w.abs_diff(h) <= 1, "{size:?}: the ring is {w} x {h} pixels");
+            // And it fills the tighter direction (3 % padding each side).
+            assert!(w > 200, "{size:?}: {w}");
+        }
+    }
+
+    #[test]
+    fn equal_aspect_widens_the_short_side_about_its_centre() {
+        let (x, y) = equal_aspect((0.0, 4.0), (0.0, 1.0), (400, 400));
+        assert_eq!(x, (0.0, 4.0));
+        assert_eq!(y, (-1.5, 2.5));
+        let (x, y) = equal_aspect((0.0, 1.0), (0.0, 1.0), (200, 100));
+        assert_eq!((x, y), ((-0.5, 1.5), (0.0, 1.0)));
     }
 }

@@ -24,6 +24,41 @@ fn vtk_checker() -> Option<(PathBuf, PathBuf)> {
     Some((python, tools.join("read_exodus.py")))
 }
 
+/// Every example writes the kinetic and strain energy of each frame to its CSV (the README
+/// points at them), with the initial kinetic energy of its initial velocities.
+fn energies_are_written_and_conserved(deck: &Path, csv: &Path) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{}: no {name} in {header:?}", deck.display()))
+    };
+    let (ke, se) = (col("Global_Kinetic_Energy"), col("Global_Strain_Energy"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let (first, last) = (&rows[0], rows.last().unwrap());
+    assert_eq!(first[se], 0.0, "{}: undeformed at t = 0", deck.display());
+    if deck.ends_with("bar_impact.yaml") {
+        // ½ ρ V v² of the 25 struck points (1 mm cubes, 10 m/s): 9.75e-3 J.
+        let expected = 0.5 * 7800.0 * 1e-9 * 25.0 * 100.0;
+        assert!((first[ke] - expected).abs() < 1e-12 * expected, "{first:?}");
+        // No damage, no loads: Verlet keeps kinetic + strain energy to 3.2 % over the run
+        // (0.01006 against 0.00975); 5 % would catch a lost or doubled energy term.
+        let total = last[ke] + last[se];
+        assert!((total / expected - 1.0).abs() < 0.05, "{last:?}");
+    } else {
+        assert!(
+            first[ke] > 0.0 && last[se] > 0.0,
+            "{}: {last:?}",
+            deck.display()
+        );
+    }
+}
+
 #[test]
 fn every_example_deck_runs_and_opens_in_vtk() {
     let decks = decks();
@@ -54,6 +89,7 @@ fn every_example_deck_runs_and_opens_in_vtk() {
         assert_eq!(files.len(), 1, "{}: one Exodus file", deck.display());
         let file = peridigm::exodus::read_exodus(&files[0]).unwrap();
         assert!(file.times.len() > 1, "{}: several frames", deck.display());
+        energies_are_written_and_conserved(&deck, &files[0].with_extension("csv"));
         if let Some((python, script)) = &checker {
             let check = Command::new(python)
                 .arg(script)

@@ -171,6 +171,14 @@ impl ExodusOutput {
         Ok(())
     }
 
+    /// Whether the last [`ExodusOutput::write`] lay within `Initial Output Step` and `Final
+    /// Output Step`, of a stream that writes at all: a frame the frequency skipped there may be
+    /// written with [`ExodusOutput::write_now`] (`--write-last-frame`).
+    pub fn in_step_range(&self) -> bool {
+        let s = &self.settings;
+        s.frequency > 0 && self.counter >= s.initial_step && self.counter <= s.final_step + 1
+    }
+
     /// Whether the next [`ExodusOutput::write`] writes a frame.
     pub fn writes_next(&self) -> bool {
         self.settings.writes(self.counter + 1)

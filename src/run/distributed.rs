@@ -342,7 +342,8 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
-        let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
+        let mut warnings = crate::world::hints::model_warnings(deck, &model);
+        let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
         let mut reference = reference_world(&model);
         let computes = Arc::new(ComputeClasses::from_deck(
             deck,
@@ -443,6 +444,12 @@ impl Simulation {
                 )
             },
         )?;
+        notes.extend(super::unwritten_last_frame_notes(
+            &outputs,
+            solvers.len(),
+            timeline.offset,
+            &plan,
+        ));
         // Contact runs on the ranks' own systems (`contact`): the serial ones find no
         // settings in the rank's world.
         if let Some(settings) = world.remove_resource::<systems::contact::ContactSettings>() {
@@ -551,6 +558,8 @@ impl Simulation {
             rerun,
             deck_source: None,
             dist: Some(dist),
+            write_last: false,
+            warnings,
         };
         sim.check_status()?;
         Ok(sim)
@@ -774,6 +783,7 @@ impl Simulation {
             self.timeline.offset,
             self.plan.steps,
         );
+        sinks.write_last = self.write_last;
         let mut restart_number = match &self.restart {
             Some(r) => {
                 let next = if root {

@@ -208,6 +208,43 @@ pub struct Simulation {
     deck_source: Option<(String, String)>,
     /// The rank's share of a distributed run (`distributed`); `None` in one process.
     dist: Option<distributed::Distributed>,
+    /// Write the run's last step to every output whose `Output Frequency` skips it.
+    write_last: bool,
+    /// Start-up warnings (`crate::world::hints`): suspicious but accepted, as by Peridigm.
+    warnings: Vec<String>,
+}
+
+/// A note for every output whose `Output Frequency` skips the run's last step, so that the final
+/// state is not in its file. Peridigm writes the `counter`-th call's frame only when
+/// (counter − 1) mod f = 0 (`src/io/Peridigm_OutputManager_ExodusII.cpp`, spec §10.4); every
+/// solver's initial state and every step is one call, so the last call is number
+/// solvers + steps (counted from the run's very start, a restart's earlier steps included).
+pub(crate) fn unwritten_last_frame_notes(
+    outputs: &[OutputSettings],
+    solvers: usize,
+    steps_done: u64,
+    plan: &SolverPlan,
+) -> Vec<String> {
+    let steps = steps_done + plan.steps;
+    let last = solvers as i64 + steps as i64;
+    outputs
+        .iter()
+        .filter(|o| {
+            o.frequency > 0 && last >= o.initial_step && last <= o.final_step + 1 && !o.writes(last)
+        })
+        .map(|o| {
+            let behind = (last - 1) % o.frequency;
+            format!(
+                "`{}` ({}): `Output Frequency: {}` does not divide the run's {steps} steps, so its \
+                 last frame is {behind} step{} before the end and the final state is not written \
+                 (as in Peridigm); `--write-last-frame` writes it too",
+                o.list_name,
+                o.path.display(),
+                o.frequency,
+                if behind == 1 { "" } else { "s" },
+            )
+        })
+        .collect()
 }
 
 fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
@@ -267,6 +304,20 @@ pub struct SolverSpec {
 }
 
 impl SolverSpec {
+    /// The time step it takes, for the run's summary line: Δt of `Verlet` and `Implicit`, the
+    /// first load step of the quasi-static solvers (whose `Time Steps` may be uneven).
+    pub fn time_step(&self) -> String {
+        let first = |t: &[f64]| t.get(1).map_or(0.0, |b| b - t[0]);
+        match &self.kind {
+            SolverKind::Verlet { dt, .. } => format!("Verlet dt = {dt:e}"),
+            SolverKind::Implicit(p) => format!("Implicit dt = {:e}", p.dt),
+            SolverKind::QuasiStatic(p) => format!("QuasiStatic load step {:e}", first(&p.times)),
+            SolverKind::NoxQuasiStatic(p) => {
+                format!("NOXQuasiStatic load step {:e}", first(&p.times))
+            }
+        }
+    }
+
     /// Steps (or load steps) it takes.
     pub fn steps(&self) -> u64 {
         match &self.kind {
@@ -452,11 +503,13 @@ fn solver_spec(
     })
 }
 
-/// The solver sequence and the summary plan of its first solver.
+/// The solver sequence and the summary plan of its first solver; `warnings` gets the start-up
+/// warnings about the model and the steps (`crate::world::hints`).
 fn solver_plans(
     deck: &ParamList,
     model: &Model,
     notes: &mut Vec<String>,
+    warnings: &mut Vec<String>,
 ) -> Result<(Vec<SolverSpec>, SolverPlan), DeckError> {
     let lists: Vec<&ParamList> = deck
         .sublists()
@@ -478,6 +531,16 @@ fn solver_plans(
         .any(|d| matches!(d, systems::damage::DamageModel::InterfaceAware(_)));
     for l in &lists {
         let spec = solver_spec(l, critical, notes)?;
+        if let (SolverKind::Verlet { dt, .. }, Ok(Some(verlet))) = (&spec.kind, l.sublist("Verlet"))
+        {
+            warnings.extend(crate::world::hints::planar_step_warning(
+                model,
+                *dt,
+                critical.0,
+                l.span_of("Verlet"),
+                verlet.contains("Fixed dt"),
+            ));
+        }
         // Verlet and QuasiStatic hold the points Interface Aware disconnects
         // (`RANK_DEFICIENT_NODES`); the other two solvers do not constrain them yet.
         if interface_aware
@@ -560,7 +623,8 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
-        let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
+        let mut warnings = crate::world::hints::model_warnings(deck, &model);
+        let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
         let outputs = output_settings(deck, out_dir, &computes)?;
@@ -587,6 +651,12 @@ impl Simulation {
             &mut notes,
             |state| restart::restore(&mut world, &state.payload.arrays),
         )?;
+        notes.extend(unwritten_last_frame_notes(
+            &outputs,
+            solvers.len(),
+            timeline.offset,
+            &plan,
+        ));
         // Explicit runs of the models the pair-force path covers take it (see
         // `systems::material::pair_force`); `use_peridigm_order` turns it off.
         if all_explicit(&solvers)
@@ -610,6 +680,8 @@ impl Simulation {
             rerun,
             deck_source: None,
             dist: None,
+            write_last: false,
+            warnings,
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -641,6 +713,12 @@ impl Simulation {
         self.world
             .get_resource::<PairForceEvaluation>()
             .is_some_and(|p| p.0.is_some())
+    }
+
+    /// Warnings found before the run starts (each a `warning:` line of the `peridigm`
+    /// command): input Peridigm accepts whose answer is likely not what the deck means.
+    pub fn startup_warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Notes for the user: a resumed restart state, or saved states that were not used.
@@ -699,6 +777,19 @@ impl Simulation {
     /// SIGTERM to it); every solver looks at it after every step or load step (see [`stop`]).
     pub fn set_stop_request(&mut self, stop: StopRequest) {
         self.stop = stop;
+    }
+
+    /// Also writes the run's last step to every output whose `Output Frequency` skips it (off
+    /// by default: the files then hold exactly Peridigm's frames).
+    pub fn write_last_frame(&mut self, on: bool) {
+        self.write_last = on;
+    }
+
+    /// The time step of every solver of the sequence, for the summary line (e.g. `Verlet dt =
+    /// 1.2e-8`).
+    pub fn time_steps(&self) -> String {
+        let steps: Vec<String> = self.solvers.iter().map(SolverSpec::time_step).collect();
+        steps.join(", then ")
     }
 
     /// The solver settings.
@@ -770,6 +861,7 @@ impl Simulation {
             timeline.offset,
             plan.steps,
         );
+        sinks.write_last = self.write_last;
         let solvers = self.solvers.clone();
         for (index, spec) in solvers.iter().enumerate() {
             let result = match &spec.kind {

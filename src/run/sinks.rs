@@ -36,6 +36,9 @@ pub(super) struct Sinks {
     offset: u64,
     /// Step number of the run's last step.
     last_step: u64,
+    /// Also write the run's last step to every stream whose frequency skips it (the
+    /// `--write-last-frame` option; off by default, so the files are Peridigm's).
+    pub write_last: bool,
 }
 
 impl Sinks {
@@ -55,6 +58,7 @@ impl Sinks {
             computes,
             offset,
             last_step: offset + steps,
+            write_last: false,
         }
     }
 
@@ -108,8 +112,9 @@ impl Sinks {
         time: f64,
         force: bool,
     ) -> Result<(), Error> {
+        let last = self.write_last && self.offset + step == self.last_step;
         for o in self.exodus.iter_mut() {
-            if !o.write(frame, time)? && force {
+            if !o.write(frame, time)? && (force || (last && o.in_step_range())) {
                 o.write_now(frame, time)?;
             }
         }
@@ -152,6 +157,7 @@ impl Sinks {
             .as_ref()
             .is_some_and(|r| r.logs(self.offset + step, self.last_step))
             || self.exodus.iter().any(ExodusOutput::writes_next)
+            || (self.write_last && self.offset + step == self.last_step)
     }
 
     /// Closes every sink; returns each Exodus output's and CSV's path with its frame count,

@@ -21,6 +21,7 @@ pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
 pub mod discretization;
+pub mod hints;
 pub mod material_params;
 pub mod neighbors;
 pub mod node_sets;
