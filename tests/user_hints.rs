@@ -224,3 +224,52 @@ fn a_final_step_between_frames_is_noted_and_write_last_frame_writes_it() {
     );
     assert!(!stderr.contains("Output Frequency"), "{stderr}");
 }
+
+/// The tie count and bond count out of a tie warning: "<ties> of its <bonds> bonds".
+fn ties_and_bonds(stderr: &str) -> (usize, usize) {
+    let w = warnings(stderr)
+        .into_iter()
+        .find(|w| w.contains("as long as the horizon"))
+        .unwrap_or_else(|| panic!("no tie warning: {stderr}"));
+    let words: Vec<&str> = w.split_whitespace().collect();
+    let at = words.iter().position(|&x| x == "of").unwrap();
+    (
+        words[at - 1].parse().unwrap(),
+        words[at + 2].parse().unwrap(),
+    )
+}
+
+#[test]
+fn the_same_lattice_as_a_text_file_warns_too_and_differs_by_ties_only() {
+    // The plate's points written as a text file: both discretizations warn, and their bond
+    // counts differ by exactly the ties each kept (rounding decided them).
+    let dir = tempfile::tempdir().unwrap();
+    let mut points = String::new();
+    for j in 0..20 {
+        for i in 0..20 {
+            points.push_str(&format!(
+                "{} {} 0.0005 1 1e-9\n",
+                (i as f64 + 0.5) * 1e-3,
+                (j as f64 + 0.5) * 1e-3
+            ));
+        }
+    }
+    std::fs::write(dir.path().join("plate.txt"), points).unwrap();
+    let grid = plate("0.001", "0.004", "Safety Factor: 0.5", 4);
+    let start = grid.find("  Discretization:").unwrap();
+    let end = grid.find("  Materials:").unwrap();
+    let text = format!(
+        "{}  Discretization:\n    Type: \"Text File\"\n    Input Mesh File: \"plate.txt\"\n{}",
+        &grid[..start],
+        &grid[end..]
+    );
+    let (_, stderr) = run(dir.path(), &grid, &[]);
+    let (grid_ties, grid_bonds) = ties_and_bonds(&stderr);
+    let (_, stderr) = run(dir.path(), &text, &[]);
+    let (text_ties, text_bonds) = ties_and_bonds(&stderr);
+    assert_eq!(
+        text_bonds as i64 - grid_bonds as i64,
+        text_ties as i64 - grid_ties as i64
+    );
+    assert!(grid_ties > 0 && text_ties > 0);
+}
