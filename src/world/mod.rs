@@ -22,6 +22,7 @@ pub mod boundary_conditions;
 pub mod contact;
 pub mod data_loader;
 pub mod discretization;
+pub mod hints;
 pub mod material_params;
 pub mod neighbors;
 pub mod node_sets;
