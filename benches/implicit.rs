@@ -134,6 +134,7 @@ fn solve_once(nx: usize, ny: usize, nz: usize) -> quasi_static::StepReport {
             Ok(())
         },
         &mut |_| {},
+        &mut |_| {},
     )
     .expect("the bench load step converges");
     report.expect("one step was accepted")
@@ -166,6 +167,7 @@ fn load_step(c: &mut Criterion) {
                     &params(),
                     &[],
                     &mut |_, _| Ok(()),
+                    &mut |_| {},
                     &mut |_| {},
                 )
                 .expect("the bench load step converges");

@@ -171,6 +171,17 @@ impl ExodusOutput {
         Ok(())
     }
 
+    /// `Output Frequency` × `factor`, truncated toward zero like Peridigm's int
+    /// `frequency *= multiplier` (`OutputManager_ExodusII::multiplyOutputFrequency`).
+    pub fn multiply_frequency(&mut self, factor: f64) {
+        self.settings.frequency = (self.settings.frequency as f64 * factor) as i64;
+    }
+
+    /// `Output Frequency` = `frequency` (`OutputManager_ExodusII::changeOutputFrequency`).
+    pub fn set_frequency(&mut self, frequency: i64) {
+        self.settings.frequency = frequency;
+    }
+
     /// Whether the next [`ExodusOutput::write`] writes a frame.
     pub fn writes_next(&self) -> bool {
         self.settings.writes(self.counter + 1)

@@ -35,7 +35,7 @@ use super::{
     Progress, RunSummary, Simulation, SolverKind, Timeline, check_top_keys, solver_plans, world_of,
 };
 use crate::Error;
-use crate::deck::ParamList;
+use crate::deck::{DeckError, ParamList};
 use crate::output::exodus::{ExodusOutput, Start};
 use crate::output::fields::{Field, FrameData, Layout, Values};
 use crate::output::{ComputeClasses, OutputSettings, Variable, output_settings};
@@ -343,6 +343,19 @@ impl Simulation {
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
         let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
+        // The explicit run a `Switch to Verlet` starts inside a QuasiStatic solver is not
+        // distributed (the ranks' Verlet loop runs whole Verlet solvers only).
+        if solvers.iter().any(|s| {
+            matches!(&s.kind, SolverKind::QuasiStatic(p)
+                if p.adaptive.is_some_and(|a| a.switch_to_verlet.is_some()))
+        }) {
+            return Err(DeckError::unsupported(
+                &deck.span,
+                "Switch to Verlet",
+                "not implemented in a distributed run; run the deck in one process",
+            )
+            .into());
+        }
         let mut reference = reference_world(&model);
         let computes = Arc::new(ComputeClasses::from_deck(
             deck,

@@ -4,7 +4,9 @@ use systems::solver::implicit::ImplicitParams;
 use systems::solver::nox_quasi_static::{
     JacobianOperator, LineSearch, NonlinearSolver, NoxParams, Preconditioner,
 };
-use systems::solver::quasi_static::{AdaptiveLoadStepping, QuasiStaticParams, Tolerance};
+use systems::solver::quasi_static::{
+    AdaptiveLoadStepping, QuasiStaticParams, SwitchToVerlet, Tolerance,
+};
 use systems::solver::trust_region::TrustRegionParams;
 
 use crate::deck::{DeckError, ParamList};
@@ -31,6 +33,13 @@ const ADAPTIVE_KEYS: &[&str] = &[
     "Reduce all remaining load steps",
     "Adaptive output frequency",
     "Switch to Verlet",
+];
+
+const SWITCH_TO_VERLET_KEYS: &[&str] = &[
+    "Fixed dt",
+    "Safety Factor",
+    "Output Frequency",
+    "Numerical Damping",
 ];
 
 const IMPLICIT_KEYS: &[&str] = &[
@@ -168,32 +177,7 @@ pub fn quasi_static(
     }
     let adaptive = match list.sublist("Adaptive Load-Stepping")? {
         None => None,
-        Some(a) => {
-            a.check_keys(ADAPTIVE_KEYS)?;
-            for key in &ADAPTIVE_KEYS[2..] {
-                if a.contains(key) {
-                    return Err(DeckError::unsupported(
-                        a.span_of(key),
-                        key,
-                        "not implemented; failed load steps are halved within the two limits",
-                    ));
-                }
-            }
-            let count = |key: &str| -> Result<u32, DeckError> {
-                let v = a.req_i64(key)?;
-                u32::try_from(v).map_err(|_| {
-                    DeckError::invalid(
-                        a.span_of(key),
-                        key,
-                        format!("must be a whole number ≥ 0, found {v}"),
-                    )
-                })
-            };
-            Some(AdaptiveLoadStepping {
-                max_in_one_step: count(ADAPTIVE_KEYS[0])?,
-                max_total: count(ADAPTIVE_KEYS[1])?,
-            })
-        }
+        Some(a) => Some(adaptive_load_stepping(a, &mut notes)?),
     };
     Ok((
         QuasiStaticParams {
@@ -212,6 +196,85 @@ pub fn quasi_static(
         },
         notes,
     ))
+}
+
+/// Reads the `Adaptive Load-Stepping` sublist of a `QuasiStatic` list (Peridigm
+/// `executeQuasiStatic`: both limits are required ints, and a total below the per-step limit
+/// stops Peridigm with an error).
+fn adaptive_load_stepping(
+    a: &ParamList,
+    notes: &mut Vec<String>,
+) -> Result<AdaptiveLoadStepping, DeckError> {
+    a.check_keys(ADAPTIVE_KEYS)?;
+    let count = |key: &str| -> Result<u32, DeckError> {
+        let v = a.req_i64(key)?;
+        u32::try_from(v).map_err(|_| {
+            DeckError::invalid(
+                a.span_of(key),
+                key,
+                format!("must be a whole number ≥ 0, found {v}"),
+            )
+        })
+    };
+    let max_in_one_step = count(ADAPTIVE_KEYS[0])?;
+    let max_total = count(ADAPTIVE_KEYS[1])?;
+    if max_total < max_in_one_step {
+        return Err(DeckError::invalid(
+            a.span_of(ADAPTIVE_KEYS[1]),
+            ADAPTIVE_KEYS[1],
+            format!(
+                "{max_total} is smaller than \"{}\" ({max_in_one_step}); Peridigm stops with \
+                 \"'Maximum total load step reductions' cannot be smaller than 'Maximum load \
+                 step reductions in one step'\"",
+                ADAPTIVE_KEYS[0]
+            ),
+        ));
+    }
+    let switch_to_verlet = match a.sublist("Switch to Verlet")? {
+        None => None,
+        Some(v) => {
+            v.check_keys(SWITCH_TO_VERLET_KEYS)?;
+            let fixed_dt = v.positive_f64("Fixed dt")?;
+            let safety_factor = v.positive_f64("Safety Factor")?;
+            if let (Some(_), Some(_)) = (fixed_dt, safety_factor) {
+                notes.push(format!(
+                    "{}: \"Safety Factor\" is ignored because \"Fixed dt\" is given: Peridigm \
+                     passes only \"Fixed dt\" on to the explicit solver after the switch",
+                    v.span_of("Safety Factor")
+                ));
+            }
+            if v.contains("Numerical Damping") {
+                v.f64("Numerical Damping")?;
+                notes.push(format!(
+                    "{}: \"Numerical Damping\" is accepted but has no effect: Peridigm's \
+                     switch to Verlet passes only \"Fixed dt\" or \"Safety Factor\" on",
+                    v.span_of("Numerical Damping")
+                ));
+            }
+            let output_frequency = v.i64("Output Frequency")?;
+            if let Some(f) = output_frequency
+                && i32::try_from(f).is_err()
+            {
+                return Err(DeckError::invalid(
+                    v.span_of("Output Frequency"),
+                    "Output Frequency",
+                    format!("must be a whole number that fits an int, found {f}"),
+                ));
+            }
+            Some(SwitchToVerlet {
+                fixed_dt,
+                safety_factor: safety_factor.unwrap_or(1.0),
+                output_frequency,
+            })
+        }
+    };
+    Ok(AdaptiveLoadStepping {
+        max_in_one_step,
+        max_total,
+        reduce_all_remaining: a.bool(ADAPTIVE_KEYS[2])?.unwrap_or(false),
+        adaptive_output_frequency: a.bool(ADAPTIVE_KEYS[3])?.unwrap_or(false),
+        switch_to_verlet,
+    })
 }
 
 /// Reads an `Implicit` list.

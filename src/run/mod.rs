@@ -24,7 +24,7 @@ use systems::solver::critical_time_step::critical_time_step;
 use systems::solver::implicit::{self as implicit_solver, ImplicitParams};
 use systems::solver::newton;
 use systems::solver::nox_quasi_static::{self, NoxParams};
-use systems::solver::quasi_static::{self, QuasiStaticParams};
+use systems::solver::quasi_static::{self, Finish, QuasiStaticParams, SwitchToVerlet};
 use systems::solver::verlet::VerletParams;
 use systems::status::RunStatus;
 
@@ -423,6 +423,23 @@ fn solver_spec(
             let (params, more) =
                 implicit::quasi_static(solver.req_sublist("QuasiStatic")?, t0, tf, switches)?;
             notes.extend(more);
+            if let Some(switch) = params.adaptive.and_then(|a| a.switch_to_verlet) {
+                // The explicit run after a switch goes at most from t₀ to the last load time.
+                let dt = switch.time_step(critical.0);
+                let span = params.times.last().map_or(0.0, |t| t - t0);
+                let steps = (span / dt).floor();
+                if !(dt.is_finite() && dt > 0.0) || steps > i32::MAX as f64 {
+                    return Err(DeckError::invalid(
+                        solver.span_of("QuasiStatic"),
+                        "Switch to Verlet",
+                        format!(
+                            "its time step {dt:e} gives up to {steps:e} explicit steps; give a \
+                             \"Fixed dt\" (the points may have no bonds, so no stable time step \
+                             exists)"
+                        ),
+                    ));
+                }
+            }
             SolverKind::QuasiStatic(params)
         }
         "NOXQuasiStatic" => SolverKind::NoxQuasiStatic(implicit::nox_quasi_static(
@@ -771,7 +788,12 @@ impl Simulation {
             plan.steps,
         );
         let solvers = self.solvers.clone();
+        // Adaptive load stepping and `Switch to Verlet` change a QuasiStatic solver's count.
+        let planned: u64 = solvers.iter().map(SolverSpec::steps).sum();
         for (index, spec) in solvers.iter().enumerate() {
+            // Steps this solver took: its planned count, except where adaptive load
+            // stepping changed it.
+            let mut taken = spec.steps();
             let result = match &spec.kind {
                 SolverKind::Verlet {
                     dt,
@@ -808,7 +830,29 @@ impl Simulation {
                 SolverKind::QuasiStatic(params) => {
                     let previous = newton::take_velocity(&mut self.world);
                     sinks.initial_frame(&self.world, index, spec.initial_time)?;
-                    self.run_quasi_static(spec, params, &previous, &mut sinks, done, progress)
+                    match self.run_quasi_static(spec, params, &previous, &mut sinks, done, progress)
+                    {
+                        Ok(Finish::Completed(n)) => {
+                            taken = n;
+                            Ok(())
+                        }
+                        Ok(Finish::SwitchToVerlet {
+                            steps,
+                            time,
+                            final_time,
+                            settings,
+                        }) => self
+                            .switch_to_verlet(
+                                index,
+                                (time, final_time),
+                                settings,
+                                &mut sinks,
+                                done + steps,
+                                progress,
+                            )
+                            .map(|n| taken = steps + n),
+                        Err(e) => Err(e),
+                    }
                 }
                 SolverKind::Implicit(params) => {
                     sinks.initial_frame(&self.world, index, spec.initial_time)?;
@@ -824,7 +868,7 @@ impl Simulation {
                 sinks.finish()?;
                 return Err(e);
             }
-            done += spec.steps();
+            done += taken;
         }
         let mut restart_dir = None;
         if let Some(number) = restart_number {
@@ -841,7 +885,7 @@ impl Simulation {
                 .world
                 .resource::<components::bonds::BondFamily>()
                 .n_bonds(),
-            steps: plan.steps,
+            steps: plan.steps - planned.min(plan.steps) + done,
             wall: start.elapsed(),
             outputs: written,
             restart: restart_dir,
@@ -967,7 +1011,9 @@ impl Simulation {
         }
     }
 
-    /// The load steps of one QuasiStatic solver after its initial write.
+    /// The load steps of one QuasiStatic solver after its initial write. With `Adaptive
+    /// output frequency` every halving doubles the outputs' frequencies (Peridigm
+    /// `executeQuasiStatic`).
     fn run_quasi_static(
         &mut self,
         spec: &SolverSpec,
@@ -976,15 +1022,26 @@ impl Simulation {
         sinks: &mut Sinks,
         done: u64,
         progress: &mut dyn FnMut(Progress),
-    ) -> Result<(), Error> {
-        let mut steps = self.solver_steps(spec, sinks, done, progress);
+    ) -> Result<Finish, Error> {
+        let steps = std::cell::RefCell::new(self.solver_steps(spec, sinks, done, progress));
+        let double_output = params.adaptive.is_some_and(|a| a.adaptive_output_frequency);
         let mut warnings = Vec::new();
         let result = quasi_static::run(
             &mut self.world,
             params,
             previous_velocity,
             &mut |world: &mut World, r: &quasi_static::StepReport| -> Result<(), Error> {
-                steps.converged(world, r.step, r.time, NewtonProgress::of_quasi_static(r))
+                steps.borrow_mut().converged(
+                    world,
+                    r.step,
+                    r.time,
+                    NewtonProgress::of_quasi_static(r),
+                )
+            },
+            &mut |_: &mut World| {
+                if double_output {
+                    steps.borrow_mut().sinks.multiply_frequency(2.0);
+                }
             },
             &mut |w| warnings.push(w),
         );
@@ -993,6 +1050,55 @@ impl Simulation {
         }
         self.report_warnings();
         self.solver_outcome(spec, "QuasiStatic", result)
+    }
+
+    /// `Switch to Verlet` after QuasiStatic solver number `index` gave up at `times.0`: an
+    /// explicit run from there to `times.1` (Peridigm `executeQuasiStatic` →
+    /// `executeExplicit`): Δt = `Fixed dt` or `Safety Factor` × the critical step, no
+    /// numerical damping, every output's frequency set to the switch's `Output Frequency` if
+    /// given, then the explicit solver's own start (model evaluation, a = (f + b)/ρ, a call of
+    /// every output's write) and ⌊(t_f − t)/Δt⌋ steps at t + kΔt. The world holds the last
+    /// converged state with its velocity (`quasi_static::Finish::SwitchToVerlet`). Returns the
+    /// steps taken.
+    fn switch_to_verlet(
+        &mut self,
+        index: usize,
+        times: (f64, f64),
+        settings: SwitchToVerlet,
+        sinks: &mut Sinks,
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<u64, Error> {
+        let (t0, tf) = times;
+        let dt = settings.time_step(self.plan.critical_dt.0);
+        // Checked when the deck was read (`solver_spec`) over the longest possible span.
+        let steps = ((tf - t0) / dt).floor().max(0.0) as u64;
+        if let Some(f) = settings.output_frequency {
+            sinks.set_frequency(f);
+        }
+        self.world.insert_resource(VerletParams {
+            numerical_damping: 0.0,
+        });
+        self.initialize_verlet(t0, dt);
+        self.check_status()?;
+        // A solver start after the first: every output's write is called.
+        sinks.initial_frame(&self.world, index + 1, t0)?;
+        let timeline = Timeline {
+            origin: t0,
+            offset: 0,
+        };
+        let (mut restart_number, mut periodic) = (None, None);
+        self.run_verlet(
+            dt,
+            steps,
+            timeline,
+            sinks,
+            &mut restart_number,
+            &mut periodic,
+            done,
+            progress,
+        )?;
+        Ok(steps)
     }
 
     /// The step reporter of solver `spec`, which starts after `done` steps of the sequence.
@@ -1019,10 +1125,10 @@ impl Simulation {
         spec: &SolverSpec,
         kind: &str,
         result: Result<T, systems::solver::SolveError<Error>>,
-    ) -> Result<(), Error> {
+    ) -> Result<T, Error> {
         use systems::solver::SolveError;
         match result {
-            Ok(_) => Ok(()),
+            Ok(v) => Ok(v),
             Err(SolveError::Callback(e)) => Err(e),
             Err(SolveError::NonFinite) => {
                 self.check_status()?;
@@ -1075,7 +1181,7 @@ impl Simulation {
             (self.on_warning)(w);
         }
         self.report_warnings();
-        self.solver_outcome(spec, "Implicit", result)
+        self.solver_outcome(spec, "Implicit", result).map(|_| ())
     }
 
     /// The load steps of one NOXQuasiStatic solver after its initial write.
@@ -1099,6 +1205,7 @@ impl Simulation {
         );
         self.report_warnings();
         self.solver_outcome(spec, "NOXQuasiStatic", result)
+            .map(|_| ())
     }
 
     /// The error for a force that is not finite after an implicit step.

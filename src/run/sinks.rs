@@ -145,6 +145,24 @@ impl Sinks {
         }
     }
 
+    /// Every Exodus output's `Output Frequency` times `factor`, truncated to a whole number
+    /// as Peridigm's int `frequency *= multiplier` does (`OutputManagerContainer::
+    /// multiplyOutputFrequency`, called per halved load step with `Adaptive output
+    /// frequency`). The write counters carry on.
+    pub fn multiply_frequency(&mut self, factor: f64) {
+        for o in &mut self.exodus {
+            o.multiply_frequency(factor);
+        }
+    }
+
+    /// Every Exodus output's `Output Frequency` set to `frequency` (Peridigm's
+    /// `changeOutputFrequency`, the `Output Frequency` of `Switch to Verlet`).
+    pub fn set_frequency(&mut self, frequency: i64) {
+        for o in &mut self.exodus {
+            o.set_frequency(frequency);
+        }
+    }
+
     /// Whether [`Sinks::step`] of step `step`, the next one, writes a frame to some sink
     /// (rerun included); a distributed run gathers the frame only then.
     pub fn writes_at(&self, step: u64) -> bool {

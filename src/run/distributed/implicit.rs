@@ -463,6 +463,8 @@ impl Simulation {
 
         let (stop, total, verbose) = (self.stop.clone(), self.plan.steps, spec.verbose);
         let mut warnings = Vec::new();
+        // The step reporter and the halvings of `Adaptive output frequency` share the sinks.
+        let sinks = std::cell::RefCell::new(sinks);
         let mut converged = |solver: &mut World,
                              step: u64,
                              time: f64,
@@ -474,14 +476,14 @@ impl Simulation {
             } else {
                 0
             };
-            let want = u64::from(root && sinks.writes_at(step));
+            let want = u64::from(root && sinks.borrow().writes_at(step));
             let flags = comm.broadcast(want | (signal << 8));
             let signal = (flags >> 8) as usize;
             if flags & 1 == 1 || signal != 0 {
                 let gathered = frame(solver);
                 let written = if root {
                     let f = FrameData::with_values(solver, gathered.unwrap_or_default());
-                    sinks.step_of(&f, step, time, signal != 0)
+                    sinks.borrow_mut().step_of(&f, step, time, signal != 0)
                 } else {
                     Ok(())
                 };
@@ -521,6 +523,12 @@ impl Simulation {
                     &previous,
                     &mut |w: &mut World, r: &quasi_static::StepReport| {
                         converged(w, r.step, r.time, NewtonProgress::of_quasi_static(r))
+                    },
+                    &mut |_: &mut World| {
+                        // Every rank halves the same step; rank 0 holds the outputs.
+                        if root && params.adaptive.is_some_and(|a| a.adaptive_output_frequency) {
+                            sinks.borrow_mut().multiply_frequency(2.0);
+                        }
                     },
                     &mut |w| warnings.push(w),
                 )

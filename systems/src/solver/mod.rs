@@ -1,6 +1,7 @@
 //! Time integrators and static solvers (spec §6). Each solver is one module holding its
 //! parameters and the systems or loop of its step; the order of systems is written in
 //! `crate::schedule`.
+pub mod adaptive_load_stepping;
 pub mod critical_time_step;
 pub mod implicit;
 pub mod model_host;

@@ -22,11 +22,15 @@
 //! preconditioned CG would stall on the singular direction and the LU fallback return an
 //! arbitrary rigid motion (PredictorFromPreviousSolver: 10⁻⁶ of x-translation before). A step
 //! that fails ends the run with an error naming the step, iteration and residual (Peridigm
-//! prints "Aborting analysis" and returns normally), unless `Adaptive Load-Stepping` halves it.
+//! prints "Aborting analysis" and returns normally), unless `Adaptive Load-Stepping` halves it
+//! (the schedule: `super::adaptive_load_stepping`) or its `Switch to Verlet` hands the rest of
+//! the time to the explicit solver ([`Finish::SwitchToVerlet`]).
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::Kinematics;
 
+pub use super::adaptive_load_stepping::{AdaptiveLoadStepping, SwitchToVerlet};
+use super::adaptive_load_stepping::{OnFailure, Schedule};
 use super::newton::{self, TangentCache};
 use super::rigid_modes::FreeRigidModes;
 use super::sparse::{self, BlockMatrix};
@@ -39,15 +43,6 @@ pub enum Tolerance {
     Relative(f64),
     /// Used as it is.
     Absolute(f64),
-}
-
-/// `Adaptive Load-Stepping`: halve a failed step, within limits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct AdaptiveLoadStepping {
-    /// `Maximum load step reductions in one step`.
-    pub max_in_one_step: u32,
-    /// `Maximum total load step reductions`.
-    pub max_total: u32,
 }
 
 /// Settings of a `QuasiStatic` list.
@@ -67,7 +62,7 @@ pub struct QuasiStaticParams {
     pub disable_heuristics: bool,
     /// Solver-level `Initialize Predictor From Previous Solver`.
     pub initialize_predictor: bool,
-    /// Halving of failed steps, if asked for.
+    /// `Adaptive Load-Stepping`, if asked for.
     pub adaptive: Option<AdaptiveLoadStepping>,
 }
 
@@ -90,6 +85,27 @@ pub struct StepReport {
     pub solve_time: std::time::Duration,
     /// Model evaluations in this step (line-search trials included).
     pub evaluations: u32,
+}
+
+/// How a quasi-static solver ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Finish {
+    /// Every load step was accepted (their number).
+    Completed(u64),
+    /// `Switch to Verlet`: a step failed past the reduction limits after `steps` accepted
+    /// ones. The world is back at the last converged state, y = X + u and v = the last
+    /// accepted step's velocity Δu/Δt (Peridigm restores `y` and sets `v` from the predictor
+    /// before `executeExplicit`); the explicit run goes from `time` to `final_time`.
+    SwitchToVerlet {
+        /// Accepted load steps.
+        steps: u64,
+        /// The last converged time (Peridigm's `timePrevious`).
+        time: f64,
+        /// The last time of the original load-step list (`timeFinal`).
+        final_time: f64,
+        /// The explicit solver's settings.
+        settings: SwitchToVerlet,
+    },
 }
 
 /// Why a quasi-static run stopped (`residual` is Peridigm's measure ‖R‖₂ + 20‖R‖∞).
@@ -352,21 +368,23 @@ impl Stepper<'_> {
 }
 
 /// Runs the load steps of `params` on `world`, calling `on_step` after every accepted step
-/// (before the state N ← NP1 swap, as Peridigm writes output there) and `on_warning` with
-/// messages for the user. `previous_velocity` is the velocity the previous solver left
-/// (`newton::take_velocity`): the first step's predictor with `initialize_predictor`, unused
-/// otherwise.
+/// (before the state N ← NP1 swap, as Peridigm writes output there), `on_reduction` after
+/// every halving of a failed step (where Peridigm multiplies the output frequencies with
+/// `Adaptive output frequency`) and `on_warning` with messages for the user.
+/// `previous_velocity` is the velocity the previous solver left (`newton::take_velocity`): the
+/// first step's predictor with `initialize_predictor`, unused otherwise.
 ///
 /// # Errors
-/// A step that does not converge (after halving, with adaptive load stepping), a non-finite
-/// force, or an error from `on_step`.
+/// A step that does not converge (after the halvings `Adaptive Load-Stepping` allows, and
+/// without `Switch to Verlet`), a non-finite force, or an error from `on_step`.
 pub fn run<E>(
     world: &mut World,
     params: &QuasiStaticParams,
     previous_velocity: &[DVec3],
     on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
+    on_reduction: &mut dyn FnMut(&mut World),
     on_warning: &mut dyn FnMut(String),
-) -> Result<u64, QuasiStaticError<E>> {
+) -> Result<Finish, QuasiStaticError<E>> {
     let n = world.resource::<components::point::PointData>().len();
     let predictor = if params.initialize_predictor && previous_velocity.len() == n {
         previous_velocity.to_vec()
@@ -385,13 +403,13 @@ pub fn run<E>(
         solve_time: std::time::Duration::ZERO,
         evaluations: 0,
     };
-    let mut times: std::collections::VecDeque<f64> = params.times.iter().copied().collect();
-    let Some(mut t_prev) = times.pop_front() else {
-        return Ok(0);
+    let Some(&t0) = params.times.first() else {
+        return Ok(Finish::Completed(0));
     };
+    let mut schedule = Schedule::new(&params.times, params.adaptive);
+    let mut t_prev = t0;
     let mut step = 0;
-    let (mut reductions_total, mut reductions_here) = (0, 0);
-    while let Some(&t) = times.front() {
+    while let Some(t) = schedule.next() {
         let number = step + 1;
         match s.attempt(world, number, t, t_prev) {
             Attempt::Converged(report) => {
@@ -402,10 +420,9 @@ pub fn run<E>(
                 }
                 on_step(world, &report).map_err(QuasiStaticError::Callback)?;
                 super::model_host::accept_step(world);
-                times.pop_front();
+                schedule.accepted(t_prev);
                 t_prev = t;
                 step = number;
-                reductions_here = 0;
             }
             Attempt::Failed {
                 iteration,
@@ -416,31 +433,60 @@ pub fn run<E>(
                 if world.resource::<RunStatus>().bad_condition.is_some() {
                     return Err(QuasiStaticError::NonFinite);
                 }
-                if let Some(a) = params.adaptive
-                    && reductions_here < a.max_in_one_step
-                    && reductions_total < a.max_total
-                {
-                    reductions_here += 1;
-                    reductions_total += 1;
-                    let mid = t_prev + 0.5 * (t - t_prev);
-                    (s.on_warning)(format!(
-                        "load step {number} (t = {t:e}) did not converge (residual {residual:e}, \
-                         tolerance {tolerance:e}); halving it: next step to t = {mid:e}"
-                    ));
-                    times.push_front(mid);
-                    continue;
+                match schedule.failed(t_prev) {
+                    OnFailure::Halve(mid) => {
+                        (s.on_warning)(format!(
+                            "load step {number} (t = {t:e}) did not converge (residual \
+                             {residual:e}, tolerance {tolerance:e}); halving it: next step to \
+                             t = {mid:e}"
+                        ));
+                        on_reduction(world);
+                    }
+                    OnFailure::GiveUp => {
+                        if let Some(settings) = params.adaptive.and_then(|a| a.switch_to_verlet) {
+                            (s.on_warning)(format!(
+                                "load step {number} (t = {t:e}) did not converge (residual \
+                                 {residual:e}, tolerance {tolerance:e}) and the load-step \
+                                 reduction limits are reached ({} reductions): switching to \
+                                 explicit time stepping (Verlet) from t = {t_prev:e} to \
+                                 t = {:e}",
+                                schedule.total_reductions(),
+                                schedule.final_time()
+                            ));
+                            restore_converged(world, &s.predictor);
+                            return Ok(Finish::SwitchToVerlet {
+                                steps: step,
+                                time: t_prev,
+                                final_time: schedule.final_time(),
+                                settings,
+                            });
+                        }
+                        return Err(QuasiStaticError::NotConverged {
+                            step: number,
+                            time: t,
+                            iteration,
+                            residual,
+                            tolerance,
+                            detail,
+                        });
+                    }
                 }
-                return Err(QuasiStaticError::NotConverged {
-                    step: number,
-                    time: t,
-                    iteration,
-                    residual,
-                    tolerance,
-                    detail,
-                });
             }
         }
     }
     // Leave the world at the accepted state: y = X + u, forces evaluated there.
-    Ok(step)
+    Ok(Finish::Completed(step))
+}
+
+/// y = X + u and v = the predictor (the last accepted step's velocity): the state Peridigm
+/// hands to `executeExplicit` after a `Switch to Verlet`.
+fn restore_converged(world: &mut World, predictor: &[DVec3]) {
+    world.resource_scope(|world, mut kin: Mut<Kinematics>| {
+        let points = world.resource::<components::point::PointData>();
+        let kin = &mut *kin;
+        for (i, v) in predictor.iter().enumerate().take(points.len()) {
+            kin.current[i] = points.reference[i] + kin.displacement[i];
+            kin.velocity[i] = *v;
+        }
+    });
 }
