@@ -93,8 +93,8 @@ impl Schedule {
         self.final_time
     }
 
-    /// Reductions so far (all steps).
-    pub fn total_reductions(&self) -> u32 {
+    /// Failed steps so far (all steps): each led to a halving except one that gave up.
+    pub fn failures(&self) -> u32 {
         self.total
     }
 
@@ -188,7 +188,7 @@ mod tests {
         assert_eq!(s.next(), Some(1.0));
         s.accepted(0.75);
         assert_eq!(s.next(), Some(2.0));
-        assert_eq!(s.total_reductions(), 3);
+        assert_eq!(s.failures(), 3);
     }
 
     #[test]

@@ -447,10 +447,10 @@ pub fn run<E>(
                             (s.on_warning)(format!(
                                 "load step {number} (t = {t:e}) did not converge (residual \
                                  {residual:e}, tolerance {tolerance:e}) and the load-step \
-                                 reduction limits are reached ({} reductions): switching to \
-                                 explicit time stepping (Verlet) from t = {t_prev:e} to \
-                                 t = {:e}",
-                                schedule.total_reductions(),
+                                 reduction limits are reached ({} failed steps in all): \
+                                 switching to explicit time stepping (Verlet) from t = \
+                                 {t_prev:e} to t = {:e}",
+                                schedule.failures(),
                                 schedule.final_time()
                             ));
                             restore_converged(world, &s.predictor);
