@@ -384,7 +384,11 @@ fn run(
     }
     sim.set_stop_request(stop_on_signals()?);
     for note in sim.notes().iter().filter(|_| root) {
-        eprintln!("note: {note}");
+        // Deck warnings (a key Peridigm would ignore) print as warnings.
+        match note.strip_prefix("warning: ") {
+            Some(w) => eprintln!("warning: {w}"),
+            None => eprintln!("note: {note}"),
+        }
     }
     let notes_before = sim.notes().len();
     let steps = sim.plan().steps;
@@ -435,7 +439,11 @@ fn run(
     });
     bar.finish_and_clear();
     for note in sim.notes()[notes_before..].iter().filter(|_| root) {
-        eprintln!("note: {note}");
+        // Deck warnings (a key Peridigm would ignore) print as warnings.
+        match note.strip_prefix("warning: ") {
+            Some(w) => eprintln!("warning: {w}"),
+            None => eprintln!("note: {note}"),
+        }
     }
     let summary = summary?;
     if !root {

@@ -1,11 +1,8 @@
-//! Deck settings of the `QuasiStatic`, `NOXQuasiStatic` and `Implicit` solver lists (spec
+//! Deck settings of the `QuasiStatic` and `Implicit` solver lists and the load-step times of
+//! `QuasiStatic` and `NOXQuasiStatic` (`nox_deck` reads the rest of `NOXQuasiStatic`) (spec
 //! §6.5–6.7; Users Guide §3.9.3–3.9.6).
 use systems::solver::implicit::ImplicitParams;
-use systems::solver::nox_quasi_static::{
-    JacobianOperator, LineSearch, NonlinearSolver, NoxParams, Preconditioner,
-};
 use systems::solver::quasi_static::{AdaptiveLoadStepping, QuasiStaticParams, Tolerance};
-use systems::solver::trust_region::TrustRegionParams;
 
 use crate::deck::{DeckError, ParamList};
 
@@ -51,66 +48,129 @@ pub struct SolverSwitches {
     pub initialize_predictor: bool,
 }
 
-/// Load-step times t₀ … t_N from `Number of Load Steps` (t_k = t₀ + k(t_f − t₀)/N, in that
-/// order, spec §6.6) or an explicit `Time Steps` list.
-pub fn load_steps(list: &ParamList, t0: f64, tf: f64) -> Result<Vec<f64>, DeckError> {
-    match (list.get("Number of Load Steps"), list.get("Time Steps")) {
-        (Some(_), Some(_)) => Err(DeckError::invalid(
-            list.span_of("Time Steps"),
-            "Time Steps",
-            "give either \"Number of Load Steps\" or \"Time Steps\", not both",
-        )),
-        (Some(_), None) => {
-            let n = list.req_i64("Number of Load Steps")?;
-            if !(1..=i32::MAX as i64).contains(&n) {
-                return Err(DeckError::invalid(
-                    list.span_of("Number of Load Steps"),
-                    "Number of Load Steps",
-                    format!("must be a positive whole number, found {n}"),
-                ));
-            }
-            Ok((0..=n)
-                .map(|k| t0 + (k as f64 * (tf - t0)) / n as f64)
-                .collect())
+/// Load-step times t₀ … t_N of a `QuasiStatic` or `NOXQuasiStatic` list `inner` of the solver
+/// list `solver`, as Peridigm chooses them (`executeQuasiStatic`, `executeNOXQuasiStatic`):
+/// with the solver's `Final Time` and `Number of Load Steps`, t_k = t₀ + k(t_f − t₀)/N from
+/// `Initial Time` t₀ (default 0), evaluated in that order (spec §6.6); otherwise the
+/// space-separated `Time Steps`, whose first time is the start (the initial frame's time)
+/// whatever `Initial Time` says. A key Peridigm ignores in the case it takes gets a warning
+/// in `notes`; neither case given is Peridigm's "No valid time step data provided" (exit 2).
+pub fn load_step_times(
+    solver: &ParamList,
+    inner: &ParamList,
+    notes: &mut Vec<String>,
+) -> Result<Vec<f64>, DeckError> {
+    let final_time = solver.f64("Final Time")?;
+    let initial_time = solver.f64("Initial Time")?;
+    let warn = |notes: &mut Vec<String>, list: &ParamList, key: &str, why: &str| {
+        notes.push(format!(
+            "warning: {}: \"{key}\" is ignored: {why}",
+            list.span_of(key)
+        ));
+    };
+    if let (Some(tf), true) = (final_time, inner.contains("Number of Load Steps")) {
+        let t0 = initial_time.unwrap_or(0.0);
+        let n = inner.req_i64("Number of Load Steps")?;
+        if !(1..=i32::MAX as i64).contains(&n) {
+            return Err(DeckError::invalid(
+                inner.span_of("Number of Load Steps"),
+                "Number of Load Steps",
+                format!("must be a positive whole number, found {n}"),
+            ));
         }
-        (None, Some(_)) => {
-            let text = list.req_str("Time Steps")?;
-            let mut times = Vec::new();
-            for word in text.split_whitespace() {
-                let t: f64 = word.parse().map_err(|_| {
-                    DeckError::invalid(
-                        list.span_of("Time Steps"),
-                        "Time Steps",
-                        format!("`{word}` is not a number; give times separated by spaces"),
-                    )
-                })?;
-                if !t.is_finite() || times.last().is_some_and(|&p| t <= p) {
-                    return Err(DeckError::invalid(
-                        list.span_of("Time Steps"),
-                        "Time Steps",
-                        "the times must be finite and increasing",
-                    ));
-                }
-                times.push(t);
-            }
-            if times.len() < 2 {
-                return Err(DeckError::invalid(
-                    list.span_of("Time Steps"),
-                    "Time Steps",
-                    "needs the start time and at least one more time",
-                ));
-            }
-            Ok(times)
+        if inner.contains("Time Steps") {
+            inner.req_str("Time Steps")?;
+            warn(
+                notes,
+                inner,
+                "Time Steps",
+                "with \"Final Time\" and \"Number of Load Steps\" Peridigm takes those",
+            );
         }
-        (None, None) => Err(DeckError::MissingKey {
-            span: list.span.clone(),
-            key: "Number of Load Steps".into(),
-            list_path: list.path.clone(),
-        }),
+        return Ok((0..=n)
+            .map(|k| t0 + (k as f64 * (tf - t0)) / n as f64)
+            .collect());
     }
+    if !inner.contains("Time Steps") {
+        let (key, why) = if inner.contains("Number of Load Steps") {
+            (
+                "Final Time",
+                "\"Number of Load Steps\" needs the solver's \"Final Time\"",
+            )
+        } else {
+            (
+                "Number of Load Steps",
+                "give \"Final Time\" and \"Number of Load Steps\", or \"Time Steps\"",
+            )
+        };
+        return Err(DeckError::invalid(
+            &inner.span,
+            key,
+            format!("{why}; Peridigm also stops here (\"No valid time step data provided\")"),
+        ));
+    }
+    let text = inner.req_str("Time Steps")?;
+    let mut times = Vec::new();
+    for word in text.split_whitespace() {
+        let t: f64 = word.parse().map_err(|_| {
+            DeckError::invalid(
+                inner.span_of("Time Steps"),
+                "Time Steps",
+                format!("`{word}` is not a number; give times separated by spaces"),
+            )
+        })?;
+        // Equal or decreasing times give Δt ≤ 0, and v = Δu/Δt infinite or reversed.
+        if !t.is_finite() || times.last().is_some_and(|&p| t <= p) {
+            return Err(DeckError::invalid(
+                inner.span_of("Time Steps"),
+                "Time Steps",
+                "the times must be finite and increasing",
+            ));
+        }
+        times.push(t);
+    }
+    if times.len() < 2 {
+        return Err(DeckError::invalid(
+            inner.span_of("Time Steps"),
+            "Time Steps",
+            "needs the start time and at least one more time",
+        ));
+    }
+    if inner.contains("Number of Load Steps") {
+        inner.req_i64("Number of Load Steps")?;
+        warn(
+            notes,
+            inner,
+            "Number of Load Steps",
+            "without the solver's \"Final Time\" Peridigm takes \"Time Steps\"",
+        );
+    }
+    if initial_time.is_some_and(|t0| t0 != times[0]) {
+        warn(
+            notes,
+            solver,
+            "Initial Time",
+            &format!(
+                "with \"Time Steps\" the run starts at their first time, {}",
+                times[0]
+            ),
+        );
+    }
+    if final_time.is_some_and(|tf| tf != times[times.len() - 1]) {
+        warn(
+            notes,
+            solver,
+            "Final Time",
+            &format!(
+                "with \"Time Steps\" the run ends at their last time, {}",
+                times[times.len() - 1]
+            ),
+        );
+    }
+    Ok(times)
 }
 
-fn positive_int(list: &ParamList, key: &str, default: i64) -> Result<u32, DeckError> {
+pub(crate) fn positive_int(list: &ParamList, key: &str, default: i64) -> Result<u32, DeckError> {
     let v = list.i64(key)?.unwrap_or(default);
     if !(1..=u32::MAX as i64).contains(&v) {
         return Err(DeckError::invalid(
@@ -126,13 +186,11 @@ fn positive_int(list: &ParamList, key: &str, default: i64) -> Result<u32, DeckEr
 /// that the direct solve makes moot).
 pub fn quasi_static(
     list: &ParamList,
-    t0: f64,
-    tf: f64,
+    times: Vec<f64>,
     switches: SolverSwitches,
 ) -> Result<(QuasiStaticParams, Vec<String>), DeckError> {
     list.check_keys(QUASI_STATIC_KEYS)?;
     list.bool("Verbose")?;
-    let times = load_steps(list, t0, tf)?;
     let tolerance = match (
         list.positive_f64("Absolute Tolerance")?,
         list.positive_f64("Relative Tolerance")?,
@@ -237,291 +295,5 @@ pub fn implicit(list: &ParamList, t0: f64, tf: f64) -> Result<ImplicitParams, De
         gamma,
         tolerance: list.positive_f64("Absolute Tolerance")?.unwrap_or(1.0e-6),
         max_iterations: positive_int(list, "Maximum Solver Iterations", 10)?,
-    })
-}
-
-const NOX_KEYS: &[&str] = &[
-    "Nonlinear Solver",
-    "Number of Load Steps",
-    "Time Steps",
-    "Max Solver Iterations",
-    "Relative Tolerance",
-    "Absolute Tolerance",
-    "Max Age Of Prec",
-    "Preconditioner Reuse Policy",
-    "Direction",
-    "Line Search",
-    "Trust Region",
-    "Cauchy Direction",
-    "Verbose",
-];
-
-const TRUST_REGION_KEYS: &[&str] = &[
-    "Inner Iteration Method",
-    "Minimum Trust Region Radius",
-    "Maximum Trust Region Radius",
-    "Minimum Improvement Ratio",
-    "Contraction Trigger Ratio",
-    "Expansion Trigger Ratio",
-    "Contraction Factor",
-    "Expansion Factor",
-    "Recovery Step",
-    "Use Ared/Pred Ratio Calculation",
-    "Use Dogleg Segment Minimization",
-    "Use Cauchy in Newton Direction",
-    "Use Counters",
-    "Write Output Parameters",
-];
-
-/// The `Trust Region` and `Cauchy Direction` sublists of an `Inexact Trust Region Based`
-/// solver, with NOX's defaults and checks (`NOX::Solver::InexactTrustRegionBased::init`).
-fn trust_region(list: &ParamList) -> Result<TrustRegionParams, DeckError> {
-    let mut p = TrustRegionParams::default();
-    if let Some(cauchy) = list.sublist("Cauchy Direction")? {
-        cauchy.check_keys(&["Method", "Steepest Descent"])?;
-        cauchy.choice("Method", "Cauchy direction", &["Steepest Descent"])?;
-        if let Some(sd) = cauchy.sublist("Steepest Descent")? {
-            sd.check_keys(&["Scaling Type"])?;
-            if let Some(t) = sd.choice(
-                "Scaling Type",
-                "steepest-descent scaling",
-                &["Quadratic Model Min", "2-Norm", "F 2-Norm", "None"],
-            )? && t != "Quadratic Model Min"
-            {
-                return Err(DeckError::unsupported(
-                    sd.span_of("Scaling Type"),
-                    t,
-                    "the Cauchy step is scaled to the quadratic model's minimum (\"Quadratic \
-                     Model Min\", NOX's default) only",
-                ));
-            }
-        }
-    }
-    let Some(tr) = list.sublist("Trust Region")? else {
-        return Ok(p);
-    };
-    tr.check_keys(TRUST_REGION_KEYS)?;
-    if let Some(m) = tr.choice(
-        "Inner Iteration Method",
-        "inner iteration method",
-        &["Inexact Trust Region", "Standard Trust Region"],
-    )? && m != "Inexact Trust Region"
-    {
-        return Err(DeckError::unsupported(
-            tr.span_of("Inner Iteration Method"),
-            m,
-            "only NOX's default inner iteration, \"Inexact Trust Region\", is implemented",
-        ));
-    }
-    let real = |key: &str, v: &mut f64| -> Result<(), DeckError> {
-        if let Some(x) = tr.f64(key)? {
-            *v = x;
-        }
-        Ok(())
-    };
-    real("Minimum Trust Region Radius", &mut p.min_radius)?;
-    real("Maximum Trust Region Radius", &mut p.max_radius)?;
-    real("Minimum Improvement Ratio", &mut p.min_ratio)?;
-    real("Contraction Trigger Ratio", &mut p.contract_trigger)?;
-    real("Expansion Trigger Ratio", &mut p.expand_trigger)?;
-    real("Contraction Factor", &mut p.contract_factor)?;
-    real("Expansion Factor", &mut p.expand_factor)?;
-    real("Recovery Step", &mut p.recovery_step)?;
-    let flag = |key: &str, v: &mut bool| -> Result<(), DeckError> {
-        if let Some(x) = tr.bool(key)? {
-            *v = x;
-        }
-        Ok(())
-    };
-    flag("Use Ared/Pred Ratio Calculation", &mut p.ared_pred_ratio)?;
-    flag(
-        "Use Dogleg Segment Minimization",
-        &mut p.dogleg_minimization,
-    )?;
-    flag("Use Cauchy in Newton Direction", &mut p.cauchy_in_newton)?;
-    // Statistics switches: accepted, nothing to count into.
-    tr.bool("Use Counters")?;
-    tr.bool("Write Output Parameters")?;
-    p.validate()
-        .map_err(|(key, why)| DeckError::invalid(tr.span_of(key), key, why))?;
-    Ok(p)
-}
-
-const LINEAR_SOLVER_KEYS: &[&str] = &[
-    "Jacobian Operator",
-    "Preconditioner",
-    "Tolerance",
-    "Max Iterations",
-    "Size of Krylov Subspace",
-    "Aztec Solver",
-];
-
-/// Reads a `NOXQuasiStatic` list; `peridigm_preconditioner` is the solver-level
-/// `Peridigm Preconditioner` (`Full Tangent` by default).
-pub fn nox_quasi_static(
-    list: &ParamList,
-    t0: f64,
-    tf: f64,
-    switches: SolverSwitches,
-    peridigm_preconditioner: Option<&'static str>,
-) -> Result<NoxParams, DeckError> {
-    list.check_keys(NOX_KEYS)?;
-    list.bool("Verbose")?;
-    let trust_region_based = list.choice(
-        "Nonlinear Solver",
-        "nonlinear solver",
-        &["Line Search Based", "Inexact Trust Region Based"],
-    )? == Some("Inexact Trust Region Based");
-    for key in ["Trust Region", "Cauchy Direction"] {
-        if !trust_region_based && list.contains(key) {
-            return Err(DeckError::invalid(
-                list.span_of(key),
-                key,
-                "belongs to \"Nonlinear Solver: Inexact Trust Region Based\"",
-            ));
-        }
-    }
-    let nonlinear_solver = if trust_region_based {
-        NonlinearSolver::InexactTrustRegion(trust_region(list)?)
-    } else {
-        NonlinearSolver::LineSearchBased
-    };
-    if let Some(p) = list.choice(
-        "Preconditioner Reuse Policy",
-        "preconditioner reuse policy",
-        &["Reuse"],
-    )? {
-        let _ = p;
-    }
-    let times = load_steps(list, t0, tf)?;
-    let tolerance = match (
-        list.positive_f64("Absolute Tolerance")?,
-        list.positive_f64("Relative Tolerance")?,
-    ) {
-        (Some(_), Some(_)) => {
-            return Err(DeckError::invalid(
-                list.span_of("Absolute Tolerance"),
-                "Absolute Tolerance",
-                "give either \"Relative Tolerance\" or \"Absolute Tolerance\", not both",
-            ));
-        }
-        (Some(a), None) => Tolerance::Absolute(a),
-        (None, r) => Tolerance::Relative(r.unwrap_or(1.0e-6)),
-    };
-    let direction = list.req_sublist("Direction")?;
-    direction.check_keys(&["Method", "Newton", "Nonlinear CG"])?;
-    let method = direction.req_str("Method")?;
-    if !method.eq_ignore_ascii_case("Newton") {
-        return Err(DeckError::unsupported(
-            direction.span_of("Method"),
-            method,
-            "only the \"Newton\" direction is implemented",
-        ));
-    }
-    let mut jacobian = JacobianOperator::Assembled;
-    let mut preconditioner = Preconditioner::None;
-    let (mut linear_tolerance, mut linear_max_iterations, mut krylov_size) = (1.0e-4, 400, 300);
-    if let Some(newton) = direction.sublist("Newton")? {
-        newton.check_keys(&["Linear Solver", "Forcing Term Method"])?;
-        if newton.contains("Forcing Term Method") {
-            return Err(DeckError::unsupported(
-                newton.span_of("Forcing Term Method"),
-                "Forcing Term Method",
-                "the linear tolerance is the constant \"Tolerance\"",
-            ));
-        }
-        if let Some(ls) = newton.sublist("Linear Solver")? {
-            ls.check_keys(LINEAR_SOLVER_KEYS)?;
-            if ls.choice(
-                "Jacobian Operator",
-                "Jacobian operator",
-                &["Matrix-Free", "Have Jacobian"],
-            )? == Some("Matrix-Free")
-            {
-                jacobian = JacobianOperator::MatrixFree;
-            }
-            ls.choice("Aztec Solver", "Aztec solver", &["GMRES"])?;
-            let pre = ls.choice(
-                "Preconditioner",
-                "preconditioner",
-                &["None", "AztecOO", "User Defined"],
-            )?;
-            preconditioner = match (pre, jacobian) {
-                (None | Some("None"), _) => Preconditioner::None,
-                (Some("AztecOO"), JacobianOperator::Assembled) => Preconditioner::Block3x3,
-                (Some("User Defined" | "AztecOO"), JacobianOperator::MatrixFree) => {
-                    match peridigm_preconditioner {
-                        Some("Block 3x3") => Preconditioner::Block3x3,
-                        Some("None") => Preconditioner::None,
-                        _ => Preconditioner::FullTangent,
-                    }
-                }
-                (Some(p), _) => {
-                    return Err(DeckError::invalid(
-                        ls.span_of("Preconditioner"),
-                        "Preconditioner",
-                        format!(
-                            "\"{p}\" does not go with this Jacobian operator: use \"AztecOO\" with \
-                             an assembled Jacobian, \"User Defined\" with \"Matrix-Free\" (the \
-                             Peridigm Preconditioner), or \"None\""
-                        ),
-                    ));
-                }
-            };
-            if let Some(t) = ls.positive_f64("Tolerance")? {
-                linear_tolerance = t;
-            }
-            if let Some(m) = ls.i64("Max Iterations")? {
-                linear_max_iterations = m.max(1) as usize;
-            }
-            if let Some(m) = ls.i64("Size of Krylov Subspace")? {
-                krylov_size = m.max(1) as usize;
-            }
-        }
-    }
-    if trust_region_based && jacobian == JacobianOperator::MatrixFree {
-        return Err(DeckError::unsupported(
-            list.span_of("Nonlinear Solver"),
-            "Inexact Trust Region Based",
-            "with \"Jacobian Operator: Matrix-Free\": its Cauchy step needs the transpose of the \
-             Jacobian, which a Jacobian-free operator does not have (NOX's MatrixFree operator \
-             cannot apply it either); use the assembled Jacobian (\"Have Jacobian\")",
-        ));
-    }
-    if trust_region_based && list.contains("Line Search") {
-        return Err(DeckError::invalid(
-            list.span_of("Line Search"),
-            "Line Search",
-            "a trust-region solver takes no line search",
-        ));
-    }
-    let line_search = match list.sublist("Line Search")? {
-        None => LineSearch::FullStep,
-        Some(l) => {
-            l.check_keys(&["Method"])?;
-            match l.choice(
-                "Method",
-                "line search",
-                &["Full Step", "Polynomial", "Backtrack"],
-            )? {
-                Some("Polynomial") => LineSearch::Polynomial,
-                Some("Backtrack") => LineSearch::Backtrack,
-                _ => LineSearch::FullStep,
-            }
-        }
-    };
-    Ok(NoxParams {
-        times,
-        nonlinear_solver,
-        max_iterations: positive_int(list, "Max Solver Iterations", 50)?,
-        tolerance,
-        jacobian,
-        preconditioner,
-        line_search,
-        linear_tolerance,
-        linear_max_iterations,
-        krylov_size,
-        max_age_of_prec: positive_int(list, "Max Age Of Prec", 200)?,
-        initialize_predictor: switches.initialize_predictor,
     })
 }

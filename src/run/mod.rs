@@ -38,6 +38,7 @@ use crate::world::{Model, NodeSet, build_model};
 
 mod distributed;
 pub mod implicit;
+pub mod nox_deck;
 mod sinks;
 pub mod stop;
 pub mod verlet;
@@ -387,10 +388,26 @@ fn solver_spec(
             ));
         }
     }
-    let t0 = solver.f64("Initial Time")?.unwrap_or(0.0);
-    let tf = match kind {
-        "Verlet" => solver.f64("Final Time")?.unwrap_or(1.0),
-        _ => solver.req_f64("Final Time")?,
+    // QuasiStatic and NOXQuasiStatic run from the first to the last load-step time, which
+    // `Time Steps` gives without `Initial Time` or `Final Time` (Users Guide §3.9.4).
+    let load_step_times = match kind {
+        "QuasiStatic" | "NOXQuasiStatic" => Some(implicit::load_step_times(
+            solver,
+            solver.req_sublist(kind)?,
+            notes,
+        )?),
+        _ => None,
+    };
+    let (t0, tf) = match (&load_step_times, kind) {
+        (Some(times), _) => (times[0], times[times.len() - 1]),
+        (None, "Verlet") => (
+            solver.f64("Initial Time")?.unwrap_or(0.0),
+            solver.f64("Final Time")?.unwrap_or(1.0),
+        ),
+        (None, _) => (
+            solver.f64("Initial Time")?.unwrap_or(0.0),
+            solver.req_f64("Final Time")?,
+        ),
     };
     if !(t0.is_finite() && tf.is_finite() && tf >= t0) {
         return Err(DeckError::invalid(
@@ -420,17 +437,20 @@ fn solver_spec(
             }
         }
         "QuasiStatic" => {
-            let (params, more) =
-                implicit::quasi_static(solver.req_sublist("QuasiStatic")?, t0, tf, switches)?;
+            let (params, more) = implicit::quasi_static(
+                solver.req_sublist("QuasiStatic")?,
+                load_step_times.unwrap_or_default(),
+                switches,
+            )?;
             notes.extend(more);
             SolverKind::QuasiStatic(params)
         }
-        "NOXQuasiStatic" => SolverKind::NoxQuasiStatic(implicit::nox_quasi_static(
+        "NOXQuasiStatic" => SolverKind::NoxQuasiStatic(nox_deck::nox_quasi_static(
             solver.req_sublist("NOXQuasiStatic")?,
-            t0,
-            tf,
+            load_step_times.unwrap_or_default(),
             switches,
             peridigm_preconditioner,
+            notes,
         )?),
         "Implicit" => {
             SolverKind::Implicit(implicit::implicit(solver.req_sublist("Implicit")?, t0, tf)?)

@@ -5,6 +5,7 @@ pub mod critical_time_step;
 pub mod implicit;
 pub mod model_host;
 pub mod newton;
+pub mod nonlinear_cg;
 pub mod nox_quasi_static;
 pub mod quasi_static;
 pub mod rigid_modes;

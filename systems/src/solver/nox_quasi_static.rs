@@ -30,6 +30,7 @@ use components::point::Kinematics;
 
 use super::NonlinearSolverIterations;
 use super::newton::{self, TangentCache};
+use super::nonlinear_cg::{self, NonlinearCg, NonlinearCgParams};
 use super::quasi_static::Tolerance;
 use super::rigid_modes::FreeRigidModes;
 use super::sparse::{self, BlockJacobi, BlockMatrix, LuFactors};
@@ -58,15 +59,99 @@ pub enum Preconditioner {
     FullTangent,
 }
 
-/// Step-length rules.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Step-length rules (NOX's `Line Search` list, `NOX_LineSearch_*.C`).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LineSearch {
-    /// α = 1.
-    FullStep,
-    /// Halve from 1 until ‖F‖ decreases.
-    Backtrack,
+    /// α = the `Full Step` sublist's `Full Step` (1).
+    FullStep(f64),
+    /// From `Default Step`, multiplied by `Reduction Factor` until ‖F‖ decreases
+    /// (`NOX_LineSearch_Backtrack.C`).
+    Backtrack(BacktrackParams),
     /// Armijo with quadratic interpolation.
-    Polynomial,
+    Polynomial(PolynomialParams),
+    /// NOX's single-step NonlinearCG line search (`nonlinear_cg::step_length`).
+    NonlinearCg,
+}
+
+/// The `Backtrack` sublist, NOX's defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BacktrackParams {
+    /// `Default Step` (1).
+    pub default_step: f64,
+    /// `Minimum Step` (10⁻¹²).
+    pub minimum_step: f64,
+    /// `Recovery Step` (the default step): taken when the search fails.
+    pub recovery_step: f64,
+    /// `Max Iters` (100).
+    pub max_iters: u32,
+    /// `Reduction Factor` (0.5).
+    pub reduction_factor: f64,
+}
+
+impl Default for BacktrackParams {
+    fn default() -> Self {
+        Self {
+            default_step: 1.0,
+            minimum_step: 1.0e-12,
+            recovery_step: 1.0,
+            max_iters: 100,
+            reduction_factor: 0.5,
+        }
+    }
+}
+
+/// The `Polynomial` sublist's settings that this search reads, NOX's defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolynomialParams {
+    /// `Default Step` (1).
+    pub default_step: f64,
+    /// `Minimum Step` (10⁻¹²).
+    pub minimum_step: f64,
+    /// `Max Iters` (100).
+    pub max_iters: u32,
+    /// `Alpha Factor` (10⁻⁴): the Armijo constant.
+    pub alpha_factor: f64,
+    /// `Min Bounds Factor` (0.1).
+    pub min_bounds_factor: f64,
+    /// `Max Bounds Factor` (0.5).
+    pub max_bounds_factor: f64,
+}
+
+impl Default for PolynomialParams {
+    fn default() -> Self {
+        Self {
+            default_step: 1.0,
+            minimum_step: 1.0e-12,
+            max_iters: 100,
+            alpha_factor: 1.0e-4,
+            min_bounds_factor: 0.1,
+            max_bounds_factor: 0.5,
+        }
+    }
+}
+
+/// `Scaling Type` of NOX's `Steepest Descent` direction (`NOX_Direction_SteepestDescent.C`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SteepestDescentScaling {
+    /// `2-Norm` (NOX's default): −g/‖g‖.
+    TwoNorm,
+    /// `F 2-Norm`: −g/‖F‖.
+    FTwoNorm,
+    /// `Quadratic Model Min`: −(g·g/‖Jg‖²) g.
+    QuadraticModelMin,
+    /// `None`: −g.
+    None,
+}
+
+/// NOX's `Direction` `Method`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Direction {
+    /// `Newton`: J d = −F by GMRES.
+    Newton,
+    /// `Steepest Descent`: the gradient g = JᵀF of ½‖F‖², scaled.
+    SteepestDescent(SteepestDescentScaling),
+    /// `NonlinearCG` (`nonlinear_cg`).
+    NonlinearCg(NonlinearCgParams),
 }
 
 /// NOX's `Nonlinear Solver`.
@@ -96,6 +181,11 @@ pub struct NoxParams {
     pub preconditioner: Preconditioner,
     /// The line search.
     pub line_search: LineSearch,
+    /// The direction (`Line Search Based` only).
+    pub direction: Direction,
+    /// `Rescue Bad Newton Solve` (true): go on with a Newton direction whose linear solve
+    /// stopped short of its tolerance; false ends the solve there.
+    pub rescue_bad_newton_solve: bool,
     /// GMRES relative tolerance (`Tolerance`, 10⁻⁴).
     pub linear_tolerance: f64,
     /// GMRES iterations (`Max Iterations`, 400).
@@ -305,6 +395,115 @@ impl NonlinearProblem for WorldProblem<'_, '_> {
     }
 }
 
+/// The Newton direction J d = −F at `x` by GMRES into `d` (zero on entry): J the assembled
+/// tangent or, `Matrix-Free`, directional differences of F; the preconditioner rebuilt from
+/// the tangent after `Max Age Of Prec` uses. Err with the reason when the solve must end the
+/// nonlinear iteration.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the load step's state, passed apart to keep the borrows disjoint"
+)]
+fn newton_direction(
+    world: &mut World,
+    pb: &mut Problem<'_>,
+    cache: &TangentCache,
+    params: &NoxParams,
+    prescribed: &[bool],
+    (prec, prec_age): (&mut Option<Prec>, &mut u32),
+    x: &[DVec3],
+    x_norm: f64,
+    d: &mut [f64],
+    work: &mut Vec<f64>,
+) -> Result<(), String> {
+    let dt = pb.dt;
+    // The tangent at the current iterate (Newton) or the preconditioner (matrix-free,
+    // refreshed after `Max Age Of Prec` iterations).
+    let assembled = match params.jacobian {
+        JacobianOperator::Assembled => {
+            let mut kt = cache.assemble(world, dt);
+            kt.apply_kinematic_bcs(prescribed);
+            Some(kt)
+        }
+        JacobianOperator::MatrixFree => None,
+    };
+    if params.preconditioner != Preconditioner::None
+        && (prec.is_none() || *prec_age >= params.max_age_of_prec)
+    {
+        let kt = match &assembled {
+            Some(kt) => kt.clone(),
+            None => {
+                let mut kt = cache.assemble(world, dt);
+                kt.apply_kinematic_bcs(prescribed);
+                kt
+            }
+        };
+        *prec = Some(Prec::new(kt, params.preconditioner));
+        *prec_age = 0;
+    }
+    *prec_age += 1;
+    let f0 = pb.r.clone();
+    let rhs: Vec<f64> = f0.iter().map(|v| -v).collect();
+    let prec = &*prec;
+    let precondition = |r: &[f64], z: &mut [f64]| match prec {
+        Some(p) if params.preconditioner != Preconditioner::None => p.apply(r, z),
+        _ => z.copy_from_slice(r),
+    };
+    let solved = match (&params.jacobian, &assembled) {
+        (JacobianOperator::Assembled, Some(kt)) => sparse::gmres(
+            &mut |v, o| kt.mul_vec(v, o),
+            &precondition,
+            &rhs,
+            d,
+            params.linear_tolerance,
+            params.krylov_size,
+            params.linear_max_iterations,
+            work,
+        ),
+        _ => {
+            let mut jv = |v: &[f64], o: &mut [f64]| {
+                let vn = sparse::norm2(v);
+                if vn == 0.0 {
+                    o.fill(0.0);
+                    return;
+                }
+                // NOX's δ, but never a perturbation ‖δv‖ below λ² (NOX's own size for
+                // x = 0 and a unit v): a preconditioned v can be tiny, and then
+                // NOX's δv vanishes in rounding.
+                let lambda = 1.0e-6;
+                let delta = (lambda * (lambda + x_norm / vn)).max(lambda * lambda / vn);
+                let mut xp = x.to_vec();
+                newton::add_scaled(&mut xp, v, delta);
+                pb.eval(world, &xp);
+                for (k, ok) in o.iter_mut().enumerate() {
+                    *ok = (pb.r[k] - f0[k]) / delta;
+                }
+            };
+            sparse::gmres(
+                &mut jv,
+                &precondition,
+                &rhs,
+                d,
+                params.linear_tolerance,
+                params.krylov_size,
+                params.linear_max_iterations,
+                work,
+            )
+        }
+    };
+    match solved {
+        Err(sparse::LinearSolveError::NonFinite) => {
+            Err("the linear solve produced a non-finite value".to_string())
+        }
+        // `Rescue Bad Newton Solve: false` (NOX_Direction_Newton.C): a linear solve that
+        // stopped short fails the direction; by default NOX goes on with the iterate GMRES
+        // reached.
+        Err(e) if !params.rescue_bad_newton_solve => Err(format!(
+            "the Newton linear solve did not converge and \"Rescue Bad Newton Solve\" is false: {e}"
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn flat(v: &[DVec3]) -> Vec<f64> {
     v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
 }
@@ -409,117 +608,153 @@ pub fn run<E>(
                 *xi = DVec3::new(c[0], c[1], c[2]);
             }
         }
+        // NonlinearCG keeps its previous directions, and its tangent for `Update Jacobian`
+        // requests, over the iterations of this load step only (NOX builds a solver and
+        // Peridigm resets its Jacobian counter for each load step).
+        let mut nlcg = match params.direction {
+            Direction::NonlinearCg(p) => Some(NonlinearCg::new(p)),
+            _ => None,
+        };
+        let mut nlcg_tangent: Option<(BlockMatrix, BlockJacobi)> = None;
         while matches!(params.nonlinear_solver, NonlinearSolver::LineSearchBased)
             && norm > tolerance
             && iteration < params.max_iterations
         {
-            // The tangent at the current iterate (Newton) or the preconditioner (matrix-free,
-            // refreshed after `Max Age Of Prec` iterations).
-            let assembled = match params.jacobian {
-                JacobianOperator::Assembled => {
-                    let mut kt = cache.assemble(world, dt);
-                    kt.apply_kinematic_bcs(&prescribed);
-                    Some(kt)
-                }
-                JacobianOperator::MatrixFree => None,
-            };
-            if params.preconditioner != Preconditioner::None
-                && (prec.is_none() || prec_age >= params.max_age_of_prec)
-            {
-                let kt = match &assembled {
-                    Some(kt) => kt.clone(),
-                    None => {
-                        let mut kt = cache.assemble(world, dt);
-                        kt.apply_kinematic_bcs(&prescribed);
-                        kt
-                    }
-                };
-                prec = Some(Prec::new(kt, params.preconditioner));
-                prec_age = 0;
-            }
-            prec_age += 1;
             let f0 = pb.r.clone();
-            let rhs: Vec<f64> = f0.iter().map(|v| -v).collect();
             let xf = flat(&x);
             let x_norm = sparse::norm2(&xf);
-            let precondition = |r: &[f64], z: &mut [f64]| match &prec {
-                Some(p) if params.preconditioner != Preconditioner::None => p.apply(r, z),
-                _ => z.copy_from_slice(r),
-            };
             let mut d = vec![0.0; 3 * n];
-            let solved = match (&params.jacobian, &assembled) {
-                (JacobianOperator::Assembled, Some(kt)) => sparse::gmres(
-                    &mut |v, o| kt.mul_vec(v, o),
-                    &precondition,
-                    &rhs,
-                    &mut d,
-                    params.linear_tolerance,
-                    params.krylov_size,
-                    params.linear_max_iterations,
-                    &mut work,
-                ),
-                _ => {
-                    let mut jv = |v: &[f64], o: &mut [f64]| {
-                        let vn = sparse::norm2(v);
-                        if vn == 0.0 {
-                            o.fill(0.0);
-                            return;
-                        }
-                        // NOX's δ, but never a perturbation ‖δv‖ below λ² (NOX's own size for
-                        // x = 0 and a unit v): a preconditioned v can be tiny, and then
-                        // NOX's δv vanishes in rounding.
-                        let lambda = 1.0e-6;
-                        let delta = (lambda * (lambda + x_norm / vn)).max(lambda * lambda / vn);
-                        let mut xp = x.clone();
-                        newton::add_scaled(&mut xp, v, delta);
-                        pb.eval(world, &xp);
-                        for (k, ok) in o.iter_mut().enumerate() {
-                            *ok = (pb.r[k] - f0[k]) / delta;
-                        }
-                    };
-                    sparse::gmres(
-                        &mut jv,
-                        &precondition,
-                        &rhs,
+            match params.direction {
+                Direction::Newton => {
+                    if let Err(why) = newton_direction(
+                        world,
+                        &mut pb,
+                        &cache,
+                        params,
+                        &prescribed,
+                        (&mut prec, &mut prec_age),
+                        &x,
+                        x_norm,
                         &mut d,
-                        params.linear_tolerance,
-                        params.krylov_size,
-                        params.linear_max_iterations,
                         &mut work,
-                    )
+                    ) {
+                        detail = Some(why);
+                        break;
+                    }
                 }
-            };
-            // NOX goes on with the iterate GMRES reached when it stops short.
-            if let Err(sparse::LinearSolveError::NonFinite) = solved {
-                detail = Some("the linear solve produced a non-finite value".to_string());
-                break;
+                Direction::SteepestDescent(scaling) => {
+                    // g = JᵀF, the gradient of ½‖F‖² (NOX `computeGradient`).
+                    let mut kt = cache.assemble(world, dt);
+                    kt.apply_kinematic_bcs(&prescribed);
+                    kt.mul_vec_transposed(&f0, &mut d);
+                    let scale = match scaling {
+                        SteepestDescentScaling::TwoNorm => 1.0 / sparse::norm2(&d),
+                        SteepestDescentScaling::FTwoNorm => 1.0 / sparse::norm2(&f0),
+                        SteepestDescentScaling::QuadraticModelMin => {
+                            let mut jg = vec![0.0; 3 * n];
+                            kt.mul_vec(&d, &mut jg);
+                            sparse::dot(&d, &d) / sparse::dot(&jg, &jg)
+                        }
+                        SteepestDescentScaling::None => 1.0,
+                    };
+                    for v in &mut d {
+                        *v *= -scale;
+                    }
+                }
+                Direction::NonlinearCg(p) => {
+                    let mut z = f0.clone();
+                    if p.precondition {
+                        // Peridigm reassembles the tangent on every `Update Jacobian`-th
+                        // request of the load step and keeps it otherwise.
+                        if nlcg_tangent.is_none()
+                            || iteration.is_multiple_of(p.update_jacobian.max(1))
+                        {
+                            let mut kt = cache.assemble(world, dt);
+                            kt.apply_kinematic_bcs(&prescribed);
+                            let bj = BlockJacobi::new(&kt);
+                            nlcg_tangent = Some((kt, bj));
+                            if params.preconditioner == Preconditioner::FullTangent {
+                                prec = nlcg_tangent
+                                    .as_ref()
+                                    .map(|(kt, _)| Prec::new(kt.clone(), params.preconditioner));
+                            }
+                        }
+                        let (kt, bj) = nlcg_tangent
+                            .as_ref()
+                            .expect("invariant: assembled just above when absent");
+                        match params.preconditioner {
+                            Preconditioner::None => {}
+                            // `AztecOO`: `AztecOO Preconditioner Iterations` GMRES steps on
+                            // J z = F from zero, tolerance 0 (NOX's `AztecOO_Operator`), with
+                            // block Jacobi inside.
+                            Preconditioner::Block3x3 => {
+                                z.fill(0.0);
+                                let inner = |r: &[f64], o: &mut [f64]| bj.apply(r, o);
+                                if let Err(sparse::LinearSolveError::NonFinite) = sparse::gmres(
+                                    &mut |v, o| kt.mul_vec(v, o),
+                                    &inner,
+                                    &f0,
+                                    &mut z,
+                                    0.0,
+                                    params.krylov_size,
+                                    p.preconditioner_iterations,
+                                    &mut work,
+                                ) {
+                                    detail = Some(
+                                        "the preconditioner produced a non-finite value".into(),
+                                    );
+                                    break;
+                                }
+                            }
+                            Preconditioner::FullTangent => {
+                                if let Some(pc) = &prec {
+                                    pc.apply(&f0, &mut z);
+                                }
+                            }
+                        }
+                    }
+                    d = nlcg
+                        .as_mut()
+                        .expect("invariant: built for the NonlinearCG direction")
+                        .direction(iteration, &f0, &z);
+                }
             }
             // No rigid motion that the constraints leave free (see `rigid_modes`).
             modes.project_out(&mut d);
             let f0_norm = sparse::norm2(&f0);
-            let alpha_norm = match params.line_search {
-                LineSearch::FullStep => {
+            let alpha = match params.line_search {
+                LineSearch::FullStep(step) => step,
+                LineSearch::Backtrack(b) => {
+                    // NOX_LineSearch_Backtrack.C: reduce while ‖F‖ does not decrease or is
+                    // not finite; on failure take the recovery step.
+                    let mut alpha = b.default_step;
                     let mut xn = x.clone();
-                    newton::add_scaled(&mut xn, &d, 1.0);
-                    (1.0, pb.eval(world, &xn))
-                }
-                LineSearch::Backtrack => {
-                    let mut alpha = 1.0;
-                    loop {
+                    newton::add_scaled(&mut xn, &d, alpha);
+                    let mut nn = pb.eval(world, &xn);
+                    let mut tries = 1;
+                    let mut failed = false;
+                    while nn >= f0_norm || !nn.is_finite() {
+                        if tries > b.max_iters {
+                            failed = true;
+                            break;
+                        }
+                        alpha *= b.reduction_factor;
+                        if alpha < b.minimum_step {
+                            failed = true;
+                            break;
+                        }
                         let mut xn = x.clone();
                         newton::add_scaled(&mut xn, &d, alpha);
-                        let nn = pb.eval(world, &xn);
-                        if nn < f0_norm || alpha < 1.0e-12 {
-                            break (alpha, nn);
-                        }
-                        alpha *= 0.5;
+                        nn = pb.eval(world, &xn);
+                        tries += 1;
                     }
+                    if failed { b.recovery_step } else { alpha }
                 }
-                LineSearch::Polynomial => {
+                LineSearch::Polynomial(pp) => {
                     // φ(α) = ½‖F(x + αd)‖², φ'(0) ≈ −‖F‖² (the Newton slope).
                     let phi0 = 0.5 * f0_norm * f0_norm;
                     let slope = -f0_norm * f0_norm;
-                    let mut alpha = 1.0;
+                    let mut alpha = pp.default_step;
                     let mut tries = 0;
                     loop {
                         let mut xn = x.clone();
@@ -527,19 +762,31 @@ pub fn run<E>(
                         let nn = pb.eval(world, &xn);
                         let phi = 0.5 * nn * nn;
                         tries += 1;
-                        if phi <= phi0 + 1.0e-4 * alpha * slope || tries >= 100 || alpha < 1.0e-12 {
-                            break (alpha, nn);
+                        if phi <= phi0 + pp.alpha_factor * alpha * slope
+                            || tries >= pp.max_iters
+                            || alpha < pp.minimum_step
+                        {
+                            break alpha;
                         }
                         let q = -slope * alpha * alpha / (2.0 * (phi - phi0 - slope * alpha));
                         alpha = if q.is_finite() {
-                            q.clamp(0.1 * alpha, 0.5 * alpha)
+                            q.clamp(pp.min_bounds_factor * alpha, pp.max_bounds_factor * alpha)
                         } else {
                             0.5 * alpha
                         };
                     }
                 }
+                LineSearch::NonlinearCg => {
+                    // J d by NOX's forward difference at the current iterate.
+                    let eta = nonlinear_cg::perturbation(x_norm, sparse::norm2(&d));
+                    let mut xp = x.clone();
+                    newton::add_scaled(&mut xp, &d, eta);
+                    pb.eval(world, &xp);
+                    let jd: Vec<f64> = pb.r.iter().zip(&f0).map(|(a, b)| (a - b) / eta).collect();
+                    nonlinear_cg::step_length(&f0, &d, &jd)
+                }
             };
-            newton::add_scaled(&mut x, &d, alpha_norm.0);
+            newton::add_scaled(&mut x, &d, alpha);
             norm = pb.eval(world, &x);
             iteration += 1;
         }
