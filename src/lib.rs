@@ -30,8 +30,9 @@ use std::path::Path;
 /// # Errors
 /// Any problem with the deck or the files it names.
 pub fn prepare(deck_path: &Path, out_dir: &Path) -> Result<run::Simulation, Error> {
-    let deck = deck::load(deck_path)?;
+    let (deck, warnings) = deck::load_with_warnings(deck_path)?;
     let mut sim = run::Simulation::prepare(&deck, Path::new("."), out_dir)?;
+    sim.add_deck_warnings(warnings);
     set_deck_source(&mut sim, deck_path);
     Ok(sim)
 }
@@ -60,8 +61,8 @@ pub fn prepare_distributed(
     comm: std::rc::Rc<dyn parallel::comm::Communicator>,
     peridigm_order: bool,
 ) -> Result<run::Simulation, Error> {
-    match deck::load(deck_path) {
-        Ok(deck) => {
+    match deck::load_with_warnings(deck_path) {
+        Ok((deck, warnings)) => {
             let mut sim = run::Simulation::prepare_distributed(
                 &deck,
                 Path::new("."),
@@ -69,6 +70,7 @@ pub fn prepare_distributed(
                 comm,
                 peridigm_order,
             )?;
+            sim.add_deck_warnings(warnings);
             set_deck_source(&mut sim, deck_path);
             Ok(sim)
         }

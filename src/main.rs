@@ -383,6 +383,9 @@ fn run(
         sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     }
     sim.set_stop_request(stop_on_signals()?);
+    for w in sim.warnings().iter().filter(|_| root) {
+        eprintln!("warning: {w}");
+    }
     for note in sim.notes().iter().filter(|_| root) {
         eprintln!("note: {note}");
     }

@@ -23,8 +23,13 @@
 //!   whole text is the list's name and the indented lines are its entries, to any depth
 //!   (upstream stopped at six levels). Dedenting closes lists; a line must line up with one
 //!   of the open levels. Lines at the outermost level are the entries of the root list,
-//!   `Peridigm`. Indentation is blanks or tabs, but not both in one deck (upstream: "the
-//!   combination of spaces and tabs can affect parser accuracy").
+//!   `Peridigm`. Indentation is blanks or tabs, each one column, as upstream counted them.
+//!   Upstream's mixing check ("The Combination of Spaces and Tabs Can Affect Parser
+//!   Accuracy", `preParse` in `src/core/Peridigm_Factory.cpp` before `4d605244`) is per line
+//!   and looks at the indentation after its first character: a line whose indentation holds
+//!   both there is an error, as upstream; a deck that indents some lines with tabs and others
+//!   with blanks, or a line that mixes them only through its first character, is read with a
+//!   warning, and a nesting error in a deck with tabs says which indentation upstream saw.
 //! * A line whose first non-blank character is not a letter or a digit is a comment
 //!   (upstream's rule; `#` is the usual one), and so is everything after a `#` that follows a
 //!   blank outside quotes, as in YAML. Blank lines are ignored.
@@ -41,8 +46,11 @@
 //! * Deck variables (`#{NAME = expr}` lines, `{expr}` anywhere) are substituted first, as
 //!   upstream's Aprepro pass did ([`super::variables`]); a value that is one whole-number
 //!   substitution reads as an int or a double, whichever the parameter needs.
-//! * A repeated name is an error, as in the other formats (an exact repeat of a scalar is
-//!   dropped, see `ParamList::push_or_repeat`).
+//! * A name given twice in one list: the later entry replaces the earlier one, in its place,
+//!   as upstream's `TextParser` did (it calls `Teuchos::ParameterList::set` for every
+//!   parameter and for every list it has built, and `set` replaces), with a warning naming
+//!   both lines and, for a list, the entries of the earlier one that the later one does not
+//!   have. Names that differ only by case are an error, as in the other formats.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -58,11 +66,28 @@ pub const MAX_DEPTH: usize = 100;
 
 /// Parses a free-format deck; `file` is only used for spans. See the module docs.
 pub fn parse_free_format(text: &str, file: &Path) -> Result<ParamList, DeckError> {
+    parse_free_format_with_warnings(text, file).map(|(deck, _)| deck)
+}
+
+/// [`parse_free_format`], with the warnings about input upstream accepted but that is
+/// suspicious (a repeated name, mixed indentation), one `file:line:col: …` line each.
+pub fn parse_free_format_with_warnings(
+    text: &str,
+    file: &Path,
+) -> Result<(ParamList, Vec<String>), DeckError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let substituted = variables::substitute(text, file, Dialect::FreeFormat)?;
     let file: Arc<Path> = Arc::from(file);
-    let lines = data_lines(&substituted.text, &file)?;
-    build(&lines, &file, &substituted.whole_numbers)
+    let mut warnings = Vec::new();
+    let (lines, tabs) = data_lines(&substituted.text, &file, &mut warnings)?;
+    let deck = build(
+        &lines,
+        &file,
+        &substituted.whole_numbers,
+        tabs,
+        &mut warnings,
+    )?;
+    Ok((deck, warnings))
 }
 
 /// One line that holds an entry.
@@ -77,36 +102,53 @@ struct Line<'t> {
     full: &'t str,
 }
 
-/// The entry lines of the deck, checked for consistent indentation.
-fn data_lines<'t>(text: &'t str, file: &Arc<Path>) -> Result<Vec<Line<'t>>, DeckError> {
+/// The entry lines of the deck, with upstream's per-line check of the indentation, and
+/// whether any entry line is indented with tabs.
+fn data_lines<'t>(
+    text: &'t str,
+    file: &Arc<Path>,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<Line<'t>>, bool), DeckError> {
     let mut lines = Vec::new();
-    // The indentation character of the deck and the line that first used it.
-    let mut indent_char: Option<(char, usize)> = None;
+    // The first entry lines indented with tabs only and with blanks only, and whether any
+    // entry line has a tab in its indentation.
+    let (mut tab_line, mut blank_line, mut any_tab) = (None, None, false);
     for (i, full) in text.split('\n').enumerate() {
         let number = i + 1;
         let full = full.strip_suffix('\r').unwrap_or(full);
         let body = full.trim_start_matches([' ', '\t']);
+        let lead = &full[..full.len() - body.len()];
+        // Upstream's `preParse` checks every non-empty line, comments included, and only the
+        // indentation after its first character (its loop classifies line[1], line[2], …).
+        let (tab, blank) = (lead.contains('\t'), lead.contains(' '));
+        if tab && blank {
+            let after_first = &lead[1..];
+            if after_first.contains('\t') && after_first.contains(' ') {
+                return Err(DeckError::syntax(
+                    &Span::new(file.clone(), number, 1),
+                    "this line's indentation mixes tabs and blanks; Peridigm's free-format \
+                     reader stops on it too (\"The Combination of Spaces and Tabs Can Affect \
+                     Parser Accuracy\"): indent it with one of them"
+                        .to_string(),
+                ));
+            }
+            warnings.push(format!(
+                "{}:{number}:1: this line's indentation mixes a tab and blanks; Peridigm's \
+                 free-format reader accepts it (its check skips the first character) and, as \
+                 here, counts each as one column: indentation {}",
+                file.display(),
+                lead.chars().count()
+            ));
+        }
         if !body.chars().next().is_some_and(char::is_alphanumeric) {
             continue;
         }
-        let lead = &full[..full.len() - body.len()];
-        for c in lead.chars() {
-            match indent_char {
-                None => indent_char = Some((c, number)),
-                Some((first, _)) if first == c => {}
-                Some((first, at)) => {
-                    let name = |c: char| if c == '\t' { "tabs" } else { "blanks" };
-                    return Err(DeckError::syntax(
-                        &Span::new(file.clone(), number, 1),
-                        format!(
-                            "this line is indented with {}, but line {at} with {}; indent \
-                             the whole deck with one of them",
-                            name(c),
-                            name(first)
-                        ),
-                    ));
-                }
-            }
+        any_tab |= tab;
+        if tab && !blank {
+            tab_line.get_or_insert(number);
+        }
+        if blank && !tab {
+            blank_line.get_or_insert(number);
         }
         lines.push(Line {
             number,
@@ -115,7 +157,15 @@ fn data_lines<'t>(text: &'t str, file: &Arc<Path>) -> Result<Vec<Line<'t>>, Deck
             full,
         });
     }
-    Ok(lines)
+    if let (Some(t), Some(b)) = (tab_line, blank_line) {
+        warnings.push(format!(
+            "{}:{t}:1: line {t} is indented with tabs and line {b} with blanks; Peridigm's \
+             free-format reader accepts this (its check is per line) and, as here, counts a tab \
+             as one column, so a tab nests like one blank",
+            file.display()
+        ));
+    }
+    Ok((lines, any_tab))
 }
 
 /// `body` without a trailing `# comment` (a `#` after a blank, outside double quotes).
@@ -145,6 +195,8 @@ fn build(
     lines: &[Line],
     file: &Arc<Path>,
     whole_numbers: &HashMap<(usize, usize), String>,
+    tabs: bool,
+    warnings: &mut Vec<String>,
 ) -> Result<ParamList, DeckError> {
     let Some(first) = lines.first() else {
         return Err(DeckError::syntax(
@@ -161,7 +213,7 @@ fn build(
         let span = Span::new(file.clone(), line.number, line.indent + 1);
         let mut dedented = false;
         while stack.len() > 1 && line.indent < stack[stack.len() - 1].indent {
-            close(&mut stack)?;
+            close(&mut stack, warnings)?;
             dedented = true;
         }
         let open = &stack[stack.len() - 1];
@@ -179,20 +231,43 @@ fn build(
                     line.indent, open.list.path, open.indent
                 )
             };
+            // With tabs in the deck the nesting may look right in an editor and not be: say
+            // what upstream (which counted a tab as one column, like this reader) saw.
+            let tabs_note = if tabs {
+                format!(
+                    "; a tab counts as one column, as in Peridigm's free-format reader, which \
+                     sees indentation {} on this line and {} for the entries of '{}'",
+                    line.indent, open.indent, open.list.path
+                )
+            } else {
+                String::new()
+            };
             return Err(DeckError::syntax(
                 &span,
-                format!("{message}{}", caret_excerpt(line.full, 1, line.indent + 1)),
+                format!(
+                    "{message}{tabs_note}{}",
+                    caret_excerpt(line.full, 1, line.indent + 1)
+                ),
             ));
         }
         let child = lines.get(k + 1).filter(|next| next.indent > line.indent);
         let entry = entry(line, &span, whole_numbers)?;
         match (child, entry) {
             (Some(next), Entry::Scalar { quoted: true, .. }) => {
+                let tabs_note = if tabs {
+                    format!(
+                        "; a tab counts as one column, as in Peridigm's free-format reader, \
+                         which sees indentation {} on this line and {} on line {}",
+                        next.indent, line.indent, line.number
+                    )
+                } else {
+                    String::new()
+                };
                 return Err(DeckError::syntax(
                     &Span::new(file.clone(), next.number, next.indent + 1),
                     format!(
                         "this line is indented under line {}, which has a value; only a \
-                         name without a value can start a list",
+                         name without a value can start a list{tabs_note}",
                         line.number
                     ),
                 ));
@@ -222,38 +297,97 @@ fn build(
                 },
             ) => {
                 let parent = &mut stack.last_mut().expect("invariant: the root stays").list;
-                parent.push_scalar(Param { name, value, span }, substituted)?;
+                set(parent, Param { name, value, span }, substituted, warnings)?;
             }
             (None, Entry::Name(name)) => {
                 let parent = &mut stack.last_mut().expect("invariant: the root stays").list;
                 let path = format!("{}/{name}", parent.path);
                 let list = ParamList::new(name.clone(), path, span.clone());
-                parent.push(Param {
+                let p = Param {
                     name,
                     value: Value::List(list),
                     span,
-                })?;
+                };
+                set(parent, p, false, warnings)?;
             }
         }
     }
     while stack.len() > 1 {
-        close(&mut stack)?;
+        close(&mut stack, warnings)?;
     }
     Ok(stack.pop().expect("invariant: the root stays").list)
 }
 
 /// Closes the innermost open list into its parent.
-fn close(stack: &mut Vec<Open>) -> Result<(), DeckError> {
+fn close(stack: &mut Vec<Open>, warnings: &mut Vec<String>) -> Result<(), DeckError> {
     let done = stack
         .pop()
         .expect("invariant: called with an inner list open")
         .list;
     let parent = &mut stack.last_mut().expect("invariant: the root stays").list;
-    parent.push(Param {
+    let p = Param {
         name: done.name.clone(),
         span: done.span.clone(),
         value: Value::List(done),
-    })
+    };
+    set(parent, p, false, warnings)
+}
+
+/// Stores `p` in `parent` as upstream's `TextParser` did, with `Teuchos::ParameterList::set`:
+/// a name given again replaces the earlier entry (a list replaces the whole earlier list; the
+/// two are not merged), with a warning. An identical repeated scalar changes nothing and says
+/// nothing (see `ParamList::push_or_repeat`).
+fn set(
+    parent: &mut ParamList,
+    p: Param,
+    substituted: bool,
+    warnings: &mut Vec<String>,
+) -> Result<(), DeckError> {
+    if let Some(first) = parent.get(&p.name)
+        && first.name == p.name
+        && first.value == p.value
+        && !matches!(p.value, Value::List(_))
+    {
+        return Ok(());
+    }
+    let (span, name, path) = (p.span.clone(), p.name.clone(), parent.path.clone());
+    let later = p.value.clone();
+    let Some(earlier) = parent.set_replacing(p, substituted)? else {
+        return Ok(());
+    };
+    let what = match (&earlier.value, &later) {
+        (Value::List(old), Value::List(new)) => {
+            let dropped: Vec<String> = old
+                .entries()
+                .iter()
+                .filter(|e| new.get(&e.name).is_none())
+                .map(|e| format!("'{}'", e.name))
+                .collect();
+            if dropped.is_empty() {
+                "the later list replaces the earlier one, which held no entry the later one \
+                 lacks"
+                    .to_string()
+            } else {
+                format!(
+                    "the later list replaces the earlier one, dropping its {}",
+                    dropped.join(", ")
+                )
+            }
+        }
+        (Value::List(_), v) => {
+            format!("the later value {v} replaces the earlier list")
+        }
+        (old, Value::List(_)) => {
+            format!("the later list replaces the earlier value {old}")
+        }
+        (old, new) => format!("the later value {new} replaces the earlier {old}"),
+    };
+    warnings.push(format!(
+        "{span}: '{name}' is given twice in '{path}' (lines {} and {}): {what}, as Peridigm's \
+         free-format reader does (Teuchos::ParameterList::set replaces)",
+        earlier.span.line, span.line
+    ));
+    Ok(())
 }
 
 /// What one line says.
@@ -515,6 +649,72 @@ Output
         assert_eq!(f.req_i64("A").unwrap(), 1);
     }
 
+    fn parse_warned(text: &str) -> (ParamList, Vec<String>) {
+        parse_free_format_with_warnings(text, Path::new("d.peridigm")).unwrap()
+    }
+
+    #[test]
+    fn a_repeated_name_is_replaced_by_the_later_entry_with_a_warning() {
+        let (f, w) = parse_warned(
+            "Materials\n  Steel\n    Density 1.0\n    Bulk Modulus 2.0\n  Steel\n    Density 3.0\n\
+             A 1\nA 2\nA 2\nB\n  C 1\nB\n  C 1\n",
+        );
+        let m = f.req_sublist("Materials").unwrap();
+        assert_eq!(m.len(), 1);
+        let steel = m.req_sublist("Steel").unwrap();
+        assert_eq!(
+            steel.req_f64("Density").unwrap(),
+            3.0,
+            "the later list wins"
+        );
+        assert!(!steel.contains("Bulk Modulus"), "the lists are not merged");
+        assert_eq!(steel.span.line, 5);
+        assert_eq!(f.req_i64("A").unwrap(), 2);
+        // The replaced entry keeps its place (Teuchos' ordered list).
+        let names: Vec<&str> = f.entries().iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(names, ["Materials", "A", "B"]);
+        assert_eq!(
+            w,
+            [
+                "d.peridigm:5:3: 'Steel' is given twice in 'Peridigm/Materials' (lines 2 and 5): \
+                 the later list replaces the earlier one, dropping its 'Bulk Modulus', as \
+                 Peridigm's free-format reader does (Teuchos::ParameterList::set replaces)",
+                "d.peridigm:8:1: 'A' is given twice in 'Peridigm' (lines 7 and 8): the later \
+                 value 2 replaces the earlier 1, as Peridigm's free-format reader does \
+                 (Teuchos::ParameterList::set replaces)",
+                "d.peridigm:12:1: 'B' is given twice in 'Peridigm' (lines 10 and 12): the later \
+                 list replaces the earlier one, which held no entry the later one lacks, as \
+                 Peridigm's free-format reader does (Teuchos::ParameterList::set replaces)",
+            ]
+        );
+    }
+
+    #[test]
+    fn tab_indented_lines_count_one_column_as_upstream() {
+        // Tabs in one list, blanks in another: upstream's check is per line, so it is read.
+        let (f, w) = parse_warned("A\n\tB 1\nC\n D 2\nE\n\t F 3\n \tG 4\n");
+        assert_eq!(f.req_sublist("A").unwrap().req_i64("B").unwrap(), 1);
+        assert_eq!(f.req_sublist("C").unwrap().req_i64("D").unwrap(), 2);
+        let e = f.req_sublist("E").unwrap();
+        assert_eq!((e.req_i64("F").unwrap(), e.req_i64("G").unwrap()), (3, 4));
+        assert_eq!(
+            w,
+            [
+                "d.peridigm:6:1: this line's indentation mixes a tab and blanks; Peridigm's \
+                 free-format reader accepts it (its check skips the first character) and, as \
+                 here, counts each as one column: indentation 2",
+                "d.peridigm:7:1: this line's indentation mixes a tab and blanks; Peridigm's \
+                 free-format reader accepts it (its check skips the first character) and, as \
+                 here, counts each as one column: indentation 2",
+                "d.peridigm:2:1: line 2 is indented with tabs and line 4 with blanks; Peridigm's \
+                 free-format reader accepts this (its check is per line) and, as here, counts a \
+                 tab as one column, so a tab nests like one blank",
+            ]
+        );
+        // A deck indented with tabs only says nothing.
+        assert!(parse_warned("A\n\tB\n\t\tC 1\n").1.is_empty());
+    }
+
     #[test]
     fn errors_name_the_line() {
         assert_eq!(
@@ -524,7 +724,14 @@ Output
              list around it\n      C 2\n      ^"
         );
         assert!(err("A\n  B 1\n\tC 2\n").starts_with(
-            "d.peridigm:3:1: syntax error: this line is indented with tabs, but line 2 with blanks"
+            "d.peridigm:3:2: syntax error: this line's indentation (1) matches none of the \
+             lists it could belong to; line it up with the entries of 'Peridigm' (0) or of a \
+             list around it; a tab counts as one column, as in Peridigm's free-format reader, \
+             which sees indentation 1 on this line and 0 for the entries of 'Peridigm'\n"
+        ));
+        assert!(err("A\n \t B 1\n").starts_with(
+            "d.peridigm:2:1: syntax error: this line's indentation mixes tabs and blanks; \
+             Peridigm's free-format reader stops on it too"
         ));
         assert!(err("A \"x\"\n  B 1\n").starts_with(
             "d.peridigm:2:3: syntax error: this line is indented under line 1, which has a value"
@@ -536,7 +743,7 @@ Output
         assert!(err("A \"x\" y\n").contains("unexpected text after the quoted value"));
         assert!(err("A\"x\"\n").contains("put a blank between"));
         assert!(
-            err("A 1\nA 2\n").starts_with("d.peridigm:2:1: syntax error: duplicate parameter 'A'")
+            err("A 1\na 2\n").starts_with("d.peridigm:2:1: syntax error: duplicate parameter 'a'")
         );
         assert!(err("# nothing\n\n").contains("the deck is empty"));
         assert!(err("#{X = 1}\nA {Y}\n").contains("unknown variable 'Y'"));

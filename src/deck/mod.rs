@@ -80,6 +80,19 @@ pub fn load(path: &Path) -> Result<ParamList, DeckError> {
     }
 }
 
+/// [`load`], with the warnings of the deck reader: input Peridigm accepts that is suspicious,
+/// one `file:line:col: …` line each (only the free format has any, see [`free_format`]).
+pub fn load_with_warnings(path: &Path) -> Result<(ParamList, Vec<String>), DeckError> {
+    if Format::of(path) != Some(Format::FreeFormat) {
+        return load(path).map(|deck| (deck, Vec::new()));
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| DeckError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    free_format::parse_free_format_with_warnings(&text, path)
+}
+
 /// Parses YAML deck text; `file` names the deck in spans. See [`yaml`].
 pub fn parse_yaml(text: &str, file: &Path) -> Result<ParamList, DeckError> {
     yaml::parse_yaml(text, file)

@@ -173,6 +173,30 @@ impl ParamList {
         self.push(p)
     }
 
+    /// Sets `p` the way Teuchos' `ParameterList::set` does when the free-format reader sets a
+    /// name again: an entry of exactly that name is replaced in place (it keeps its position)
+    /// and returned; otherwise `p` is appended as [`push`](Self::push) would. `substituted`
+    /// is as for [`push_scalar`](Self::push_scalar).
+    pub(super) fn set_replacing(
+        &mut self,
+        p: Param,
+        substituted: bool,
+    ) -> Result<Option<Param>, DeckError> {
+        let Some(index) = self.entries.iter().position(|e| e.name == p.name) else {
+            let index = self.entries.len();
+            self.push(p)?;
+            if substituted {
+                self.substituted.push(index);
+            }
+            return Ok(None);
+        };
+        self.substituted.retain(|&i| i != index);
+        if substituted {
+            self.substituted.push(index);
+        }
+        Ok(Some(std::mem::replace(&mut self.entries[index], p)))
+    }
+
     /// [`push_or_repeat`](Self::push_or_repeat), remembering whether the value is an int
     /// written by one whole-number substitution (see [`ParamList::substituted`]).
     pub(super) fn push_scalar(&mut self, p: Param, substituted: bool) -> Result<(), DeckError> {

@@ -198,6 +198,13 @@ impl ExodusOutput {
                         }
                     }
                 },
+                Variable::Component(f, c) => match &*frame.values(*f) {
+                    Values::Vector(v) => nodal.push(v.iter().map(|x| x[*c]).collect()),
+                    Values::Tensor(t) => element.push(t.iter().map(|m| m[*c]).collect()),
+                    Values::Scalar(_) => {
+                        unreachable!("invariant: a component is of a vector or tensor")
+                    }
+                },
                 Variable::Global(g) => globals.push(g.value(frame)),
                 Variable::Compute(k) => globals.extend(self.computes.0[*k].evaluate(frame)),
                 Variable::BondDamage => {}
@@ -335,6 +342,19 @@ fn layout(
                                 row.push(f.held_by(&mats.0[b]));
                             }
                         }
+                    }
+                }
+            }
+            Variable::Component(f, c) => {
+                let name = name_of(*f);
+                if f.layout() == Layout::NodalVector {
+                    vars.nodal
+                        .push(format!("{name}{}", super::fields::VECTOR_COMPONENTS[*c]));
+                } else {
+                    vars.element
+                        .push(format!("{name}{}", super::fields::TENSOR_COMPONENTS[*c]));
+                    for (b, row) in vars.truth_table.iter_mut().enumerate() {
+                        row.push(f.held_by(&mats.0[b]));
                     }
                 }
             }

@@ -34,6 +34,9 @@ pub enum Layout {
     ElementTensor,
 }
 
+/// Component suffixes of a vector, in Peridigm's order.
+pub const VECTOR_COMPONENTS: [&str; 3] = ["X", "Y", "Z"];
+
 /// Component suffixes of a full tensor, in Peridigm's (row-major) order.
 pub const TENSOR_COMPONENTS: [&str; 9] = ["XX", "XY", "XZ", "YX", "YY", "YZ", "ZX", "ZY", "ZZ"];
 

@@ -54,6 +54,11 @@ pub enum OutputError {
 pub enum Variable {
     /// A point variable (nodal vector or element scalar).
     Point(Field),
+    /// One component of a vector or tensor point field, asked for by its output name
+    /// (`DisplacementX`, `Deformation_GradientXY`): index into X, Y, Z or
+    /// [`fields::TENSOR_COMPONENTS`]. Written alone, under that name, where the whole field
+    /// writes it (nodal for vectors, element for tensors).
+    Component(Field, usize),
     /// A global quantity.
     Global(GlobalQuantity),
     /// The compute class of this index in [`ComputeClasses`].
@@ -67,7 +72,7 @@ impl Variable {
     /// sums (a distributed run gathers these from the ranks).
     pub fn point_field(&self) -> Option<Field> {
         match self {
-            Variable::Point(f) => Some(*f),
+            Variable::Point(f) | Variable::Component(f, _) => Some(*f),
             Variable::Global(g) => g.field(),
             Variable::Compute(_) | Variable::BondDamage => None,
         }
@@ -116,10 +121,10 @@ impl OutputSettings {
             && counter <= self.final_step + 1
     }
 
-    /// The point variables, in deck order.
+    /// The point variables (whole or one component), in deck order.
     pub fn fields(&self) -> impl Iterator<Item = Field> + '_ {
         self.variables.iter().filter_map(|v| match v {
-            Variable::Point(f) => Some(*f),
+            Variable::Point(f) | Variable::Component(f, _) => Some(*f),
             _ => None,
         })
     }
@@ -151,10 +156,11 @@ pub fn output_settings(
     deck: &ParamList,
     out_dir: &Path,
     computes: &ComputeClasses,
+    warnings: &mut Vec<String>,
 ) -> Result<Vec<OutputSettings>, DeckError> {
     let mut out: Vec<(OutputSettings, String)> = Vec::new();
     for list in deck.sublists().filter(|l| l.name.contains("Output")) {
-        let (s, base) = settings(list, out_dir, computes)?;
+        let (s, base) = settings(list, out_dir, computes, warnings)?;
         if let Some((other, _)) = out.iter().find(|(o, _)| o.path == s.path) {
             return Err(DeckError::invalid(
                 list.span_of("Output Filename"),
@@ -192,6 +198,7 @@ fn settings(
     list: &ParamList,
     out_dir: &Path,
     computes: &ComputeClasses,
+    warnings: &mut Vec<String>,
 ) -> Result<(OutputSettings, String), DeckError> {
     list.check_keys(OUTPUT_KEYS)?;
     if let Some(t) = list.str("Output File Type")?
@@ -237,7 +244,7 @@ fn settings(
         ));
     }
     let variables = match list.sublist("Output Variables")? {
-        Some(v) => variables(v, computes)?,
+        Some(v) => variables(v, computes, warnings)?,
         None => Vec::new(),
     };
     let mut s = OutputSettings {
@@ -258,8 +265,32 @@ fn settings(
     Ok((s, base))
 }
 
-fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable>, DeckError> {
+/// The vector or tensor field and component index an output name like `DisplacementX` or
+/// `Cauchy_StressYZ` names (case-insensitive, as every variable name here).
+fn component_of(name: &str) -> Option<(Field, &'static str, usize)> {
+    fields::FIELDS.iter().find_map(|&(n, f)| {
+        let suffixes: &[&str] = match f.layout() {
+            fields::Layout::NodalVector => &fields::VECTOR_COMPONENTS,
+            fields::Layout::ElementTensor => &fields::TENSOR_COMPONENTS,
+            _ => return None,
+        };
+        let (head, tail) = name.split_at_checked(n.len())?;
+        if !head.eq_ignore_ascii_case(n) {
+            return None;
+        }
+        let c = suffixes.iter().position(|s| s.eq_ignore_ascii_case(tail))?;
+        Some((f, n, c))
+    })
+}
+
+fn variables(
+    list: &ParamList,
+    computes: &ComputeClasses,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Variable>, DeckError> {
     let mut out = Vec::new();
+    // Where the first single component was asked for, and the names of all of them.
+    let mut components: Option<(Span, Vec<String>)> = None;
     for entry in list.entries() {
         // Peridigm ignores the boolean (spec §10.1, Appendix A.21); users expect `false` to
         // leave the variable out, so it does here.
@@ -293,7 +324,35 @@ fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable
             })
             .or_else(|| computes.find(name).map(Variable::Compute));
         if let Some(v) = found {
+            if let Variable::Point(f) = v {
+                // The whole field writes every component: single ones asked for earlier go.
+                out.retain(|w| !matches!(w, Variable::Component(g, _) if *g == f));
+            }
             if !out.contains(&v) {
+                out.push(v);
+            }
+            continue;
+        }
+        // One component of a vector or tensor. The Peridigm versions whose correspondence
+        // models kept each tensor component as a scalar field of its own (`Deformation_GradientXX`,
+        // … in `Peridigm_CorrespondenceMaterial.cpp` before the FULL_TENSOR fields) wrote it as
+        // that element variable, which the ElasticPlasticCorrespondenceFullyPrescribedTension
+        // gold holds; current Peridigm's `FieldManager::getFieldId(label)` knows only the whole
+        // field. The component is written under the same name and relation as the whole field
+        // would write it (`OutputManager_ExodusII`: label + X/Y/Z nodal, label + XX…ZZ element).
+        if let Some((f, field_name, c)) = component_of(name) {
+            components
+                .get_or_insert_with(|| (entry.span.clone(), Vec::new()))
+                .1
+                .push(format!(
+                    "{field_name}{}",
+                    match f.layout() {
+                        fields::Layout::NodalVector => fields::VECTOR_COMPONENTS[c],
+                        _ => fields::TENSOR_COMPONENTS[c],
+                    }
+                ));
+            let v = Variable::Component(f, c);
+            if !out.contains(&v) && !out.contains(&Variable::Point(f)) {
                 out.push(v);
             }
             continue;
@@ -335,6 +394,15 @@ fn variables(list: &ParamList, computes: &ComputeClasses) -> Result<Vec<Variable
             suggestion: crate::deck::suggest(name, known.iter().copied()).map(str::to_string),
             valid: known.iter().map(|n| n.to_string()).collect(),
         });
+    }
+    if let Some((span, names)) = components {
+        warnings.push(format!(
+            "{span}: `{}` asks for {} single component{} of vector or tensor fields ({}): each is written alone under that name, nodal for a vector and element for a tensor, as the Peridigm versions with per-component fields wrote them; current Peridigm knows only the whole fields (`Deformation_Gradient`, `Displacement`, …), which write every component",
+            list.path,
+            names.len(),
+            if names.len() == 1 { "" } else { "s" },
+            names.join(", ")
+        ));
     }
     Ok(out)
 }

@@ -342,6 +342,7 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
+        let mut warnings = model.warnings.clone();
         let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
         let mut reference = reference_world(&model);
         let computes = Arc::new(ComputeClasses::from_deck(
@@ -349,7 +350,7 @@ impl Simulation {
             &reference,
             &model.node_sets,
         )?);
-        let outputs = output_settings(deck, out_dir, &computes)?;
+        let outputs = output_settings(deck, out_dir, &computes, &mut warnings)?;
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,
@@ -546,6 +547,7 @@ impl Simulation {
             restart: restart_plan,
             resume,
             notes,
+            warnings,
             on_warning: Box::new(|_| {}),
             stop: super::stop::StopRequest::new(),
             rerun,

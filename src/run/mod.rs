@@ -202,6 +202,8 @@ pub struct Simulation {
     restart: Option<RestartPlan>,
     resume: Option<RestartState>,
     notes: Vec<String>,
+    /// Suspicious input that Peridigm accepts (`file:line:col: …`), found while preparing.
+    warnings: Vec<String>,
     on_warning: Box<dyn FnMut(&str)>,
     stop: StopRequest,
     rerun: RerunSettings,
@@ -560,10 +562,11 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
+        let mut warnings = model.warnings.clone();
         let (solvers, plan) = solver_plans(deck, &model, &mut notes)?;
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
-        let outputs = output_settings(deck, out_dir, &computes)?;
+        let outputs = output_settings(deck, out_dir, &computes, &mut warnings)?;
         let rerun = rerun_settings(deck, out_dir, &computes, &model.points, plan.steps)?;
         if !cfg!(feature = "rerun")
             && let Some(list) = deck.sublist("Rerun")?
@@ -605,6 +608,7 @@ impl Simulation {
             restart,
             resume,
             notes,
+            warnings,
             on_warning: Box::new(|_| {}),
             stop: StopRequest::new(),
             rerun,
@@ -646,6 +650,18 @@ impl Simulation {
     /// Notes for the user: a resumed restart state, or saved states that were not used.
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// Suspicious input that Peridigm accepts, found while preparing (the deck reader's and the
+    /// model's), one `file:line:col: …` line each; the run goes on.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Adds warnings found before [`Simulation::prepare`] (the deck reader's), ahead of its own.
+    pub fn add_deck_warnings(&mut self, warnings: Vec<String>) {
+        let mine = std::mem::replace(&mut self.warnings, warnings);
+        self.warnings.extend(mine);
     }
 
     /// Where warnings found during the run go (by default nowhere); e.g. a closure printing to

@@ -126,25 +126,71 @@ fn vector(list: &ParamList, prefix: &str) -> Result<[f64; 3], DeckError> {
     Ok(v)
 }
 
-fn unit(list: &ParamList, prefix: &str) -> Result<[f64; 3], DeckError> {
-    let v = vector(list, prefix)?;
-    let len = dot(v, v).sqrt();
-    if (len - 1.0).abs() > 1e-9 {
-        return Err(DeckError::invalid(
-            list.span_of(&format!("{prefix}X")),
-            &format!("{prefix}X"),
-            format!(
-                "{prefix}X/Y/Z must be a unit vector (Peridigm does not normalise it), its length is {len}"
-            ),
+/// Length of a filter vector that counts as not unit (relative to 1), and the |n·u_b| that
+/// counts as not orthogonal.
+const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// One warning per `Rectangular_Plane` or `Disk` filter of `list` whose `Normal_*` or
+/// `Bottom_Unit_Vector_*` is not of unit length, or whose two vectors are not orthogonal.
+/// Peridigm uses them as given (`src/io/pdneigh/PdBondFilter.cxx`: `FinitePlane` stores n and
+/// u_b unnormalised, u_a = u_b × n), and so does [`BondFilter::cuts`]: the crossing point does
+/// not depend on |n|, but the rectangle's α = (q − r₀)·u_a and β = (q − r₀)·u_b scale with the
+/// lengths, so its sides are b/|u_b| and a/|u_a| long, and skewed when n·u_b ≠ 0. Filters that
+/// [`read`] rejects are skipped here (it reports them).
+pub fn suspicious_vectors(list: &ParamList) -> Vec<String> {
+    let mut out = Vec::new();
+    for f in list.sublists() {
+        let ty = f.str("Type").ok().flatten().unwrap_or("");
+        let rect = ty == "Rectangular_Plane";
+        if !rect && ty != "Disk" {
+            continue;
+        }
+        let Ok(normal) = vector(f, "Normal_") else {
+            continue;
+        };
+        let mut problems = Vec::new();
+        let n_len = dot(normal, normal).sqrt();
+        if (n_len - 1.0).abs() > UNIT_TOLERANCE {
+            problems.push(format!("Normal_X/Y/Z has length {n_len}"));
+        }
+        if rect {
+            let Ok(bottom) = vector(f, "Bottom_Unit_Vector_") else {
+                continue;
+            };
+            let b_len = dot(bottom, bottom).sqrt();
+            if (b_len - 1.0).abs() > UNIT_TOLERANCE {
+                problems.push(format!("Bottom_Unit_Vector_X/Y/Z has length {b_len}"));
+            }
+            let nb = dot(normal, bottom);
+            if nb.abs() > UNIT_TOLERANCE {
+                problems.push(format!(
+                    "the normal and the bottom unit vector are not orthogonal (n·u_b = {nb})"
+                ));
+            }
+        }
+        if problems.is_empty() {
+            continue;
+        }
+        let effect = if rect {
+            "the rectangle's sides measure Bottom_Length/|u_b| along u_b and Side_Length/|u_b × n| along u_b × n"
+        } else {
+            "the disk is the same as with the unit normal"
+        };
+        out.push(format!(
+            "{}: bond filter `{}`: {}; Peridigm uses the vectors as given (its PdBondFilter.cxx filters do not normalise them), and so does this run: {effect}",
+            f.span_of("Normal_X"),
+            f.name,
+            problems.join(", ")
         ));
     }
-    Ok(v)
+    out
 }
 
 /// Reads the `Bond Filters` list.
 ///
 /// # Errors
-/// Unknown filter types or keys, missing values, non-unit or non-orthogonal vectors.
+/// Unknown filter types or keys, missing values. Vectors that are not unit or not orthogonal
+/// are used as given, as Peridigm does ([`suspicious_vectors`] says so).
 pub fn read(list: &ParamList) -> Result<Vec<BondFilter>, DeckError> {
     Ok(read_with_display(list)?
         .into_iter()
@@ -187,15 +233,8 @@ pub fn read_with_display(list: &ParamList) -> Result<Vec<(BondFilter, bool)>, De
                     }
                 }
                 f.check_keys(&keys.iter().map(String::as_str).collect::<Vec<_>>())?;
-                let normal = unit(f, "Normal_")?;
-                let bottom = unit(f, "Bottom_Unit_Vector_")?;
-                if dot(normal, bottom).abs() > 1e-9 {
-                    return Err(DeckError::invalid(
-                        f.span_of("Bottom_Unit_Vector_X"),
-                        "Bottom_Unit_Vector_X",
-                        "the bottom unit vector must be orthogonal to the normal",
-                    ));
-                }
+                let normal = vector(f, "Normal_")?;
+                let bottom = vector(f, "Bottom_Unit_Vector_")?;
                 let filter = BondFilter::RectangularPlane {
                     normal,
                     corner: vector(f, "Lower_Left_Corner_")?,
@@ -219,7 +258,7 @@ pub fn read_with_display(list: &ParamList) -> Result<Vec<(BondFilter, bool)>, De
                 ])?;
                 let filter = BondFilter::Disk {
                     center: vector(f, "Center_")?,
-                    normal: unit(f, "Normal_")?,
+                    normal: vector(f, "Normal_")?,
                     radius: f.req_positive_f64("Radius")?,
                 };
                 out.push((filter, shown));
@@ -395,6 +434,77 @@ mod tests {
         );
         // Touching the plane at an end point counts (0 ≤ t ≤ 1 inclusive).
         assert!(f.cuts([0.0, 1.0, -0.5], [1.0, 1.0, -0.5]));
+    }
+
+    #[test]
+    fn non_unit_vectors_scale_the_rectangle_as_peridigm_does() {
+        // n = (2,0,0), u_b = (0,2,0): u_a = u_b × n = (0,0,−4), so β = 2y and α = −4z, and the
+        // rectangle of lengths b = a = 1 spans y ∈ [0, 0.5], z ∈ [−0.25, 0] (with unit vectors:
+        // y ∈ [0, 1], z ∈ [−1, 0]).
+        let f = BondFilter::RectangularPlane {
+            normal: [2.0, 0.0, 0.0],
+            corner: [0.0, 0.0, 0.0],
+            bottom: [0.0, 2.0, 0.0],
+            bottom_length: 1.0,
+            side_length: 1.0,
+        };
+        let bond = |y: f64, z: f64| f.cuts([-0.5, y, z], [0.5, y, z]);
+        assert!(bond(0.4, -0.2));
+        assert!(
+            !bond(0.6, -0.2),
+            "inside the unit rectangle, beyond |u_b|-scaled b"
+        );
+        assert!(!bond(0.4, -0.3), "beyond the |u_a|-scaled side");
+        // The crossing point does not depend on |n|: a bond ending short of the plane is not cut.
+        assert!(!f.cuts([-0.5, 0.4, -0.2], [-0.1, 0.4, -0.2]));
+        let unit = BondFilter::Disk {
+            center: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+            radius: 1.0,
+        };
+        let long = BondFilter::Disk {
+            center: [0.0; 3],
+            normal: [0.0, 0.0, 3.0],
+            radius: 1.0,
+        };
+        for x in [0.5, 0.99, 1.0, 1.5] {
+            let (p0, p1) = ([x, 0.0, -1.0], [x, 0.0, 1.0]);
+            assert_eq!(unit.cuts(p0, p1), long.cuts(p0, p1), "x = {x}");
+        }
+    }
+
+    #[test]
+    fn non_unit_or_skew_filter_vectors_are_read_with_one_warning_each() {
+        let deck = crate::deck::parse_yaml(
+            "Peridigm:\n  Bond Filters:\n    Long:\n      Type: \"Rectangular_Plane\"\n      Normal_X: 2.0\n      Normal_Y: 0.0\n      Normal_Z: 0.0\n      Lower_Left_Corner_X: 0.0\n      Lower_Left_Corner_Y: 0.0\n      Lower_Left_Corner_Z: 0.0\n      Bottom_Unit_Vector_X: 1.0\n      Bottom_Unit_Vector_Y: 1.0\n      Bottom_Unit_Vector_Z: 0.0\n      Bottom_Length: 1.0\n      Side_Length: 1.0\n    Fine:\n      Type: \"Disk\"\n      Center_X: 0.0\n      Center_Y: 0.0\n      Center_Z: 0.0\n      Normal_X: 0.0\n      Normal_Y: 0.0\n      Normal_Z: 1.0\n      Radius: 1.0\n    Disk:\n      Type: \"Disk\"\n      Center_X: 0.0\n      Center_Y: 0.0\n      Center_Z: 0.0\n      Normal_X: 0.0\n      Normal_Y: 0.0\n      Normal_Z: 0.5\n      Radius: 1.0\n",
+            std::path::Path::new("f.yaml"),
+        )
+        .expect("deck parses");
+        let list = deck.req_sublist("Bond Filters").expect("list");
+        let filters = read(list).expect("Peridigm accepts these vectors");
+        assert_eq!(
+            filters[0],
+            BondFilter::RectangularPlane {
+                normal: [2.0, 0.0, 0.0],
+                corner: [0.0; 3],
+                bottom: [1.0, 1.0, 0.0],
+                bottom_length: 1.0,
+                side_length: 1.0,
+            },
+            "used as given, not normalised"
+        );
+        let w = suspicious_vectors(list);
+        assert_eq!(w.len(), 2, "{w:#?}");
+        assert_eq!(
+            w[0],
+            "f.yaml:5:7: bond filter `Long`: Normal_X/Y/Z has length 2, Bottom_Unit_Vector_X/Y/Z has length 1.4142135623730951, the normal and the bottom unit vector are not orthogonal (n·u_b = 2); Peridigm uses the vectors as given (its PdBondFilter.cxx filters do not normalise them), and so does this run: the rectangle's sides measure Bottom_Length/|u_b| along u_b and Side_Length/|u_b × n| along u_b × n"
+        );
+        assert!(
+            w[1].starts_with("f.yaml:30:7: bond filter `Disk`: Normal_X/Y/Z has length 0.5; ")
+                && w[1].ends_with("the disk is the same as with the unit normal"),
+            "{}",
+            w[1]
+        );
     }
 
     #[test]

@@ -56,6 +56,9 @@ pub struct Model {
     pub contact: Option<systems::contact::ContactSettings>,
     /// Things the user should know about the deck that do not stop the run.
     pub notes: Vec<String>,
+    /// Suspicious input that Peridigm accepts, so the run goes on: one `file:line:col: …` line
+    /// each (printed as `warning: …`).
+    pub warnings: Vec<String>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -152,10 +155,23 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map_err(|m| DeckError::invalid(&disc_list.span, "Discretization", m))?
         }
     };
+    let mut warnings = Vec::new();
     let filters = match disc_list.sublist("Bond Filters")? {
-        Some(f) => bond_filters::read_with_display(f)?,
+        Some(f) => {
+            warnings.extend(bond_filters::suspicious_vectors(f));
+            bond_filters::read_with_display(f)?
+        }
         None => Vec::new(),
     };
+    // `Initial Damage` models carry filters of their own; each list is checked once, however
+    // many blocks use it.
+    if let Some(models) = deck.sublist("Damage Models")? {
+        for m in models.sublists() {
+            if let Some(f) = m.sublist("Bond Filters")? {
+                warnings.extend(bond_filters::suspicious_vectors(f));
+            }
+        }
+    }
     let block_index = |name: &str| -> Option<u32> {
         resolved
             .iter()
@@ -196,30 +212,46 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             ),
         ));
     }
-    // The partial-volume materials integrate over the element-horizon intersections.
+    // The partial-volume materials integrate over the element-horizon intersections when they
+    // were computed. Without them Peridigm's kernels (`src/materials/elastic_pv.cxx`:
+    // `computeWeightedVolumePV`, `computeDilatationPV`, `computeInternalForceLinearElasticPV`)
+    // fall back to the cell volumes V_j and V_i wherever the `Self_Volume`/`Neighbor_Volume`
+    // pointers are null, so `Elastic Partial Volume` runs as LPS with cell volumes (the
+    // LinearLPSBar regression deck comments the intersections out). `Linear LPS Partial Volume`
+    // with `Use Partial Volume: true` asks `FieldManager::getFieldId("Self_Volume")`, a field no
+    // discretization made, and Peridigm stops (`Peridigm_LinearLPSPVMaterial.cpp::initialize`).
     if bonds.partial.is_none() {
+        let mut warned: Vec<&str> = Vec::new();
         for r in &resolved {
-            let needs = match &r.material {
-                systems::material::MaterialModel::ElasticPartialVolume(_) => Some("Material Model"),
+            let list = || -> Result<&ParamList, DeckError> {
+                deck.req_sublist("Materials")?.req_sublist(&r.material_name)
+            };
+            match &r.material {
+                systems::material::MaterialModel::ElasticPartialVolume(_)
+                    if !warned.contains(&r.material_name.as_str()) =>
+                {
+                    warned.push(&r.material_name);
+                    let list = list()?;
+                    warnings.push(format!(
+                        "{}: `{}` is an `Elastic Partial Volume` material, but `Discretization` does not `Compute Element-Horizon Intersections`; it integrates with the cell volumes V_j and V_i instead of partial volumes, as Peridigm's partial-volume kernels do when the intersections are not computed",
+                        list.span_of("Material Model"),
+                        r.material_name
+                    ));
+                }
                 systems::material::MaterialModel::LinearLpsPartialVolume(p)
                     if p.use_partial_volume =>
                 {
-                    Some("Use Partial Volume")
+                    let list = list()?;
+                    return Err(DeckError::invalid(
+                        list.span_of("Use Partial Volume"),
+                        "Use Partial Volume",
+                        format!(
+                            "{} integrates over partial volumes, which need `Compute Element-Horizon Intersections: true` in `Discretization` (with an Exodus hex mesh); Peridigm stops here too (its material asks for the `Self_Volume` field, which only the intersections make)",
+                            r.material_name
+                        ),
+                    ));
                 }
-                _ => None,
-            };
-            if let Some(key) = needs {
-                let list = deck
-                    .req_sublist("Materials")?
-                    .req_sublist(&r.material_name)?;
-                return Err(DeckError::invalid(
-                    list.span_of(key),
-                    key,
-                    format!(
-                        "{} integrates over partial volumes, which need `Compute Element-Horizon Intersections: true` in `Discretization` (with an Exodus hex mesh)",
-                        r.material_name
-                    ),
-                ));
+                _ => {}
             }
         }
     }
@@ -377,6 +409,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     }
     Ok(Model {
         notes,
+        warnings,
         points: PointData {
             reference,
             volume: p.volume.clone(),

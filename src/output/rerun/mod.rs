@@ -109,7 +109,9 @@ impl RerunSettings {
     /// coloured by its norm).
     pub fn extra_scalars(&self) -> impl Iterator<Item = Field> + '_ {
         self.variables.iter().filter_map(|v| match v {
-            Variable::Point(f) if f.layout() != Layout::NodalVector => Some(*f),
+            Variable::Point(f) | Variable::Component(f, _) if f.layout() != Layout::NodalVector => {
+                Some(*f)
+            }
             _ => None,
         })
     }
@@ -117,7 +119,9 @@ impl RerunSettings {
     /// The point vectors of `variables` (drawn as arrows).
     pub fn arrows(&self) -> impl Iterator<Item = Field> + '_ {
         self.variables.iter().filter_map(|v| match v {
-            Variable::Point(f) if f.layout() == Layout::NodalVector => Some(*f),
+            Variable::Point(f) | Variable::Component(f, _) if f.layout() == Layout::NodalVector => {
+                Some(*f)
+            }
             _ => None,
         })
     }
@@ -240,7 +244,8 @@ pub fn rerun_settings(
         }
     }
     if let Some(v) = list.sublist("Variables")? {
-        s.variables = super::variables(v, computes)?;
+        // Rerun draws a component's whole field, so the output warning does not apply.
+        s.variables = super::variables(v, computes, &mut Vec::new())?;
         if s.variables.contains(&Variable::BondDamage) {
             let key = v
                 .entries()
@@ -341,7 +346,7 @@ impl RerunScene {
                         .into_iter()
                         .map(|n| format!("compute/{n}")),
                 ),
-                Variable::Point(_) | Variable::BondDamage => {}
+                Variable::Point(_) | Variable::Component(..) | Variable::BondDamage => {}
             }
         }
         RerunScene {
@@ -476,7 +481,7 @@ impl RerunFrame {
             match v {
                 Variable::Global(g) => series.push(g.value(frame)),
                 Variable::Compute(c) => series.extend(computes.0[*c].evaluate(frame)),
-                Variable::Point(_) | Variable::BondDamage => {}
+                Variable::Point(_) | Variable::Component(..) | Variable::BondDamage => {}
             }
         }
         let bonds = match settings.bonds_of_point {

@@ -1,6 +1,6 @@
 # expect: Compute Element-Horizon Intersections: true
-# expect: Material Model
-# line: 19
+# expect: Peridigm stops here too
+# line: 23
 Peridigm:
   Discretization:
     Type: "PdQuickGrid"
@@ -16,10 +16,11 @@ Peridigm:
       Number Points Z: 2
   Materials:
     Steel:
-      Material Model: "Elastic Partial Volume"
+      Material Model: "Linear LPS Partial Volume"
       Density: 7800.0
       Bulk Modulus: 130.0e9
       Shear Modulus: 78.0e9
+      Use Partial Volume: true
   Blocks:
     Bar:
       Block Names: "block_1"
