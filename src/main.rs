@@ -390,8 +390,8 @@ fn run(
         sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     }
     sim.set_stop_request(stop_on_signals()?);
-    for warning in sim.startup_warnings().iter().filter(|_| root) {
-        eprintln!("warning: {warning}");
+    for w in sim.warnings().iter().filter(|_| root) {
+        eprintln!("warning: {w}");
     }
     for note in sim.notes().iter().filter(|_| root) {
         // Deck warnings (a key Peridigm would ignore) print as warnings.

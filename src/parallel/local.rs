@@ -122,6 +122,7 @@ pub fn local_model(model: &Model, local: &LocalPoints) -> Model {
         contact: model.contact.clone(),
         notes: model.notes.clone(),
         data_loader: model.data_loader.clone(),
+        warnings: model.warnings.clone(),
     }
 }
 

@@ -342,7 +342,8 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
-        let mut warnings = crate::world::hints::model_warnings(deck, &model);
+        let mut warnings = model.warnings.clone();
+        warnings.extend(crate::world::hints::model_warnings(deck, &model));
         let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
         // The explicit run a `Switch to Verlet` starts inside a QuasiStatic solver is not
         // distributed (the ranks' Verlet loop runs whole Verlet solvers only).
@@ -371,7 +372,7 @@ impl Simulation {
             )
             .into());
         }
-        let outputs = output_settings(deck, out_dir, &computes, None)?;
+        let outputs = output_settings(deck, out_dir, &computes, None, &mut warnings)?;
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,
@@ -574,13 +575,13 @@ impl Simulation {
             restart: restart_plan,
             resume,
             notes,
+            warnings,
             on_warning: Box::new(|_| {}),
             stop: super::stop::StopRequest::new(),
             rerun,
             deck_source: None,
             dist: Some(dist),
             write_last: false,
-            warnings,
         };
         sim.check_status()?;
         Ok(sim)

@@ -204,6 +204,8 @@ pub struct Simulation {
     restart: Option<RestartPlan>,
     resume: Option<RestartState>,
     notes: Vec<String>,
+    /// Suspicious input that Peridigm accepts (`file:line:col: …`), found while preparing.
+    warnings: Vec<String>,
     on_warning: Box<dyn FnMut(&str)>,
     stop: StopRequest,
     rerun: RerunSettings,
@@ -212,8 +214,6 @@ pub struct Simulation {
     dist: Option<distributed::Distributed>,
     /// Write the run's last step to every output whose `Output Frequency` skips it.
     write_last: bool,
-    /// Start-up warnings (`crate::world::hints`): suspicious but accepted, as by Peridigm.
-    warnings: Vec<String>,
 }
 
 /// A note for every output whose `Output Frequency` skips the run's last step, so that the final
@@ -698,7 +698,8 @@ impl Simulation {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
-        let mut warnings = crate::world::hints::model_warnings(deck, &model);
+        let mut warnings = model.warnings.clone();
+        warnings.extend(crate::world::hints::model_warnings(deck, &model));
         let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
         let mut world = world_of(&model, &plan);
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
@@ -707,6 +708,7 @@ impl Simulation {
             out_dir,
             &computes,
             model.data_loader.as_ref().map(|l| l.field),
+            &mut warnings,
         )?;
         let rerun = rerun_settings(deck, out_dir, &computes, &model.points, plan.steps)?;
         if !cfg!(feature = "rerun")
@@ -755,13 +757,13 @@ impl Simulation {
             restart,
             resume,
             notes,
+            warnings,
             on_warning: Box::new(|_| {}),
             stop: StopRequest::new(),
             rerun,
             deck_source: None,
             dist: None,
             write_last: false,
-            warnings,
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -795,15 +797,21 @@ impl Simulation {
             .is_some_and(|p| p.0.is_some())
     }
 
-    /// Warnings found before the run starts (each a `warning:` line of the `peridigm`
-    /// command): input Peridigm accepts whose answer is likely not what the deck means.
-    pub fn startup_warnings(&self) -> &[String] {
-        &self.warnings
-    }
-
     /// Notes for the user: a resumed restart state, or saved states that were not used.
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// Suspicious input that Peridigm accepts, found while preparing (the deck reader's and the
+    /// model's), one `file:line:col: …` line each; the run goes on.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Adds warnings found before [`Simulation::prepare`] (the deck reader's), ahead of its own.
+    pub fn add_deck_warnings(&mut self, warnings: Vec<String>) {
+        let mine = std::mem::replace(&mut self.warnings, warnings);
+        self.warnings.extend(mine);
     }
 
     /// Where warnings found during the run go (by default nowhere); e.g. a closure printing to
