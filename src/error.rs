@@ -14,8 +14,9 @@ pub enum Error {
     /// A force became NaN or infinite (Peridigm aborts here too, spec §6.2 step 10).
     #[error(
         "step {step}: {field} of point {point} is not finite (NaN or infinite); the run is unstable. \
-         The time step is {dt:e} and the stable estimate is {critical_dt:e}: lower the \"Safety Factor\" \
-         or the \"Fixed dt\" in the Verlet list. Frames written so far are kept."
+         The time step is {dt:e} and the stable estimate is {stable}: lower the \"Safety Factor\" \
+         or the \"Fixed dt\" in the Verlet list. Frames written so far are kept.",
+        stable = crate::run::stop::stable_estimate(*critical_dt)
     )]
     NonFinite {
         /// Step number.
@@ -29,14 +30,15 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
-    /// A point moved more than its horizon relative to a bonded neighbour in one step (see
-    /// [`crate::run::stop`]).
+    /// A point moved more than its horizon relative to a bonded neighbour in one step, in a run
+    /// that stops on instability (see [`crate::run::stop`]; otherwise this is one warning).
     #[error(
         "step {step} (t = {time:e}): point {point} moved {distance:e} relative to its bonded \
          neighbour {neighbor} in one step, more than its horizon {horizon:e}; the run is unstable, or a condition moves points faster than the \
          material can follow. The time step is {dt:e} and the stable estimate is \
-         {critical_dt:e}: lower the \"Safety Factor\" or the \"Fixed dt\" in the Verlet list, \
-         or check the conditions' Values. The frames written so far, and this step's, are kept."
+         {stable}: lower the \"Safety Factor\" or the \"Fixed dt\" in the Verlet list, \
+         or check the conditions' Values. The frames written so far, and this step's, are kept.",
+        stable = crate::run::stop::stable_estimate(*critical_dt)
     )]
     RunawayPoint {
         /// Step number.
@@ -56,15 +58,16 @@ pub enum Error {
         /// Critical time step estimate.
         critical_dt: f64,
     },
-    /// The kinetic energy grew past the energy a run without load started with (see
-    /// [`crate::run::stop`]).
+    /// The kinetic energy grew past the energy a run without load started with, in a run that
+    /// stops on instability (see [`crate::run::stop`]; otherwise this is one warning).
     #[error(
         "step {step} (t = {time:e}): the kinetic energy is {kinetic:e}, more than {limit} times \
          the {initial:e} the run started with, though no condition loads the body: the run is \
-         unstable. The time step is {dt:e} and the stable estimate is {critical_dt:e}: lower \
+         unstable. The time step is {dt:e} and the stable estimate is {stable}: lower \
          the \"Safety Factor\" or the \"Fixed dt\" in the Verlet list. The frames written so \
          far, and this step's, are kept.",
-        limit = crate::run::stop::ENERGY_GROWTH_LIMIT
+        limit = crate::run::stop::ENERGY_GROWTH_LIMIT,
+        stable = crate::run::stop::stable_estimate(*critical_dt)
     )]
     Unstable {
         /// Step number.

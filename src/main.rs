@@ -135,6 +135,13 @@ struct RunArgs {
     /// damage compute each pair force from one end, 2–3× faster, agreeing to rounding.
     #[arg(long)]
     peridigm_order: bool,
+    /// End the run (exit code 1, the offending step's frame written) when a point moves more
+    /// than its horizon relative to a bonded neighbour in one step, or the kinetic energy of a
+    /// run without loads grows past twice its starting energy. By default these heuristics give
+    /// one warning and the run goes on to its Final Time, as Peridigm's would. A NaN or
+    /// infinite force always ends the run.
+    #[arg(long)]
+    stop_on_instability: bool,
     /// Write a rerun recording (open it with `rerun FILE.rrd`). Needs a build with
     /// `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -383,6 +390,7 @@ fn run(
         sim.set_warning_handler(|w| eprintln!("warning: {w}"));
     }
     sim.set_stop_request(stop_on_signals()?);
+    sim.set_stop_on_instability(args.stop_on_instability);
     for note in sim.notes().iter().filter(|_| root) {
         eprintln!("note: {note}");
     }

@@ -202,18 +202,51 @@ fn unimplemented_keyword_exits_3_and_names_it() {
 }
 
 #[test]
-fn unstable_time_step_stops_with_a_hint_and_keeps_frames() {
+fn unstable_time_step_stops_with_a_hint_and_keeps_frames_under_stop_on_instability() {
     // dt = 1e-3 is about 10^3 times the stable step of this bar (spec §6.3), so the run blows up.
     let bad = GOOD
         .replace("Fixed dt: 1.0e-6", "Fixed dt: 1.0e-3")
         .replace("Final Time: 1.0e-5", "Final Time: 10.0")
         .replace("Output Frequency: 5", "Output Frequency: 1");
-    let (out, dir) = run_deck("deck.yaml", &bad);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("deck.yaml"), &bad).unwrap();
+    let out = run_in(dir.path(), &["deck.yaml", "--stop-on-instability"]);
     // The energy check (src/run/stop.rs) sees the unloaded bar's kinetic energy pass twice its
     // starting value after one step, before anything turns NaN.
     assert_error(&out, 1, &["kinetic energy", "unstable", "Safety Factor"]);
     let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
     assert!(!file.times.is_empty(), "frames before the blow-up are kept");
+}
+
+#[test]
+fn unstable_time_step_warns_once_by_default_and_stops_at_the_nan() {
+    // The same deck without the flag: one `warning:` line from the energy check, the run goes
+    // on as Peridigm's would until the forces overflow, and the non-finite force ends it with
+    // exit 1, the frames written so far readable.
+    let bad = GOOD
+        .replace("Fixed dt: 1.0e-6", "Fixed dt: 1.0e-3")
+        .replace("Final Time: 1.0e-5", "Final Time: 10.0")
+        .replace("Output Frequency: 5", "Output Frequency: 1");
+    let (out, dir) = run_deck("deck.yaml", &bad);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("warning: "))
+        .collect();
+    assert_eq!(warnings.len(), 1, "stderr: {stderr}");
+    assert!(
+        warnings[0].contains("kinetic energy") && warnings[0].contains("--stop-on-instability"),
+        "stderr: {stderr}"
+    );
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("error: "))
+        .collect();
+    assert_eq!(errors.len(), 1, "stderr: {stderr}");
+    assert!(errors[0].contains("is not finite"), "stderr: {stderr}");
+    let file = peridigm::exodus::read_exodus(&dir.path().join("bar.e")).unwrap();
+    assert!(file.times.len() > 2, "frames before the blow-up are kept");
 }
 
 #[test]

@@ -298,3 +298,87 @@ fn time_dependent_friction_switches_on_when_the_function_says() {
     let a = -slope(&after);
     assert!((a - 3.0).abs() < 0.02 * 3.0, "deceleration {a} vs μg = 3");
 }
+
+/// Runs `deck` on `points` with `--stop-on-instability` on or off; returns the outcome, the
+/// warnings and the output file.
+fn run_unstable(
+    deck: &str,
+    points: &str,
+    stop_on_instability: bool,
+) -> (
+    Result<peridigm::run::RunSummary, peridigm::Error>,
+    Vec<String>,
+    ExodusFile,
+) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("points.txt"), points).unwrap();
+    let d = peridigm::deck::parse_yaml(deck, Path::new("contact.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("{e}"));
+    sim.set_stop_on_instability(stop_on_instability);
+    let warnings = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let sink = std::rc::Rc::clone(&warnings);
+    sim.set_warning_handler(move |w| sink.borrow_mut().push(w.to_string()));
+    let result = sim.run(&mut |_| {});
+    let file = read_exodus(&dir.path().join("contact.e")).unwrap();
+    let warnings = warnings.borrow().clone();
+    (result, warnings, file)
+}
+
+#[test]
+fn a_stiff_contact_with_a_large_fixed_dt_warns_once_and_runs_to_the_final_time() {
+    // The head-on pair with k = 100 (K = 18·100·256/π ≈ 1.47e5, ω = √(K/8) ≈ 135 rad/s for
+    // the relative motion) and Δt = 0.5: ωΔt ≈ 68 ≫ 2, so the collision throws the points
+    // apart far faster than they came, as Peridigm's Contact_Friction case does with its
+    // large Fixed dt. Peridigm runs such a deck to its Final Time; so does this build, with
+    // one warning naming the step, the energies and the time steps.
+    let d = deck(
+        "      Self:\n        First Block: \"block_1\"\n        Second Block: \"block_1\"\n        Contact Model: \"Spring\"",
+        "if (x < 0.0) { value = 1.0; } else { value = -1.0; }",
+        5.0,
+    )
+    .replace("Spring Constant: 1.0", "Spring Constant: 100.0")
+    .replace("Fixed dt: 1.0e-3", "Fixed dt: 0.5")
+    .replace("Output Frequency: 100", "Output Frequency: 1");
+    let points = "-2.0 0 0 1 16.0\n2.0 0 0 1 16.0\n";
+    let (result, warnings, f) = run_unstable(&d, points, false);
+    let summary = result.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.steps, 10);
+    assert_eq!(f.times.last().copied(), Some(5.0));
+    // (The contact search's margin warning comes too: the points fly thousands of units.)
+    let unstable: Vec<&String> = warnings
+        .iter()
+        .filter(|w| w.contains("may be unstable"))
+        .collect();
+    assert_eq!(unstable.len(), 1, "{warnings:?}");
+    let w = unstable[0];
+    // E₀ = 2 · ½ · 16 · 1² = 16.
+    for fragment in [
+        "the kinetic energy is",
+        "more than 2 times the 1.6e1 the run started with",
+        "The time step is 5e-1",
+        "the stable estimate is none (no point has a bond",
+        "The run goes on",
+        "--stop-on-instability",
+    ] {
+        assert!(w.contains(fragment), "missing {fragment:?} in {w}");
+    }
+    let v = nodal(&f, f.times.len() - 1, "VelocityX");
+    assert!(v[0] < -10.0 && v[1] > 10.0, "thrown apart: {v:?}");
+
+    // Under --stop-on-instability the same run ends at the step the warning named, with exit
+    // code 1 and that step's frame written.
+    let (result, warnings, f) = run_unstable(&d, points, true);
+    let err = result.unwrap_err();
+    assert_eq!(err.exit_code(), 1, "{err}");
+    assert!(
+        !warnings.iter().any(|w| w.contains("may be unstable")),
+        "{warnings:?}"
+    );
+    let peridigm::Error::Unstable { step, time, .. } = err else {
+        panic!("{err}");
+    };
+    assert!(w.starts_with(&format!("step {step} (t = ")), "{w}");
+    assert_eq!(f.times.last().copied(), Some(time));
+    assert_eq!(f.times.len() as u64, step + 1);
+}

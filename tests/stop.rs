@@ -1,7 +1,8 @@
 //! Clean stops (issue 12, `src/run/stop.rs`): SIGINT and SIGTERM end a run after its current
 //! step with that step's frame, a restart state when restart is on, closed files and exit
-//! codes 130 and 143; a point running away from its neighbours, energy growing without load
-//! and a NaN force stop the run with a diagnosis and the frames written so far.
+//! codes 130 and 143; a point running away from its neighbours and energy growing without load
+//! give one warning and the run goes on, as Peridigm's would, or, with `--stop-on-instability`,
+//! stop it with a diagnosis and the frames written so far; a NaN force always stops it.
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -335,11 +336,12 @@ const PUSH: &str = r#"    Push:
       Value: "1.0""#;
 
 #[test]
-fn energy_growing_without_load_stops_the_run_and_keeps_the_frames() {
+fn energy_growing_without_load_stops_a_run_that_stops_on_instability_and_keeps_the_frames() {
     // Δt = 1e-3 is 6.7 times this bar's stable step estimate (1.5e-4, spec §6.3), so the
     // energy grows by a factor each step; the unloaded bar started with ½mv² only.
     let dir = tempfile::tempdir().unwrap();
     let mut sim = prepare(dir.path(), &bar(PUSH, "      Fixed dt: 1.0e-3", "10.0"));
+    sim.set_stop_on_instability(true);
     let critical = sim.plan().critical_dt.0;
     assert!(1.0e-3 > 6.0 * critical, "critical step {critical:e}");
     let err = sim.run(&mut |_| {}).unwrap_err();
@@ -378,7 +380,7 @@ fn a_stable_step_does_not_trip_the_energy_check() {
 }
 
 #[test]
-fn a_point_dragged_past_its_horizon_in_one_step_stops_the_run() {
+fn a_point_dragged_past_its_horizon_in_one_step_stops_a_run_that_stops_on_instability() {
     // u = 10⁷ t moves the left face 10 per step of 10⁻⁶ away from the rest of the bar, more
     // than the horizon 1.75.
     let pull = r#"    Pull:
@@ -388,6 +390,7 @@ fn a_point_dragged_past_its_horizon_in_one_step_stops_the_run() {
       Value: "1.0e7*t""#;
     let dir = tempfile::tempdir().unwrap();
     let mut sim = prepare(dir.path(), &bar(pull, "      Fixed dt: 1.0e-6", "1.0e-5"));
+    sim.set_stop_on_instability(true);
     let err = sim.run(&mut |_| {}).unwrap_err();
     assert_eq!(err.exit_code(), 1);
     let text = err.to_string();
@@ -438,6 +441,87 @@ fn a_nan_force_stops_the_run_before_its_frame() {
         "{err}"
     );
     // The frames before the NaN (the initial one) are kept and readable.
+    let file = read_exodus(&dir.path().join("bar.e")).unwrap();
+    assert_eq!(file.times, vec![0.0]);
+}
+
+/// Runs `sim`, collecting its warnings.
+fn run_collecting(
+    sim: &mut Simulation,
+) -> (
+    Result<peridigm::run::RunSummary, peridigm::Error>,
+    Vec<String>,
+) {
+    let warnings = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let sink = std::rc::Rc::clone(&warnings);
+    sim.set_warning_handler(move |w| sink.borrow_mut().push(w.to_string()));
+    let result = sim.run(&mut |_| {});
+    let warnings = warnings.borrow().clone();
+    (result, warnings)
+}
+
+#[test]
+fn a_point_dragged_past_its_horizon_warns_once_and_the_run_goes_on() {
+    // The dragged bar of the test above, by default: one warning with the point, the step
+    // and the time steps, then the run reaches its Final Time (10 steps), though the left
+    // face runs away in every step.
+    let pull = r#"    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Left Node Set"
+      Coordinate: "x"
+      Value: "1.0e7*t""#;
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(dir.path(), &bar(pull, "      Fixed dt: 1.0e-6", "1.0e-5"));
+    let (result, warnings) = run_collecting(&mut sim);
+    let summary = result.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.steps, 10);
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let w = &warnings[0];
+    for fragment in [
+        "step 1 (t = 1e-6): point 1 moved 1e1 relative to its bonded neighbour",
+        "more than its horizon 1.75e0",
+        "The time step is 1e-6 and the stable estimate is",
+        "The run goes on",
+        "--stop-on-instability",
+    ] {
+        assert!(w.contains(fragment), "missing {fragment:?} in {w}");
+    }
+    let file = read_exodus(&dir.path().join("bar.e")).unwrap();
+    // Only the frequency's frames (1000): the initial one; the warning forces none.
+    assert_eq!(file.times, vec![0.0]);
+}
+
+#[test]
+fn energy_growing_without_load_warns_once_then_a_nan_force_still_stops_the_run() {
+    // The unstable bar (Δt 6.7 × the stable step) by default: one warning when the kinetic
+    // energy passes 2 E₀, the run goes on while the energy grows by a factor per step until
+    // the forces overflow, and the non-finite force ends it (exit 1) with the initial frame
+    // kept readable.
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = prepare(dir.path(), &bar(PUSH, "      Fixed dt: 1.0e-3", "10.0"));
+    let (result, warnings) = run_collecting(&mut sim);
+    let err = result.unwrap_err();
+    assert_eq!(err.exit_code(), 1);
+    let peridigm::Error::NonFinite { step, .. } = err else {
+        panic!("{err}");
+    };
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let w = &warnings[0];
+    assert!(w.contains("the kinetic energy is"), "{w}");
+    assert!(
+        w.contains("more than 2 times the 1.56e4 the run started with"),
+        "{w}"
+    );
+    let warned_at: u64 = w["step ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        warned_at < step,
+        "warned at step {warned_at}, stopped at {step}"
+    );
     let file = read_exodus(&dir.path().join("bar.e")).unwrap();
     assert_eq!(file.times, vec![0.0]);
 }

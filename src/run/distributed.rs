@@ -548,6 +548,8 @@ impl Simulation {
             notes,
             on_warning: Box::new(|_| {}),
             stop: super::stop::StopRequest::new(),
+            stop_on_instability: false,
+            instability_warned: false,
             rerun,
             deck_source: None,
             dist: Some(dist),
@@ -906,7 +908,14 @@ impl Simulation {
                 self.report_warnings();
                 agree(&*comm, self.check_status())?;
                 let step = timeline.offset + n + 1;
-                let trouble = self.distributed_trouble(dt, initial_energy, step, t);
+                // Every rank finds the same, so every rank warns (only rank 0 prints) or
+                // stops alike; after the one warning the checks are off (see `super::stop`).
+                let trouble = if self.instability_warned {
+                    None
+                } else {
+                    self.distributed_trouble(dt, initial_energy, step, t)
+                        .and_then(|e| self.instability(e))
+                };
                 // Rank 0 decides whether a frame is written and whether a stop was asked for
                 // (mpirun forwards the signal to every rank, not necessarily at once).
                 let signal = if root {

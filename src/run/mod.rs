@@ -204,6 +204,11 @@ pub struct Simulation {
     notes: Vec<String>,
     on_warning: Box<dyn FnMut(&str)>,
     stop: StopRequest,
+    /// Whether a finding of the after-step heuristics ends the run (`--stop-on-instability`)
+    /// instead of one warning (see [`stop`]).
+    stop_on_instability: bool,
+    /// Whether the heuristics' one warning has been given (they are off after it).
+    instability_warned: bool,
     rerun: RerunSettings,
     deck_source: Option<(String, String)>,
     /// The rank's share of a distributed run (`distributed`); `None` in one process.
@@ -607,6 +612,8 @@ impl Simulation {
             notes,
             on_warning: Box::new(|_| {}),
             stop: StopRequest::new(),
+            stop_on_instability: false,
+            instability_warned: false,
             rerun,
             deck_source: None,
             dist: None,
@@ -699,6 +706,28 @@ impl Simulation {
     /// SIGTERM to it); every solver looks at it after every step or load step (see [`stop`]).
     pub fn set_stop_request(&mut self, stop: StopRequest) {
         self.stop = stop;
+    }
+
+    /// Whether a runaway point or kinetic energy growing without load ends the run with exit
+    /// code 1 (`true`, the `--stop-on-instability` flag) or only gives one warning and lets the
+    /// run go on to its Final Time as Peridigm's would (`false`, the default; see [`stop`]).
+    pub fn set_stop_on_instability(&mut self, stop: bool) {
+        self.stop_on_instability = stop;
+    }
+
+    /// What the heuristics' finding `e` does: `Some(e)` ends the run (under
+    /// `--stop-on-instability`), `None` lets it go on after the one warning, which it gives.
+    fn instability(&mut self, e: Error) -> Option<Error> {
+        if self.stop_on_instability {
+            return Some(e);
+        }
+        if !self.instability_warned {
+            self.instability_warned = true;
+            if let Some(w) = stop::instability_warning(&e) {
+                (self.on_warning)(&w);
+            }
+        }
+        None
     }
 
     /// The solver settings.
@@ -877,7 +906,15 @@ impl Simulation {
             self.world.run_schedule(VerletStep);
             self.report_warnings();
             self.check_status()?;
-            let trouble = monitor.check(&self.world, dt);
+            // After the one warning the checks are off for the rest of the run (see `stop`).
+            let trouble = if self.instability_warned {
+                None
+            } else {
+                monitor.check(&self.world, dt).and_then(|trouble| {
+                    let e = self.trouble_error(trouble, timeline.offset + n + 1, t, dt);
+                    self.instability(e)
+                })
+            };
             let stop = self.stop.requested();
             // A run that ends here keeps this step's frame (see `stop`).
             sinks.step(
@@ -886,8 +923,8 @@ impl Simulation {
                 t,
                 trouble.is_some() || stop.is_some(),
             )?;
-            if let Some(trouble) = trouble {
-                return Err(self.trouble_error(trouble, timeline.offset + n + 1, t, dt));
+            if let Some(e) = trouble {
+                return Err(e);
             }
             if let Some(signal) = stop {
                 let mut restart_dir = None;

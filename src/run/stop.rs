@@ -7,26 +7,33 @@
 //!   with [`crate::Error::Stopped`] (exit code 128 + the signal number: 130 for SIGINT, 143
 //!   for SIGTERM, as shells report a process ended by that signal). A second signal while the
 //!   first is being handled ends the process at once with the same code.
-//! * **A runaway point** ([`crate::Error::RunawayPoint`], exit 1): a point that moved more than
+//! * **A runaway point** ([`crate::Error::RunawayPoint`]): a point that moved more than
 //!   its horizon relative to a neighbour it still has an intact bond with, in one step. No
 //!   stable explicit step stretches a bond that fast (the wave speed times the critical step is
 //!   a fraction of the point spacing, spec §6.3), so the run is unstable or a condition drags
 //!   points faster than the material can follow. Moving together is never a problem: a body may
 //!   translate as far as it likes in a step, and a point without intact bonds flies freely.
-//! * **Energy growing without load** ([`crate::Error::Unstable`], exit 1): in a run whose only
+//! * **Energy growing without load** ([`crate::Error::Unstable`]): in a run whose only
 //!   conditions are initial ones (no prescribed displacement, body force or any other
 //!   condition that acts during the run), the kinetic energy can never exceed the energy
 //!   the run started with, E₀ = kinetic + stored strain energy at the Initial Time (damage and
 //!   numerical damping only remove energy; stable velocity Verlet keeps each mode's kinetic
-//!   energy below its starting energy, up to a factor 1 − (ωΔt)²/4). The check stops the run
+//!   energy below its starting energy, up to a factor 1 − (ωΔt)²/4). The check trips
 //!   once the kinetic energy exceeds [`ENERGY_GROWTH_LIMIT`] × E₀. It is off when E₀ = 0
 //!   (nothing can move) and when an initial displacement deforms a material whose strain
 //!   energy this build cannot compute (E₀ would be underestimated).
 //!
-//! In both failure cases the frame of the offending step is written and the files are closed,
-//! so the blow-up can be looked at. A force that turns NaN or infinite is caught earlier, by
-//! `systems::solver::verlet::check_finite` ([`crate::Error::NonFinite`]); that step's frame is
-//! not written.
+//! Peridigm has neither check: it runs every deck to its Final Time (its Contact_Friction
+//! regression case takes a `Fixed dt` far above the stable step of its contact spring, and its
+//! gold is that run). So by default the first finding of either check is one `warning:` line
+//! ([`instability_warning`]: the step, time, point or energies, the time step and the stable
+//! estimate), the checks are off for the rest of the run, and the run goes on (issue 21).
+//! With `--stop-on-instability` ([`crate::run::Simulation::set_stop_on_instability`]) a finding
+//! ends the run instead (exit 1): the frame of the offending step is written and the files are
+//! closed, so the blow-up can be looked at. A force that turns NaN or infinite always ends the
+//! run: it is caught earlier, by `systems::solver::verlet::check_finite`
+//! ([`crate::Error::NonFinite`]), like Peridigm's own abort on a NaN force (spec §6.2 step 10);
+//! that step's frame is not written, the frames before it are kept.
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -224,6 +231,68 @@ impl StepMonitor {
         let kinetic = kinetic_energy(world);
         (kinetic > ENERGY_GROWTH_LIMIT * initial)
             .then_some(Trouble::EnergyGrowth { kinetic, initial })
+    }
+}
+
+/// The `warning:` line (without the prefix) for a heuristic's finding `e`
+/// ([`crate::Error::RunawayPoint`] or [`crate::Error::Unstable`]) in a run that goes on; `None`
+/// for any other error.
+pub fn instability_warning(e: &crate::Error) -> Option<String> {
+    let (what, step, time, dt, critical_dt) = match *e {
+        crate::Error::RunawayPoint {
+            step,
+            time,
+            point,
+            neighbor,
+            distance,
+            horizon,
+            dt,
+            critical_dt,
+        } => (
+            format!(
+                "point {point} moved {distance:e} relative to its bonded neighbour {neighbor} \
+                 in one step, more than its horizon {horizon:e}"
+            ),
+            step,
+            time,
+            dt,
+            critical_dt,
+        ),
+        crate::Error::Unstable {
+            step,
+            time,
+            kinetic,
+            initial,
+            dt,
+            critical_dt,
+        } => (
+            format!(
+                "the kinetic energy is {kinetic:e}, more than {ENERGY_GROWTH_LIMIT} times the \
+                 {initial:e} the run started with, though no condition loads the body"
+            ),
+            step,
+            time,
+            dt,
+            critical_dt,
+        ),
+        _ => return None,
+    };
+    Some(format!(
+        "step {step} (t = {time:e}): {what}; the run may be unstable. The time step is {dt:e} \
+         and the stable estimate is {}. The run goes on, as Peridigm's would (this is said \
+         once; `--stop-on-instability` stops the run here with exit code 1)",
+        stable_estimate(critical_dt)
+    ))
+}
+
+/// The stable time step estimate `critical_dt` in messages. Peridigm's estimate (spec §6.3,
+/// `systems::solver::critical_time_step`) counts bonds only, so a run whose points have no
+/// bonds has none (its sentinel 10⁵⁰), and contact springs never lower it.
+pub fn stable_estimate(critical_dt: f64) -> String {
+    if critical_dt >= 1.0e50 {
+        "none (no point has a bond; the estimate counts bonds, not contact springs)".into()
+    } else {
+        format!("{critical_dt:e}")
     }
 }
 
