@@ -1,6 +1,6 @@
 //! Contact against closed forms: a head-on collision of two points (each a sphere of the mesh)
-//! conserves momentum and rebounds elastically; an interaction declared for two blocks leaves a
-//! third block passing through (spec §5; Users Guide §3.7).
+//! conserves momentum and rebounds elastically; as in Peridigm, `Interactions` do not restrict
+//! which blocks touch and the first model acts on every pair (spec §5; Users Guide §3.7).
 use std::path::Path;
 
 use peridigm::exodus::{ExodusFile, read_exodus};
@@ -101,44 +101,78 @@ fn head_on_collision_conserves_momentum_and_rebounds_elastically() {
 }
 
 #[test]
-fn interaction_between_two_blocks_leaves_a_third_passing_through() {
+fn interactions_do_not_restrict_contact_and_the_first_model_acts_as_in_peridigm() {
     // A (block 1) at x = 0 at rest, B (block 2) far away at x = 50, C (block 3) starts at
-    // x = −4 moving at 1 m/s through A. Only blocks 1 and 2 interact, so C passes A untouched.
+    // x = −4 moving at 1 m/s towards A. The deck names only blocks 1 and 2, and a second,
+    // stiffer model; Peridigm (src/core/Peridigm_ContactManager.cpp) makes every pair touch
+    // with its first model, so C bounces off A exactly as with General and Self Contact
+    // naming the first model, and the deck gets warnings naming what acts instead.
     let points = "0.0 0 0 1 1.0\n50.0 0 0 2 1.0\n-4.0 0 0 3 1.0\n";
     let velocity = "if (x < -1.0) { value = 1.0; } else { value = 0.0; }";
-    let pair = "      Bodies:\n        First Block: \"block_1\"\n        Second Block: \"block_2\"\n        Contact Model: \"Spring\"";
-    let f = run(&deck(pair, velocity, 8.0), points);
+    let stiff = "      Stiff:\n        Contact Model: \"Short Range Force\"\n        Contact Radius: 2.0\n        Spring Constant: 50.0\n";
+    let with_stiff = |d: String| {
+        d.replace(
+            "    Interactions:\n",
+            &format!("{stiff}    Interactions:\n"),
+        )
+    };
+    let pair = "      Bodies:\n        First Block: \"block_1\"\n        Second Block: \"block_2\"\n        Contact Model: \"Stiff\"";
+    let (result, warnings, f) = run_unstable(&with_stiff(deck(pair, velocity, 8.0)), points, false);
+    result.unwrap_or_else(|e| panic!("{e}"));
+    let everything = "      General Contact:\n        Contact Model: \"Spring\"\n      Self Contact:\n        Contact Model: \"Spring\"";
+    let (result, quiet, g) = run_unstable(&deck(everything, velocity, 8.0), points, false);
+    result.unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        quiet.is_empty(),
+        "every pair named with the first model: {quiet:?}"
+    );
     let last = f.times.len() - 1;
-    let (u, v) = (
-        nodal(&f, last, "DisplacementX"),
-        nodal(&f, last, "VelocityX"),
-    );
-    // Output nodes follow block order 1, 2, 3 = input order here.
-    assert_eq!(u[0], 0.0, "A never felt C");
+    for name in ["DisplacementX", "VelocityX", "Contact_ForceX"] {
+        let (a, b) = (nodal(&f, last, name), nodal(&g, last, name));
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "{name}: {a:?} vs {b:?}"
+        );
+    }
+    let v = nodal(&f, last, "VelocityX");
+    assert!(v[0] > 0.5 && v[2] < 0.5, "A is pushed and C slowed: {v:?}");
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    // The interaction's Contact Model entry and the Interactions list itself, by file:line.
+    let text = with_stiff(deck(pair, velocity, 8.0));
+    let line_of = |needle: &str| {
+        1 + text
+            .lines()
+            .position(|l| l.trim_end() == needle)
+            .unwrap_or_else(|| panic!("{needle}"))
+    };
+    let model_line = line_of("        Contact Model: \"Stiff\"");
+    let list_line = line_of("    Interactions:");
     assert!(
-        (v[2] - 1.0).abs() < 1e-15 && (u[2] - f.times[last]).abs() < 1e-9,
-        "C moved freely"
+        warnings[0].starts_with(&format!("contact.yaml:{model_line}:"))
+            && warnings[0].contains("names contact model \"Stiff\"")
+            && warnings[0].contains("the first model of Models, \"Spring\""),
+        "{}",
+        warnings[0]
     );
-    // The same points with General Contact: C bounces off A.
-    let general = "      General Contact:\n        Contact Model: \"Spring\"";
-    let g = run(&deck(general, velocity, 8.0), points);
-    let v = nodal(&g, g.times.len() - 1, "VelocityX");
     assert!(
-        v[0] > 0.5 && v[2] < 0.5,
-        "with general contact A is pushed and C slowed: {v:?}"
+        warnings[1].starts_with(&format!("contact.yaml:{list_line}:"))
+            && warnings[1].contains("leave the block pairs block_1–block_1, block_1–block_3, block_2–block_2, block_2–block_3, block_3–block_3 out"),
+        "{}",
+        warnings[1]
     );
 }
 
 /// Slides the block of `block_sliding_on_a_plate_decelerates_at_mu_g` with the given contact
 /// model type and friction entry; returns (t, v_x) of the block at every frame after the first.
 fn slide(model_type: &str, friction: &str) -> Vec<(f64, f64)> {
-    // Plate spacing s, contact radius, spring constant, horizon (below s: no bonds), gravity.
-    let (s, rc, k, delta, g): (f64, f64, f64, f64, f64) = (0.01, 0.2, 1.0e-3, 0.009, 10.0);
+    // Rail spacing s, contact radius, spring constant, horizon (below s: no bonds), gravity.
+    // The block rides on one row of fixed points (a rail) under it: every pair touches in
+    // Peridigm, the rail's points each other too, and a row keeps those pairs few (a plate
+    // of 45 × 30 points had 3.8 million). By symmetry the block stays above the rail.
+    let (s, rc, k, delta, g): (f64, f64, f64, f64, f64) = (0.01, 0.2, 3.0e-2, 0.009, 10.0);
     let (x0, y0) = (0.1, 0.15);
     let v_plate = s * s * s;
-    let plate: Vec<[f64; 2]> = (0..45)
-        .flat_map(|i| (0..30).map(move |j| [i as f64 * s, j as f64 * s]))
-        .collect();
+    let plate: Vec<[f64; 2]> = (0..45).map(|i| [i as f64 * s, y0]).collect();
     // Normal force density on the block from the plate at height h: Σ 18k/(πδ⁵)(r_c − d)V_j h/d.
     let lift = |h: f64| -> f64 {
         plate
@@ -381,4 +415,36 @@ fn a_stiff_contact_with_a_large_fixed_dt_warns_once_and_runs_to_the_final_time()
     assert!(w.starts_with(&format!("step {step} (t = ")), "{w}");
     assert_eq!(f.times.last().copied(), Some(time));
     assert_eq!(f.times.len() as u64, step + 1);
+}
+
+#[test]
+fn what_peridigm_never_reads_in_contact_is_accepted_with_warnings() {
+    // Peridigm builds only the first model (a second without a Spring Constant is never
+    // read) and never looks the interactions' block names up; the deck runs, with a warning
+    // for each, and the misspelt block gets a suggestion.
+    let unused = "      Unused:\n        Contact Model: \"Short Range Force\"\n        Contact Radius: 2.0\n";
+    let pair = "      Bodies:\n        First Block: \"block_1\"\n        Second Block: \"blok_2\"\n        Contact Model: \"Spring\"";
+    let d = deck(pair, "0.0", 1.0).replace(
+        "    Interactions:\n",
+        &format!("{unused}    Interactions:\n"),
+    );
+    let (result, warnings, _f) = run_unstable(&d, "0.0 0 0 1 1.0\n50.0 0 0 2 1.0\n", false);
+    result.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    assert!(
+        warnings.iter().any(|w| w.contains(
+            "Second Block \"blok_2\" is no block of the model (did you mean 'block_2'?)"
+        )),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("contact model \"Unused\" is not used")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.iter().any(|w| w.contains("leave the block pairs")),
+        "{warnings:?}"
+    );
 }

@@ -121,6 +121,7 @@ pub fn local_model(model: &Model, local: &LocalPoints) -> Model {
         ),
         contact: model.contact.clone(),
         notes: model.notes.clone(),
+        warnings: model.warnings.clone(),
     }
 }
 

@@ -751,6 +751,8 @@ impl Simulation {
     /// An output file cannot be written, or a force becomes NaN/Inf (the frames written so far
     /// stay readable).
     pub fn run(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<RunSummary, Error> {
+        // The deck's warnings (`Model::warnings`) first.
+        self.report_warnings();
         if self.dist.is_some() {
             return self.run_distributed(progress);
         }
@@ -1403,6 +1405,7 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     });
     world.insert_resource(RunStatus {
         bad_condition,
+        warnings: model.warnings.clone(),
         ..RunStatus::default()
     });
     world.insert_resource(systems::contact::ContactPairs::default());

@@ -1,22 +1,39 @@
 //! The `Contact` list: search settings, models and interactions (spec §5, Users Guide §3.7).
 //!
-//! `Interactions` decide which block pairs touch and with which model: `General Contact` (every
-//! pair of blocks, including a block with itself), `Self Contact` (each block with itself), or
-//! named lists with `First Block`, `Second Block` and `Contact Model`. Later entries override
-//! earlier ones for the same pair. A deck without `Interactions` gets Peridigm's behaviour: its
-//! first model for every pair.
+//! What Peridigm does with the list (`src/core/Peridigm_ContactManager.cpp`), and so this
+//! build: every block is a contact block, and every one of them gets the **first** model of
+//! `Models` (`contactModelParams.begin()`, "for the initial implementation, assume that there
+//! is only one contact model"), with the block's own horizon injected. The search pairs every
+//! point with every point within the search radius that was not bonded to it in the reference
+//! configuration, within and across blocks. `Interactions` are read
+//! (`createContactInteractionsList`: `General Contact` for pairs of different blocks, `Self
+//! Contact` for each block with itself, named lists with `First Block`, `Second Block` and
+//! `Contact Model`), but the list they make is only printed; the code that would restrict
+//! contact to them is behind the disabled `NEW_STUFF` macro. So a deck whose interactions
+//! leave block pairs out, or name another model than the first, runs as Peridigm runs it, with
+//! a `warning:` (file:line:col) saying what acts instead. Models after the first are never
+//! built by Peridigm, so their parameters are not checked either (a warning says they are not
+//! used).
 use systems::contact::{CONTACT_MODELS, ContactSettings, Friction, ShortRangeForce};
 use systems::function::Function;
 
 use super::blocks::ResolvedBlock;
-use crate::deck::{DeckError, ParamList, Value};
+use crate::deck::{DeckError, ParamList, Span, Value};
+
+/// The most block pairs a warning lists by name.
+const LISTED_PAIRS: usize = 6;
 
 /// Reads the `Contact` list against the resolved blocks (their order is the block index).
+/// Returns the settings and the warnings for the deck (each naming its file:line:col).
 ///
 /// # Errors
-/// Missing or non-positive settings, unknown models or blocks (with suggestions), a `Horizon`
-/// inside a model (Peridigm injects each block's), friction expressions that do not compile.
-pub fn read(list: &ParamList, blocks: &[ResolvedBlock]) -> Result<ContactSettings, DeckError> {
+/// Missing or non-positive settings of the first model or the search, a `Horizon` inside it
+/// (Peridigm injects each block's), a friction expression that does not compile, an
+/// interaction without the keys Peridigm reads from it.
+pub fn read(
+    list: &ParamList,
+    blocks: &[ResolvedBlock],
+) -> Result<(ContactSettings, Vec<String>), DeckError> {
     list.check_keys(&[
         "Search Radius",
         "Search Frequency",
@@ -35,117 +52,165 @@ pub fn read(list: &ParamList, blocks: &[ResolvedBlock]) -> Result<ContactSetting
         ));
     }
     let models_list = list.req_sublist("Models")?;
-    let mut models = Vec::new();
-    for m in models_list.sublists() {
-        models.push(model(m)?);
-    }
-    if models.len() > systems::contact::short_range_force::MAX_MODELS {
-        return Err(DeckError::invalid(
-            &models_list.span,
-            "Models",
-            format!(
-                "defines {} contact models; at most {} are supported",
-                models.len(),
-                systems::contact::short_range_force::MAX_MODELS
-            ),
-        ));
-    }
-    if models.is_empty() {
+    let Some(first) = models_list.sublists().next() else {
         return Err(DeckError::invalid(
             &models_list.span,
             "Models",
             "names no contact model",
         ));
+    };
+    let model = model(first)?;
+    if model.contact_radius > search_radius {
+        return Err(DeckError::invalid(
+            list.span_of("Search Radius"),
+            "Search Radius",
+            format!(
+                "must be at least the Contact Radius of \"{}\" ({}), or contacts are never found",
+                model.name, model.contact_radius
+            ),
+        ));
     }
-    for m in &models {
-        if m.contact_radius > search_radius {
-            return Err(DeckError::invalid(
-                list.span_of("Search Radius"),
-                "Search Radius",
-                format!(
-                    "must be at least the Contact Radius of \"{}\" ({}), or contacts are never found",
-                    m.name, m.contact_radius
-                ),
+    let mut warnings = Vec::new();
+    let mut referenced = Vec::new();
+    if let Some(inter) = list.sublist("Interactions")? {
+        interactions(inter, blocks, &model.name, &mut referenced, &mut warnings)?;
+    }
+    for other in models_list.sublists().skip(1) {
+        if !referenced.iter().any(|r| r == &other.name) {
+            warnings.push(format!(
+                "{}: contact model \"{}\" is not used: Peridigm uses only the first model of \
+                 Models, \"{}\", for every pair of points (src/core/Peridigm_ContactManager.cpp); \
+                 so does this build",
+                other.span, other.name, model.name
             ));
         }
     }
     let n = blocks.len();
-    let mut interaction = vec![None; n * n];
-    let model_index = |span: &crate::deck::Span, name: &str| -> Result<u16, DeckError> {
-        models
-            .iter()
-            .position(|m| m.name == name)
-            .map(|k| k as u16)
-            .ok_or_else(|| {
-                let valid: Vec<String> = models.iter().map(|m| m.name.clone()).collect();
-                DeckError::UnknownName {
-                    span: span.clone(),
-                    key: "Contact Model".into(),
-                    what: "contact model".into(),
-                    name: name.into(),
-                    suggestion: crate::deck::suggest(name, valid.iter().map(String::as_str))
-                        .map(str::to_string),
-                    valid,
-                }
-            })
+    Ok((
+        ContactSettings {
+            search_radius,
+            search_frequency: search_frequency as u64,
+            models: vec![model],
+            interaction: vec![Some(0); n * n],
+            n_blocks: n,
+        },
+        warnings,
+    ))
+}
+
+/// Reads `Interactions` as Peridigm does (the keys it requires), and warns where the deck
+/// names a pairing other than what acts: the first model, `first`, on every pair of blocks.
+/// The model names the entries give go to `referenced`.
+fn interactions(
+    inter: &ParamList,
+    blocks: &[ResolvedBlock],
+    first: &str,
+    referenced: &mut Vec<String>,
+    warnings: &mut Vec<String>,
+) -> Result<(), DeckError> {
+    let n = blocks.len();
+    // The block pairs the deck names, as Peridigm's `createContactInteractionsList` reads
+    // them (General Contact: different blocks; Self Contact: a block with itself).
+    let mut named = vec![false; n * n];
+    let mut name_pair = |a: usize, b: usize| {
+        named[a * n + b] = true;
+        named[b * n + a] = true;
     };
-    let block_index = |l: &ParamList, key: &str| -> Result<usize, DeckError> {
-        let name = l.req_str(key)?;
-        blocks
-            .iter()
-            .position(|b| b.name.eq_ignore_ascii_case(name))
-            .ok_or_else(|| {
-                let valid: Vec<String> = blocks.iter().map(|b| b.name.clone()).collect();
-                DeckError::UnknownName {
-                    span: l.span_of(key).clone(),
-                    key: key.into(),
-                    what: "block".into(),
-                    name: name.into(),
-                    suggestion: crate::deck::suggest(name, valid.iter().map(String::as_str))
-                        .map(str::to_string),
-                    valid,
-                }
-            })
-    };
-    match list.sublist("Interactions")? {
-        None => interaction.fill(Some(0)),
-        Some(inter) => {
-            for entry in inter.entries() {
-                let Value::List(l) = &entry.value else {
-                    return Err(DeckError::invalid(
-                        &entry.span,
-                        &entry.name,
-                        "an interaction is a list with Contact Model (and First Block, Second Block)",
-                    ));
-                };
-                let m = model_index(l.span_of("Contact Model"), l.req_str("Contact Model")?)?;
-                if l.name.eq_ignore_ascii_case("General Contact") {
-                    l.check_keys(&["Contact Model"])?;
-                    interaction.fill(Some(m));
-                } else if l.name.eq_ignore_ascii_case("Self Contact") {
-                    l.check_keys(&["Contact Model"])?;
-                    for b in 0..n {
-                        interaction[b * n + b] = Some(m);
+    for entry in inter.entries() {
+        // Peridigm reads only the sublists of Interactions (`isSublist`).
+        let Value::List(l) = &entry.value else {
+            warnings.push(format!(
+                "{}: \"{}\" in Interactions is not a list; Peridigm ignores it, and so does this \
+                 build",
+                entry.span, entry.name
+            ));
+            continue;
+        };
+        let general = l.name.eq_ignore_ascii_case("General Contact");
+        let self_contact = l.name.eq_ignore_ascii_case("Self Contact");
+        if general || self_contact {
+            l.check_keys(&["Contact Model"])?;
+        } else {
+            l.check_keys(&["First Block", "Second Block", "Contact Model"])?;
+        }
+        let m = l.req_str("Contact Model")?;
+        referenced.push(m.to_string());
+        if m != first {
+            warnings.push(format!(
+                "{}: interaction \"{}\" names contact model \"{m}\", but Peridigm uses the first \
+                 model of Models, \"{first}\", for every pair of points \
+                 (src/core/Peridigm_ContactManager.cpp); so does this build",
+                l.span_of("Contact Model"),
+                l.name
+            ));
+        }
+        if general {
+            for a in 0..n {
+                for b in 0..n {
+                    if a != b {
+                        name_pair(a, b);
                     }
-                } else {
-                    l.check_keys(&["First Block", "Second Block", "Contact Model"])?;
-                    let (a, b) = (
-                        block_index(l, "First Block")?,
-                        block_index(l, "Second Block")?,
-                    );
-                    interaction[a * n + b] = Some(m);
-                    interaction[b * n + a] = Some(m);
                 }
+            }
+        } else if self_contact {
+            for a in 0..n {
+                name_pair(a, a);
+            }
+        } else {
+            let a = block_index(l, "First Block", blocks, warnings)?;
+            let b = block_index(l, "Second Block", blocks, warnings)?;
+            if let (Some(a), Some(b)) = (a, b) {
+                name_pair(a, b);
             }
         }
     }
-    Ok(ContactSettings {
-        search_radius,
-        search_frequency: search_frequency as u64,
-        models,
-        interaction,
-        n_blocks: n,
-    })
+    let left_out: Vec<String> = (0..n)
+        .flat_map(|a| (a..n).map(move |b| (a, b)))
+        .filter(|&(a, b)| !named[a * n + b])
+        .map(|(a, b)| format!("{}–{}", blocks[a].name, blocks[b].name))
+        .collect();
+    if !left_out.is_empty() {
+        let mut pairs = left_out[..left_out.len().min(LISTED_PAIRS)].join(", ");
+        if left_out.len() > LISTED_PAIRS {
+            pairs.push_str(&format!(" and {} more", left_out.len() - LISTED_PAIRS));
+        }
+        warnings.push(format!(
+            "{}: the interactions leave the block pairs {pairs} out, but Peridigm makes every \
+             pair of points that were not bonded in the reference configuration touch, within \
+             and across all blocks, with the first contact model \"{first}\" (it reads \
+             Interactions and does not use them, src/core/Peridigm_ContactManager.cpp); so does \
+             this build. Write `General Contact` and `Self Contact` with Contact Model \
+             \"{first}\" to say what happens",
+            inter.span
+        ));
+    }
+    Ok(())
+}
+
+/// The index of the block `key` names, or `None` with a warning where no block has that name
+/// (Peridigm only turns the name into a number there, and never uses it).
+fn block_index(
+    l: &ParamList,
+    key: &str,
+    blocks: &[ResolvedBlock],
+    warnings: &mut Vec<String>,
+) -> Result<Option<usize>, DeckError> {
+    let name = l.req_str(key)?;
+    let found = blocks
+        .iter()
+        .position(|b| b.name.eq_ignore_ascii_case(name));
+    if found.is_none() {
+        let valid: Vec<&str> = blocks.iter().map(|b| b.name.as_str()).collect();
+        let hint = crate::deck::suggest(name, valid.iter().copied())
+            .map(|s| format!(" (did you mean '{s}'?)"))
+            .unwrap_or_default();
+        let span: &Span = l.span_of(key);
+        warnings.push(format!(
+            "{span}: {key} \"{name}\" is no block of the model{hint}; Peridigm does not check it, \
+             as the interaction does not restrict contact"
+        ));
+    }
+    Ok(found)
 }
 
 fn model(m: &ParamList) -> Result<ShortRangeForce, DeckError> {

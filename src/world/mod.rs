@@ -56,6 +56,9 @@ pub struct Model {
     pub contact: Option<systems::contact::ContactSettings>,
     /// Things the user should know about the deck that do not stop the run.
     pub notes: Vec<String>,
+    /// Deck entries Peridigm accepts but does not honour as written (each names its
+    /// file:line:col), given as `warning:` lines when the run starts.
+    pub warnings: Vec<String>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -351,9 +354,12 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             })
             .collect(),
     );
-    let contact = match deck.sublist("Contact")? {
-        Some(list) => Some(contact::read(list, &resolved)?),
-        None => None,
+    let (contact, warnings) = match deck.sublist("Contact")? {
+        Some(list) => {
+            let (settings, warnings) = contact::read(list, &resolved)?;
+            (Some(settings), warnings)
+        }
+        None => (None, Vec::new()),
     };
     let materials = BlockMaterials(resolved.iter().map(|r| r.material.clone()).collect());
     let damage = BlockDamageModels(
@@ -377,6 +383,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     }
     Ok(Model {
         notes,
+        warnings,
         points: PointData {
             reference,
             volume: p.volume.clone(),

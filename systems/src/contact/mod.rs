@@ -2,10 +2,11 @@
 //! short-range repulsive force between them (Peridigm `src/core/Peridigm_ContactManager.cpp`,
 //! `src/contact/Peridigm_ShortRangeForceContactModel.cpp`; spec §5; Users Guide §3.7).
 //!
-//! Unlike Peridigm, which parses `Interactions` but applies its first model to every pair
-//! (spec §5, Appendix A.24), the deck's interactions decide here: `General Contact` (every pair),
-//! `Self Contact` (pairs within one block) and named block pairs, each with its own model. Pairs
-//! bonded in the reference configuration never contact, as in Peridigm, even once the bond breaks.
+//! A deck's contact, as Peridigm reads it (`src/world/contact.rs`), is its first model acting on
+//! every block pair (spec §5, Appendix A.24); [`ContactSettings::interaction`] keeps a model per
+//! block pair all the same, so that the search and the force need no change should a pairing
+//! ever be honoured. Pairs bonded in the reference configuration never contact, as in Peridigm,
+//! even once the bond breaks.
 use bevy_ecs::prelude::*;
 
 use crate::function::Function;
