@@ -138,6 +138,13 @@ struct RunArgs {
     /// damage compute each pair force from one end, 2–3× faster, agreeing to rounding.
     #[arg(long)]
     peridigm_order: bool,
+    /// End the run (exit code 1, the offending step's frame written) when a point moves more
+    /// than its horizon relative to a bonded neighbour in one step, or the kinetic energy of a
+    /// run without loads grows past twice its starting energy. By default these heuristics give
+    /// one warning and the run goes on to its Final Time, as Peridigm's would. A NaN or
+    /// infinite force always ends the run.
+    #[arg(long)]
+    stop_on_instability: bool,
     /// Write a rerun recording (open it with `rerun FILE.rrd`). Needs a build with
     /// `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -393,6 +400,7 @@ fn run(
     for w in sim.warnings().iter().filter(|_| root) {
         eprintln!("warning: {w}");
     }
+    sim.set_stop_on_instability(args.stop_on_instability);
     for note in sim.notes().iter().filter(|_| root) {
         // Deck warnings (a key Peridigm would ignore) print as warnings.
         match note.strip_prefix("warning: ") {

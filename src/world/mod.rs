@@ -396,7 +396,11 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .collect(),
     );
     let contact = match deck.sublist("Contact")? {
-        Some(list) => Some(contact::read(list, &resolved)?),
+        Some(list) => {
+            let (settings, contact_warnings) = contact::read(list, &resolved)?;
+            warnings.extend(contact_warnings);
+            Some(settings)
+        }
         None => None,
     };
     let materials = BlockMaterials(resolved.iter().map(|r| r.material.clone()).collect());
