@@ -330,3 +330,75 @@ fn free_format_line_mixing_tabs_and_blanks_stops_as_peridigm() {
         "{stderr}"
     );
 }
+
+/// `Fixed dt` and `Safety Factor` together: Peridigm's executeExplicit takes `Fixed dt`, then
+/// multiplies it by the factor, so the run takes half-size steps here, with a warning.
+#[test]
+fn fixed_dt_with_a_safety_factor_takes_their_product_as_peridigm() {
+    let deck = bar("", "Elastic", "      Displacement: true\n").replace(
+        "      Fixed dt: 1.0e-6\n",
+        "      Fixed dt: 1.0e-6\n      Safety Factor: 0.5\n",
+    );
+    let (out, dir) = run_deck("deck.yaml", &deck);
+    let w = warnings(&out);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("warning: deck.yaml:")
+            && w[0].contains("both \"Fixed dt\" (1e-6) and \"Safety Factor\" (0.5)")
+            && w[0].contains("Δt = 5e-7"),
+        "{w:?}"
+    );
+    // 1e-5 / 5e-7 = 20 steps, a frame every 5: frames at 0, 2.5e-6, …, 1e-5.
+    let f = read_exodus(&dir.path().join("bar.e")).unwrap();
+    assert_eq!(f.num_steps(), 5);
+    assert!((f.times[1] - 2.5e-6).abs() < 1e-18, "{:?}", f.times);
+    let summary = String::from_utf8_lossy(&out.stdout) + String::from_utf8_lossy(&out.stderr);
+    assert!(summary.contains("20 steps"), "{summary}");
+}
+
+/// A `Critical Stretch` of zero or below: Peridigm breaks a bond whenever its stretch exceeds
+/// the value (Peridigm_CriticalStretchDamageModel.cpp, no check), so with zero every bond the
+/// strike stretches breaks, and with a negative value every bond at rest breaks too.
+#[test]
+fn a_critical_stretch_of_zero_or_below_runs_as_peridigm_with_a_warning() {
+    let damaged = |sc: &str| {
+        let deck = bar("", "Elastic", "      Damage: true\n").replace(
+            "      Horizon: 1.75\n",
+            "      Horizon: 1.75\n      Damage Model: \"Brittle\"\n",
+        );
+        let deck = deck.replace(
+            "  Blocks:\n",
+            &format!(
+                "  Damage Models:\n    Brittle:\n      Damage Model: \"Critical Stretch\"\n      \
+                 Critical Stretch: {sc}\n  Blocks:\n"
+            ),
+        );
+        let (out, dir) = run_deck("deck.yaml", &deck);
+        let w = warnings(&out);
+        let f = read_exodus(&dir.path().join("bar.e")).unwrap();
+        let k = f
+            .element_var_names
+            .iter()
+            .position(|n| n == "Damage")
+            .unwrap();
+        let last: Vec<f64> = f
+            .element_var(f.num_steps() - 1, k)
+            .into_iter()
+            .map(Option::unwrap)
+            .collect();
+        (w, last)
+    };
+    let (w, zero) = damaged("0.0");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("\"Critical Stretch\" is 0: every bond stretched at all breaks"),
+        "{w:?}"
+    );
+    assert!(zero.iter().any(|&d| d > 0.0), "{zero:?}");
+    let (w, negative) = damaged("-1.0e-3");
+    assert!(w[0].contains("compressed ones included"), "{w:?}");
+    // Every bond's stretch at rest (0) exceeds -1e-3: every bond breaks at once.
+    assert!(negative.iter().all(|&d| d == 1.0), "{negative:?}");
+    let (w, positive) = damaged("1.0");
+    assert!(w.is_empty() && positive.iter().all(|&d| d == 0.0));
+}

@@ -141,18 +141,22 @@ fn prescribed_displacement_follows_g_minus_its_initial_value() {
 }
 
 #[test]
-fn fixed_dt_with_a_safety_factor_is_refused_naming_the_product() {
-    // Peridigm would multiply them (spec §6.2, Appendix A.12); this build refuses the pair
-    // (issue 12, FEATURES.md "Differences from Peridigm") and says what Peridigm would use.
+fn fixed_dt_with_a_safety_factor_steps_by_their_product() {
+    // Peridigm multiplies them (executeExplicit, spec §6.2, Appendix A.12), and so does this
+    // build, with a warning (`tests/accept_warnings.rs` asserts its text).
     let text = deck("", "      Fixed dt: 0.1\n      Safety Factor: 0.5", "1.0");
     let deck = peridigm::deck::parse_yaml(&text, std::path::Path::new("verlet.yaml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let err = peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path())
-        .err()
-        .expect("the pair is refused")
-        .to_string();
-    assert!(err.starts_with("verlet.yaml:34:7: "), "{err}");
-    assert!(err.contains("Δt = 5e-2"), "{err}");
+    let sim = peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
+    assert_eq!(sim.plan().dt, 0.05);
+    assert_eq!(sim.plan().steps, 20);
+    assert!(
+        sim.notes()
+            .iter()
+            .any(|n| n.starts_with("warning: verlet.yaml:34:7: ") && n.contains("Δt = 5e-2")),
+        "{:?}",
+        sim.notes()
+    );
 }
 
 #[test]

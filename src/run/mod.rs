@@ -470,7 +470,7 @@ fn solver_spec(
     }
     let kind = match kind {
         "Verlet" => {
-            let settings = VerletSettings::from_deck(solver.req_sublist("Verlet")?)?;
+            let settings = VerletSettings::from_deck(solver.req_sublist("Verlet")?, notes)?;
             let dt = settings.time_step(critical.0);
             let steps = ((tf - t0) / dt).floor();
             if !(dt.is_finite() && dt > 0.0) || steps > i32::MAX as f64 {

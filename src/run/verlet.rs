@@ -30,10 +30,11 @@ impl VerletSettings {
     /// Reads the sublist.
     ///
     /// # Errors
-    /// Unknown keys, non-positive values, both `Fixed dt` and `Safety Factor` (see
-    /// [`VerletSettings::time_step`]), a damping outside [0, 1), keys of the DLR fork's
-    /// adaptive time step (issue 11 territory, `Unsupported`).
-    pub fn from_deck(list: &ParamList) -> Result<Self, DeckError> {
+    /// Unknown keys, non-positive values, a damping outside [0, 1), keys of the DLR fork's
+    /// adaptive time step (issue 11 territory, `Unsupported`). Both `Fixed dt` and `Safety
+    /// Factor` are taken as Peridigm takes them (see [`VerletSettings::time_step`]), with a
+    /// warning in `notes`.
+    pub fn from_deck(list: &ParamList, notes: &mut Vec<String>) -> Result<Self, DeckError> {
         list.check_keys(VERLET_KEYS)?;
         for key in &VERLET_KEYS[3..] {
             if list.contains(key) {
@@ -55,18 +56,15 @@ impl VerletSettings {
         let fixed_dt = list.positive_f64("Fixed dt")?;
         let safety_factor = list.positive_f64("Safety Factor")?;
         if let (Some(dt), Some(f)) = (fixed_dt, safety_factor) {
-            // Peridigm multiplies them (spec Appendix A.12), so a user who tries a "safe"
-            // factor on a chosen step silently gets another step. No Peridigm case uses both.
-            return Err(DeckError::invalid(
+            // Peridigm multiplies them (Peridigm.cpp executeExplicit: `dt = Fixed dt`, then
+            // `dt *= Safety Factor`; spec Appendix A.12), so this runs with that product. A
+            // user who tries a "safe" factor on a chosen step gets another step: say so.
+            notes.push(format!(
+                "warning: {}: both \"Fixed dt\" ({dt:e}) and \"Safety Factor\" ({f}) are given; \
+                 as in Peridigm the step is their product, Δt = {:e}; give \"Fixed dt\" alone \
+                 for that step, or \"Safety Factor\" alone for a fraction of the stable step",
                 list.span_of("Safety Factor"),
-                "Safety Factor",
-                format!(
-                    "both \"Fixed dt\" ({dt:e}) and \"Safety Factor\" ({f}) are given; Peridigm \
-                     multiplies them (Δt = {:e}), which is rarely what is meant: give \"Fixed dt\" \
-                     alone for that step, or \"Safety Factor\" alone for a fraction of the \
-                     stable step",
-                    dt * f
-                ),
+                dt * f
             ));
         }
         Ok(VerletSettings {
@@ -78,7 +76,7 @@ impl VerletSettings {
 
     /// Δt: the critical step, replaced by `Fixed dt` if given (no stability check), then
     /// multiplied by `Safety Factor` if given, also when `Fixed dt` is given (Peridigm, spec
-    /// §6.2, Appendix A.12), though a deck cannot give both ([`VerletSettings::from_deck`]).
+    /// §6.2, Appendix A.12); [`VerletSettings::from_deck`] warns when a deck gives both.
     pub fn time_step(&self, critical: f64) -> f64 {
         self.fixed_dt.unwrap_or(critical) * self.safety_factor.unwrap_or(1.0)
     }

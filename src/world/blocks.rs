@@ -875,11 +875,25 @@ pub fn damage_model(
         return Ok(entry(DamageModel::TimeDependentCriticalStretch(f)));
     }
     let sc = list.req_f64("Critical Stretch")?;
-    if !(sc.is_finite() && sc > 0.0) {
+    if !sc.is_finite() {
         return Err(DeckError::invalid(
             list.span_of("Critical Stretch"),
             "Critical Stretch",
-            format!("must be positive, found {sc}"),
+            format!("must be finite, found {sc}"),
+        ));
+    }
+    if sc <= 0.0 {
+        // Peridigm takes any value (Peridigm_CriticalStretchDamageModel.cpp breaks a bond when
+        // its stretch exceeds it, with no check), so such a deck runs as there.
+        notes.push(format!(
+            "warning: {}: \"Critical Stretch\" is {sc}: every bond {} breaks at its first \
+             evaluation, as in Peridigm",
+            list.span_of("Critical Stretch"),
+            if sc == 0.0 {
+                "stretched at all"
+            } else {
+                "stretched more than that, compressed ones included,"
+            }
         ));
     }
     let params = CriticalStretchParams {
