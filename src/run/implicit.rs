@@ -200,20 +200,7 @@ pub fn quasi_static(
 ) -> Result<(QuasiStaticParams, Vec<String>), DeckError> {
     list.check_keys(QUASI_STATIC_KEYS)?;
     list.bool("Verbose")?;
-    let tolerance = match (
-        list.positive_f64("Absolute Tolerance")?,
-        list.positive_f64("Relative Tolerance")?,
-    ) {
-        (Some(_), Some(_)) => {
-            return Err(DeckError::invalid(
-                list.span_of("Absolute Tolerance"),
-                "Absolute Tolerance",
-                "give either \"Relative Tolerance\" or \"Absolute Tolerance\", not both",
-            ));
-        }
-        (Some(a), None) => Tolerance::Absolute(a),
-        (None, r) => Tolerance::Relative(r.unwrap_or(1.0e-6)),
-    };
+    let tolerance = tolerance(list)?;
     let mut notes = Vec::new();
     list.choice(
         "Belos Linear Solver",
@@ -359,4 +346,21 @@ pub fn implicit(list: &ParamList, t0: f64, tf: f64) -> Result<ImplicitParams, De
         tolerance: list.positive_f64("Absolute Tolerance")?.unwrap_or(1.0e-6),
         max_iterations: positive_int(list, "Maximum Solver Iterations", 10)?,
     })
+}
+
+/// The residual tolerance of a QuasiStatic or NOXQuasiStatic list: `Absolute Tolerance` or
+/// `Relative Tolerance` (default relative 1e-6), not both.
+pub(super) fn tolerance(list: &ParamList) -> Result<Tolerance, DeckError> {
+    match (
+        list.positive_f64("Absolute Tolerance")?,
+        list.positive_f64("Relative Tolerance")?,
+    ) {
+        (Some(_), Some(_)) => Err(DeckError::invalid(
+            list.span_of("Absolute Tolerance"),
+            "Absolute Tolerance",
+            "give either \"Relative Tolerance\" or \"Absolute Tolerance\", not both",
+        )),
+        (Some(a), None) => Ok(Tolerance::Absolute(a)),
+        (None, r) => Ok(Tolerance::Relative(r.unwrap_or(1.0e-6))),
+    }
 }

@@ -597,20 +597,7 @@ pub fn nox_quasi_static(
             list.span_of("Status Tests")
         ));
     }
-    let tolerance = match (
-        list.positive_f64("Absolute Tolerance")?,
-        list.positive_f64("Relative Tolerance")?,
-    ) {
-        (Some(_), Some(_)) => {
-            return Err(DeckError::invalid(
-                list.span_of("Absolute Tolerance"),
-                "Absolute Tolerance",
-                "give either \"Relative Tolerance\" or \"Absolute Tolerance\", not both",
-            ));
-        }
-        (Some(a), None) => Tolerance::Absolute(a),
-        (None, r) => Tolerance::Relative(r.unwrap_or(1.0e-6)),
-    };
+    let tolerance = super::implicit::tolerance(list)?;
     let direction_list = list.req_sublist("Direction")?;
     direction_list.check_keys(&[
         "Method",

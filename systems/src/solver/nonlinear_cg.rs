@@ -172,8 +172,8 @@ mod tests {
         (max, x)
     }
 
-    fn exact() -> Vec<f64> {
-        // Solve A x = b by Cramer's rule.
+    /// A⁻¹ rhs by Cramer's rule.
+    fn solve_a(rhs: &[f64]) -> Vec<f64> {
         let det = |m: [[f64; 3]; 3]| {
             m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
                 - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
@@ -184,11 +184,16 @@ mod tests {
             .map(|c| {
                 let mut m = A;
                 for r in 0..3 {
-                    m[r][c] = B[r];
+                    m[r][c] = rhs[r];
                 }
                 det(m) / d
             })
             .collect()
+    }
+
+    /// The solution x* of A x = b.
+    fn exact() -> Vec<f64> {
+        solve_a(&B)
     }
 
     #[test]
@@ -227,25 +232,7 @@ mod tests {
     #[test]
     fn preconditioning_with_the_jacobian_inverse_is_one_newton_step() {
         // z = J⁻¹F = −A⁻¹F: d = A⁻¹(b − Ax) = x* − x and the step is 1.
-        let inverse = |f: &[f64]| -> Vec<f64> {
-            let saved = f.to_vec();
-            // A⁻¹ f by CG-free Cramer on the fly.
-            let det = |m: [[f64; 3]; 3]| {
-                m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-                    - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-                    + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-            };
-            let d = det(A);
-            (0..3)
-                .map(|c| {
-                    let mut m = A;
-                    for r in 0..3 {
-                        m[r][c] = saved[r];
-                    }
-                    -det(m) / d
-                })
-                .collect()
-        };
+        let inverse = |f: &[f64]| -> Vec<f64> { solve_a(f).into_iter().map(|v| -v).collect() };
         let params = NonlinearCgParams {
             precondition: true,
             ..NonlinearCgParams::default()
