@@ -11,7 +11,6 @@ use systems::solver::nox_quasi_static::{
     BacktrackParams, Direction, JacobianOperator, LineSearch, NonlinearSolver, NoxParams,
     PolynomialParams, Preconditioner, SteepestDescentScaling,
 };
-use systems::solver::quasi_static::Tolerance;
 use systems::solver::trust_region::TrustRegionParams;
 
 use super::implicit::{SolverSwitches, positive_int};
