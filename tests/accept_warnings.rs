@@ -4,6 +4,8 @@
 //! the exit code and the numbers written.
 use std::process::{Command, Output};
 
+mod common;
+
 use peridigm::exodus::read_exodus;
 
 fn run_deck(name: &str, deck: &str) -> (Output, tempfile::TempDir) {
@@ -401,4 +403,59 @@ fn a_critical_stretch_of_zero_or_below_runs_as_peridigm_with_a_warning() {
     assert!(negative.iter().all(|&d| d == 1.0), "{negative:?}");
     let (w, positive) = damaged("1.0");
     assert!(w.is_empty() && positive.iter().all(|&d| d == 0.0));
+}
+
+/// ElasticPlasticCorrespondenceFullyPrescribedTension asks for 72 tensor components by name
+/// (`Deformation_GradientXX`, …, `Unrotated_Cauchy_StressZZ`). Upstream's CTest script
+/// (`np1/….py`) runs the case folder's deck, whose first output list writes every 10th step;
+/// the shared copy is the `np1/` deck, which writes every step. With that one value as
+/// upstream's, every quantity of the gold passes.
+#[test]
+fn per_component_tensor_outputs_match_the_elastic_plastic_correspondence_gold() {
+    let name = "ElasticPlasticCorrespondenceFullyPrescribedTension";
+    let Some(case) = common::case(name) else {
+        return;
+    };
+    let np1 = std::fs::read_to_string(case.join(format!("{name}.xml"))).unwrap();
+    let every_step = r#"<Parameter name="Output Frequency" type="int" value="1"/>"#;
+    assert_eq!(
+        np1.matches(every_step).count(),
+        2,
+        "the shared deck changed"
+    );
+    // The first list (the Exodus file); the second (globals) keeps frequency 1, as upstream.
+    let text = np1.replacen(
+        every_step,
+        r#"<Parameter name="Output Frequency" type="int" value="10"/>"#,
+        1,
+    );
+    let deck =
+        peridigm::deck::parse_xml(&text, std::path::Path::new(&format!("{name}.xml"))).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&deck, &case, dir.path()).unwrap();
+    assert!(
+        sim.warnings()
+            .iter()
+            .any(|w| w.contains("Deformation_GradientXX")),
+        "{:?}",
+        sim.warnings()
+    );
+    sim.run(&mut |_| {}).unwrap();
+    let result = dir.path().join(format!("{name}.e"));
+    let f = read_exodus(&result).unwrap();
+    assert!(
+        f.element_var_names
+            .iter()
+            .any(|n| n == "Unrotated_Cauchy_StressZZ")
+    );
+    let report = peridigm::compare::compare_files(
+        &result,
+        &case.join(format!("{name}_gold.e")),
+        &case.join(format!("{name}.comp")),
+        &Default::default(),
+    )
+    .unwrap();
+    assert!(report.passed, "{report}");
+    assert!(report.problems.is_empty(), "{report}");
+    assert!(report.rows.len() > 70, "{report}");
 }
