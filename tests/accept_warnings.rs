@@ -330,3 +330,30 @@ fn free_format_line_mixing_tabs_and_blanks_stops_as_peridigm() {
         "{stderr}"
     );
 }
+
+/// Peridigm's materials ignore keys they do not read: `Hourglass Coefficient` (read by the
+/// correspondence models only) on `Elastic` runs, with a note, and changes nothing (the
+/// Interfaces regression deck sets it).
+#[test]
+fn hourglass_coefficient_on_elastic_is_accepted_and_has_no_effect() {
+    let plain = bar("", "Elastic", "      Displacement: true\n");
+    let with = plain.replace(
+        "      Density: 7800.0",
+        "      Hourglass Coefficient: 0.02\n      Density: 7800.0",
+    );
+    let (a, dir_a) = run_deck("plain.yaml", &plain);
+    let (b, dir_b) = run_deck("with.yaml", &with);
+    assert!(warnings(&a).is_empty() && warnings(&b).is_empty());
+    let stderr = String::from_utf8_lossy(&b.stderr);
+    assert!(
+        stderr.contains(
+            "with.yaml:18:7: `Hourglass Coefficient` has no effect on the Elastic material"
+        ),
+        "{stderr}"
+    );
+    let ua = read_exodus(&dir_a.path().join("bar.e")).unwrap();
+    let ub = read_exodus(&dir_b.path().join("bar.e")).unwrap();
+    for step in 0..ua.times.len() {
+        assert_eq!(ua.nodal_var(step, 0), ub.nodal_var(step, 0));
+    }
+}

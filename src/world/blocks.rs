@@ -353,6 +353,9 @@ const ELASTIC_KEYS: &[&str] = &[
     "Finite Difference Probe Length",
     "Thermal Expansion Coefficient",
     "Compute Partial Stress",
+    // Accepted with a note (see `world::build_model`): Peridigm accepts it here (the
+    // Interfaces regression deck sets it on Elastic).
+    "Hourglass Coefficient",
 ];
 
 /// Keys every correspondence model accepts (spec §3.6; Users Guide §3.3.4, §3.3.10, §3.3.13;

@@ -22,6 +22,8 @@ const COMMON_KEYS: &[&str] = &[
     "Plane Strain",
     "Plane Stress",
     "Finite Difference Probe Length",
+    // Accepted with a note (see `world::build_model`): Peridigm accepts it in any list.
+    "Hourglass Coefficient",
 ];
 
 fn check_keys(list: &ParamList, own: &[&str]) -> Result<(), DeckError> {

@@ -407,13 +407,14 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .collect::<Vec<DamageModel>>(),
     );
     // Peridigm accepts `Hourglass Coefficient` in any material list and uses it only in the
-    // correspondence models; upstream decks (InterfaceAwareDamageModel) set it on Pals. It is
-    // accepted there too, with a note, rather than silently.
+    // correspondence models; upstream decks set it on Pals (InterfaceAwareDamageModel) and on
+    // Elastic (Interfaces). It is accepted on the state-based models, with a note, rather than
+    // silently.
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
-        if list.contains("Hourglass Coefficient") && model.eq_ignore_ascii_case("Pals") {
+        if list.contains("Hourglass Coefficient") && !model.contains("Correspondence") {
             notes.push(format!(
-                "{}: `Hourglass Coefficient` has no effect on the Pals material (only correspondence models use it); accepted as Peridigm accepts it",
+                "{}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",
                 list.span_of("Hourglass Coefficient")
             ));
         }
