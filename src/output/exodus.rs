@@ -51,6 +51,8 @@ pub struct ExodusOutput {
     counter: i64,
     /// `Bond_Damage`: the bond files.
     bonds: Option<super::bonds_vtp::BondOutput>,
+    /// `Construct Interfaces`: the interfaces file, written with every frame of this stream.
+    interfaces: Option<super::interfaces::InterfaceStream>,
 }
 
 impl ExodusOutput {
@@ -109,6 +111,7 @@ impl ExodusOutput {
                                 csv_only,
                                 counter: r.counter,
                                 bonds,
+                                interfaces: None,
                             };
                             return Ok((out, Start::Continued));
                         }
@@ -140,6 +143,7 @@ impl ExodusOutput {
             csv_only,
             counter: 0,
             bonds,
+            interfaces: None,
         };
         Ok((out, start))
     }
@@ -232,6 +236,9 @@ impl ExodusOutput {
         if let Some(b) = &mut self.bonds {
             b.write(frame.world, t)?;
         }
+        if let Some(i) = &mut self.interfaces {
+            i.write(frame, t)?;
+        }
         let nodal: Vec<&[f64]> = nodal.iter().map(Vec::as_slice).collect();
         let element: Vec<&[f64]> = element.iter().map(Vec::as_slice).collect();
         self.writer.write_frame(t, &globals, &nodal, &element)?;
@@ -240,6 +247,16 @@ impl ExodusOutput {
         }
         self.csv.append(t, &globals)?;
         Ok(())
+    }
+
+    /// Writes the interfaces file with every frame of this stream from now on.
+    pub fn attach_interfaces(&mut self, stream: super::interfaces::InterfaceStream) {
+        self.interfaces = Some(stream);
+    }
+
+    /// The interfaces file this stream writes, with its frame count.
+    pub fn interfaces_written(&self) -> Option<(std::path::PathBuf, usize)> {
+        self.interfaces.as_ref().map(|i| i.written())
     }
 
     /// The file being written.
@@ -277,6 +294,9 @@ impl ExodusOutput {
     /// The final flush or the CDL file fails.
     pub fn finish(self) -> Result<(), OutputError> {
         self.writer.finish()?;
+        if let Some(i) = self.interfaces {
+            i.finish()?;
+        }
         if let Some(cdl) = self.settings.cdl_path() {
             let text = crate::exodus::cdl::dump(&self.settings.path)?;
             std::fs::write(&cdl, text).map_err(|source| OutputError::Io { path: cdl, source })?;

@@ -123,6 +123,8 @@ pub fn local_model(model: &Model, local: &LocalPoints) -> Model {
         notes: model.notes.clone(),
         data_loader: model.data_loader.clone(),
         warnings: model.warnings.clone(),
+        // The interfaces file is written by the run as a whole, not by a rank's share.
+        interfaces: None,
     }
 }
 

@@ -341,6 +341,16 @@ impl Simulation {
     ) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
+        if model.interfaces.is_some() {
+            // The interfaces file is written from the whole point set of one process.
+            let disc = deck.req_sublist("Discretization")?;
+            return Err(crate::deck::DeckError::unsupported(
+                disc.span_of("Construct Interfaces"),
+                "Construct Interfaces",
+                "in a distributed run (--ranks); run it in one process",
+            )
+            .into());
+        }
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
@@ -582,6 +592,7 @@ impl Simulation {
             deck_source: None,
             dist: Some(dist),
             write_last: false,
+            interfaces: None,
         };
         sim.check_status()?;
         Ok(sim)

@@ -31,6 +31,7 @@ use systems::status::RunStatus;
 use crate::Error;
 use crate::deck::{DeckError, ParamList};
 use crate::output::exodus::{ExodusOutput, Start};
+use crate::output::interfaces::InterfaceStream;
 use crate::output::rerun::{RerunSettings, RerunSinks, rerun_settings};
 use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
@@ -214,6 +215,12 @@ pub struct Simulation {
     dist: Option<distributed::Distributed>,
     /// Write the run's last step to every output whose `Output Frequency` skips it.
     write_last: bool,
+    /// `Construct Interfaces`: the faces and the file they go to (`Interfaces.e` beside the
+    /// outputs, the name Peridigm's `InterfaceData::InitializeExodusOutput` gives it).
+    interfaces: Option<(
+        Arc<crate::world::discretization::interfaces::Interfaces>,
+        PathBuf,
+    )>,
 }
 
 /// A note for every output whose `Output Frequency` skips the run's last step, so that the final
@@ -764,6 +771,10 @@ impl Simulation {
             deck_source: None,
             dist: None,
             write_last: false,
+            interfaces: model
+                .interfaces
+                .clone()
+                .map(|i| (i, out_dir.join("Interfaces.e"))),
         };
         // An initial condition that is not finite somewhere is a deck error: stop here.
         sim.check_status()?;
@@ -927,6 +938,15 @@ impl Simulation {
             self.notes.extend(recreated_note(&s.path, &started));
             initial.push(started != Start::Continued);
             outputs.push(o);
+        }
+        if let Some((interfaces, path)) = &self.interfaces {
+            // Peridigm makes the file with the discretization, so it exists even without an
+            // output list; its frames come with the first output's (see `output::interfaces`).
+            let stream = InterfaceStream::create(path, Arc::clone(interfaces))?;
+            match outputs.first_mut() {
+                Some(o) => o.attach_interfaces(stream),
+                None => stream.finish()?,
+            }
         }
         let plan = self.plan;
         let timeline = self.timeline;

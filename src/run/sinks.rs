@@ -185,6 +185,7 @@ impl Sinks {
         for o in &self.exodus {
             written.push((o.path().to_path_buf(), o.frames()));
             written.push((o.csv_path().to_path_buf(), o.frames()));
+            written.extend(o.interfaces_written());
         }
         for o in self.exodus {
             o.finish()?;

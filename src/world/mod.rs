@@ -63,6 +63,8 @@ pub struct Model {
     /// Suspicious input that Peridigm accepts, so the run goes on: one `file:line:col: …` line
     /// each (printed as `warning: …`).
     pub warnings: Vec<String>,
+    /// `Construct Interfaces`: the faces between bonded elements, written to `Interfaces.e`.
+    pub interfaces: Option<std::sync::Arc<discretization::interfaces::Interfaces>>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -193,6 +195,31 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let omit = bond_filters::OmitBonds::read(disc_list, &block_index)?;
     let precrack =
         bond_filters::apply(&mut lists, &p.reference, &p.volume, &block, &filters, &omit);
+    // Peridigm builds the interfaces from the filtered neighbourhoods
+    // (`ExodusDiscretization` constructor: `createNeighborhoodData`, then
+    // `constructInterfaceData`).
+    let interfaces = match disc.interface_mesh {
+        Some(mesh) => Some(std::sync::Arc::new(
+            discretization::interfaces::construct(mesh, &lists, &p.global_id).map_err(|m| {
+                DeckError::invalid(
+                    disc_list.span_of("Construct Interfaces"),
+                    "Construct Interfaces",
+                    m,
+                )
+            })?,
+        )),
+        None => {
+            if disc_list.bool("Construct Interfaces")? == Some(true) {
+                // Only Peridigm's Exodus discretization reads the option.
+                warnings.push(format!(
+                    "{}: `Construct Interfaces` is read only by the Exodus discretization; this \
+                     one ignores it, as Peridigm does, and no Interfaces.e is written",
+                    disc_list.span_of("Construct Interfaces")
+                ));
+            }
+            None
+        }
+    };
     let mut bonds = BondFamily::from_lists(&lists, &reference);
     if let Some(e) = &disc.element_hexes {
         let neighbor = partial_volume::partial_volumes(
@@ -446,6 +473,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         notes,
         data_loader,
         warnings,
+        interfaces,
         points: PointData {
             reference,
             volume: p.volume.clone(),

@@ -197,6 +197,11 @@ pub(super) fn discretize(list: &ParamList, base: &Path) -> Result<Discretized, D
         })?;
         disc.element_hexes = Some(super::ElementHexes { settings, nodes });
     }
+    // Peridigm `ExodusDiscretization` constructor: the mesh is kept when `Construct
+    // Interfaces` is true, and the interfaces are built after the neighbourhoods.
+    if list.bool("Construct Interfaces")?.unwrap_or(false) {
+        disc.interface_mesh = Some(super::interfaces::InterfaceMesh::of(&file));
+    }
     Ok(disc)
 }
 
@@ -337,6 +342,7 @@ pub fn from_file(file: &ExodusFile) -> Result<Discretized, String> {
         blocks,
         node_sets,
         element_hexes: None,
+        interface_mesh: None,
     })
 }
 

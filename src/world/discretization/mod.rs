@@ -8,6 +8,7 @@ use std::path::Path;
 use crate::deck::{DeckError, ParamList};
 
 pub mod exodus;
+pub mod interfaces;
 pub mod quick_grid;
 pub mod text_file;
 
@@ -80,6 +81,9 @@ pub struct Discretized {
     /// The element of every point, when `Compute Element-Horizon Intersections` is on (Exodus
     /// hex meshes only).
     pub element_hexes: Option<ElementHexes>,
+    /// The mesh's element connectivity, when `Construct Interfaces` is on (Exodus only; the
+    /// interfaces are made once the bond lists are known, [`interfaces::construct`]).
+    pub interface_mesh: Option<interfaces::InterfaceMesh>,
 }
 
 /// The hex elements behind the points, kept for the element-horizon intersections.
@@ -132,7 +136,6 @@ pub fn discretize(
             "the horizon is given per block (in `Blocks`), not in `Discretization` (Peridigm rejects it here too)",
         ));
     }
-    check_later_keys(list)?;
     let kind = list
         .choice("Type", "discretization type", TYPES)?
         .ok_or_else(|| DeckError::MissingKey {
@@ -152,17 +155,6 @@ pub fn discretize(
         "Text File" => text_file::discretize(list, base),
         _ => exodus::discretize(list, base),
     }
-}
-
-fn check_later_keys(list: &ParamList) -> Result<(), DeckError> {
-    if list.contains("Construct Interfaces") {
-        return Err(DeckError::unsupported(
-            list.span_of("Construct Interfaces"),
-            "Construct Interfaces",
-            "not implemented yet",
-        ));
-    }
-    Ok(())
 }
 
 /// `Compute Element-Horizon Intersections` and its two settings (Peridigm `src/core/Peridigm.cpp`:

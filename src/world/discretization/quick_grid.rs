@@ -80,6 +80,7 @@ pub(super) fn discretize(
         blocks: vec![MeshBlock::numbered(1)],
         node_sets: Vec::new(),
         element_hexes: None,
+        interface_mesh: None,
     })
 }
 

@@ -29,6 +29,7 @@ pub(super) fn discretize(list: &ParamList, base: &Path) -> Result<Discretized, D
         blocks,
         node_sets: Vec::new(),
         element_hexes: None,
+        interface_mesh: None,
     })
 }
 
