@@ -63,6 +63,8 @@ pub struct Model {
     /// Suspicious input that Peridigm accepts, so the run goes on: one `file:line:col: …` line
     /// each (printed as `warning: …`).
     pub warnings: Vec<String>,
+    /// `Construct Interfaces`: the faces between bonded elements, written to `Interfaces.e`.
+    pub interfaces: Option<std::sync::Arc<discretization::interfaces::Interfaces>>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -193,6 +195,31 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let omit = bond_filters::OmitBonds::read(disc_list, &block_index)?;
     let precrack =
         bond_filters::apply(&mut lists, &p.reference, &p.volume, &block, &filters, &omit);
+    // Peridigm builds the interfaces from the filtered neighbourhoods
+    // (`ExodusDiscretization` constructor: `createNeighborhoodData`, then
+    // `constructInterfaceData`).
+    let interfaces = match disc.interface_mesh {
+        Some(mesh) => Some(std::sync::Arc::new(
+            discretization::interfaces::construct(mesh, &lists, &p.global_id).map_err(|m| {
+                DeckError::invalid(
+                    disc_list.span_of("Construct Interfaces"),
+                    "Construct Interfaces",
+                    m,
+                )
+            })?,
+        )),
+        None => {
+            if disc_list.bool("Construct Interfaces")? == Some(true) {
+                // Only Peridigm's Exodus discretization reads the option.
+                warnings.push(format!(
+                    "{}: `Construct Interfaces` is read only by the Exodus discretization; this \
+                     one ignores it, as Peridigm does, and no Interfaces.e is written",
+                    disc_list.span_of("Construct Interfaces")
+                ));
+            }
+            None
+        }
+    };
     let mut bonds = BondFamily::from_lists(&lists, &reference);
     if let Some(e) = &disc.element_hexes {
         let neighbor = partial_volume::partial_volumes(
@@ -411,13 +438,14 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .collect::<Vec<DamageModel>>(),
     );
     // Peridigm accepts `Hourglass Coefficient` in any material list and uses it only in the
-    // correspondence models; upstream decks (InterfaceAwareDamageModel) set it on Pals. It is
-    // accepted there too, with a note, rather than silently.
+    // correspondence models; upstream decks set it on Pals (InterfaceAwareDamageModel) and on
+    // Elastic (Interfaces). It is accepted on the state-based models, with a note, rather than
+    // silently.
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
-        if list.contains("Hourglass Coefficient") && model.eq_ignore_ascii_case("Pals") {
+        if list.contains("Hourglass Coefficient") && !model.contains("Correspondence") {
             notes.push(format!(
-                "{}: `Hourglass Coefficient` has no effect on the Pals material (only correspondence models use it); accepted as Peridigm accepts it",
+                "{}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",
                 list.span_of("Hourglass Coefficient")
             ));
         }
@@ -449,6 +477,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         notes,
         data_loader,
         warnings,
+        interfaces,
         points: PointData {
             reference,
             volume: p.volume.clone(),
