@@ -486,3 +486,31 @@ fn hourglass_coefficient_on_elastic_is_accepted_and_has_no_effect() {
         assert_eq!(ua.nodal_var(step, 0), ub.nodal_var(step, 0));
     }
 }
+
+/// A Solver list holding two solver types: Peridigm's `execute` runs the first of Verlet,
+/// QuasiStatic, NOXQuasiStatic, Implicit (an if/else chain) and never reads the other, so the
+/// run here is the Verlet-only run, bit for bit, with a warning at the ignored sublist.
+#[test]
+fn a_solver_list_with_two_types_runs_the_first_as_peridigm() {
+    let plain = bar("", "Elastic", "      Displacement: true\n");
+    let both = plain.replace(
+        "      Fixed dt: 1.0e-6\n",
+        "      Fixed dt: 1.0e-6\n    QuasiStatic:\n      Number of Load Steps: 10\n",
+    );
+    let (a, dir_a) = run_deck("plain.yaml", &plain);
+    let (b, dir_b) = run_deck("both.yaml", &both);
+    assert!(warnings(&a).is_empty());
+    let w = warnings(&b);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("warning: both.yaml:37:5: ")
+            && w[0].contains("only `Verlet` runs and `QuasiStatic` is never read"),
+        "{w:?}"
+    );
+    let ua = read_exodus(&dir_a.path().join("bar.e")).unwrap();
+    let ub = read_exodus(&dir_b.path().join("bar.e")).unwrap();
+    assert_eq!(ua.times, ub.times);
+    for step in 0..ua.times.len() {
+        assert_eq!(ua.nodal_var(step, 0), ub.nodal_var(step, 0));
+    }
+}

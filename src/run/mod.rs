@@ -372,15 +372,17 @@ fn solver_spec(
         .copied()
         .filter(|k| solver.contains(k))
         .collect();
-    if kinds.len() > 1 {
-        return Err(DeckError::invalid(
-            solver.span_of(kinds[1]),
-            kinds[1],
-            format!(
-                "a solver list holds one solver type, but `{}` holds {}; put each in its own Solver list",
-                solver.name,
-                kinds.join(" and ")
-            ),
+    // Peridigm's `execute` picks the first of Verlet, QuasiStatic, NOXQuasiStatic, Implicit,
+    // ImplicitDiffusion that the list holds (an if/else chain in Peridigm.cpp) and never reads
+    // the others: so does this build, and says so.
+    for ignored in kinds.iter().skip(1) {
+        notes.push(format!(
+            "warning: {}: `{}` holds both `{first}` and `{ignored}`; as in Peridigm only \
+             `{first}` runs and `{ignored}` is never read; put each solver in its own Solver \
+             list (`Solver1`, `Solver2`, …) to run them in sequence",
+            solver.span_of(ignored),
+            solver.name,
+            first = kinds[0],
         ));
     }
     let Some(kind) = kinds.first().copied() else {
