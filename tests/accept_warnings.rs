@@ -461,7 +461,7 @@ fn per_component_tensor_outputs_match_the_elastic_plastic_correspondence_gold() 
 }
 
 /// Peridigm's materials ignore keys they do not read: `Hourglass Coefficient` (read by the
-/// correspondence models only) on `Elastic` runs, with a note, and changes nothing (the
+/// correspondence models only) on `Elastic` runs, with a warning, and changes nothing (the
 /// Interfaces regression deck sets it).
 #[test]
 fn hourglass_coefficient_on_elastic_is_accepted_and_has_no_effect() {
@@ -472,13 +472,14 @@ fn hourglass_coefficient_on_elastic_is_accepted_and_has_no_effect() {
     );
     let (a, dir_a) = run_deck("plain.yaml", &plain);
     let (b, dir_b) = run_deck("with.yaml", &with);
-    assert!(warnings(&a).is_empty() && warnings(&b).is_empty());
-    let stderr = String::from_utf8_lossy(&b.stderr);
+    assert!(warnings(&a).is_empty());
+    let w = warnings(&b);
+    assert_eq!(w.len(), 1, "{w:?}");
     assert!(
-        stderr.contains(
-            "with.yaml:18:7: `Hourglass Coefficient` has no effect on the Elastic material"
+        w[0].starts_with(
+            "warning: with.yaml:18:7: `Hourglass Coefficient` has no effect on the Elastic material"
         ),
-        "{stderr}"
+        "{w:?}"
     );
     let ua = read_exodus(&dir_a.path().join("bar.e")).unwrap();
     let ub = read_exodus(&dir_b.path().join("bar.e")).unwrap();

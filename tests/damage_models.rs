@@ -357,7 +357,7 @@ fn initial_damage_from_a_shell_mesh_matches_the_same_rectangle() {
     assert!(
         notes
             .iter()
-            .any(|n| n.contains("first three nodes") && n.starts_with("deck.yaml:")),
+            .any(|n| n.contains("first three nodes") && n.starts_with("warning: deck.yaml:")),
         "{notes:?}"
     );
     assert!(quad.iter().zip(&rect).all(|(q, r)| q <= r));

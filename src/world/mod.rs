@@ -445,7 +445,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         let model = list.str("Material Model")?.unwrap_or("");
         if list.contains("Hourglass Coefficient") && !model.contains("Correspondence") {
             notes.push(format!(
-                "{}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",
+                "warning: {}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",
                 list.span_of("Hourglass Coefficient")
             ));
         }
@@ -460,7 +460,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .any(|m| model.eq_ignore_ascii_case(m))
         {
             notes.push(format!(
-                "{}: `Thermal Expansion Coefficient` has no effect on {model} (Peridigm's model has no thermal strain; only Elastic Correspondence reads it); accepted as Peridigm accepts it",
+                "warning: {}: `Thermal Expansion Coefficient` has no effect on {model} (Peridigm's model has no thermal strain; only Elastic Correspondence reads it); accepted as Peridigm accepts it",
                 list.span_of("Thermal Expansion Coefficient")
             ));
         }

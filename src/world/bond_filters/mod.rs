@@ -310,7 +310,15 @@ pub fn read_with_display(
                 )
                 .map_err(|m| DeckError::invalid(f.span_of("File Name"), "File Name", m))?;
                 let at = f.span_of("File Name");
-                notes.extend(mesh_notes.into_iter().map(|n| format!("{at}: {n}")));
+                // A shell mesh's warning keeps its `warning: ` in front, so it prints as one.
+                notes.extend(
+                    mesh_notes
+                        .into_iter()
+                        .map(|n| match n.strip_prefix("warning: ") {
+                            Some(w) => format!("warning: {at}: {w}"),
+                            None => format!("{at}: {n}"),
+                        }),
+                );
                 out.push((BondFilter::Mesh(Arc::new(mesh)), shown));
             }
         }

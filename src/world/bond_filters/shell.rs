@@ -424,7 +424,7 @@ impl ShellMesh {
         }
         if halved > 0 {
             notes.push(format!(
-                "{}: Peridigm's Initial Damage model makes a triangle of the first three nodes of each of the {halved} quads of this shell mesh, so only that half of each quad damages bonds; reproduced as Peridigm does (use triangles to cover whole quads)",
+                "warning: {}: Peridigm's Initial Damage model makes a triangle of the first three nodes of each of the {halved} quads of this shell mesh, so only that half of each quad damages bonds; reproduced as Peridigm does (use triangles to cover whole quads)",
                 file.path.display()
             ));
         }
@@ -439,7 +439,7 @@ impl ShellMesh {
             .count();
         if degenerate > 0 {
             notes.push(format!(
-                "{}: {degenerate} faces of this shell mesh have no area (their first three nodes are in a line) and cut no bond, as in Peridigm",
+                "warning: {}: {degenerate} faces of this shell mesh have no area (their first three nodes are in a line) and cut no bond, as in Peridigm",
                 file.path.display()
             ));
         }
