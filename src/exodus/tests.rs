@@ -915,6 +915,8 @@ fn netcdf4_files_read_like_classic() {
             let data = r.read_var(v.name()).unwrap();
             let mut var = match v.data_type() {
                 DataType::F64 => out.add_variable::<f64>(v.name(), &dims).unwrap(),
+                // Interfaces_gold.e (an interfaces output) holds 4-byte floats.
+                DataType::F32 => out.add_variable::<f32>(v.name(), &dims).unwrap(),
                 DataType::I32 => out.add_variable::<i32>(v.name(), &dims).unwrap(),
                 DataType::U8 => out.add_variable::<NcChar>(v.name(), &dims).unwrap(),
                 other => panic!("variable type {other:?}"),
@@ -927,6 +929,7 @@ fn netcdf4_files_read_like_classic() {
             }
             match data {
                 netcdf3::DataVector::F64(x) => var.put_values(&x, shape).unwrap(),
+                netcdf3::DataVector::F32(x) => var.put_values(&x, shape).unwrap(),
                 netcdf3::DataVector::I32(x) => var.put_values(&x, shape).unwrap(),
                 netcdf3::DataVector::U8(x) => {
                     let x: Vec<NcChar> = x.into_iter().map(NcChar).collect();
