@@ -306,11 +306,22 @@ fn text_file_blocks_with_a_default_entry_keep_their_ids() {
 }
 
 #[test]
-fn solver_list_with_two_solver_types_is_an_error() {
+fn solver_list_with_two_solver_types_runs_the_first_as_peridigm() {
+    // Peridigm's `execute` runs Verlet and never reads the QuasiStatic sublist; so does this
+    // build (the warning's text: `tests/accept_warnings.rs`): 4 Verlet steps of 0.25.
     let solver = "  Solver:\n    Final Time: 1.0\n    Verlet:\n      Fixed dt: 0.25\n    QuasiStatic:\n      Number of Load Steps: 2";
-    let (_d, r) = run_yaml(&line_deck("", solver, OUTPUT), &[]);
-    let e = r.unwrap_err();
-    assert!(e.contains("Verlet and QuasiStatic"), "{e}");
+    let text = line_deck("", solver, OUTPUT);
+    let deck = peridigm::deck::parse_yaml(&text, Path::new("deck.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let sim = peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
+    assert_eq!((sim.plan().dt, sim.plan().steps), (0.25, 4));
+    assert!(
+        sim.notes()
+            .iter()
+            .any(|n| n.starts_with("warning: ") && n.contains("only `Verlet` runs")),
+        "{:?}",
+        sim.notes()
+    );
 }
 
 #[test]
