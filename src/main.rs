@@ -347,6 +347,15 @@ fn snapshot(args: SnapshotArgs) -> Result<ExitCode, peridigm::Error> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Prints a note of the run: as a `warning:` where the note is one (input Peridigm accepts
+/// that is suspicious, marked `warning: `), else as a `note:`.
+fn print_note(note: &str) {
+    match note.strip_prefix("warning: ") {
+        Some(w) => eprintln!("warning: {w}"),
+        None => eprintln!("note: {note}"),
+    }
+}
+
 fn run(
     args: RunArgs,
     ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>>,
@@ -402,11 +411,7 @@ fn run(
     }
     sim.set_stop_on_instability(args.stop_on_instability);
     for note in sim.notes().iter().filter(|_| root) {
-        // Deck warnings (a key Peridigm would ignore) print as warnings.
-        match note.strip_prefix("warning: ") {
-            Some(w) => eprintln!("warning: {w}"),
-            None => eprintln!("note: {note}"),
-        }
+        print_note(note);
     }
     let notes_before = sim.notes().len();
     let steps = sim.plan().steps;
@@ -457,11 +462,7 @@ fn run(
     });
     bar.finish_and_clear();
     for note in sim.notes()[notes_before..].iter().filter(|_| root) {
-        // Deck warnings (a key Peridigm would ignore) print as warnings.
-        match note.strip_prefix("warning: ") {
-            Some(w) => eprintln!("warning: {w}"),
-            None => eprintln!("note: {note}"),
-        }
+        print_note(note);
     }
     let summary = summary?;
     if !root {
