@@ -213,7 +213,12 @@ fn solver_spec(
         return Err(DeckError::invalid(
             solver.span_of("Final Time"),
             "Final Time",
-            format!("must be finite and not before the Initial Time ({t0}), found {tf}"),
+            format!(
+                "must be finite and not before the Initial Time ({t0}), found {tf}: Peridigm \
+                 would run it without a word, Verlet taking floor((Final - Initial)/dt) < 0, \
+                 that is no steps, and QuasiStatic stepping time backwards, so the deck almost \
+                 certainly has the two times swapped"
+            ),
         ));
     }
     let kind = match kind {

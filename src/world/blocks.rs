@@ -241,7 +241,9 @@ pub fn resolve(
                 return Err(DeckError::invalid(
                     &e.span,
                     "Block Names",
-                    format!("block '{n}' is named twice"),
+                    format!(
+                        "block '{n}' is named twice (Peridigm stops here too: \"blocks defined in mesh do not match blocks defined in input deck\")"
+                    ),
                 ));
             }
             order.push((k, e));
@@ -256,7 +258,7 @@ pub fn resolve(
                         blocks_span,
                         "Block Names",
                         format!(
-                            "{} of the discretization has no entry in `Blocks` (add it to Block Names, or add a `default` entry)",
+                            "{} of the discretization has no entry in `Blocks` (add it to Block Names, or add a `default` entry); Peridigm stops here too (\"blocks defined in mesh do not match blocks defined in input deck\")",
                             block.name
                         ),
                     ));

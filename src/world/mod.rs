@@ -83,7 +83,8 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
                 "Block Names",
                 format!(
                     "no entry of `Blocks` covers {name}, the one block PdQuickGrid makes; \
-                     `Block Names` lists {}: name {name} there (or use `default`)",
+                     `Block Names` lists {}: name {name} there (or use `default`); Peridigm stops here \
+                     too (\"blocks defined in mesh do not match blocks defined in input deck\")",
                     entries
                         .iter()
                         .flat_map(|e| e.names.iter().map(|n| format!("'{n}'")))
