@@ -273,3 +273,65 @@ fn the_same_lattice_as_a_text_file_warns_too_and_differs_by_ties_only() {
     );
     assert!(grid_ties > 0 && text_ties > 0);
 }
+
+/// `PLATE`'s 20 × 20 points as `Elastic` (LPS) steel, layer thickness `{THICK}`, δ = 3.01 mm.
+fn lps_plate(thickness: &str, verlet: &str, final_time: &str) -> String {
+    plate("0.001", "0.00301", verlet, 100_000)
+        .replace("Z Length: 0.001", &format!("Z Length: {thickness}"))
+        .replace(
+            "Material Model: \"Elastic Bond Based\"\n      Plane Stress: true\n      Height: 0.001\n",
+            "Material Model: \"Elastic\"\n      Poisson's Ratio: 0.3\n",
+        )
+        .replace("Final Time: 2.0e-6", &format!("Final Time: {final_time}"))
+}
+
+#[test]
+fn a_step_above_the_stable_step_of_an_lps_layer_warns_and_the_bound_is_the_true_one() {
+    let dir = tempfile::tempdir().unwrap();
+    // Peridigm's estimate (Safety Factor 1) over a 1 mm and a 0.1 mm layer: the model's own
+    // bound, 2.654e-7 s, is the same for both (LPS force K V_j/m_i does not depend on the
+    // thickness), Peridigm's estimate grows by sqrt(10).
+    for (thickness, ratio, factor) in [("0.001", "1.150", "0.82"), ("0.0001", "3.636", "0.26")] {
+        let (_, stderr) = run(
+            dir.path(),
+            &lps_plate(thickness, "Safety Factor: 1.0", "2.0e-6"),
+            &[],
+        );
+        let w: Vec<&str> = warnings(&stderr)
+            .into_iter()
+            .filter(|w| w.contains("stable step 2.65"))
+            .collect();
+        assert_eq!(w.len(), 1, "{stderr}");
+        for part in [
+            "warning: plate.yaml:34:5: the time step ",
+            &format!("is {ratio} times the stable step 2.65"),
+            "an `Elastic` block is one layer of points",
+            &format!("use `Safety Factor: {factor}` (or `Fixed dt: 2.52"),
+        ] {
+            assert!(w[0].contains(part), "missing {part:?}: {stderr}");
+        }
+    }
+    // The bound is where the run turns unstable: 2 % under it 1,500 steps stay quiet, 1 % over
+    // it the kinetic energy of a free body grows within 75 steps (the instability warning; at
+    // 1,500 steps it is NaN).
+    let (_, stderr) = run(
+        dir.path(),
+        &lps_plate("0.001", "Fixed dt: 2.60e-7", "4.0e-4"),
+        &[],
+    );
+    assert!(warnings(&stderr).is_empty(), "{stderr}");
+    let (_, stderr) = run(
+        dir.path(),
+        &lps_plate("0.001", "Fixed dt: 2.68e-7", "2.0e-5"),
+        &[],
+    );
+    let w = warnings(&stderr);
+    assert_eq!(w.len(), 2, "{stderr}");
+    assert!(w[0].contains("is 1.010 times the stable step"), "{stderr}");
+    assert!(w[1].contains("the kinetic energy is"), "{stderr}");
+    // A plate of three layers is not one layer: Peridigm's estimate stands, no warning.
+    let three = lps_plate("0.003", "Safety Factor: 1.0", "2.0e-6")
+        .replace("Number Points Z: 1", "Number Points Z: 3");
+    let (_, stderr) = run(dir.path(), &three, &[]);
+    assert!(!stderr.contains("of the model's own stiffness"), "{stderr}");
+}

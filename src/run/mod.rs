@@ -45,8 +45,8 @@ pub mod stop;
 pub mod verlet;
 
 use sinks::{RerunStart, Sinks};
-use solvers::solver_plans;
 pub use solvers::{SolverKind, SolverSpec};
+use solvers::{layer_step_warnings, solver_plans};
 
 use stop::{StepMonitor, StopRequest, Trouble};
 
@@ -328,6 +328,7 @@ impl Simulation {
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
         let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
         let mut world = world_of(&model, &plan);
+        warnings.extend(layer_step_warnings(deck, &model, &mut world, &solvers));
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
         let outputs = output_settings(
             deck,

@@ -294,6 +294,42 @@ fn solver_spec(
     })
 }
 
+/// The start-up warnings of the `Verlet` solvers whose step exceeds the stable step of the
+/// model's own stiffness, for models with an `Elastic` block of one layer of points
+/// (`crate::world::hints::layer_step_warning`); computed on the built `world`, once.
+pub(super) fn layer_step_warnings(
+    deck: &ParamList,
+    model: &Model,
+    world: &mut bevy_ecs::world::World,
+    solvers: &[SolverSpec],
+) -> Vec<String> {
+    if !crate::world::hints::has_lps_layer(model) {
+        return Vec::new();
+    }
+    let critical = critical_time_step(&model.points, &model.bonds, &model.blocks).0;
+    let mut bound: Option<Option<f64>> = None;
+    let mut out = Vec::new();
+    let lists = deck.sublists().filter(|l| l.name.contains("Solver"));
+    for (l, spec) in lists.zip(solvers) {
+        let (SolverKind::Verlet { dt, .. }, Ok(Some(verlet))) = (&spec.kind, l.sublist("Verlet"))
+        else {
+            continue;
+        };
+        let bound = *bound
+            .get_or_insert_with(|| systems::solver::critical_time_step::spectral_time_step(world));
+        out.extend(bound.and_then(|b| {
+            crate::world::hints::layer_step_warning(
+                *dt,
+                b,
+                critical,
+                l.span_of("Verlet"),
+                verlet.contains("Fixed dt"),
+            )
+        }));
+    }
+    out
+}
+
 /// The solver sequence and the summary plan of its first solver; `warnings` gets the start-up
 /// warnings about the model and the steps (`crate::world::hints`).
 pub(super) fn solver_plans(

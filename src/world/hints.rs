@@ -124,22 +124,61 @@ pub fn planar_step_warning(
     if dt <= bound {
         return None;
     }
-    // A safety factor with two digits that keeps Peridigm's estimate times it under the bound.
-    let factor = (bound / critical * 100.0).floor() / 100.0;
-    let fix = if fixed_dt || factor <= 0.0 {
-        format!("`Fixed dt: {:.3e}`", bound * 0.999)
-    } else {
-        format!(
-            "`Safety Factor: {factor}` (or `Fixed dt: {:.3e}`)",
-            bound * 0.999
-        )
-    };
+    let fix = step_fix(bound * 0.999, critical, fixed_dt);
     Some(format!(
         "{verlet}: the time step {dt:e} is {:.3} times the stable step {bound:e} of the planar \
          `Elastic Bond Based` model (its micromodulus 12K/(πhδ³)); Peridigm's estimate \
          {critical:e} takes the 3-D micromodulus 18K/(πδ⁴) with the point volumes, which over a \
          layer of thickness h is sqrt(2δ/(3h)) times too large, and a step above the bound can \
          blow up or break bonds that should hold: use {fix}",
+        dt / bound
+    ))
+}
+
+/// What to write instead of a step above `safe`: a `Safety Factor` with two digits that keeps
+/// Peridigm's estimate `critical` times it under `safe` (and the `Fixed dt`), or only the
+/// `Fixed dt` when the deck gives one.
+fn step_fix(safe: f64, critical: f64, fixed_dt: bool) -> String {
+    let factor = (safe / critical * 100.0).floor() / 100.0;
+    if fixed_dt || factor <= 0.0 {
+        format!("`Fixed dt: {safe:.3e}`")
+    } else {
+        format!("`Safety Factor: {factor}` (or `Fixed dt: {safe:.3e}`)")
+    }
+}
+
+/// Whether some `Elastic` (LPS) block of the model is one layer of points, where Peridigm's
+/// estimate can exceed the model's stable step (see [`layer_step_warning`]).
+pub fn has_lps_layer(model: &Model) -> bool {
+    (0..model.blocks.0.len()).any(|b| {
+        matches!(model.materials.0.get(b), Some(MaterialModel::Elastic(_)))
+            && layer_thickness(model, b).is_some()
+    })
+}
+
+/// The warning for a `Verlet` step `dt` above `bound`, the stable step of the model's own
+/// linearised stiffness (`systems::solver::critical_time_step::spectral_time_step`), for a
+/// model with an `Elastic` block of one layer of points ([`has_lps_layer`]); `critical` is
+/// Peridigm's estimate.
+pub fn layer_step_warning(
+    dt: f64,
+    bound: f64,
+    critical: f64,
+    verlet: &Span,
+    fixed_dt: bool,
+) -> Option<String> {
+    if dt <= bound {
+        return None;
+    }
+    // The bound comes from a Rayleigh quotient, which approaches λ_max from below: the safe
+    // value keeps a margin of 5 %.
+    let fix = step_fix(bound * 0.95, critical, fixed_dt);
+    Some(format!(
+        "{verlet}: the time step {dt:e} is {:.3} times the stable step {bound:e} of the model's \
+         own stiffness (2/√λ_max of its linearised stiffness over the lumped masses): an \
+         `Elastic` block is one layer of points, where Peridigm's estimate {critical:e}, made \
+         with the bond-based micromodulus 18K/(πδ⁴) and the point volumes, grows as the layer \
+         thins while the LPS force does not, and a step above the bound blows up: use {fix}",
         dt / bound
     ))
 }

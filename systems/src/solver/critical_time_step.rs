@@ -75,6 +75,78 @@ pub fn planar_time_step(
     best
 }
 
+/// Power iterations at most: the Rayleigh quotient is within a few per cent of λ_max by then on
+/// the lattices tested (see the tests), and it only rises with more.
+const SPECTRAL_ITERATIONS: usize = 200;
+/// Nonzero 3×3 blocks of the tangent above which [`spectral_time_step`] is not computed.
+const MAX_SPECTRAL_BLOCKS: usize = 20_000_000;
+
+/// The stable step of central differences on the model's own linearised stiffness: 2/√λ_max
+/// of M⁻¹K, with K = −∂f/∂u (the analytic tangent) at the world's state and M the lumped mass ρ_i V_i,
+/// λ_max from the power iteration's Rayleigh quotient (a lower bound of λ_max that rises to it,
+/// so the step it gives is never below the true one). `None` when some material has no analytic
+/// tangent ([`super::tangent::analytic_available`]) or the model has no bonds.
+///
+/// Peridigm's estimate ([`critical_time_step`]) takes the bond-based micromodulus whatever the
+/// model; for an `Elastic` (LPS) layer of one row of points it grows as the layer thins (the
+/// point volumes shrink with the thickness, the LPS stiffness K V_j / m_i does not), so it can
+/// exceed this bound, which is the one a step must stay under.
+pub fn spectral_time_step(world: &mut bevy_ecs::world::World) -> Option<f64> {
+    use super::tangent::{analytic_available, assemble_analytic, pattern_of};
+    if !analytic_available(world) {
+        return None;
+    }
+    let n = world.resource::<PointData>().len();
+    {
+        let mut lps = world.resource_mut::<crate::material::elastic::LpsState>();
+        if lps.dilatation.len() < n {
+            lps.dilatation.resize(n, 0.0);
+        }
+    }
+    if world.resource::<BondFamily>().n_bonds() == 0 {
+        return None;
+    }
+    let pattern = std::sync::Arc::new(pattern_of(world));
+    // A start-up check must not cost more than a few steps of a large run.
+    if pattern.cols.len() > MAX_SPECTRAL_BLOCKS {
+        return None;
+    }
+    let k = assemble_analytic(world, &pattern);
+    let points = world.resource::<PointData>();
+    let blocks = world.resource::<Blocks>();
+    let mass: Vec<f64> = (0..3 * n)
+        .map(|d| blocks.0[points.block[d / 3] as usize].density * points.volume[d / 3])
+        .collect();
+    // A fixed start vector (no RNG: the warning must not depend on the run), rich in every mode.
+    let mut x: Vec<f64> = (0..3 * n)
+        .map(|d| ((d as f64 + 1.0) * 0.618_033_988_749_895).fract() - 0.5)
+        .collect();
+    let mut kx = vec![0.0; 3 * n];
+    let mut lambda = 0.0_f64;
+    for _ in 0..SPECTRAL_ITERATIONS {
+        k.mul_vec(&x, &mut kx);
+        let (xkx, xmx) = (0..3 * n).fold((0.0, 0.0), |(a, b), d| {
+            (a + x[d] * kx[d], b + x[d] * mass[d] * x[d])
+        });
+        // The tangent is ∂f/∂u, the stiffness its negative.
+        let next = -xkx / xmx;
+        let converged = (next - lambda).abs() <= 1e-7 * next.abs();
+        lambda = next;
+        if converged || !lambda.is_finite() {
+            break;
+        }
+        for d in 0..3 * n {
+            x[d] = -kx[d] / mass[d];
+        }
+        let norm = super::sparse::norm2(&x);
+        if norm == 0.0 || !norm.is_finite() {
+            break;
+        }
+        x.iter_mut().for_each(|v| *v /= norm);
+    }
+    (lambda.is_finite() && lambda > 0.0).then(|| 2.0 / lambda.sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
