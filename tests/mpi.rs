@@ -195,6 +195,11 @@ const EXPLICIT_CASES: &[(&str, &str)] = &[
         "ThermalExpansionBondFailure.xml",
     ),
     ("WaveInBar_MultiBlock", "WaveInBar_MultiBlock.xml"),
+    // `Data Loader`: every rank reads its points' share of the field.
+    (
+        "Notched_Plate_Data_Loader",
+        "Notched_Plate_Data_Loader.yaml",
+    ),
     (
         "DeformationGradient",
         "DeformationGradient_NoDeformation.xml",

@@ -374,15 +374,15 @@ impl Simulation {
             &reference,
             &model.node_sets,
         )?);
-        if let Some(list) = deck.sublist("Data Loader")? {
-            return Err(crate::deck::DeckError::unsupported(
-                &list.span,
-                "Data Loader in a distributed run",
-                "not implemented for more than one rank; run it in one process",
-            )
-            .into());
-        }
-        let outputs = output_settings(deck, out_dir, &computes, None, &mut warnings)?;
+        // Every rank's model keeps the whole `Data Loader` field (`local_model`); each rank's
+        // world reads its points' values by global id, and the frames gather them.
+        let outputs = output_settings(
+            deck,
+            out_dir,
+            &computes,
+            model.data_loader.as_ref().map(|l| l.field),
+            &mut warnings,
+        )?;
         let rerun = crate::output::rerun::rerun_settings(
             deck,
             out_dir,
