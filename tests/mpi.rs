@@ -739,3 +739,44 @@ fn rerun_without_the_feature_is_refused_on_two_ranks_as_on_one() {
         assert_eq!(stderr.matches("error:").count(), 1, "{n} rank(s): {stderr}");
     }
 }
+
+/// `Construct Interfaces` on 2 ranks: rank 0 writes `Interfaces.e` from the gathered positions,
+/// bit for bit the serial file, under a uniform expansion v = a x that gives every quad of the
+/// Interfaces mesh the aperture 2.5 a dt at the third frame (`tests/interfaces.rs`).
+#[test]
+fn construct_interfaces_on_two_ranks_writes_the_serial_interfaces_file() {
+    let Some(case) = common::case("Interfaces") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temporary directory");
+    std::fs::copy(case.join("Interfaces.g"), dir.path().join("Interfaces.g")).expect("mesh");
+    let kick = |c: &str| {
+        format!(
+            "    Kick {c}:\n      Type: \"Initial Velocity\"\n      Node Set: \"Full Domain\"\n      Coordinate: \"{c}\"\n      Value: \"0.1*{c}\"\n"
+        )
+    };
+    let deck = format!(
+        "Peridigm:\n  Discretization:\n    Type: \"Exodus\"\n    Input Mesh File: \"Interfaces.g\"\n    Construct Interfaces: true\n  Materials:\n    M:\n      Material Model: \"Elastic\"\n      Density: 1.0\n      Bulk Modulus: 66.667e3\n      Shear Modulus: 40.0e3\n  Blocks:\n    B:\n      Block Names: \"block_1 block_2\"\n      Material: \"M\"\n      Horizon: 5.0\n  Boundary Conditions:\n{}{}{}  Solver:\n    Final Time: 0.002\n    Verlet:\n      Fixed dt: 0.001\n  Output:\n    Output Filename: \"run\"\n    Output Frequency: 1\n    Output Variables:\n      Displacement: true\n",
+        kick("x"),
+        kick("y"),
+        kick("z")
+    );
+    std::fs::write(dir.path().join("expansion.yaml"), deck).expect("deck");
+    let files: Vec<ExodusFile> = [1, 2]
+        .into_iter()
+        .map(|n| {
+            let out = dir.path().join(format!("out{n}"));
+            run_ok(n, "expansion.yaml", dir.path(), &out);
+            read_exodus(&out.join("Interfaces.e")).expect("the interfaces file reads")
+        })
+        .collect();
+    assert_eq!(files[1].times.len(), 3);
+    let third = files[1].element_var(2, 0);
+    assert!(
+        third[..144]
+            .iter()
+            .all(|v| v.is_some_and(|a| (a - 2.5e-4).abs() <= 1e-6 * 2.5e-4)),
+        "{third:?}"
+    );
+    assert_eq!(first_difference(&files[0], &files[1]), None);
+}

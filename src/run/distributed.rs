@@ -341,16 +341,6 @@ impl Simulation {
     ) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
-        if model.interfaces.is_some() {
-            // The interfaces file is written from the whole point set of one process.
-            let disc = deck.req_sublist("Discretization")?;
-            return Err(crate::deck::DeckError::unsupported(
-                disc.span_of("Construct Interfaces"),
-                "Construct Interfaces",
-                "in a distributed run (--ranks); run it in one process",
-            )
-            .into());
-        }
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
@@ -547,8 +537,12 @@ impl Simulation {
             });
         }
         let mut fields = frame_fields(&outputs, &computes);
+        // `Construct Interfaces`: rank 0 writes the apertures from the gathered positions.
         if bond_output {
             add_fields(&mut fields, [Field::Coordinates]);
+        }
+        if model.interfaces.is_some() {
+            add_fields(&mut fields, [Field::ModelCoordinates, Field::Coordinates]);
         }
         if rerun.sinks.any() {
             add_fields(&mut fields, rerun.fields());
@@ -594,7 +588,11 @@ impl Simulation {
             deck_source: None,
             dist: Some(dist),
             write_last: false,
-            interfaces: None,
+            // The interfaces file rides on rank 0's first output, as a serial run's does.
+            interfaces: (rank == 0)
+                .then(|| model.interfaces.clone())
+                .flatten()
+                .map(|i| (i, out_dir.join("Interfaces.e"))),
         };
         sim.check_status()?;
         Ok(sim)
@@ -801,6 +799,19 @@ impl Simulation {
                     Err(e) => {
                         agree(&*comm, Err::<(), Error>(e.into()))?;
                     }
+                }
+            }
+            if let Some((interfaces, path)) = &self.interfaces {
+                let attached = super::InterfaceStream::create(path, Arc::clone(interfaces))
+                    .and_then(|stream| match outputs.first_mut() {
+                        Some(o) => {
+                            o.attach_interfaces(stream);
+                            Ok(())
+                        }
+                        None => stream.finish(),
+                    });
+                if let Err(e) = attached {
+                    agree(&*comm, Err::<(), Error>(e.into()))?;
                 }
             }
         }
