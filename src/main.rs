@@ -171,6 +171,17 @@ fn main() -> ExitCode {
                 std::rc::Rc::new(comm) as std::rc::Rc<dyn peridigm::parallel::comm::Communicator>
             })
         });
+    // A panic on one rank would leave the others waiting in a collective for ever: after the
+    // panic's message, abort the whole job (MPI_Abort), as an MPI code's fatal error does.
+    #[cfg(feature = "mpi")]
+    if ranks.is_some() {
+        let report = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            report(info);
+            use mpi::topology::Communicator as _;
+            mpi::topology::SimpleCommunicator::world().abort(101);
+        }));
+    }
     #[cfg(not(feature = "mpi"))]
     let ranks: Option<std::rc::Rc<dyn peridigm::parallel::comm::Communicator>> = None;
     // Without the feature every rank of `mpirun -np N` would run the whole deck and write
