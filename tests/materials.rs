@@ -147,6 +147,7 @@ fn sls_relaxation(lambda_i: f64) -> Vec<[f64; 3]> {
         bulk_modulus: k,
         shear_modulus: g,
         thermal_expansion: 0.0,
+        compute_partial_stress: false,
     };
     bond_force_states(
         &bonds,
@@ -537,6 +538,7 @@ fn free_thermal_expansion_is_strain_alpha_delta_t_with_zero_force() {
         bulk_modulus: 130.0e9,
         shear_modulus: 60.0e9,
         thermal_expansion: alpha_t,
+        compute_partial_stress: false,
     };
     let delta_t = vec![dt_k; n];
     let mut m = vec![0.0; n];

@@ -132,6 +132,9 @@ pub enum Field {
     EquivalentPlasticStrain,
     /// f^hg (nodal; zero off correspondence blocks and their neighbours).
     HourglassForceDensity,
+    /// Σ_j T_ij ⊗ ξ V_j (`Elastic` blocks with `Compute Partial Stress`, correspondence blocks;
+    /// `systems::material::partial_stress`).
+    PartialStress,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -245,6 +248,7 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Von_Mises_Stress", Field::VonMisesStress),
     ("Equivalent_Plastic_Strain", Field::EquivalentPlasticStrain),
     ("Hourglass_Force_Density", Field::HourglassForceDensity),
+    ("Partial_Stress", Field::PartialStress),
 ];
 
 /// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
@@ -253,7 +257,6 @@ pub const BOND_FIELDS: &[&str] = &["Deviatoric_Plastic_Extension", "Deviatoric_B
 
 /// Peridigm variables this build does not write.
 pub const UNWRITTEN_FIELDS: &[&str] = &[
-    "Partial_Stress",
     "Residual",
     "Density",
     "Critical_Time_Step",
@@ -299,7 +302,8 @@ impl Field {
             | RotationTensor
             | UnrotatedRateOfDeformation
             | UnrotatedCauchyStress
-            | CauchyStress => Layout::ElementTensor,
+            | CauchyStress
+            | PartialStress => Layout::ElementTensor,
             Temperature | TemperatureChange | Loaded(_) => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
@@ -322,6 +326,13 @@ impl Field {
             Field::VonMisesStress | Field::EquivalentPlasticStrain => {
                 matches!(material, MaterialModel::Correspondence(p) if p.is_plastic())
             }
+            // Peridigm registers the field only in these models (`elastic.cxx` with the flag,
+            // `Peridigm_CorrespondenceMaterial.cpp` always).
+            Field::PartialStress => match material {
+                MaterialModel::Elastic(p) => p.compute_partial_stress,
+                MaterialModel::Correspondence(_) => true,
+                _ => false,
+            },
             _ => true,
         }
     }
@@ -460,6 +471,7 @@ impl Field {
                 correspondence_tensor(world, |p| p.unrotated_cauchy_stress[NP1])
             }
             Field::CauchyStress => correspondence_tensor(world, |p| p.cauchy_stress[NP1]),
+            Field::PartialStress => partial_stress(world),
             _ => unreachable!("invariant: {self:?} is not a tensor field"),
         }
     }
@@ -654,4 +666,69 @@ fn loaded_values(world: &World) -> Vec<f64> {
         .values_at(t, &points.global_id)
         .or_else(|| loader.values_at(t.clamp(first, last), &points.global_id))
         .expect("invariant: a clamped time lies in the file's range")
+}
+
+/// `Partial_Stress` of the `Elastic` points with `Compute Partial Stress` (from their force
+/// states at the current positions, recomputed here so that the explicit pair-force path,
+/// which keeps no per-bond states, writes it too) and of the correspondence points (from the
+/// last evaluation's P K⁻¹); zero elsewhere.
+fn partial_stress(world: &World) -> Vec<Tensor> {
+    use systems::material::{elastic, partial_stress};
+    let points = world.resource::<PointData>();
+    let bonds = world.resource::<BondFamily>();
+    let mats = world.resource::<BlockMaterials>();
+    let omega = &world.resource::<BondInfluence>().0;
+    let y = &world.resource::<Kinematics>().current;
+    let n = points.len();
+    let mut out = vec![correspondence::ZERO; n];
+    let elastic_params = |i: usize| -> Option<ElasticParams> {
+        match &mats.0[points.block[i] as usize] {
+            MaterialModel::Elastic(p) if p.compute_partial_stress => Some(*p),
+            _ => None,
+        }
+    };
+    if (0..n).any(|i| elastic_params(i).is_some()) {
+        let lps = lps(world);
+        let mut t = vec![0.0; bonds.n_bonds()];
+        elastic::bond_force_states(
+            bonds,
+            omega,
+            y,
+            &world.resource::<BondDamage>().np1,
+            &lps.weighted_volume,
+            &lps.dilatation,
+            &world.resource::<Temperatures>().change,
+            elastic_params,
+            &mut t,
+        );
+        partial_stress::scalar_state(
+            bonds,
+            &points.reference,
+            y,
+            &points.volume,
+            &t,
+            |i| elastic_params(i).is_some(),
+            &mut out,
+        );
+    }
+    let state = world.resource::<CorrespondenceState>();
+    if state.active {
+        let mut c = vec![correspondence::ZERO; n];
+        partial_stress::correspondence(
+            bonds,
+            omega,
+            &points.reference,
+            &points.volume,
+            &state.force_tensor,
+            |i| correspondence::params_of(mats, points.block[i]).is_some(),
+            &mut c,
+        );
+        // Each point has one material, so one of the two tensors is zero.
+        for (o, c) in out.iter_mut().zip(&c) {
+            for (o, c) in o.iter_mut().zip(c) {
+                *o += c;
+            }
+        }
+    }
+    out
 }

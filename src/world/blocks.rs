@@ -514,13 +514,9 @@ fn correspondence_model(
             ));
         }
     }
-    if list.contains("Compute Partial Stress") {
-        return Err(DeckError::unsupported(
-            list.span_of("Compute Partial Stress"),
-            "Compute Partial Stress",
-            format!("not yet implemented for {model}"),
-        ));
-    }
+    // `Compute Partial Stress` is accepted and not read: Peridigm's correspondence models
+    // always compute `Partial_Stress` (`Peridigm_CorrespondenceMaterial.cpp`); a warning says
+    // so (see `world::build_model`).
     // Peridigm: `Elastic Correspondence` reads `Thermal Expansion Coefficient`, `Elastic
     // Plastic Correspondence` aborts on it ("Thermal expansion is not currently supported for
     // the selected correspondence material model"), and the isotropic-hardening and
@@ -650,6 +646,7 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
                 "not supported by this build (out of scope)".to_string()
             }
             "Pressure Dependent Elastic Plastic" => "not supported: Peridigm builds it only with -D USE_CJL from a source (LammiConcreteModel) that was never public (peridigm/peridigm issue #109), and neither the spec, the Users Guide (§3.3.11 lists no parameters) nor any public source gives its equations or parameters".to_string(),
+            "Elastic Correspondence Partial Stress" => "not supported: Peridigm builds it only with -D USE_SANDIA_INTERNAL from a source (Peridigm_ElasticCorrespondencePartialStressMaterial) that was never public, and its public build rejects it (\"material model unavailable, recompile with -DUSE_SANDIA_INTERNAL\", Peridigm_MaterialFactory.cpp); neither the spec nor the Users Guide gives its equations. `Elastic Correspondence` writes `Partial_Stress` (its first Piola-Kirchhoff stress), and `Elastic` does with `Compute Partial Stress: true`".to_string(),
             "Elastic Hypoelastic Correspondence"
             | "Elastic Plastic Hypoelastic Correspondence"
             | "Isotropic Hardening Hypoelastic Correspondence" => "not implemented: Peridigm's hypoelastic correspondence models are the semi-Lagrangian, bond-associated formulation (per-bond velocity gradient, stretch, rotation and stress from gradient weights of order `Gradient Order Of Accuracy` in the current configuration, an `Actual Horizon`, a non-homogeneity integral), which needs kinematics of its own; the point-level correspondence models of this build do not reproduce it".to_string(),
@@ -679,13 +676,9 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
     let material = match model {
         "Elastic" => {
             list.check_keys(ELASTIC_KEYS)?;
-            if list.contains("Compute Partial Stress") {
-                return Err(DeckError::unsupported(
-                    list.span_of("Compute Partial Stress"),
-                    "Compute Partial Stress",
-                    "not implemented for Elastic in this build",
-                ));
-            }
+            // Peridigm `Peridigm_ElasticMaterial.cpp` reads it (a bool, default false) and
+            // then registers the `Partial_Stress` field.
+            let compute_partial_stress = list.bool("Compute Partial Stress")?.unwrap_or(false);
             let thermal_expansion = list.f64("Thermal Expansion Coefficient")?.unwrap_or(0.0);
             if !thermal_expansion.is_finite() {
                 return Err(DeckError::invalid(
@@ -707,6 +700,7 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
                 bulk_modulus: k,
                 shear_modulus: g,
                 thermal_expansion,
+                compute_partial_stress,
             })
         }
         "Elastic Plastic"
@@ -1046,6 +1040,7 @@ mod tests {
                 bulk_modulus: 8.0,
                 shear_modulus: 4.0,
                 thermal_expansion: 0.0,
+                compute_partial_stress: false,
             })
         );
     }

@@ -449,6 +449,14 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
                 list.span_of("Hourglass Coefficient")
             ));
         }
+        // Peridigm's correspondence models never read `Compute Partial Stress`: they always
+        // compute `Partial_Stress` (`Peridigm_CorrespondenceMaterial.cpp`).
+        if list.contains("Compute Partial Stress") && model.contains("Correspondence") {
+            notes.push(format!(
+                "warning: {}: `Compute Partial Stress` has no effect on {model} (Peridigm's correspondence models never read it and always compute Partial_Stress); accepted as Peridigm accepts it",
+                list.span_of("Compute Partial Stress")
+            ));
+        }
         // Peridigm reads `Thermal Expansion Coefficient` in `Elastic Correspondence` only; its
         // isotropic-hardening and Needleman correspondence models ignore it (no thermal strain).
         if list.contains("Thermal Expansion Coefficient")

@@ -38,6 +38,9 @@ pub struct ElasticParams {
     /// `Thermal Expansion Coefficient` α_T (0 without thermal strain): the extension of a bond
     /// of point i is |η| − ζ − α_T ΔT_i ζ (spec §3.1).
     pub thermal_expansion: f64,
+    /// `Compute Partial Stress` (default false): the block has the `Partial_Stress` field,
+    /// Σ_j t M ⊗ ξ V_j (Peridigm `elastic.cxx`; `super::partial_stress`).
+    pub compute_partial_stress: bool,
 }
 
 /// LPS state per point: weighted volume m (constant) and dilatation θ (NP1), zero on points
@@ -319,6 +322,7 @@ mod tests {
             bulk_modulus: 3.0,
             shear_modulus: 2.0,
             thermal_expansion: 0.0,
+            compute_partial_stress: false,
         };
         let mut t = vec![0.0; 2];
         bond_force_states(
@@ -361,6 +365,7 @@ mod tests {
             bulk_modulus: 3.0,
             shear_modulus: 2.0,
             thermal_expansion: 0.0,
+            compute_partial_stress: false,
         };
         let mut t = vec![1.0; 2];
         bond_force_states(

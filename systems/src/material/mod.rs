@@ -31,6 +31,7 @@ pub mod isotropic_hardening_correspondence;
 pub mod linear_lps_partial_volume;
 pub mod pair_force;
 pub mod pals;
+pub mod partial_stress;
 pub mod partial_volume;
 pub mod state;
 pub mod viscoelastic;

@@ -179,6 +179,7 @@ mod tests {
             bulk_modulus: 1.0e3,
             shear_modulus: 6.0e2,
             thermal_expansion: 0.0,
+            compute_partial_stress: false,
         };
         let s_c = 0.01;
         let n_bonds = bonds.n_bonds();
