@@ -66,6 +66,8 @@ const TOP_KEYS: &[&str] = &[
     "Output",
     "Rerun",
     "Data Loader",
+    // Read by `world::multiphysics` (exit 2 or 3, as Peridigm decides).
+    "Multiphysics",
 ];
 
 /// The settings of the one solver this build runs.

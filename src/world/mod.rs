@@ -24,6 +24,7 @@ pub mod data_loader;
 pub mod discretization;
 pub mod hints;
 pub mod material_params;
+pub mod multiphysics;
 pub mod neighbors;
 pub mod node_sets;
 pub mod partial_volume;
@@ -75,6 +76,7 @@ pub struct Model {
 pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let blocks_list = deck.req_sublist("Blocks")?;
     let entries = blocks::block_entries(blocks_list)?;
+    multiphysics::check(deck, &entries)?;
     let disc_list = deck.req_sublist("Discretization")?;
     let horizon_of = |name: &str| -> Result<f64, DeckError> {
         let e = blocks::entry_for(&entries, name).ok_or_else(|| {
