@@ -24,6 +24,7 @@ pub mod data_loader;
 pub mod discretization;
 pub mod hints;
 pub mod material_params;
+pub mod multiphysics;
 pub mod neighbors;
 pub mod node_sets;
 pub mod partial_volume;
@@ -75,6 +76,7 @@ pub struct Model {
 pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let blocks_list = deck.req_sublist("Blocks")?;
     let entries = blocks::block_entries(blocks_list)?;
+    multiphysics::check(deck, &entries)?;
     let disc_list = deck.req_sublist("Discretization")?;
     let horizon_of = |name: &str| -> Result<f64, DeckError> {
         let e = blocks::entry_for(&entries, name).ok_or_else(|| {
@@ -448,6 +450,14 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             notes.push(format!(
                 "warning: {}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",
                 list.span_of("Hourglass Coefficient")
+            ));
+        }
+        // Peridigm's correspondence models never read `Compute Partial Stress`: they always
+        // compute `Partial_Stress` (`Peridigm_CorrespondenceMaterial.cpp`).
+        if list.contains("Compute Partial Stress") && model.contains("Correspondence") {
+            notes.push(format!(
+                "warning: {}: `Compute Partial Stress` has no effect on {model} (Peridigm's correspondence models never read it and always compute Partial_Stress); accepted as Peridigm accepts it",
+                list.span_of("Compute Partial Stress")
             ));
         }
         // Peridigm reads `Thermal Expansion Coefficient` in `Elastic Correspondence` only; its
