@@ -181,6 +181,9 @@ pub enum Error {
     /// Anything else with a message.
     #[error("{0}")]
     Other(String),
+    /// A user material routine returned NaN or infinity (`User Correspondence`).
+    #[error("{0}")]
+    UserRoutine(String),
     /// A distributed run ended because of an error on another rank, which reports it
     /// (`crate::run::distributed`); this rank exits with the same code and prints nothing.
     #[error("the run stopped on another MPI rank (exit code {code})")]
@@ -202,7 +205,7 @@ impl Error {
             Error::Deck(_) | Error::Compare(_) | Error::Other(_) | Error::BadCondition { .. } => 2,
             Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,
             Error::Rerun(_) => 2,
-            Error::NonFinite { .. } | Error::NotConverged { .. } => 1,
+            Error::NonFinite { .. } | Error::NotConverged { .. } | Error::UserRoutine(_) => 1,
             Error::OtherRank { code } => *code,
         }
     }

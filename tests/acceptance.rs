@@ -39,6 +39,24 @@ use std::time::{Duration, Instant, SystemTime};
 
 /// The binary under test.
 const BIN: &str = env!("CARGO_BIN_EXE_peridigm");
+
+#[path = "common/user_material.rs"]
+mod user_material;
+
+/// The user routine of `User Correspondence` decks (UserMaterialFortranInterface): the fork
+/// links it at build time, this build loads it from `PERIDIGM_USER_LIBRARY`, so the runner
+/// builds `tests/user_material/fortran_interface_umat.c` once and names it there (the shared
+/// deck stays unchanged). `None` (no C compiler) leaves such decks to fail with exit 2.
+fn user_library() -> Option<&'static Path> {
+    static LIBRARY: std::sync::OnceLock<Option<PathBuf>> = std::sync::OnceLock::new();
+    LIBRARY
+        .get_or_init(|| {
+            user_material::build("fortran_interface_umat")
+                .map_err(|e| eprintln!("note: {e}"))
+                .ok()
+        })
+        .as_deref()
+}
 /// Where the cases are when `PERIDIGM_CASES` is not set.
 const DEFAULT_CASES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/peridigm-cases");
 /// The `Case/deck` lines that must pass.
@@ -574,6 +592,9 @@ fn run_deck(ws: &Workspace, deck: &str, timeout: Duration) -> DeckRun {
         .arg(deck)
         .current_dir(&ws.np1)
         .env_remove("RAYON_NUM_THREADS");
+    if let Some(library) = user_library() {
+        command.env("PERIDIGM_USER_LIBRARY", library);
+    }
     let (outcome, seconds) = match run_with_timeout(&mut command, timeout) {
         Ok(finished) => (classify_run(&finished), finished.seconds),
         Err(e) => (Outcome::Failed(format!("cannot start {BIN}: {e}")), 0.0),

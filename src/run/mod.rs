@@ -1163,6 +1163,9 @@ impl Simulation {
                 time: bad.time,
             });
         }
+        if let Some(message) = &self.world.resource::<RunStatus>().user_routine_failure {
+            return Err(Error::UserRoutine(message.clone()));
+        }
         if let Some(nf) = &self.world.resource::<RunStatus>().non_finite {
             return Err(Error::NonFinite {
                 step: nf.step,

@@ -630,6 +630,7 @@ fn plane(list: &ParamList) -> Result<PlaneCondition, DeckError> {
 /// Unknown model names (with a suggestion), models of later issues (`Unsupported`), missing or
 /// out-of-range parameters.
 pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckError> {
+    super::user_material::reject_fork_only(list)?;
     let model = list
         .choice("Material Model", "material model", PERIDIGM_MODELS)?
         .ok_or_else(|| DeckError::MissingKey {
@@ -749,6 +750,12 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             }
             let kg = constants.bulk_and_shear(plane).map_err(bad)?;
             correspondence_model(list, model, kg)?
+        }
+        "User Correspondence" => {
+            let kg = constants
+                .bulk_and_shear(PlaneCondition::None)
+                .map_err(bad)?;
+            super::user_material::user_correspondence(list, kg)?
         }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;

@@ -28,6 +28,7 @@ pub mod neighbors;
 pub mod node_sets;
 pub mod partial_volume;
 pub mod resources;
+pub mod user_material;
 
 pub use node_sets::NodeSet;
 
@@ -443,6 +444,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     // silently.
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
+        notes.extend(user_material::warnings(list));
         if list.contains("Hourglass Coefficient") && !model.contains("Correspondence") {
             notes.push(format!(
                 "warning: {}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",

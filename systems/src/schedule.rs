@@ -142,6 +142,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_viscoelastic,
             initialize_pals,
             initialize_correspondence,
+            crate::material::user_correspondence::initialize_user_correspondence,
             initialize_elastic_partial_volume,
             initialize_linear_lps_partial_volume,
             search_contact_pairs,
@@ -163,6 +164,7 @@ fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
         compute_force_viscoelastic,
         compute_force_pals,
         compute_force_correspondence,
+        crate::material::user_correspondence::compute_stress_user_correspondence,
         compute_force_elastic_partial_volume,
         compute_force_linear_lps_partial_volume,
     )
@@ -281,6 +283,7 @@ pub fn verlet_step_schedule() -> Schedule {
 /// Adds every schedule to the world.
 pub fn add_schedules(world: &mut World) {
     world.init_resource::<CorrespondenceState>();
+    world.init_resource::<crate::material::user_correspondence::UserCorrespondencePoints>();
     world.init_resource::<PartialVolumeForces>();
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());

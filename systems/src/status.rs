@@ -36,4 +36,7 @@ pub struct RunStatus {
     pub bad_condition: Option<BadConditionValue>,
     /// Warnings for the user, printed and cleared by the solver loop.
     pub warnings: Vec<String>,
+    /// A user material routine returned a non-finite value: the message names the library,
+    /// the symbol and the point (`material::user_correspondence`); the run ends with code 1.
+    pub user_routine_failure: Option<String>,
 }

@@ -362,6 +362,9 @@ pub enum CorrespondenceLaw {
     ViscoplasticNeedleman(
         super::viscoplastic_needleman_correspondence::ViscoplasticNeedlemanCorrespondenceParams,
     ),
+    /// `User Correspondence` (DLR's fork): a user routine, called by
+    /// `user_correspondence::compute_stress_user_correspondence`.
+    User(super::user_correspondence::UserCorrespondenceParams),
 }
 
 /// Constants of one correspondence block.
@@ -385,12 +388,16 @@ impl CorrespondenceParams {
             CorrespondenceLaw::ElasticPlastic(_) => "Elastic Plastic Correspondence",
             CorrespondenceLaw::IsotropicHardening(_) => "Isotropic Hardening Correspondence",
             CorrespondenceLaw::ViscoplasticNeedleman(_) => "Viscoplastic Needleman Correspondence",
+            CorrespondenceLaw::User(_) => "User Correspondence",
         }
     }
 
     /// Whether the model has `Von_Mises_Stress` and `Equivalent_Plastic_Strain`.
     pub fn is_plastic(&self) -> bool {
-        !matches!(self.law, CorrespondenceLaw::Elastic(_))
+        !matches!(
+            self.law,
+            CorrespondenceLaw::Elastic(_) | CorrespondenceLaw::User(_)
+        )
     }
 
     /// σ̂_{n+1} for unrotated rate of deformation `d` over `dt` at reference position `x`, with
@@ -426,6 +433,14 @@ impl CorrespondenceParams {
             CorrespondenceLaw::ViscoplasticNeedleman(p) => {
                 p.update_stress(k, g, d, dt, stress_n, eqps_n, x)
             }
+            // The user routine needs per-point state this signature does not carry (its
+            // state variables, F_n, the point's index); `compute_stress_user_correspondence`
+            // calls it right after this evaluation and replaces σ̂_n kept here.
+            CorrespondenceLaw::User(_) => StressUpdate {
+                stress: *stress_n,
+                von_mises: 0.0,
+                equivalent_plastic_strain: eqps_n,
+            },
         }
     }
 

@@ -33,6 +33,8 @@ pub mod pair_force;
 pub mod pals;
 pub mod partial_volume;
 pub mod state;
+pub mod user_correspondence;
+pub mod user_routine;
 pub mod viscoelastic;
 pub mod viscoplastic_needleman_correspondence;
 
@@ -64,6 +66,7 @@ pub const PERIDIGM_MODELS: &[&str] = &[
     "Elastic Partial Volume",
     "Elastic Correspondence Partial Stress",
     "Pressure Dependent Elastic Plastic",
+    "User Correspondence",
 ];
 
 /// The models this build implements.
@@ -80,6 +83,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Viscoplastic Needleman Correspondence",
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
+    "User Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
