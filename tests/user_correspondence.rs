@@ -305,13 +305,22 @@ fn properties_beyond_the_count_are_accepted_with_a_warning() {
 }
 
 #[test]
-fn forks_user_bond_associated_model_is_unsupported_naming_the_fork() {
-    let material = "      Material Model: \"User Bond Associated Correspondence\"\n      \
-                    Density: 7800.0\n      Bulk Modulus: 1.0e9\n      Shear Modulus: 1.0e9";
-    let (_dir, out) = run(&deck(material));
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(3), "{err}");
-    assert!(err.contains("User Bond Associated Correspondence"), "{err}");
-    assert!(err.contains("PeriHub/Peridigm"), "{err}");
-    assert!(!err.contains("did you mean"), "{err}");
+fn the_forks_other_models_are_unsupported_naming_the_fork() {
+    for model in [
+        "User Bond Associated Correspondence",
+        "Anisotropic Elastic Bond Associated Correspondence",
+        "FEM Elastic Material",
+        "Thermal Elastic",
+    ] {
+        let material = format!(
+            "      Material Model: \"{model}\"\n      Density: 7800.0\n      \
+             Bulk Modulus: 1.0e9\n      Shear Modulus: 1.0e9"
+        );
+        let (_dir, out) = run(&deck(&material));
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(3), "{model}: {err}");
+        assert!(err.contains(model), "{err}");
+        assert!(err.contains("PeriHub/Peridigm"), "{err}");
+        assert!(!err.contains("did you mean"), "{err}");
+    }
 }
