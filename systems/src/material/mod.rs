@@ -34,6 +34,8 @@ pub mod pals;
 pub mod partial_stress;
 pub mod partial_volume;
 pub mod state;
+pub mod user_correspondence;
+pub mod user_routine;
 pub mod viscoelastic;
 pub mod viscoplastic_needleman_correspondence;
 
@@ -65,6 +67,7 @@ pub const PERIDIGM_MODELS: &[&str] = &[
     "Elastic Partial Volume",
     "Elastic Correspondence Partial Stress",
     "Pressure Dependent Elastic Plastic",
+    "User Correspondence",
 ];
 
 /// The models this build implements.
@@ -81,6 +84,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Viscoplastic Needleman Correspondence",
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
+    "User Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
