@@ -172,6 +172,14 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Temperature_Change", Field::TemperatureChange),
     ("Lambda", Field::State("Lambda")),
     (
+        "Broken_Bond_Volume_Averaged",
+        Field::State(systems::damage::bond_level::BROKEN_BOND_VOLUME_AVERAGED),
+    ),
+    (
+        "Flying_Point_Flag",
+        Field::State(systems::damage::bond_level::FLYING_POINT_FLAG),
+    ),
+    (
         "Surface_Correction_Factor",
         Field::State("Surface_Correction_Factor"),
     ),
@@ -309,7 +317,10 @@ impl Field {
     pub fn held_by(self, material: &MaterialModel) -> bool {
         match self {
             Field::Dilatation | Field::WeightedVolume => material.has_dilatation(),
-            Field::State(name) => material.point_state_fields().contains(&name),
+            Field::State(name) => {
+                material.point_state_fields().contains(&name)
+                    || systems::damage::bond_level::POINT_FIELDS.contains(&name)
+            }
             // Only the models with a stored-energy function hold it (the plasticity and
             // viscoelastic models have none upstream either).
             Field::StrainEnergy | Field::StrainEnergyDensity => material.has_stored_energy(),

@@ -293,6 +293,12 @@ pub fn resolve(
                             ),
                         })?;
                     let entry = damage_model(list, base, notes)?;
+                    notes.extend(super::dlr_damage::material_warning(
+                        &entry.model,
+                        mat_list,
+                        &e.span,
+                        &mesh[k].name,
+                    )?);
                     if matches!(entry.model, DamageModel::CriticalEnergy(_))
                         && !matches!(material, MaterialModel::Elastic(_))
                     {
@@ -792,6 +798,11 @@ pub fn damage_model(
             key: "Damage Model".into(),
             list_path: list.path.clone(),
         })?;
+    if let Some(e) =
+        super::dlr_fork::unsupported("Damage Model", model, list.span_of("Damage Model"))
+    {
+        return Err(e);
+    }
     if !SUPPORTED_DAMAGE_MODELS.contains(&model) {
         return Err(DeckError::unsupported(
             list.span_of("Damage Model"),
@@ -818,6 +829,14 @@ pub fn damage_model(
     };
     match model {
         "Critical Energy" => return Ok(entry(DamageModel::CriticalEnergy(critical_energy(list)?))),
+        "Von Mises Stress" => {
+            let p = super::dlr_damage::von_mises_stress(list)?;
+            return Ok(entry(DamageModel::VonMisesStress(p)));
+        }
+        "Johnson Cook" => {
+            let p = super::dlr_damage::johnson_cook(list)?;
+            return Ok(entry(DamageModel::JohnsonCook(p)));
+        }
         "Initial Damage" => {
             list.check_keys(&["Damage Model", "Bond Filters", "Damage Weighting"])?;
             let filters = bond_filters::read(

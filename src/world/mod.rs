@@ -22,6 +22,8 @@ pub mod boundary_conditions;
 pub mod contact;
 pub mod data_loader;
 pub mod discretization;
+pub mod dlr_damage;
+pub mod dlr_fork;
 pub mod hints;
 pub mod material_params;
 pub mod neighbors;
@@ -434,7 +436,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     let damage = BlockDamageModels(
         resolved
             .iter()
-            .map(|r| r.damage.clone())
+            .map(|r| r.damage.clone().with_influence(&function))
             .collect::<Vec<DamageModel>>(),
     );
     // Peridigm accepts `Hourglass Coefficient` in any material list and uses it only in the

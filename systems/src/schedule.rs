@@ -144,6 +144,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_correspondence,
             initialize_elastic_partial_volume,
             initialize_linear_lps_partial_volume,
+            crate::damage::bond_level::initialize_bond_level_damage,
             search_contact_pairs,
         )
             .chain(),
@@ -207,8 +208,11 @@ pub fn model_evaluation_schedule() -> Schedule {
             break_bonds_critical_stretch,
             break_bonds_interface_aware,
             break_bonds_critical_energy,
+            crate::damage::von_mises_stress::break_bonds_von_mises_stress,
+            crate::damage::johnson_cook::break_bonds_johnson_cook,
             disconnect_rank_deficient_points,
             point_damage,
+            crate::damage::johnson_cook::johnson_cook_point_damage,
         )
             .chain()
             .in_set(M::Damage),

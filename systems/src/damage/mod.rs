@@ -12,12 +12,15 @@ use bevy_ecs::prelude::*;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::PointData;
 
+pub mod bond_level;
 pub mod critical_energy;
 pub mod critical_stretch;
 pub mod energy_release;
 pub mod initial_damage;
 pub mod interface_aware;
+pub mod johnson_cook;
 pub mod time_dependent_critical_stretch;
+pub mod von_mises_stress;
 
 use crate::par;
 
@@ -30,6 +33,7 @@ pub const PERIDIGM_DAMAGE_MODELS: &[&str] = &[
     "Johnson Cook",
     "Von Mises Stress",
     "Critical Energy",
+    "Critical Energy Correspondence",
 ];
 
 /// The damage models this build implements.
@@ -39,6 +43,8 @@ pub const SUPPORTED_DAMAGE_MODELS: &[&str] = &[
     "Interface Aware",
     "Initial Damage",
     "Critical Energy",
+    "Johnson Cook",
+    "Von Mises Stress",
 ];
 
 /// The damage model of one block.
@@ -57,6 +63,23 @@ pub enum DamageModel {
     CriticalEnergy(critical_energy::CriticalEnergyParams),
     /// `Initial Damage`: bonds cut by its filters start broken; nothing breaks later (spec §4.2).
     InitialDamage,
+    /// `Von Mises Stress` (DLR fork): bonds break by the material's bond von Mises stress.
+    VonMisesStress(von_mises_stress::VonMisesStressParams),
+    /// `Johnson Cook` (DLR fork): bonds break by accumulated bond plastic strain.
+    JohnsonCook(johnson_cook::JohnsonCookParams),
+}
+
+impl DamageModel {
+    /// The model with the deck's influence function, which the stress-based models weight
+    /// their volume averages with (it is read after the damage models).
+    pub fn with_influence(mut self, f: &crate::influence::InfluenceFunction) -> Self {
+        match &mut self {
+            DamageModel::VonMisesStress(p) => p.influence = f.clone(),
+            DamageModel::JohnsonCook(p) => p.influence = f.clone(),
+            _ => {}
+        }
+        self
+    }
 }
 
 /// The damage model of every block, indexed by block index.

@@ -1,0 +1,160 @@
+//! Keywords of DLR's Peridigm fork (PeriHub/Peridigm), end to end (issue 23, items 4–6): the
+//! stress-based damage models' deck entries and checks, and the fork keywords this build does
+//! not implement (exit 3, "DLR fork feature, not implemented").
+use std::path::Path;
+
+/// A 4×1×1 line of unit cells with `damage` as the body of the damage entry.
+fn deck(material: &str, damage: &str) -> String {
+    format!(
+        r#"Peridigm:
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: 4.0
+      Y Length: 1.0
+      Z Length: 1.0
+      Number Points X: 4
+      Number Points Y: 1
+      Number Points Z: 1
+  Materials:
+    Solid:
+      Material Model: "{material}"
+      Density: 1.0
+      Bulk Modulus: 100.0
+      Shear Modulus: 60.0
+  Damage Models:
+    Dmg:
+{damage}
+  Blocks:
+    All:
+      Block Names: "block_1"
+      Material: "Solid"
+      Damage Model: "Dmg"
+      Horizon: 1.5
+  Boundary Conditions:
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "x"
+      Value: "t*x"
+  Solver:
+    Initial Time: 0.0
+    Final Time: 0.01
+    Verlet:
+      Fixed dt: 1.0e-3
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "out"
+    Output Frequency: 1
+    Output Variables:
+      Damage: true
+      Broken_Bond_Volume_Averaged: true
+      Flying_Point_Flag: true
+"#
+    )
+}
+
+/// Prepares and runs `deck`: the run's notes and warnings, or the error and its exit code.
+fn run(deck: &str) -> Result<Vec<String>, (String, u8)> {
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(deck, Path::new("deck.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .map_err(|e| (e.to_string(), e.exit_code()))?;
+    sim.run(&mut |_| {})
+        .map_err(|e| (e.to_string(), e.exit_code()))?;
+    let mut all: Vec<String> = sim.notes().to_vec();
+    all.extend(sim.warnings().iter().cloned());
+    Ok(all)
+}
+
+#[test]
+fn von_mises_stress_on_a_material_without_bond_stress_runs_with_a_warning() {
+    let notes = run(&deck(
+        "Elastic",
+        "      Damage Model: \"Von Mises Stress\"\n      Critical Von Mises Stress: 1.0e-3\n",
+    ))
+    .unwrap_or_else(|e| panic!("{e:?}"));
+    assert!(
+        notes.iter().any(|n| n.starts_with("warning: ")
+            && n.contains("Bond_Von_Mises_Stress")
+            && n.contains("no bond of it ever breaks")),
+        "{notes:?}"
+    );
+}
+
+#[test]
+fn johnson_cook_reads_every_parameter_and_the_forks_checks() {
+    let jc = |extra: &str| {
+        format!(
+            "      Damage Model: \"Johnson Cook\"\n      Damage Parameter 1: 0.1\n      \
+             Damage Parameter 2: 0.2\n      Damage Parameter 3: 1.5\n{extra}"
+        )
+    };
+    // Runs (with the warning: Elastic computes no bond plastic strain).
+    let notes = run(&deck(
+        "Elastic",
+        &jc("      Critical Damage: 0.9\n      Threshold Damage: 0.5\n      Critical Damage To Neglect Material Point: 0.8\n"),
+    ))
+    .unwrap_or_else(|e| panic!("{e:?}"));
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("Bond_Equivalent_Plastic_Strain")),
+        "{notes:?}"
+    );
+    // The fork stops on Critical Damage ≥ 1 and on Threshold ≥ Critical: exit 2 here.
+    let (e, code) = run(&deck(
+        "Elastic",
+        &jc("      Critical Damage: 1.0\n      Threshold Damage: 0.5\n"),
+    ))
+    .unwrap_err();
+    assert_eq!(code, 2, "{e}");
+    assert!(
+        e.contains("less than 1.0") && e.contains("DLR fork rejects"),
+        "{e}"
+    );
+    let (e, code) = run(&deck(
+        "Elastic",
+        &jc("      Critical Damage: 0.5\n      Threshold Damage: 0.5\n"),
+    ))
+    .unwrap_err();
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("Threshold Damage"), "{e}");
+    // Threshold Damage has no default in the fork.
+    let (e, code) = run(&deck("Elastic", &jc("      Critical Damage: 0.9\n"))).unwrap_err();
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("Threshold Damage"), "{e}");
+}
+
+#[test]
+fn von_mises_stress_checks_its_thresholds_like_the_fork() {
+    let (e, code) = run(&deck(
+        "Elastic",
+        "      Damage Model: \"Von Mises Stress\"\n      Critical Von Mises Stress: 1.0\n      Critical Damage: 0.9\n      Threshold Damage: 0.95\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("cannot be greater than Critical Damage"), "{e}");
+    let (e, code) = run(&deck(
+        "Elastic",
+        "      Damage Model: \"Von Mises Stress\"\n      Critical Damage: 0.9\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("Critical Von Mises Stress"), "{e}");
+}
+
+#[test]
+fn critical_energy_correspondence_is_a_fork_feature_not_implemented() {
+    let (e, code) = run(&deck(
+        "Elastic",
+        "      Damage Model: \"Critical Energy Correspondence\"\n      Critical Energy: 1.0\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 3, "{e}");
+    assert!(e.contains("DLR fork feature, not implemented"), "{e}");
+}
