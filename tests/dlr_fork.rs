@@ -158,3 +158,83 @@ fn critical_energy_correspondence_is_a_fork_feature_not_implemented() {
     assert_eq!(code, 3, "{e}");
     assert!(e.contains("DLR fork feature, not implemented"), "{e}");
 }
+
+/// The deck with the Verlet list's `Fixed dt` line followed by `extra` (Verlet keys).
+fn with_verlet(extra: &str) -> String {
+    deck(
+        "Elastic",
+        "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
+    )
+    .replace(
+        "      Fixed dt: 1.0e-3\n",
+        &format!("      Fixed dt: 1.0e-3\n{extra}"),
+    )
+}
+
+#[test]
+fn the_forks_verlet_keys_are_fork_features_not_implemented() {
+    for key in [
+        "Adapt dt: true",
+        "Stable Step Difference: 4",
+        "Maximum Bond Difference: 4",
+        "Stable Bond Difference: 1",
+        "max dt: 1.0e-3",
+        "min dt: 1.0e-4",
+        "dt Reduce Factor: 0.5",
+        "dt Raise Factor: 1.2",
+        "Stop before damage initiation: true",
+        "Stop after damage initiation: true",
+        "Stop after all nodes damaged: true",
+    ] {
+        let (e, code) = run(&with_verlet(&format!("      {key}\n"))).unwrap_err();
+        assert_eq!(code, 3, "{key}: {e}");
+        let name = key.split(':').next().unwrap();
+        assert!(
+            e.contains("DLR fork feature, not implemented") && e.contains(name),
+            "{key}: {e}"
+        );
+    }
+}
+
+#[test]
+fn output_frequency_in_a_verlet_list_is_not_read_as_in_peridigm() {
+    let notes =
+        run(&with_verlet("      Output Frequency: 5\n")).unwrap_or_else(|e| panic!("{e:?}"));
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.starts_with("warning: ") && n.contains("Output Frequency")),
+        "{notes:?}"
+    );
+}
+
+#[test]
+fn the_forks_anisotropic_bond_associated_material_is_a_fork_feature() {
+    let (e, code) = run(&deck(
+        "Anisotropic Elastic Bond Associated Correspondence",
+        "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 3, "{e}");
+    assert!(e.contains("DLR fork feature, not implemented"), "{e}");
+}
+
+#[test]
+fn the_forks_working_fields_are_fork_features_as_output_variables() {
+    for name in ["Damage_Model_Data", "Bond_Damage_Diff", "Detached_Nodes"] {
+        let d = deck(
+            "Elastic",
+            "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
+        )
+        .replace(
+            "      Damage: true\n",
+            &format!("      Damage: true\n      {name}: true\n"),
+        );
+        let (e, code) = run(&d).unwrap_err();
+        assert_eq!(code, 3, "{name}: {e}");
+        assert!(
+            e.contains("DLR fork feature, not implemented"),
+            "{name}: {e}"
+        );
+    }
+}

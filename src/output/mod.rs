@@ -389,6 +389,10 @@ fn variables(
                 "not implemented in this build",
             ));
         }
+        if let Some(e) = crate::world::dlr_fork::unsupported("Output Variables", name, &entry.span)
+        {
+            return Err(e);
+        }
         let known: Vec<&str> = fields::FIELDS
             .iter()
             .map(|(n, _)| *n)

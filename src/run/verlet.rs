@@ -6,6 +6,7 @@ const VERLET_KEYS: &[&str] = &[
     "Safety Factor",
     "Numerical Damping",
     "Output Frequency",
+    "Adapt dt",
     "Stable Step Difference",
     "Maximum Bond Difference",
     "Stable Bond Difference",
@@ -13,6 +14,9 @@ const VERLET_KEYS: &[&str] = &[
     "min dt",
     "dt Reduce Factor",
     "dt Raise Factor",
+    "Stop before damage initiation",
+    "Stop after damage initiation",
+    "Stop after all nodes damaged",
 ];
 
 /// What the `Verlet` sublist asks for.
@@ -30,19 +34,29 @@ impl VerletSettings {
     /// Reads the sublist.
     ///
     /// # Errors
-    /// Unknown keys, non-positive values, a damping outside [0, 1), keys of the DLR fork's
-    /// adaptive time step (issue 11 territory, `Unsupported`). Both `Fixed dt` and `Safety
+    /// Unknown keys, non-positive values, a damping outside [0, 1), the DLR fork's adaptive
+    /// time step and damage stops (`Unsupported`, see `crate::world::dlr_fork`). Both `Fixed dt` and `Safety
     /// Factor` are taken as Peridigm takes them (see [`VerletSettings::time_step`]), with a
     /// warning in `notes`.
     pub fn from_deck(list: &ParamList, notes: &mut Vec<String>) -> Result<Self, DeckError> {
         list.check_keys(VERLET_KEYS)?;
-        for key in &VERLET_KEYS[3..] {
-            if list.contains(key) {
-                return Err(DeckError::unsupported(
-                    list.span_of(key),
-                    key,
-                    "the DLR fork's adaptive time step is not implemented",
-                ));
+        if list.contains("Output Frequency") {
+            // Only `Switch to Verlet` reads it; neither Peridigm's nor the fork's
+            // `executeExplicit` does, so the run goes on as there.
+            notes.push(format!(
+                "warning: {}: \"Output Frequency\" in a Verlet solver list is not read (as in \
+                 Peridigm, only a QuasiStatic solver's `Switch to Verlet` list reads it); set \
+                 `Output Frequency` in the output list",
+                list.span_of("Output Frequency")
+            ));
+        }
+        // The DLR fork's own keys (fork `src/core/Peridigm.cpp`, `executeExplicit`).
+        for key in &VERLET_KEYS[4..] {
+            if list.contains(key)
+                && let Some(e) =
+                    crate::world::dlr_fork::unsupported("Verlet", key, list.span_of(key))
+            {
+                return Err(e);
             }
         }
         let numerical_damping = list.f64("Numerical Damping")?.unwrap_or(0.0);

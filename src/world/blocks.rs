@@ -636,6 +636,12 @@ fn plane(list: &ParamList) -> Result<PlaneCondition, DeckError> {
 /// Unknown model names (with a suggestion), models of later issues (`Unsupported`), missing or
 /// out-of-range parameters.
 pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckError> {
+    if let Some(name) = list.str("Material Model")?
+        && let Some(e) =
+            super::dlr_fork::unsupported("Material Model", name, list.span_of("Material Model"))
+    {
+        return Err(e);
+    }
     let model = list
         .choice("Material Model", "material model", PERIDIGM_MODELS)?
         .ok_or_else(|| DeckError::MissingKey {

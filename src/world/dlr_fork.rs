@@ -9,14 +9,61 @@
 use crate::deck::{DeckError, Span};
 
 /// (where the name appears, the fork keyword, why it is not implemented).
-pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[(
-    "Damage Model",
-    "Critical Energy Correspondence",
-    "the fork's energy-release damage for correspondence materials \
+pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
+    (
+        "Damage Model",
+        "Critical Energy Correspondence",
+        "the fork's energy-release damage for correspondence materials \
      (Peridigm_EnergyReleaseDamageCorrepondenceModel.cpp) integrates bond energies from the \
      correspondence stress with the Wan et al. hourglass term and a detached-node search; \
      it is not ported yet",
-)];
+    ),
+    (
+        "Material Model",
+        "Anisotropic Elastic Bond Associated Correspondence",
+        "the fork's anisotropic stiffness-matrix variant of the bond-associated correspondence \
+         model (Peridigm_AnisotropicElasticBondAssociatedCorrespondenceMaterial.cpp) is not ported",
+    ),
+    ("Verlet", "Adapt dt", ADAPTIVE),
+    ("Verlet", "Stable Step Difference", ADAPTIVE),
+    ("Verlet", "Maximum Bond Difference", ADAPTIVE),
+    ("Verlet", "Stable Bond Difference", ADAPTIVE),
+    ("Verlet", "max dt", ADAPTIVE),
+    ("Verlet", "min dt", ADAPTIVE),
+    ("Verlet", "dt Reduce Factor", ADAPTIVE),
+    ("Verlet", "dt Raise Factor", ADAPTIVE),
+    ("Verlet", "Stop before damage initiation", STOPS),
+    ("Verlet", "Stop after damage initiation", STOPS),
+    ("Verlet", "Stop after all nodes damaged", STOPS),
+    (
+        "Output Variables",
+        "Damage_Model_Data",
+        CRITICAL_ENERGY_FIELDS,
+    ),
+    (
+        "Output Variables",
+        "Bond_Damage_Diff",
+        CRITICAL_ENERGY_FIELDS,
+    ),
+    ("Output Variables", "Detached_Nodes", CRITICAL_ENERGY_FIELDS),
+];
+
+/// Why the fork's Critical Energy working fields are not output variables here.
+const CRITICAL_ENERGY_FIELDS: &str = "a working field of the fork's Critical Energy models \
+     (θ, K, G per point; bonds broken in the step; points cut loose by Critical Energy \
+     Correspondence); this build keeps no such field";
+
+/// Why the fork's adaptive Verlet step is not here.
+const ADAPTIVE: &str = "the fork's adaptive time step (executeExplicit) retries a step with \
+     dt × `dt Reduce Factor` when a point's `Bond_Damage_Diff` reaches `Maximum Bond \
+     Difference` and raises it by `dt Raise Factor` after `Stable Step Difference` quiet steps; \
+     only Critical Energy Correspondence (not implemented) fills Bond_Damage_Diff, and the \
+     retried step takes its force and counts from the step before, so it is not ported yet";
+
+/// Why the fork's damage stops are not here.
+const STOPS: &str = "the fork ends the Verlet loop at the first damaged point (before or after \
+     writing that step) or once every point is damaged, judged from correspondence blocks' \
+     damage of the step before; not ported yet";
 
 /// The exit-3 error for a fork keyword this build does not implement, if `name` is one of
 /// them in the context `what` (`Damage Model`, `Material Model`, …).
