@@ -295,6 +295,12 @@ pub fn resolve(
                             ),
                         })?;
                     let entry = damage_model(list, base, notes)?;
+                    notes.extend(super::dlr_damage::material_warning(
+                        &entry.model,
+                        mat_list,
+                        &e.span,
+                        &mesh[k].name,
+                    )?);
                     if matches!(entry.model, DamageModel::CriticalEnergy(_))
                         && !matches!(material, MaterialModel::Elastic(_))
                     {
@@ -629,6 +635,12 @@ fn plane(list: &ParamList) -> Result<PlaneCondition, DeckError> {
 /// out-of-range parameters.
 pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckError> {
     super::user_material::reject_fork_only(list)?;
+    if let Some(name) = list.str("Material Model")?
+        && let Some(e) =
+            super::dlr_fork::unsupported("Material Model", name, list.span_of("Material Model"))
+    {
+        return Err(e);
+    }
     let model = list
         .choice("Material Model", "material model", PERIDIGM_MODELS)?
         .ok_or_else(|| DeckError::MissingKey {
@@ -797,6 +809,11 @@ pub fn damage_model(
             key: "Damage Model".into(),
             list_path: list.path.clone(),
         })?;
+    if let Some(e) =
+        super::dlr_fork::unsupported("Damage Model", model, list.span_of("Damage Model"))
+    {
+        return Err(e);
+    }
     if !SUPPORTED_DAMAGE_MODELS.contains(&model) {
         return Err(DeckError::unsupported(
             list.span_of("Damage Model"),
@@ -823,6 +840,14 @@ pub fn damage_model(
     };
     match model {
         "Critical Energy" => return Ok(entry(DamageModel::CriticalEnergy(critical_energy(list)?))),
+        "Von Mises Stress" => {
+            let p = super::dlr_damage::von_mises_stress(list)?;
+            return Ok(entry(DamageModel::VonMisesStress(p)));
+        }
+        "Johnson Cook" => {
+            let p = super::dlr_damage::johnson_cook(list)?;
+            return Ok(entry(DamageModel::JohnsonCook(p)));
+        }
         "Initial Damage" => {
             list.check_keys(&["Damage Model", "Bond Filters", "Damage Weighting"])?;
             let filters = bond_filters::read(
