@@ -9,6 +9,7 @@
 
 pub mod blocks;
 pub mod bonds;
+pub mod orientation;
 pub mod point;
 pub mod thermal;
 pub mod time;

@@ -132,6 +132,13 @@ pub enum Field {
     EquivalentPlasticStrain,
     /// f^hg (nodal; zero off correspondence blocks and their neighbours).
     HourglassForceDensity,
+    /// `Local_Angles` of a `Text File` with 8 or 9 columns (DLR fork; zero elsewhere).
+    LocalAngles,
+    /// `Point_Time` of a `Text File` with 6 or 9 columns (DLR fork; zero elsewhere).
+    PointTime,
+    /// `Orientations`: R e_x, the first column of the rotation of the point's angles (DLR fork
+    /// `correspondence.cxx` `getOrientations`).
+    Orientations,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -245,6 +252,9 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Von_Mises_Stress", Field::VonMisesStress),
     ("Equivalent_Plastic_Strain", Field::EquivalentPlasticStrain),
     ("Hourglass_Force_Density", Field::HourglassForceDensity),
+    ("Local_Angles", Field::LocalAngles),
+    ("Point_Time", Field::PointTime),
+    ("Orientations", Field::Orientations),
 ];
 
 /// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
@@ -292,7 +302,9 @@ impl Field {
             | ModelCoordinates
             | LinearMomentum
             | AngularMomentum
-            | HourglassForceDensity => Layout::NodalVector,
+            | HourglassForceDensity
+            | LocalAngles
+            | Orientations => Layout::NodalVector,
             DeformationGradient
             | ShapeTensorInverse
             | LeftStretchTensor
@@ -359,6 +371,21 @@ impl Field {
             Field::LinearMomentum => energy::linear_momentum(points, &kin.velocity),
             Field::AngularMomentum => energy::angular_momentum(points, &kin.velocity, &kin.current),
             Field::HourglassForceDensity => hourglass_force_density(world),
+            Field::LocalAngles | Field::Orientations => {
+                let n = world.resource::<PointData>().len();
+                let o = world.get_resource::<components::orientation::PointOrientation>();
+                (0..n)
+                    .map(|i| {
+                        let a = o.map_or([0.0; 3], |o| o.angles_of(i));
+                        if self == Field::LocalAngles {
+                            DVec3::from_array(a)
+                        } else {
+                            let r = components::orientation::rotation_matrix(a);
+                            DVec3::new(r[0], r[3], r[6])
+                        }
+                    })
+                    .collect()
+            }
             _ => unreachable!("invariant: {self:?} is a scalar field"),
         }
     }
@@ -413,6 +440,10 @@ impl Field {
                 })
                 .collect(),
             Field::Density => points.density.clone(),
+            Field::PointTime => {
+                let o = world.get_resource::<components::orientation::PointOrientation>();
+                (0..n).map(|i| o.map_or(0.0, |o| o.time_of(i))).collect()
+            }
             Field::KineticEnergy => {
                 energy::kinetic_energy(points, &world.resource::<Kinematics>().velocity)
             }

@@ -125,6 +125,7 @@ pub fn local_model(model: &Model, local: &LocalPoints) -> Model {
         warnings: model.warnings.clone(),
         // The interfaces file is written by the run as a whole, not by a rank's share.
         interfaces: None,
+        orientation: model.orientation.select(n, take),
     }
 }
 

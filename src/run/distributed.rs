@@ -151,6 +151,7 @@ fn reference_world(model: &Model) -> World {
     w.insert_resource(model.points.clone());
     w.insert_resource(model.blocks.clone());
     w.insert_resource(model.materials.clone());
+    w.insert_resource(model.orientation.clone());
     w
 }
 

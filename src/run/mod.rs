@@ -1328,6 +1328,7 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
     world.insert_resource(crate::world::data_loader::LoadedField(
         model.data_loader.clone(),
     ));
+    world.insert_resource(model.orientation.clone());
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world

@@ -653,6 +653,7 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             "Elastic Hypoelastic Correspondence"
             | "Elastic Plastic Hypoelastic Correspondence"
             | "Isotropic Hardening Hypoelastic Correspondence" => "not implemented: Peridigm's hypoelastic correspondence models are the semi-Lagrangian, bond-associated formulation (per-bond velocity gradient, stretch, rotation and stress from gradient weights of order `Gradient Order Of Accuracy` in the current configuration, an `Actual Horizon`, a non-homogeneity integral), which needs kinematics of its own; the point-level correspondence models of this build do not reproduce it".to_string(),
+            "Anisotropic Elastic Bond Associated Correspondence" => "not implemented: DLR's Peridigm fork (PeriHub/Peridigm) defines it on bond-associated correspondence kinematics (per-bond deformation gradients), which this build does not have yet".to_string(),
             _ => "not implemented in this build".to_string(),
         };
         return Err(DeckError::unsupported(
@@ -749,6 +750,12 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             }
             let kg = constants.bulk_and_shear(plane).map_err(bad)?;
             correspondence_model(list, model, kg)?
+        }
+        "Linear Elastic Correspondence" => {
+            let kg = constants
+                .bulk_and_shear(PlaneCondition::None)
+                .map_err(bad)?;
+            super::linear_elastic_correspondence::material(list, kg)?
         }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;

@@ -23,6 +23,7 @@ pub mod contact;
 pub mod data_loader;
 pub mod discretization;
 pub mod hints;
+pub mod linear_elastic_correspondence;
 pub mod material_params;
 pub mod neighbors;
 pub mod node_sets;
@@ -65,6 +66,8 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// `Construct Interfaces`: the faces between bonded elements, written to `Interfaces.e`.
     pub interfaces: Option<std::sync::Arc<discretization::interfaces::Interfaces>>,
+    /// `Point_Time` and `Local_Angles` of a `Text File` with extra columns (DLR fork).
+    pub orientation: components::orientation::PointOrientation,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -496,5 +499,9 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         node_sets: bc.node_sets,
         conditions: BoundaryConditions(bc.conditions),
         contact,
+        orientation: components::orientation::PointOrientation {
+            angles: p.angles.clone(),
+            time: p.point_time.clone(),
+        },
     })
 }

@@ -46,6 +46,10 @@ pub struct Points {
     pub block: Vec<u32>,
     /// Peridigm global id (0-based).
     pub global_id: Vec<u64>,
+    /// `Local_Angles` (degrees) of a `Text File` with 8 or 9 columns (DLR fork), else empty.
+    pub angles: Vec<[f64; 3]>,
+    /// `Point_Time` of a `Text File` with 6 or 9 columns (DLR fork), else empty.
+    pub point_time: Vec<f64>,
 }
 
 /// A block of the discretization.

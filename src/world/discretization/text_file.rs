@@ -1,6 +1,12 @@
 //! Text File points: one `x y z block_id volume` line per point (Peridigm
 //! `src/io/discretization/Peridigm_TextFileDiscretization.cpp`; spec §1.2).
 //!
+//! DLR's fork (PeriHub/Peridigm, the same file) also reads 6, 8 or 9 numbers a line: 6 adds
+//! the point time, 8 adds three local angles α_x α_y α_z (degrees), 9 the point time and then
+//! the three angles (`x y z block volume time αx αy αz`). They become the per-point fields
+//! `Point_Time` and `Local_Angles` (zero where a line has none, as the fork fills them); any
+//! other count is an error, as in the fork.
+//!
 //! After trimming, empty lines and lines starting with `#`, `/` or `*` are comments. The global
 //! id is the index of the data line (0-based), node-set numbers are that + 1, and the block is
 //! `block_<block_id>`. Neighbours come from [`crate::world::neighbors`].
@@ -37,7 +43,7 @@ pub(super) fn discretize(list: &ParamList, base: &Path) -> Result<Discretized, D
 /// empty for the caller to fill).
 ///
 /// # Errors
-/// A message naming `path:line` for a line that is not five numbers, a block id that is not a
+/// A message naming `path:line` for a line that is not 5, 6, 8 or 9 numbers, a block id that is not a
 /// positive integer, a non-positive or non-finite volume, a non-finite coordinate, or a file
 /// without points.
 pub fn parse(text: &str, path: &Path) -> Result<(Points, Vec<i64>), String> {
@@ -50,14 +56,16 @@ pub fn parse(text: &str, path: &Path) -> Result<(Points, Vec<i64>), String> {
         }
         let at = || format!("{}:{}", path.display(), k + 1);
         let fields: Vec<&str> = line.split_whitespace().collect();
-        if fields.len() != 5 {
+        if ![5, 6, 8, 9].contains(&fields.len()) {
             return Err(format!(
-                "{}: expected five numbers `x y z block_id volume`, found {} field(s): '{line}'",
+                "{}: expected five numbers `x y z block_id volume` (or 6, 8, 9 with the point \
+                 time and/or three angles, as DLR's Peridigm reads them), found {} field(s): \
+                 '{line}'",
                 at(),
                 fields.len()
             ));
         }
-        let mut v = [0.0; 5];
+        let mut v = [0.0; 9];
         for (slot, f) in v.iter_mut().zip(&fields) {
             *slot = f
                 .parse::<f64>()
@@ -80,6 +88,18 @@ pub fn parse(text: &str, path: &Path) -> Result<(Points, Vec<i64>), String> {
         points.reference.push([v[0], v[1], v[2]]);
         ids.push(v[3] as i64);
         points.volume.push(v[4]);
+        if !v[5..fields.len()].iter().all(|c| c.is_finite()) {
+            return Err(format!("{}: point time and angles must be finite", at()));
+        }
+        // Fork order: time before the angles when both are given.
+        let (time, angles) = match fields.len() {
+            6 => (v[5], [0.0; 3]),
+            8 => (0.0, [v[5], v[6], v[7]]),
+            9 => (v[5], [v[6], v[7], v[8]]),
+            _ => (0.0, [0.0; 3]),
+        };
+        points.point_time.push(time);
+        points.angles.push(angles);
     }
     if points.reference.is_empty() {
         return Err(format!("{}: the text mesh holds no points", path.display()));
@@ -105,9 +125,28 @@ mod tests {
     }
 
     #[test]
+    fn reads_the_forks_time_and_angle_columns() {
+        let (p, ids) = parse(
+            "0 0 0 1 1\n1 0 0 1 1 0.5\n2 0 0 1 1 10 20 30\n3 0 0 2 1 0.25 40 50 60\n",
+            Path::new("m.txt"),
+        )
+        .unwrap();
+        assert_eq!(ids, vec![1, 1, 1, 2]);
+        assert_eq!(p.point_time, vec![0.0, 0.5, 0.0, 0.25]);
+        assert_eq!(
+            p.angles,
+            vec![[0.0; 3], [0.0; 3], [10.0, 20.0, 30.0], [40.0, 50.0, 60.0]]
+        );
+    }
+
+    #[test]
     fn rejects_bad_lines_with_location() {
         let e = parse("0 0 0 1\n", Path::new("m.txt")).unwrap_err();
         assert!(e.starts_with("m.txt:1: expected five numbers"), "{e}");
+        let e = parse("0 0 0 1 1 2 3\n", Path::new("m.txt")).unwrap_err();
+        assert!(e.contains("found 7 field(s)"), "{e}");
+        let e = parse("0 0 0 1 1 inf\n", Path::new("m.txt")).unwrap_err();
+        assert!(e.contains("must be finite"), "{e}");
         let e = parse("0 0 0 1 x\n", Path::new("m.txt")).unwrap_err();
         assert!(e.contains("'x' is not a number"), "{e}");
         let e = parse("#\n0 0 0 1 -1\n", Path::new("m.txt")).unwrap_err();

@@ -362,6 +362,9 @@ pub enum CorrespondenceLaw {
     ViscoplasticNeedleman(
         super::viscoplastic_needleman_correspondence::ViscoplasticNeedlemanCorrespondenceParams,
     ),
+    /// `Linear Elastic Correspondence` (DLR fork): a total anisotropic law on F, handled by
+    /// [`evaluate_point`] without the polar decomposition.
+    LinearElastic(super::linear_elastic_correspondence::LinearElasticCorrespondenceParams),
 }
 
 /// Constants of one correspondence block.
@@ -385,12 +388,16 @@ impl CorrespondenceParams {
             CorrespondenceLaw::ElasticPlastic(_) => "Elastic Plastic Correspondence",
             CorrespondenceLaw::IsotropicHardening(_) => "Isotropic Hardening Correspondence",
             CorrespondenceLaw::ViscoplasticNeedleman(_) => "Viscoplastic Needleman Correspondence",
+            CorrespondenceLaw::LinearElastic(_) => "Linear Elastic Correspondence",
         }
     }
 
     /// Whether the model has `Von_Mises_Stress` and `Equivalent_Plastic_Strain`.
     pub fn is_plastic(&self) -> bool {
-        !matches!(self.law, CorrespondenceLaw::Elastic(_))
+        !matches!(
+            self.law,
+            CorrespondenceLaw::Elastic(_) | CorrespondenceLaw::LinearElastic(_)
+        )
     }
 
     /// σ̂_{n+1} for unrotated rate of deformation `d` over `dt` at reference position `x`, with
@@ -425,6 +432,28 @@ impl CorrespondenceParams {
             }
             CorrespondenceLaw::ViscoplasticNeedleman(p) => {
                 p.update_stress(k, g, d, dt, stress_n, eqps_n, x)
+            }
+            // A total law on F: `evaluate_point` computes it and never calls this; the rate
+            // form here is its small-strain tangent, C : (d Δt) added to σ̂_n.
+            CorrespondenceLaw::LinearElastic(p) => {
+                let mut e = [0.0; 9];
+                for (v, r) in e.iter_mut().zip(d) {
+                    *v = dt * r;
+                }
+                let mut f = IDENTITY;
+                for (v, de) in f.iter_mut().zip(&e) {
+                    *v += de;
+                }
+                let inc = p.stress(&f, None);
+                let mut stress = *stress_n;
+                for (s, i) in stress.iter_mut().zip(&inc) {
+                    *s += i;
+                }
+                StressUpdate {
+                    stress,
+                    von_mises: 0.0,
+                    equivalent_plastic_strain: eqps_n,
+                }
             }
         }
     }
@@ -467,6 +496,9 @@ pub struct CorrespondencePoint {
     /// one of the last accepted step (Peridigm's two-step field, which the thermal strain
     /// increment of `Elastic Correspondence` reads).
     pub temperature_change: [f64; 2],
+    /// R of the point's `Local_Angles` for `Linear Elastic Correspondence` (`None` where the
+    /// angles are zero: the fork then skips the rotation).
+    pub material_rotation: Option<Tensor>,
 }
 
 /// Index of state N in the two-step arrays.
@@ -487,6 +519,7 @@ impl Default for CorrespondencePoint {
             von_mises_stress: [0.0; 2],
             equivalent_plastic_strain: [0.0; 2],
             temperature_change: [0.0; 2],
+            material_rotation: None,
         }
     }
 }
@@ -502,6 +535,9 @@ pub struct CorrespondenceState {
     pub force_tensor: Vec<Tensor>,
     /// Hourglass constant C_i (zero on other materials' points).
     pub hourglass_constant: Vec<f64>,
+    /// C_hg H_i of `Linear Elastic Correspondence` with `Global Stiffness` (zero elsewhere;
+    /// empty when no block uses it): the bond force gains ω C_hg H_i (η − F_i ξ).
+    pub global_stiffness: Vec<Tensor>,
     /// Whether any block uses a correspondence model (nothing to do otherwise).
     pub active: bool,
     /// First point whose deformation gradient could not be inverted, already reported.
@@ -558,6 +594,7 @@ pub fn initialize_correspondence(
     bonds: Res<BondFamily>,
     omega: Res<BondInfluence>,
     mats: Res<BlockMaterials>,
+    orientation: Option<Res<components::orientation::PointOrientation>>,
     mut state: ResMut<CorrespondenceState>,
 ) {
     let n = points.len();
@@ -600,7 +637,39 @@ pub fn initialize_correspondence(
                 &k_inv,
             );
             *c = params.hourglass_constant(points.horizon[i]);
+            if let CorrespondenceLaw::LinearElastic(_) = params.law {
+                let angles = orientation.as_ref().map_or([0.0; 3], |o| o.angles_of(i));
+                p.material_rotation =
+                    (angles != [0.0; 3]).then(|| components::orientation::rotation_matrix(angles));
+            }
         });
+    // `Global Stiffness` of `Linear Elastic Correspondence`: C_hg H_i from K⁻¹ and the
+    // rotated stiffness (fork `createHourglassStiffness`), constant over the run.
+    let any_global = (0..n).any(|i| {
+        matches!(params_of(&mats, points.block[i]), Some(CorrespondenceParams {
+            law: CorrespondenceLaw::LinearElastic(p), ..
+        }) if p.hourglass_stiffness(&IDENTITY, &IDENTITY, 1.0, 1.0) != ZERO)
+    });
+    if any_global {
+        let mut h = vec![ZERO; n];
+        par::fill_per_point(&mut h, |i| match params_of(&mats, points.block[i]) {
+            Some(CorrespondenceParams {
+                law: CorrespondenceLaw::LinearElastic(lp),
+                bulk_modulus,
+                ..
+            }) => {
+                let p = &state.points[i];
+                lp.hourglass_stiffness(
+                    &p.shape_tensor_inverse,
+                    &p.material_rotation.unwrap_or(IDENTITY),
+                    *bulk_modulus,
+                    points.horizon[i],
+                )
+            }
+            _ => ZERO,
+        });
+        state.global_stiffness = h;
+    }
 }
 
 /// The reference data of the bond families a correspondence evaluation reads.
@@ -642,6 +711,20 @@ pub fn evaluate_point(
     } = *family;
     let k_inv = p.shape_tensor_inverse;
     let f = mul(&gradient_sum(bonds, omega, x, y, volume, i), &k_inv);
+    if let CorrespondenceLaw::LinearElastic(lp) = &params.law {
+        // DLR fork: no polar decomposition (`nonLin` false), the total law on F is the Cauchy
+        // stress of P = J σ F⁻ᵀ (`Peridigm_CorrespondenceMaterial.cpp`, `computeForcesAndStresses`).
+        let (f_inv, jacobian) = invert(&f)?;
+        let sigma = lp.stress(&f, p.material_rotation.as_ref());
+        p.unrotated_cauchy_stress[NP1] = sigma;
+        p.cauchy_stress[NP1] = sigma;
+        p.temperature_change[NP1] = delta_temperature;
+        let mut piola = mul_transpose_right(&sigma, &f_inv);
+        for c in &mut piola {
+            *c *= jacobian;
+        }
+        return Some((f, mul(&piola, &k_inv)));
+    }
     let f_dot = mul(&gradient_sum(bonds, omega, x, v, volume, i), &k_inv);
     let (f_inv, jacobian) = invert(&f)?;
     let l = mul(&f_dot, &f_inv);
@@ -904,6 +987,8 @@ pub fn assemble_correspondence_force(
     let volume = &points.volume;
     let a = &state.force_tensor;
     let w = &omega.0;
+    let fg = &state.deformation_gradient;
+    let gs = &state.global_stiffness;
     f_out
         .par_iter_mut()
         .with_min_len(256)
@@ -916,14 +1001,18 @@ pub fn assemble_correspondence_force(
                     if !selected(i) {
                         return DVec3::ZERO;
                     }
-                    let t = w[b] * mul_vec(&a[i], x[j] - x[i]);
+                    let xi = x[j] - x[i];
+                    let hs = global_stiffness_term(gs, fg, i, xi, y[j] - y[i]);
+                    let t = w[b] * (mul_vec(&a[i], xi) + hs);
                     t * volume[j]
                 },
                 |b, k| {
                     if !selected(k) {
                         return DVec3::ZERO;
                     }
-                    let t = w[b] * mul_vec(&a[k], x[i] - x[k]);
+                    let xi = x[i] - x[k];
+                    let hs = global_stiffness_term(gs, fg, k, xi, y[i] - y[k]);
+                    let t = w[b] * (mul_vec(&a[k], xi) + hs);
                     -(t * volume[k])
                 },
             );
@@ -939,6 +1028,17 @@ pub fn assemble_correspondence_force(
             );
             *f_i += piola + hg;
         });
+}
+
+/// C_hg H_o (η − F_o ξ) of a bond of owner `o` with reference bond `xi` and current bond `eta`
+/// (DLR fork `computeCorrespondenceStabilityWanEtAlShort`, `Global Stiffness`); zero where no
+/// block uses it.
+#[inline]
+fn global_stiffness_term(gs: &[Tensor], f: &[Tensor], o: usize, xi: DVec3, eta: DVec3) -> DVec3 {
+    match gs.get(o) {
+        Some(h) if *h != ZERO => mul_vec(h, eta - mul_vec(&f[o], xi)),
+        _ => DVec3::ZERO,
+    }
 }
 
 /// Adds to `g[b]`, for every bond b = (o → j) owned by a correspondence point o, the force
@@ -972,7 +1072,14 @@ pub fn add_bond_force_vectors(
             let b = first + k;
             let j = bonds.neighbors[b] as usize;
             let xi = x[j] - x[o];
-            *g_b += omega[b] * mul_vec(a, xi);
+            let hs = global_stiffness_term(
+                &state.global_stiffness,
+                &state.deformation_gradient,
+                o,
+                xi,
+                y[j] - y[o],
+            );
+            *g_b += omega[b] * (mul_vec(a, xi) + hs);
             if c != 0.0 {
                 *g_b += hourglass_term(c, f, xi, bonds.length[b], y[o], y[j]);
             }

@@ -28,6 +28,7 @@ pub mod elastic_plastic;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
 pub mod isotropic_hardening_correspondence;
+pub mod linear_elastic_correspondence;
 pub mod linear_lps_partial_volume;
 pub mod pair_force;
 pub mod pals;
@@ -64,6 +65,8 @@ pub const PERIDIGM_MODELS: &[&str] = &[
     "Elastic Partial Volume",
     "Elastic Correspondence Partial Stress",
     "Pressure Dependent Elastic Plastic",
+    "Linear Elastic Correspondence",
+    "Anisotropic Elastic Bond Associated Correspondence",
 ];
 
 /// The models this build implements.
@@ -80,6 +83,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Viscoplastic Needleman Correspondence",
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
+    "Linear Elastic Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
