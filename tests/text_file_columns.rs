@@ -207,3 +207,23 @@ fn each_stabilization_of_the_fork_adds_balanced_bond_forces() {
         );
     }
 }
+
+#[test]
+fn an_hourglass_coefficient_without_a_stabilization_type_runs_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("mesh.txt"), mesh().0).unwrap();
+    let deck = DECK.replace("      Stabilizaton Type: \"Global Stiffness\"\n", "");
+    std::fs::write(dir.path().join("deck.yaml"), deck).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_peridigm"))
+        .arg("deck.yaml")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("warning: ") && l.contains("Stabilizaton Type"))
+        .unwrap_or_else(|| panic!("no warning in {stderr}"));
+    assert!(line.contains("deck.yaml:"), "{line}");
+}

@@ -452,6 +452,17 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
                 list.span_of("Hourglass Coefficient")
             ));
         }
+        // DLR fork (`Peridigm_CorrespondenceMaterial.cpp`): `Linear Elastic Correspondence`
+        // reads `Hourglass Coefficient` only with a `Stabilizaton Type`; without one it is 0.
+        if model.eq_ignore_ascii_case("Linear Elastic Correspondence")
+            && list.contains("Hourglass Coefficient")
+            && !list.contains("Stabilizaton Type")
+        {
+            notes.push(format!(
+                "warning: {}: `Hourglass Coefficient` has no effect without a `Stabilizaton Type` (DLR's Peridigm reads it only with one, and stabilises with coefficient 0); accepted as the fork accepts it",
+                list.span_of("Hourglass Coefficient")
+            ));
+        }
         // Peridigm reads `Thermal Expansion Coefficient` in `Elastic Correspondence` only; its
         // isotropic-hardening and Needleman correspondence models ignore it (no thermal strain).
         if list.contains("Thermal Expansion Coefficient")
