@@ -25,6 +25,7 @@ pub mod discretization;
 pub mod dlr_damage;
 pub mod dlr_fork;
 pub mod hints;
+pub mod linear_elastic_correspondence;
 pub mod material_params;
 pub mod multiphysics;
 pub mod neighbors;
@@ -69,6 +70,8 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// `Construct Interfaces`: the faces between bonded elements, written to `Interfaces.e`.
     pub interfaces: Option<std::sync::Arc<discretization::interfaces::Interfaces>>,
+    /// `Point_Time` and `Local_Angles` of a `Text File` with extra columns (DLR fork).
+    pub orientation: components::orientation::PointOrientation,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -464,6 +467,17 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
                 list.span_of("Compute Partial Stress")
             ));
         }
+        // DLR fork (`Peridigm_CorrespondenceMaterial.cpp`): `Linear Elastic Correspondence`
+        // reads `Hourglass Coefficient` only with a `Stabilizaton Type`; without one it is 0.
+        if model.eq_ignore_ascii_case("Linear Elastic Correspondence")
+            && list.contains("Hourglass Coefficient")
+            && !list.contains("Stabilizaton Type")
+        {
+            notes.push(format!(
+                "warning: {}: `Hourglass Coefficient` has no effect without a `Stabilizaton Type` (DLR's Peridigm reads it only with one, and stabilises with coefficient 0); accepted as the fork accepts it",
+                list.span_of("Hourglass Coefficient")
+            ));
+        }
         // Peridigm reads `Thermal Expansion Coefficient` in `Elastic Correspondence` only; its
         // isotropic-hardening and Needleman correspondence models ignore it (no thermal strain).
         if list.contains("Thermal Expansion Coefficient")
@@ -511,5 +525,9 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         node_sets: bc.node_sets,
         conditions: BoundaryConditions(bc.conditions),
         contact,
+        orientation: components::orientation::PointOrientation {
+            angles: p.angles.clone(),
+            time: p.point_time.clone(),
+        },
     })
 }

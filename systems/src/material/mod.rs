@@ -28,6 +28,7 @@ pub mod elastic_plastic;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
 pub mod isotropic_hardening_correspondence;
+pub mod linear_elastic_correspondence;
 pub mod linear_lps_partial_volume;
 pub mod pair_force;
 pub mod pals;
@@ -68,6 +69,8 @@ pub const PERIDIGM_MODELS: &[&str] = &[
     "Elastic Correspondence Partial Stress",
     "Pressure Dependent Elastic Plastic",
     "User Correspondence",
+    "Linear Elastic Correspondence",
+    "Anisotropic Elastic Bond Associated Correspondence",
 ];
 
 /// The models this build implements.
@@ -85,6 +88,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
     "User Correspondence",
+    "Linear Elastic Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
