@@ -318,10 +318,20 @@ impl Field {
             | Field::RotationTensor
             | Field::UnrotatedRateOfDeformation
             | Field::UnrotatedCauchyStress
-            | Field::CauchyStress => matches!(material, MaterialModel::Correspondence(_)),
-            Field::VonMisesStress | Field::EquivalentPlasticStrain => {
-                matches!(material, MaterialModel::Correspondence(p) if p.is_plastic())
-            }
+            | Field::CauchyStress => matches!(
+                material,
+                MaterialModel::Correspondence(_) | MaterialModel::BondAssociatedCorrespondence(_)
+            ),
+            Field::VonMisesStress => match material {
+                MaterialModel::Correspondence(p) => p.is_plastic(),
+                MaterialModel::BondAssociatedCorrespondence(_) => true,
+                _ => false,
+            },
+            Field::EquivalentPlasticStrain => match material {
+                MaterialModel::Correspondence(p) => p.is_plastic(),
+                MaterialModel::BondAssociatedCorrespondence(p) => p.is_plastic(),
+                _ => false,
+            },
             _ => true,
         }
     }

@@ -351,6 +351,16 @@ impl Simulation {
             )
             .into());
         }
+        if let Some(list) = crate::world::bond_associated_params::bond_associated_list(deck)? {
+            // Their force reads the point gradients of every neighbour, a second ghost layer
+            // the ranks do not exchange.
+            return Err(DeckError::unsupported(
+                list.span_of("Material Model"),
+                "bond-associated correspondence in a distributed run",
+                "not implemented for more than one rank; run it in one process",
+            )
+            .into());
+        }
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));

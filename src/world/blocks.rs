@@ -750,6 +750,23 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             let kg = constants.bulk_and_shear(plane).map_err(bad)?;
             correspondence_model(list, model, kg)?
         }
+        "Elastic Bond Associated Correspondence"
+        | "Elastic Plastic Bond Associated Correspondence" => {
+            if plane != PlaneCondition::None {
+                let key = if list.contains("Plane Strain") {
+                    "Plane Strain"
+                } else {
+                    "Plane Stress"
+                };
+                return Err(DeckError::invalid(
+                    list.span_of(key),
+                    key,
+                    format!("{model} is three-dimensional only; remove it"),
+                ));
+            }
+            let kg = constants.bulk_and_shear(plane).map_err(bad)?;
+            super::bond_associated_params::bond_associated_model(list, model, kg)?
+        }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;
             for key in ["Shear Modulus", "Poisson's Ratio"] {

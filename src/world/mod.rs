@@ -17,6 +17,7 @@ use systems::material::BlockMaterials;
 use crate::deck::{DeckError, ParamList};
 
 pub mod blocks;
+pub mod bond_associated_params;
 pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
@@ -443,9 +444,11 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     // silently.
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
-        if list.contains("Hourglass Coefficient") && !model.contains("Correspondence") {
+        if list.contains("Hourglass Coefficient")
+            && (!model.contains("Correspondence") || model.contains("Bond Associated"))
+        {
             notes.push(format!(
-                "warning: {}: `Hourglass Coefficient` has no effect on the {model} material (only correspondence models use it); accepted as Peridigm accepts it",
+                "warning: {}: `Hourglass Coefficient` has no effect on the {model} material (only the hourglass-stabilised correspondence models use it); accepted as Peridigm accepts it",
                 list.span_of("Hourglass Coefficient")
             ));
         }

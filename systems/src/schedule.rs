@@ -24,6 +24,10 @@ use crate::damage::interface_aware::{
 };
 use crate::damage::{begin_damage, point_damage};
 use crate::material::assemble_force_density;
+use crate::material::bond_associated_kinematics::{
+    BondAssociatedState, assemble_bond_associated_force, compute_force_bond_associated,
+    initialize_bond_associated,
+};
 use crate::material::correspondence::{
     CorrespondenceState, assemble_correspondence_force, compute_force_correspondence,
     initialize_correspondence,
@@ -142,6 +146,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_viscoelastic,
             initialize_pals,
             initialize_correspondence,
+            initialize_bond_associated,
             initialize_elastic_partial_volume,
             initialize_linear_lps_partial_volume,
             search_contact_pairs,
@@ -163,6 +168,7 @@ fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
         compute_force_viscoelastic,
         compute_force_pals,
         compute_force_correspondence,
+        compute_force_bond_associated,
         compute_force_elastic_partial_volume,
         compute_force_linear_lps_partial_volume,
     )
@@ -222,6 +228,7 @@ pub fn model_evaluation_schedule() -> Schedule {
         (
             assemble_force_density,
             assemble_correspondence_force,
+            assemble_bond_associated_force,
             assemble_partial_volume_force,
         )
             .chain()
@@ -281,6 +288,7 @@ pub fn verlet_step_schedule() -> Schedule {
 /// Adds every schedule to the world.
 pub fn add_schedules(world: &mut World) {
     world.init_resource::<CorrespondenceState>();
+    world.init_resource::<BondAssociatedState>();
     world.init_resource::<PartialVolumeForces>();
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());

@@ -18,13 +18,16 @@ use components::DVec3;
 use components::bonds::{BondFamily, BondForces, NO_REVERSE};
 use components::point::{Kinematics, PointData};
 
+pub mod bond_associated_kinematics;
 pub mod constants;
 pub mod correspondence;
 pub mod elastic;
+pub mod elastic_bond_associated_correspondence;
 pub mod elastic_bond_based;
 pub mod elastic_correspondence;
 pub mod elastic_partial_volume;
 pub mod elastic_plastic;
+pub mod elastic_plastic_bond_associated_correspondence;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
 pub mod isotropic_hardening_correspondence;
@@ -80,6 +83,8 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Viscoplastic Needleman Correspondence",
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
+    "Elastic Bond Associated Correspondence",
+    "Elastic Plastic Bond Associated Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
@@ -106,6 +111,9 @@ pub enum MaterialModel {
     /// `Linear LPS Partial Volume`: linearised LPS, optionally with partial volumes (Users
     /// Guide §3.3.7).
     LinearLpsPartialVolume(linear_lps_partial_volume::LinearLpsPartialVolumeParams),
+    /// `Elastic Bond Associated Correspondence` and `Elastic Plastic Bond Associated
+    /// Correspondence`: the bond-associated kinematics with the model's stress update.
+    BondAssociatedCorrespondence(bond_associated_kinematics::BondAssociatedParams),
 }
 
 impl MaterialModel {
@@ -121,6 +129,7 @@ impl MaterialModel {
             MaterialModel::Correspondence(p) => p.bulk_modulus,
             MaterialModel::ElasticPartialVolume(p) => p.bulk_modulus,
             MaterialModel::LinearLpsPartialVolume(p) => p.bulk_modulus,
+            MaterialModel::BondAssociatedCorrespondence(p) => p.bulk_modulus,
         }
     }
 

@@ -136,7 +136,10 @@ pub fn run<E>(
         let mut iteration = 0;
         let mut detail = None;
         while norm > params.tolerance && iteration <= params.max_iterations {
-            let mut j = cache.assemble(world, dt);
+            // The rate models (correspondence) see v = ṽ + γΔt a = ṽ + γ/(βΔt)(u − ũ): probe
+            // velocities with γε/(βΔt), so the finite-difference tangent is that of the
+            // Newmark update (with ε/Δt the rate part is off by γ/β and Newton stalls).
+            let mut j = cache.assemble(world, beta * dt / gamma);
             j.apply_kinematic_bcs(&prescribed);
             j.scale(-bdt2);
             let rho: Vec<f64> = (0..3 * n).map(|k| density[k / 3]).collect();

@@ -12,6 +12,7 @@ pub mod quasi_static;
 pub mod rigid_modes;
 pub mod sparse;
 pub mod tangent;
+pub mod tangent_reach;
 pub mod trust_region;
 pub mod verlet;
 

@@ -50,9 +50,7 @@ impl TangentCache {
         };
         let (colours, n_colours) = match kind {
             TangentKind::Analytic => (Vec::new(), 0),
-            TangentKind::ColouredFiniteDifference => {
-                tangent::colouring(world.resource::<components::bonds::BondFamily>())
-            }
+            TangentKind::ColouredFiniteDifference => tangent::colouring_of(world),
         };
         TangentCache {
             pattern,

@@ -90,9 +90,37 @@ pub fn pattern(bonds: &BondFamily, state_based: impl Fn(usize) -> bool) -> Block
 pub fn pattern_of(world: &World) -> BlockPattern {
     let points = world.resource::<PointData>();
     let mats = world.resource::<BlockMaterials>();
-    pattern(world.resource::<BondFamily>(), |o| {
-        couples_family(&mats.0[points.block[o] as usize])
-    })
+    let bonds = world.resource::<BondFamily>();
+    if let Some(two_ring) = two_ring_owners(world) {
+        return super::tangent_reach::pattern_with_two_ring(bonds, &two_ring, |o| {
+            couples_family(&mats.0[points.block[o] as usize])
+        });
+    }
+    pattern(bonds, |o| couples_family(&mats.0[points.block[o] as usize]))
+}
+
+/// Which owners' bond force vectors depend on their two-ring (bond-associated models), or
+/// `None` when no owner's do (the pattern and colouring are then the one-family ones).
+pub fn two_ring_owners(world: &World) -> Option<Vec<bool>> {
+    let points = world.resource::<PointData>();
+    let mats = world.resource::<BlockMaterials>();
+    let flags: Vec<bool> = (0..points.len())
+        .map(|o| {
+            crate::material::bond_associated_kinematics::reach(&mats.0[points.block[o] as usize])
+                == Some(2)
+        })
+        .collect();
+    flags.iter().any(|&f| f).then_some(flags)
+}
+
+/// The colouring the finite-difference tangent of the world needs: [`colouring`], or, with
+/// owners that reach their two-ring, one in which every such two-ring holds distinct colours.
+pub fn colouring_of(world: &World) -> (Vec<u32>, usize) {
+    let bonds = world.resource::<BondFamily>();
+    match two_ring_owners(world) {
+        Some(two_ring) => colour_rows(&super::tangent_reach::conflict_rows(bonds, &two_ring)),
+        None => colouring(bonds),
+    }
 }
 
 /// A greedy distance-2 colouring of the bond graph: colour[p] is the smallest colour that no
@@ -104,7 +132,7 @@ pub fn colouring(bonds: &BondFamily) -> (Vec<u32>, usize) {
 }
 
 /// Greedy colouring in which the columns of every row of `pattern` get distinct colours.
-fn colour_rows(pattern: &BlockPattern) -> (Vec<u32>, usize) {
+pub(crate) fn colour_rows(pattern: &BlockPattern) -> (Vec<u32>, usize) {
     let n = pattern.n_points();
     let mut colour = vec![u32::MAX; n];
     let mut used: Vec<usize> = Vec::new();
@@ -372,6 +400,7 @@ pub fn assemble_finite_difference(
     let mut g_plus = vec![DVec3::ZERO; n_bonds];
     let mut g_minus = vec![DVec3::ZERO; n_bonds];
     let mut perturbed_of_owner = vec![u32::MAX; n];
+    let two_ring = two_ring_owners(world);
     for (c, pts) in members.iter().enumerate() {
         if pts.is_empty() {
             continue;
@@ -382,11 +411,17 @@ pub fn assemble_finite_difference(
                 if colours[o] as usize == c {
                     return o as u32;
                 }
-                bonds.neighbors[bonds.range(o)]
+                let in_family = bonds.neighbors[bonds.range(o)]
                     .iter()
                     .copied()
-                    .find(|&q| colours[q as usize] as usize == c)
-                    .unwrap_or(u32::MAX)
+                    .find(|&q| colours[q as usize] as usize == c);
+                match (in_family, &two_ring) {
+                    (Some(q), _) => q,
+                    (None, Some(flags)) if flags[o] => {
+                        super::tangent_reach::perturbed_in_two_ring(bonds, colours, c, o)
+                    }
+                    _ => u32::MAX,
+                }
             });
         }
         for d in 0..3 {
@@ -411,6 +446,14 @@ pub fn assemble_finite_difference(
                     world.resource::<BlockMaterials>(),
                     world.resource::<crate::material::correspondence::CorrespondenceState>(),
                     y,
+                    g,
+                );
+                // So do the bond-associated models.
+                crate::material::bond_associated_kinematics::add_bond_force_vectors(
+                    world.resource::<PointData>(),
+                    bonds,
+                    world.resource::<BlockMaterials>(),
+                    world.resource::<crate::material::bond_associated_kinematics::BondAssociatedState>(),
                     g,
                 );
                 // So do the partial-volume materials (their scalar states are 0).

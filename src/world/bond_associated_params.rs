@@ -1,0 +1,130 @@
+//! The deck parameters of the bond-associated correspondence models (Peridigm
+//! `Peridigm_BondAssociatedCorrespondenceMaterial.cpp` and its `Elastic` and `Elastic Plastic`
+//! subclasses).
+//!
+//! Peridigm reads `Density`, the elastic constants, `Gradient Order Of Accuracy` (an int,
+//! default 1) and, for the plastic model, `Yield Stress`; it throws on `Apply Automatic
+//! Differentiation Jacobian`, `Apply Shear Correction Factor` and `Thermal Expansion
+//! Coefficient` whatever their values (exit 2 here, saying so). The model is three-dimensional
+//! (`Plane Strain`/`Plane Stress` true is exit 2 as for the other correspondence models).
+//! `Hourglass Coefficient` is accepted with a warning (see `world::build_model`): Peridigm
+//! ignores keys a material does not read, and these models have no hourglass force.
+use systems::material::MaterialModel;
+use systems::material::bond_associated_kinematics::{BondAssociatedLaw, BondAssociatedParams};
+use systems::material::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
+
+use crate::deck::{DeckError, ParamList};
+
+/// Keys the bond-associated models accept.
+pub const BOND_ASSOCIATED_KEYS: &[&str] = &[
+    "Material Model",
+    "Density",
+    "Bulk Modulus",
+    "Shear Modulus",
+    "Young's Modulus",
+    "Poisson's Ratio",
+    "Gradient Order Of Accuracy",
+    "Yield Stress",
+    "Hourglass Coefficient",
+    "Plane Strain",
+    "Plane Stress",
+    "Apply Automatic Differentiation Jacobian",
+    "Apply Shear Correction Factor",
+    "Thermal Expansion Coefficient",
+];
+
+/// `Elastic Bond Associated Correspondence` or `Elastic Plastic Bond Associated
+/// Correspondence` with bulk and shear moduli `(k, g)`.
+///
+/// # Errors
+/// Keys Peridigm rejects, a `Gradient Order Of Accuracy` below 1 (Peridigm indexes past its
+/// moment matrix), a missing or non-positive `Yield Stress` on the plastic model, `Yield
+/// Stress` on the elastic one.
+pub fn bond_associated_model(
+    list: &ParamList,
+    model: &str,
+    (k, g): (f64, f64),
+) -> Result<MaterialModel, DeckError> {
+    list.check_keys(BOND_ASSOCIATED_KEYS)?;
+    for key in [
+        "Apply Automatic Differentiation Jacobian",
+        "Apply Shear Correction Factor",
+        "Thermal Expansion Coefficient",
+    ] {
+        if list.contains(key) {
+            return Err(DeckError::invalid(
+                list.span_of(key),
+                key,
+                format!(
+                    "Peridigm rejects this key for {model} whatever its value (\"not supported for the bond-associated correspondence material model\"); remove it"
+                ),
+            ));
+        }
+    }
+    let order = list.i64("Gradient Order Of Accuracy")?.unwrap_or(1);
+    if order < 1 {
+        return Err(DeckError::invalid(
+            list.span_of("Gradient Order Of Accuracy"),
+            "Gradient Order Of Accuracy",
+            format!(
+                "must be 1 or more (the gradient weights need the first-order terms), found {order}"
+            ),
+        ));
+    }
+    let elastic = model == "Elastic Bond Associated Correspondence";
+    if elastic && list.contains("Yield Stress") {
+        return Err(DeckError::invalid(
+            list.span_of("Yield Stress"),
+            "Yield Stress",
+            format!(
+                "{model} does not read this parameter; use \"Elastic Plastic Bond Associated Correspondence\" for a plastic block, or remove it"
+            ),
+        ));
+    }
+    let law = if elastic {
+        BondAssociatedLaw::Elastic
+    } else {
+        let yield_stress = list
+            .f64("Yield Stress")?
+            .ok_or_else(|| DeckError::MissingKey {
+                span: list.span.clone(),
+                key: "Yield Stress".into(),
+                list_path: list.path.clone(),
+            })?;
+        if !yield_stress.is_finite() || yield_stress <= 0.0 {
+            return Err(DeckError::invalid(
+                list.span_of("Yield Stress"),
+                "Yield Stress",
+                format!("must be positive, found {yield_stress}"),
+            ));
+        }
+        BondAssociatedLaw::ElasticPlastic(ElasticPlasticCorrespondenceParams { yield_stress })
+    };
+    Ok(MaterialModel::BondAssociatedCorrespondence(
+        BondAssociatedParams {
+            bulk_modulus: k,
+            shear_modulus: g,
+            accuracy_order: order as usize,
+            law,
+        },
+    ))
+}
+
+/// The first `Materials` entry of the deck with a bond-associated model, if any.
+///
+/// # Errors
+/// A malformed `Materials` list.
+pub fn bond_associated_list(deck: &ParamList) -> Result<Option<&ParamList>, DeckError> {
+    let Some(materials) = deck.sublist("Materials")? else {
+        return Ok(None);
+    };
+    for list in materials.sublists() {
+        if list
+            .str("Material Model")?
+            .is_some_and(|m| m.contains("Bond Associated Correspondence"))
+        {
+            return Ok(Some(list));
+        }
+    }
+    Ok(None)
+}

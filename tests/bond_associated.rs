@@ -1,0 +1,409 @@
+//! The bond-associated correspondence models end to end (Peridigm
+//! `Peridigm_BondAssociatedCorrespondenceMaterial.cpp`): QuasiStatic, NOXQuasiStatic and
+//! Implicit settle the free interior of a cube whose outer layers follow an affine field on
+//! that field, with the Hooke stress; the coloured finite-difference tangent equals brute-force
+//! differences of the whole force; Verlet runs the plastic model; the deck keys Peridigm
+//! rejects are exit-2 errors that say so.
+use bevy_ecs::prelude::*;
+use components::DVec3;
+use components::point::{Kinematics, PointData};
+use peridigm::exodus::{ExodusFile, read_exodus};
+use systems::schedule::ModelEvaluation;
+use systems::solver::tangent;
+
+const K: f64 = 1.3e11;
+const G: f64 = 7.8e10;
+
+/// The affine field u = H x t.
+const H: [f64; 9] = [
+    1.0e-4, 2.0e-5, 0.0, 3.0e-5, -5.0e-5, 1.0e-5, -1.0e-5, 0.0, 4.0e-5,
+];
+
+fn material(model: &str, extra: &str) -> String {
+    format!(
+        r#"  Materials:
+    M:
+      Material Model: "{model}"
+      Density: 1.0e-6
+      Bulk Modulus: {K:e}
+      Shear Modulus: {G:e}
+{extra}"#
+    )
+}
+
+fn grid(n: usize) -> String {
+    format!(
+        r#"  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: {n}.0
+      Y Length: {n}.0
+      Z Length: {n}.0
+      Number Points X: {n}
+      Number Points Y: {n}
+      Number Points Z: {n}
+  Blocks:
+    B:
+      Block Names: "block_1"
+      Material: "M"
+      Horizon: 1.75
+"#
+    )
+}
+
+/// Every point of the 8³ grid outside the central 2³ prescribed to u = H x t: each free point
+/// then has a complete three-ring (its stress integral and its neighbours' see whole
+/// families), so the affine field is the exact discrete equilibrium.
+fn affine_cube(solver: &str, model: &str, extra: &str) -> String {
+    let n = 8;
+    let mut ids = Vec::new();
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let free = [i, j, k].iter().all(|&c| c == 3 || c == 4);
+                if !free {
+                    ids.push((1 + i + n * j + n * n * k).to_string());
+                }
+            }
+        }
+    }
+    let value = |row: usize| {
+        format!(
+            "({:e})*x*t + ({:e})*y*t + ({:e})*z*t",
+            H[3 * row],
+            H[3 * row + 1],
+            H[3 * row + 2]
+        )
+    };
+    format!(
+        r#"Peridigm:
+{}{}  Boundary Conditions:
+    Outer Node Set: "{}"
+    Ux:
+      Type: "Prescribed Displacement"
+      Node Set: "Outer Node Set"
+      Coordinate: "x"
+      Value: "{}"
+    Uy:
+      Type: "Prescribed Displacement"
+      Node Set: "Outer Node Set"
+      Coordinate: "y"
+      Value: "{}"
+    Uz:
+      Type: "Prescribed Displacement"
+      Node Set: "Outer Node Set"
+      Coordinate: "z"
+      Value: "{}"
+  Solver:
+    Final Time: 1.0
+{solver}  Output:
+    Output Filename: "run"
+    Output Frequency: 1
+    Output Variables:
+      Displacement: true
+      Cauchy_Stress: true
+      Unrotated_Cauchy_Stress: true
+      Von_Mises_Stress: true
+"#,
+        grid(n),
+        material(model, extra),
+        ids.join(" "),
+        value(0),
+        value(1),
+        value(2)
+    )
+}
+
+fn run(text: &str) -> (tempfile::TempDir, Result<ExodusFile, String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let result = peridigm::deck::parse_yaml(text, std::path::Path::new("deck.yaml"))
+        .map_err(|e| e.to_string())
+        .and_then(|d| {
+            peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+                .map_err(|e| e.to_string())
+        })
+        .and_then(|mut s| s.run(&mut |_| {}).map(|_| ()).map_err(|e| e.to_string()))
+        .and_then(|_| read_exodus(&dir.path().join("run.e")).map_err(|e| e.to_string()));
+    (dir, result)
+}
+
+fn nodal(file: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = file.nodal_var_names.iter().position(|n| n == name).unwrap();
+    file.nodal_var(step, k)
+}
+
+fn element(file: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = file
+        .element_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("{name} not in {:?}", file.element_var_names));
+    file.element_var(step, k)
+        .into_iter()
+        .map(|v| v.unwrap())
+        .collect()
+}
+
+#[test]
+fn implicit_solvers_settle_the_free_interior_on_the_affine_field_with_the_hooke_stress() {
+    let solvers = [
+        "    QuasiStatic:\n      Number of Load Steps: 1\n      Relative Tolerance: 1.0e-10\n",
+        "    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: 1\n      Absolute Tolerance: 1.0e-6\n      Direction:\n        Method: \"Newton\"\n",
+        "    Implicit:\n      Fixed dt: 1.0\n      Absolute Tolerance: 1.0e-6\n",
+    ];
+    let n = 8;
+    // Small-strain Hooke stress of ε = sym(H): the rate form over one step differs by O(|H|).
+    let eps: [f64; 9] = std::array::from_fn(|k| 0.5 * (H[k] + H[3 * (k % 3) + k / 3]));
+    let tr = eps[0] + eps[4] + eps[8];
+    let hooke: [f64; 9] = std::array::from_fn(|k| {
+        2.0 * G * eps[k]
+            + if k % 4 == 0 {
+                (K - 2.0 * G / 3.0) * tr
+            } else {
+                0.0
+            }
+    });
+    let scale = hooke.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for solver in solvers {
+        let (_dir, file) = run(&affine_cube(
+            solver,
+            "Elastic Bond Associated Correspondence",
+            "",
+        ));
+        let file = file.unwrap_or_else(|e| panic!("{solver}: {e}"));
+        let last = file.times.len() - 1;
+        let ux = nodal(&file, last, "DisplacementX");
+        let uy = nodal(&file, last, "DisplacementY");
+        let uz = nodal(&file, last, "DisplacementZ");
+        let names = ["XX", "XY", "XZ", "YX", "YY", "YZ", "ZX", "ZY", "ZZ"];
+        let sigma: Vec<Vec<f64>> = names
+            .iter()
+            .map(|c| element(&file, last, &format!("Cauchy_Stress{c}")))
+            .collect();
+        let mut worst_u = 0.0f64;
+        let mut worst_s = 0.0f64;
+        for k in 3..5 {
+            for j in 3..5 {
+                for i in 3..5 {
+                    let p = i + n * j + n * n * k;
+                    let x = [i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5];
+                    let exact: [f64; 3] = std::array::from_fn(|r| {
+                        H[3 * r] * x[0] + H[3 * r + 1] * x[1] + H[3 * r + 2] * x[2]
+                    });
+                    let got = [ux[p], uy[p], uz[p]];
+                    for r in 0..3 {
+                        worst_u = worst_u.max((got[r] - exact[r]).abs() / 1.0e-3);
+                    }
+                    for c in 0..9 {
+                        worst_s = worst_s.max((sigma[c][p] - hooke[c]).abs() / scale);
+                    }
+                }
+            }
+        }
+        eprintln!("{solver}: interior u off by {worst_u:e} of |u|max, stress by {worst_s:e}");
+        // |u| ≤ 1e-3 on the grid; Newton stops at a residual far below the force of a
+        // 1e-8 displacement error.
+        assert!(
+            worst_u < 1.0e-6,
+            "{solver}: displacement off by {worst_u:e}"
+        );
+        if solver.contains("Implicit") {
+            // One Newmark step from rest gives v = γ/(βΔt) u = 2u/Δt, and the rate form
+            // integrates d Δt = 2ε: twice the Hooke stress, everywhere alike.
+            assert!(
+                worst_s > 0.9 && worst_s < 1.1,
+                "{solver}: stress {worst_s:e}"
+            );
+        } else {
+            assert!(worst_s < 2.0e-3, "{solver}: stress off by {worst_s:e}");
+        }
+    }
+}
+
+#[test]
+fn coloured_tangent_equals_brute_force_differences_of_the_whole_force() {
+    // A 5×4×4 grid, one quasi-static load step's deformation, then K = ∂(f V)/∂y three ways.
+    let text = format!(
+        "Peridigm:\n{}{}  Solver:\n    Final Time: 1.0\n    QuasiStatic:\n      Number of Load Steps: 1\n",
+        grid(4)
+            .replace("X Length: 4.0", "X Length: 5.0")
+            .replace("Number Points X: 4", "Number Points X: 5"),
+        material(
+            "Elastic Bond Associated Correspondence",
+            "      Gradient Order Of Accuracy: 2\n"
+        )
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let deck = peridigm::deck::parse_yaml(&text, std::path::Path::new("t.yaml")).unwrap();
+    let mut sim = peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
+    let mut world: World = std::mem::take(sim.world_mut());
+    let x = world.resource::<PointData>().reference.clone();
+    let volume = world.resource::<PointData>().volume.clone();
+    let n = x.len();
+    let field = |p: DVec3| {
+        DVec3::new(
+            1.0e-3 * p.x * p.y + 2.0e-4 * p.z,
+            -2.0e-3 * p.y + 4.0e-4 * p.x * p.x,
+            1.5e-3 * p.z * p.x - 2.0e-4 * p.y,
+        )
+    };
+    {
+        let mut kin = world.resource_mut::<Kinematics>();
+        for (i, &xi) in x.iter().enumerate() {
+            let u = field(xi);
+            kin.displacement[i] = u;
+            kin.current[i] = xi + u;
+            kin.velocity[i] = u;
+        }
+    }
+    world.run_schedule(ModelEvaluation);
+    let pattern = std::sync::Arc::new(tangent::pattern_of(&world));
+    let (colours, n_colours) = tangent::colouring_of(&world);
+    let eps = 1.0e-6;
+    let coloured =
+        tangent::assemble_finite_difference(&mut world, &pattern, &colours, n_colours, eps, 1.0);
+    // Brute force: perturb one coordinate of one point (and its velocity by ε/Δt, as the
+    // tangent does), evaluate the whole model, difference every force.
+    let (y0, v0) = {
+        let kin = world.resource::<Kinematics>();
+        (kin.current.clone(), kin.velocity.clone())
+    };
+    let mut brute = vec![[0.0f64; 9]; n * n];
+    for p in 0..n {
+        for d in 0..3 {
+            let mut f = [Vec::new(), Vec::new()];
+            for (s, sign) in [1.0, -1.0].into_iter().enumerate() {
+                {
+                    let mut kin = world.resource_mut::<Kinematics>();
+                    kin.current[p][d] = y0[p][d] + sign * eps;
+                    kin.velocity[p][d] = v0[p][d] + sign * eps;
+                }
+                world.run_schedule(ModelEvaluation);
+                f[s] = world.resource::<Kinematics>().force_density.clone();
+            }
+            {
+                let mut kin = world.resource_mut::<Kinematics>();
+                kin.current[p][d] = y0[p][d];
+                kin.velocity[p][d] = v0[p][d];
+            }
+            for r in 0..n {
+                let df = (f[0][r] - f[1][r]) * (volume[r] / (2.0 * eps));
+                brute[r * n + p][d] = df.x;
+                brute[r * n + p][3 + d] = df.y;
+                brute[r * n + p][6 + d] = df.z;
+            }
+        }
+    }
+    let scale = brute.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut worst = 0.0f64;
+    let mut outside = 0.0f64;
+    for r in 0..n {
+        let cols = &pattern.cols[pattern.offsets[r]..pattern.offsets[r + 1]];
+        for p in 0..n {
+            let want = &brute[r * n + p];
+            match cols.binary_search(&(p as u32)) {
+                Ok(at) => {
+                    let got = &coloured.values[pattern.offsets[r] + at];
+                    for c in 0..9 {
+                        worst = worst.max((got[c] - want[c]).abs() / scale);
+                    }
+                }
+                Err(_) => {
+                    for w in want {
+                        outside = outside.max(w.abs() / scale);
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{n_colours} colours for {n} points; coloured vs brute force {worst:e}, outside the pattern {outside:e}"
+    );
+    assert!(n_colours <= n);
+    assert!(worst < 1.0e-6, "coloured FD vs brute force: {worst:e}");
+    assert!(
+        outside < 1.0e-9,
+        "couplings outside the pattern: {outside:e}"
+    );
+}
+
+#[test]
+fn verlet_runs_the_plastic_model_and_writes_its_fields() {
+    let text = format!(
+        r#"Peridigm:
+{}{}  Boundary Conditions:
+    Pull:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "x"
+      Value: "2.0e-2*x*t"
+    Hold Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "y"
+      Value: "0.0"
+    Hold Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "z"
+      Value: "0.0"
+  Solver:
+    Final Time: 1.0
+    Verlet:
+      Fixed dt: 0.1
+  Output:
+    Output Filename: "run"
+    Output Frequency: 10
+    Output Variables:
+      Von_Mises_Stress: true
+      Equivalent_Plastic_Strain: true
+"#,
+        grid(4),
+        material(
+            "Elastic Plastic Bond Associated Correspondence",
+            "      Yield Stress: 2.0e8\n      Hourglass Coefficient: 0.0\n"
+        )
+    );
+    let (_dir, file) = run(&text);
+    let file = file.unwrap();
+    let last = file.times.len() - 1;
+    // u_x = 0.02 x t in uniaxial strain: far past yield (2G ε = 3.1e9 > σ_Y), so every point
+    // is on the yield surface, with plastic strain.
+    for v in element(&file, last, "Von_Mises_Stress") {
+        assert!((v - 2.0e8).abs() < 1.0e-6 * 2.0e8, "{v}");
+    }
+    for e in element(&file, last, "Equivalent_Plastic_Strain") {
+        assert!(e > 0.0, "{e}");
+    }
+}
+
+fn error_of(model: &str, extra: &str) -> String {
+    let text = format!(
+        "Peridigm:\n{}{}  Solver:\n    Final Time: 1.0\n    Verlet:\n      Fixed dt: 0.1\n",
+        grid(4),
+        material(model, extra)
+    );
+    run(&text).1.expect_err("refused")
+}
+
+#[test]
+fn keys_peridigm_rejects_are_errors_that_say_so() {
+    let e = error_of(
+        "Elastic Bond Associated Correspondence",
+        "      Thermal Expansion Coefficient: 1.0e-5\n",
+    );
+    assert!(e.contains("Peridigm rejects"), "{e}");
+    let e = error_of(
+        "Elastic Bond Associated Correspondence",
+        "      Gradient Order Of Accuracy: 0\n",
+    );
+    assert!(e.contains("Gradient Order Of Accuracy"), "{e}");
+    let e = error_of("Elastic Plastic Bond Associated Correspondence", "");
+    assert!(e.contains("Yield Stress"), "{e}");
+    let e = error_of("Isotropic Hardening Bond Associated Correspondence", "");
+    assert!(e.contains("unsupported"), "{e}");
+}
