@@ -106,6 +106,8 @@ pub enum Field {
     Temperature,
     /// ΔT.
     TemperatureChange,
+    /// q, the flux divergence of `Diffusion` blocks (`systems::material::diffusion`).
+    FluxDivergence,
     /// A point field of a material model's state (`systems::material::state`), by its
     /// Peridigm name; 0 on the points of models without it.
     State(&'static str),
@@ -170,6 +172,7 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Strain_Energy_Density", Field::StrainEnergyDensity),
     ("Temperature", Field::Temperature),
     ("Temperature_Change", Field::TemperatureChange),
+    ("Flux_Divergence", Field::FluxDivergence),
     ("Lambda", Field::State("Lambda")),
     (
         "Surface_Correction_Factor",
@@ -262,7 +265,6 @@ pub const UNWRITTEN_FIELDS: &[&str] = &[
     "Norm_td",
     "Interface_Proximity",
     "Critical_Stretch",
-    "Flux_Divergence",
     "Concentration",
     "Fluid_Pressure_U",
     "Fluid_Pressure_V",
@@ -300,7 +302,7 @@ impl Field {
             | UnrotatedRateOfDeformation
             | UnrotatedCauchyStress
             | CauchyStress => Layout::ElementTensor,
-            Temperature | TemperatureChange | Loaded(_) => Layout::NodalScalar,
+            Temperature | TemperatureChange | Loaded(_) | FluxDivergence => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
     }
@@ -424,6 +426,10 @@ impl Field {
                 .collect(),
             Field::Temperature => world.resource::<Temperatures>().temperature.clone(),
             Field::TemperatureChange => world.resource::<Temperatures>().change.clone(),
+            // Zero until an ImplicitDiffusion solver evaluates it (upstream's field starts 0).
+            Field::FluxDivergence => world
+                .get_resource::<systems::material::diffusion::FluxDivergence>()
+                .map_or_else(|| vec![0.0; n], |q| q.0.clone()),
             Field::Loaded(_) => loaded_values(world),
             Field::State(name) => match world.resource::<MaterialState>().get(name) {
                 Some(f) => f.current().to_vec(),

@@ -355,6 +355,17 @@ impl Simulation {
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
         let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
+        if solvers
+            .iter()
+            .any(|s| matches!(s.kind, SolverKind::ImplicitDiffusion(_)))
+        {
+            return Err(DeckError::unsupported(
+                &deck.span,
+                "ImplicitDiffusion",
+                "not implemented in a distributed run; run the deck in one process",
+            )
+            .into());
+        }
         // The explicit run a `Switch to Verlet` starts inside a QuasiStatic solver is not
         // distributed (the ranks' Verlet loop runs whole Verlet solvers only).
         if solvers.iter().any(|s| {

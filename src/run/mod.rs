@@ -21,6 +21,7 @@ use systems::material::pair_force::{PairForceEvaluation, PairForcePlan};
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
 use systems::solver::NonlinearSolverIterations;
 use systems::solver::implicit::{self as implicit_solver, ImplicitParams};
+use systems::solver::implicit_diffusion;
 use systems::solver::newton;
 use systems::solver::nox_quasi_static::{self, NoxParams};
 use systems::solver::quasi_static::{self, Finish, QuasiStaticParams, SwitchToVerlet};
@@ -38,6 +39,7 @@ use crate::world::{Model, NodeSet, build_model};
 
 mod distributed;
 pub mod implicit;
+mod implicit_diffusion_deck;
 pub mod nox_deck;
 mod sinks;
 mod solvers;
@@ -697,6 +699,12 @@ impl Simulation {
                     sinks.initial_frame(&self.world, index, spec.initial_time)?;
                     self.run_nox(spec, params, &previous, &mut sinks, done, progress)
                 }
+                SolverKind::ImplicitDiffusion(params) => {
+                    implicit_diffusion_deck::start(&mut self.world, spec.initial_time);
+                    self.check_status()?;
+                    sinks.initial_frame(&self.world, index, spec.initial_time)?;
+                    self.run_implicit_diffusion(spec, params, &mut sinks, done, progress)
+                }
             };
             if let Err(e) = result {
                 sinks.finish()?;
@@ -1024,6 +1032,39 @@ impl Simulation {
         }
         self.report_warnings();
         self.solver_outcome(spec, "Implicit", result).map(|_| ())
+    }
+
+    /// The load steps of one ImplicitDiffusion solver after its initial write.
+    fn run_implicit_diffusion(
+        &mut self,
+        spec: &SolverSpec,
+        params: &implicit_diffusion::ImplicitDiffusionParams,
+        sinks: &mut Sinks,
+        done: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), Error> {
+        let mut steps = self.solver_steps(spec, sinks, done, progress);
+        let mut warnings = Vec::new();
+        let result = implicit_diffusion::run(
+            &mut self.world,
+            params,
+            &mut |world: &mut World, r: &implicit_diffusion::StepReport| -> Result<(), Error> {
+                let newton = NewtonProgress {
+                    iterations: r.iterations,
+                    residual: r.residual,
+                    tolerance: r.tolerance,
+                    work: None,
+                };
+                steps.converged(world, r.step, r.time, newton)
+            },
+            &mut |w| warnings.push(w),
+        );
+        for w in &warnings {
+            (self.on_warning)(w);
+        }
+        self.report_warnings();
+        self.solver_outcome(spec, "ImplicitDiffusion", result)
+            .map(|_| ())
     }
 
     /// The load steps of one NOXQuasiStatic solver after its initial write.

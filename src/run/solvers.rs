@@ -5,6 +5,7 @@
 use systems::solver::PERIDIGM_SOLVERS;
 use systems::solver::critical_time_step::critical_time_step;
 use systems::solver::implicit::ImplicitParams;
+use systems::solver::implicit_diffusion::ImplicitDiffusionParams;
 use systems::solver::nox_quasi_static::NoxParams;
 use systems::solver::quasi_static::QuasiStaticParams;
 
@@ -33,6 +34,8 @@ pub enum SolverKind {
     Implicit(ImplicitParams),
     /// NOX-style line-search Newton (spec §6.7).
     NoxQuasiStatic(NoxParams),
+    /// Load-stepped Newton for the temperature of `Diffusion` blocks (spec §6.8).
+    ImplicitDiffusion(ImplicitDiffusionParams),
 }
 
 /// One solver of the sequence (spec §6.1): every top-level list whose name contains `Solver`,
@@ -63,6 +66,9 @@ impl SolverSpec {
             SolverKind::NoxQuasiStatic(p) => {
                 format!("NOXQuasiStatic load step {:e}", first(&p.times))
             }
+            SolverKind::ImplicitDiffusion(p) => {
+                format!("ImplicitDiffusion load step {:e}", first(&p.times))
+            }
         }
     }
 
@@ -73,6 +79,7 @@ impl SolverSpec {
             SolverKind::QuasiStatic(p) => p.times.len().saturating_sub(1) as u64,
             SolverKind::Implicit(p) => p.steps,
             SolverKind::NoxQuasiStatic(p) => p.times.len().saturating_sub(1) as u64,
+            SolverKind::ImplicitDiffusion(p) => p.times.len().saturating_sub(1) as u64,
         }
     }
 }
@@ -149,7 +156,9 @@ fn solver_spec(
             "acts only on the NOXQuasiStatic solver",
         ));
     }
-    if solver.bool("Solve For Displacement")? == Some(false) {
+    // ImplicitDiffusion's layout (temperature only) is checked with the whole sequence
+    // (`implicit_diffusion_deck::check_sequence`).
+    if solver.bool("Solve For Displacement")? == Some(false) && kind != "ImplicitDiffusion" {
         return Err(DeckError::unsupported(
             solver.span_of("Solve For Displacement"),
             "Solve For Displacement",
@@ -161,7 +170,9 @@ fn solver_spec(
         "Solve For Concentration",
         "Solve For Pressure",
     ] {
-        if solver.bool(key)? == Some(true) {
+        if solver.bool(key)? == Some(true)
+            && !(kind == "ImplicitDiffusion" && key == "Solve For Temperature")
+        {
             return Err(DeckError::unsupported(
                 solver.span_of(key),
                 key,
@@ -190,14 +201,13 @@ fn solver_spec(
     }
     // QuasiStatic and NOXQuasiStatic run from the first to the last load-step time, which
     // `Time Steps` gives without `Initial Time` or `Final Time` (Users Guide §3.9.4).
-    let load_step_times = match kind {
-        "QuasiStatic" | "NOXQuasiStatic" => Some(implicit::load_step_times(
-            solver,
-            solver.req_sublist(kind)?,
-            notes,
-        )?),
-        _ => None,
-    };
+    let load_step_times =
+        match kind {
+            "QuasiStatic" | "NOXQuasiStatic" | "ImplicitDiffusion" => Some(
+                implicit::load_step_times(solver, solver.req_sublist(kind)?, notes)?,
+            ),
+            _ => None,
+        };
     let (t0, tf) = match (&load_step_times, kind) {
         (Some(times), _) => (times[0], times[times.len() - 1]),
         (None, "Verlet") => (
@@ -271,6 +281,12 @@ fn solver_spec(
         )?),
         "Implicit" => {
             SolverKind::Implicit(implicit::implicit(solver.req_sublist("Implicit")?, t0, tf)?)
+        }
+        "ImplicitDiffusion" => {
+            SolverKind::ImplicitDiffusion(super::implicit_diffusion_deck::params(
+                solver.req_sublist("ImplicitDiffusion")?,
+                load_step_times.unwrap_or_default(),
+            )?)
         }
         other => {
             return Err(DeckError::unsupported(
@@ -346,6 +362,7 @@ pub(super) fn solver_plans(
         }
         specs.push(spec);
     }
+    super::implicit_diffusion_deck::check_sequence(&lists, &specs, model)?;
     let first = &specs[0];
     let (dt, numerical_damping) = match &first.kind {
         SolverKind::Verlet {
@@ -356,6 +373,7 @@ pub(super) fn solver_plans(
         SolverKind::QuasiStatic(p) => (p.times.get(1).map_or(0.0, |t| t - p.times[0]), 0.0),
         SolverKind::Implicit(p) => (p.dt, 0.0),
         SolverKind::NoxQuasiStatic(p) => (p.times.get(1).map_or(0.0, |t| t - p.times[0]), 0.0),
+        SolverKind::ImplicitDiffusion(p) => (p.times.get(1).map_or(0.0, |t| t - p.times[0]), 0.0),
     };
     let plan = SolverPlan {
         initial_time: first.initial_time,

@@ -661,6 +661,9 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             format!("{why}; this build has {}", SUPPORTED_MODELS.join(", ")),
         ));
     }
+    if model == "Diffusion" {
+        return super::diffusion_params::diffusion(list);
+    }
     let density = list
         .positive_f64("Density")?
         .ok_or_else(|| DeckError::MissingKey {

@@ -21,6 +21,7 @@ pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
 pub mod data_loader;
+pub mod diffusion_params;
 pub mod discretization;
 pub mod hints;
 pub mod material_params;

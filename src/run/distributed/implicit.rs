@@ -566,6 +566,9 @@ impl Simulation {
                 .map(|_| ()),
             ),
             SolverKind::Verlet { .. } => unreachable!("invariant: an implicit solver"),
+            SolverKind::ImplicitDiffusion(_) => {
+                unreachable!("invariant: ImplicitDiffusion is refused in a distributed run")
+            }
         };
         for w in &warnings {
             (self.on_warning)(w);

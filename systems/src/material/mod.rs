@@ -20,6 +20,7 @@ use components::point::{Kinematics, PointData};
 
 pub mod constants;
 pub mod correspondence;
+pub mod diffusion;
 pub mod elastic;
 pub mod elastic_bond_based;
 pub mod elastic_correspondence;
@@ -80,6 +81,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Viscoplastic Needleman Correspondence",
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
+    "Diffusion",
 ];
 
 /// The material of one block, with its derived constants.
@@ -106,6 +108,8 @@ pub enum MaterialModel {
     /// `Linear LPS Partial Volume`: linearised LPS, optionally with partial volumes (Users
     /// Guide §3.3.7).
     LinearLpsPartialVolume(linear_lps_partial_volume::LinearLpsPartialVolumeParams),
+    /// `Diffusion`: peridynamic heat conduction, no mechanics (spec §3, §6.8).
+    Diffusion(diffusion::DiffusionParams),
 }
 
 impl MaterialModel {
@@ -121,12 +125,18 @@ impl MaterialModel {
             MaterialModel::Correspondence(p) => p.bulk_modulus,
             MaterialModel::ElasticPartialVolume(p) => p.bulk_modulus,
             MaterialModel::LinearLpsPartialVolume(p) => p.bulk_modulus,
+            // No mechanics: its blocks run only with ImplicitDiffusion, which takes no
+            // time step from the bulk modulus.
+            MaterialModel::Diffusion(_) => 0.0,
         }
     }
 
     /// Whether the model has the LPS fields `Weighted_Volume` and `Dilatation`.
     pub fn has_dilatation(&self) -> bool {
-        !matches!(self, MaterialModel::ElasticBondBased(_))
+        !matches!(
+            self,
+            MaterialModel::ElasticBondBased(_) | MaterialModel::Diffusion(_)
+        )
     }
 
     /// Whether the model has a stored elastic energy density W (`Elastic`, `Elastic Bond Based`

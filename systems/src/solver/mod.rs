@@ -4,6 +4,7 @@
 pub mod adaptive_load_stepping;
 pub mod critical_time_step;
 pub mod implicit;
+pub mod implicit_diffusion;
 pub mod model_host;
 pub mod newton;
 pub mod nonlinear_cg;
