@@ -132,6 +132,21 @@ pub enum Error {
         /// Further detail, e.g. a failed linear solve (with a leading space), or empty.
         detail: String,
     },
+    /// An ImplicitDiffusion load step failed (spec §6.8): its flux divergence is not finite, or
+    /// its residual stayed above 100 times the tolerance (where Peridigm aborts the analysis).
+    #[error(
+        "solver {solver}: load step {step} (t = {time:e}): {reason}. Frames written so far are kept."
+    )]
+    DiffusionFailed {
+        /// Solver list name.
+        solver: String,
+        /// Load step (1-based).
+        step: u64,
+        /// The step's time.
+        time: f64,
+        /// What failed and what to change.
+        reason: String,
+    },
     /// A boundary or initial condition's value is NaN or infinite at a point.
     #[error(
         "boundary condition '{condition}' is {value} at point {point} (x = {}, y = {}, z = {}) at \
@@ -203,6 +218,7 @@ impl Error {
             Error::Exodus(_) | Error::Output(_) | Error::Restart(_) | Error::Plot(_) => 2,
             Error::Rerun(_) => 2,
             Error::NonFinite { .. } | Error::NotConverged { .. } => 1,
+            Error::DiffusionFailed { .. } => 1,
             Error::OtherRank { code } => *code,
         }
     }

@@ -321,3 +321,46 @@ fn a_sequence_of_implicit_diffusion_solvers_restarts_from_the_initial_conditions
         );
     }
 }
+
+/// A load step Peridigm aborts (its residual stays above 100 times the tolerance: here no
+/// iteration is allowed) and a flux divergence that is not finite (conductances that overflow)
+/// end the run with exit 1 and a message naming the step, where Peridigm's run would stop
+/// without reaching its final time.
+#[test]
+fn failed_implicit_diffusion_steps_end_the_run_with_exit_1() {
+    let h = 0.1;
+    let (mesh, xs) = lattice(10, 2, 2, h, 0.0);
+    let conditions = format!(
+        r#"  Boundary Conditions:
+    Hot Node Set: "{}"
+    Hot:
+      Type: "Prescribed Temperature"
+      Node Set: "Hot Node Set"
+      Value: "100.0*t"
+"#,
+        node_set(&xs, 0.0, 0.0),
+    );
+    let no_iterations = IMPLICIT_DIFFUSION.replace(
+        "Maximum Solver Iterations: 10",
+        "Maximum Solver Iterations: 0",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let text = deck(1.0, 2.05 * h, &conditions, &no_iterations, "");
+    let mut sim = prepare(&text, &mesh, dir.path()).unwrap();
+    let err = sim.run(&mut |_| {}).unwrap_err();
+    assert_eq!(err.exit_code(), 1);
+    let message = err.to_string();
+    assert!(
+        message.contains("load step 1") && message.contains("aborts"),
+        "{message}"
+    );
+
+    // A coefficient whose conductances overflow to infinity.
+    let dir = tempfile::tempdir().unwrap();
+    let text = deck(1.0e308, 2.05 * h, &conditions, IMPLICIT_DIFFUSION, "");
+    let mut sim = prepare(&text, &mesh, dir.path()).unwrap();
+    let err = sim.run(&mut |_| {}).unwrap_err();
+    assert_eq!(err.exit_code(), 1);
+    let message = err.to_string();
+    assert!(message.contains("Flux_Divergence"), "{message}");
+}

@@ -170,3 +170,50 @@ pub fn start(world: &mut bevy_ecs::world::World, t0: f64) {
         },
     );
 }
+
+/// The run's error for a failed ImplicitDiffusion solver (`crate::error::Error::DiffusionFailed`,
+/// exit 1), naming the step and what to change; the callback's own error passes through.
+pub fn outcome(
+    world: &bevy_ecs::world::World,
+    spec: &SolverSpec,
+    result: Result<u64, systems::solver::SolveError<crate::error::Error>>,
+) -> Result<(), crate::error::Error> {
+    use systems::solver::SolveError;
+    let time = world.resource::<components::time::SimTime>();
+    let (step, t) = (time.step, time.t);
+    let reason = match result {
+        Ok(_) => return Ok(()),
+        Err(SolveError::Callback(e)) => return Err(e),
+        Err(SolveError::NonFinite) => {
+            let points = world.resource::<components::point::PointData>();
+            let q = &world
+                .resource::<systems::material::diffusion::FluxDivergence>()
+                .0;
+            let point = q.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            format!(
+                "Flux_Divergence of point {} is not finite (NaN or infinite: the Coefficient \
+                 over δ⁴|ξ| overflows, or a temperature is not finite); Peridigm stops here too (\"NaN detected in \
+                 DiffusionMaterial::computeFluxDivergence()\")",
+                points.global_id.get(point).copied().unwrap_or(0) + 1
+            )
+        }
+        Err(SolveError::NotConverged {
+            iteration,
+            residual,
+            tolerance,
+            detail,
+            ..
+        }) => format!(
+            "residual {residual:e} after {iteration} iterations, more than 100 times the \
+             tolerance {tolerance:e}{}; Peridigm aborts the analysis here. Use more load steps, \
+             a larger \"Maximum Solver Iterations\" or a smaller \"Belos Relative Tolerance\"",
+            detail.map(|d| format!(" ({d})")).unwrap_or_default()
+        ),
+    };
+    Err(crate::error::Error::DiffusionFailed {
+        solver: spec.name.clone(),
+        step,
+        time: t,
+        reason,
+    })
+}

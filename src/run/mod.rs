@@ -1063,8 +1063,10 @@ impl Simulation {
             (self.on_warning)(w);
         }
         self.report_warnings();
-        self.solver_outcome(spec, "ImplicitDiffusion", result)
-            .map(|_| ())
+        if let Err(systems::solver::SolveError::NonFinite) = result {
+            self.check_status()?;
+        }
+        implicit_diffusion_deck::outcome(&self.world, spec, result)
     }
 
     /// The load steps of one NOXQuasiStatic solver after its initial write.

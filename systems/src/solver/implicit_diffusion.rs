@@ -282,6 +282,11 @@ pub fn run<E>(
             return Err(SolveError::NonFinite);
         }
         let (mut r, mut measure) = residual(world, &fixed);
+        // Upstream throws "NaN detected in DiffusionMaterial::computeFluxDivergence()" (e.g.
+        // conductances that overflow); a NaN measure would otherwise pass every test.
+        if !measure.is_finite() {
+            return Err(SolveError::NonFinite);
+        }
         let tolerance = if params.absolute {
             params.tolerance
         } else {
