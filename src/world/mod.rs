@@ -22,6 +22,7 @@ pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
 pub mod data_loader;
+pub mod diffusion_params;
 pub mod discretization;
 pub mod dlr_damage;
 pub mod dlr_fork;

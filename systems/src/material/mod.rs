@@ -21,6 +21,7 @@ use components::point::{Kinematics, PointData};
 pub mod bond_associated_kinematics;
 pub mod constants;
 pub mod correspondence;
+pub mod diffusion;
 pub mod elastic;
 pub mod elastic_bond_associated_correspondence;
 pub mod elastic_bond_based;
@@ -94,6 +95,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Linear Elastic Correspondence",
     "Elastic Bond Associated Correspondence",
     "Elastic Plastic Bond Associated Correspondence",
+    "Diffusion",
 ];
 
 /// The material of one block, with its derived constants.
@@ -123,6 +125,8 @@ pub enum MaterialModel {
     /// `Elastic Bond Associated Correspondence` and `Elastic Plastic Bond Associated
     /// Correspondence`: the bond-associated kinematics with the model's stress update.
     BondAssociatedCorrespondence(bond_associated_kinematics::BondAssociatedParams),
+    /// `Diffusion`: peridynamic heat conduction, no mechanics (spec §3, §6.8).
+    Diffusion(diffusion::DiffusionParams),
 }
 
 impl MaterialModel {
@@ -139,12 +143,18 @@ impl MaterialModel {
             MaterialModel::ElasticPartialVolume(p) => p.bulk_modulus,
             MaterialModel::LinearLpsPartialVolume(p) => p.bulk_modulus,
             MaterialModel::BondAssociatedCorrespondence(p) => p.bulk_modulus,
+            // No mechanics: its blocks run only with ImplicitDiffusion, which takes no
+            // time step from the bulk modulus.
+            MaterialModel::Diffusion(_) => 0.0,
         }
     }
 
     /// Whether the model has the LPS fields `Weighted_Volume` and `Dilatation`.
     pub fn has_dilatation(&self) -> bool {
-        !matches!(self, MaterialModel::ElasticBondBased(_))
+        !matches!(
+            self,
+            MaterialModel::ElasticBondBased(_) | MaterialModel::Diffusion(_)
+        )
     }
 
     /// Whether the model has a stored elastic energy density W (`Elastic`, `Elastic Bond Based`
