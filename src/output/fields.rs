@@ -132,6 +132,14 @@ pub enum Field {
     EquivalentPlasticStrain,
     /// f^hg (nodal; zero off correspondence blocks and their neighbours).
     HourglassForceDensity,
+    /// Hypoelastic correspondence: `Velocity_Gradient` L.
+    VelocityGradient,
+    /// Hypoelastic correspondence: `Green_Lagrange_Strain` of the integrated F.
+    GreenLagrangeStrain,
+    /// Hypoelastic correspondence: `Jacobian_Determinant` J.
+    JacobianDeterminant,
+    /// Hypoelastic correspondence: `Flying_Point_Flag` (−1: every point is evaluated).
+    FlyingPointFlag,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -245,6 +253,10 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Von_Mises_Stress", Field::VonMisesStress),
     ("Equivalent_Plastic_Strain", Field::EquivalentPlasticStrain),
     ("Hourglass_Force_Density", Field::HourglassForceDensity),
+    ("Velocity_Gradient", Field::VelocityGradient),
+    ("Green_Lagrange_Strain", Field::GreenLagrangeStrain),
+    ("Jacobian_Determinant", Field::JacobianDeterminant),
+    ("Flying_Point_Flag", Field::FlyingPointFlag),
 ];
 
 /// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
@@ -299,7 +311,9 @@ impl Field {
             | RotationTensor
             | UnrotatedRateOfDeformation
             | UnrotatedCauchyStress
-            | CauchyStress => Layout::ElementTensor,
+            | CauchyStress
+            | VelocityGradient
+            | GreenLagrangeStrain => Layout::ElementTensor,
             Temperature | TemperatureChange | Loaded(_) => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
@@ -318,10 +332,19 @@ impl Field {
             | Field::RotationTensor
             | Field::UnrotatedRateOfDeformation
             | Field::UnrotatedCauchyStress
-            | Field::CauchyStress => matches!(material, MaterialModel::Correspondence(_)),
-            Field::VonMisesStress | Field::EquivalentPlasticStrain => {
-                matches!(material, MaterialModel::Correspondence(p) if p.is_plastic())
-            }
+            | Field::CauchyStress => matches!(
+                material,
+                MaterialModel::Correspondence(_) | MaterialModel::Hypoelastic(_)
+            ),
+            Field::VonMisesStress | Field::EquivalentPlasticStrain => match material {
+                MaterialModel::Correspondence(p) => p.is_plastic(),
+                MaterialModel::Hypoelastic(p) => p.is_plastic(),
+                _ => false,
+            },
+            Field::VelocityGradient
+            | Field::GreenLagrangeStrain
+            | Field::JacobianDeterminant
+            | Field::FlyingPointFlag => matches!(material, MaterialModel::Hypoelastic(_)),
             _ => true,
         }
     }
@@ -430,6 +453,8 @@ impl Field {
                 None => vec![0.0; n],
             },
             Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress[NP1]),
+            Field::JacobianDeterminant => super::hypoelastic_fields::jacobian(world),
+            Field::FlyingPointFlag => super::hypoelastic_fields::flying_point_flag(world),
             Field::EquivalentPlasticStrain => {
                 correspondence_scalar(world, |p| p.equivalent_plastic_strain[NP1])
             }
@@ -442,15 +467,19 @@ impl Field {
         match self {
             Field::DeformationGradient => {
                 let points = world.resource::<PointData>();
-                correspondence::deformation_gradients(
+                let mut f = correspondence::deformation_gradients(
                     world.resource::<BondFamily>(),
                     &world.resource::<BondInfluence>().0,
                     &points.reference,
                     &world.resource::<Kinematics>().current,
                     &points.volume,
-                )
+                );
+                super::hypoelastic_fields::overlay_deformation_gradient(world, &mut f);
+                f
             }
             Field::ShapeTensorInverse => correspondence_tensor(world, |p| p.shape_tensor_inverse),
+            Field::VelocityGradient => super::hypoelastic_fields::velocity_gradient(world),
+            Field::GreenLagrangeStrain => super::hypoelastic_fields::green_lagrange_strain(world),
             Field::LeftStretchTensor => correspondence_tensor(world, |p| p.left_stretch[NP1]),
             Field::RotationTensor => correspondence_tensor(world, |p| p.rotation[NP1]),
             Field::UnrotatedRateOfDeformation => {

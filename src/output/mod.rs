@@ -14,6 +14,7 @@ pub mod csv;
 pub mod exodus;
 pub mod fields;
 pub mod globals;
+pub mod hypoelastic_fields;
 pub mod interfaces;
 pub mod rerun;
 

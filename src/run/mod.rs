@@ -66,6 +66,7 @@ const TOP_KEYS: &[&str] = &[
     "Output",
     "Rerun",
     "Data Loader",
+    "Enable Bond-Associated Hypoelastic Model",
 ];
 
 /// The settings of the one solver this build runs.
@@ -1204,6 +1205,21 @@ fn resume_plan(
             &deck.span_of("Restart").clone(),
             "Restart",
             "restart is implemented for a single Verlet solver only",
+        )
+        .into());
+    }
+    // The hypoelastic models' bond state (stretch, rotation, stress of every bond) is not
+    // in the restart files, so a resumed run would start its bonds unloaded.
+    if model
+        .materials
+        .0
+        .iter()
+        .any(|m| matches!(m, systems::material::MaterialModel::Hypoelastic(_)))
+    {
+        return Err(DeckError::unsupported(
+            &deck.span_of("Restart").clone(),
+            "Restart",
+            "restart is not implemented for the hypoelastic correspondence models (their bond state is not written)",
         )
         .into());
     }

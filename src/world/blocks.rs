@@ -650,9 +650,6 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
                 "not supported by this build (out of scope)".to_string()
             }
             "Pressure Dependent Elastic Plastic" => "not supported: Peridigm builds it only with -D USE_CJL from a source (LammiConcreteModel) that was never public (peridigm/peridigm issue #109), and neither the spec, the Users Guide (§3.3.11 lists no parameters) nor any public source gives its equations or parameters".to_string(),
-            "Elastic Hypoelastic Correspondence"
-            | "Elastic Plastic Hypoelastic Correspondence"
-            | "Isotropic Hardening Hypoelastic Correspondence" => "not implemented: Peridigm's hypoelastic correspondence models are the semi-Lagrangian, bond-associated formulation (per-bond velocity gradient, stretch, rotation and stress from gradient weights of order `Gradient Order Of Accuracy` in the current configuration, an `Actual Horizon`, a non-homogeneity integral), which needs kinematics of its own; the point-level correspondence models of this build do not reproduce it".to_string(),
             _ => "not implemented in this build".to_string(),
         };
         return Err(DeckError::unsupported(
@@ -749,6 +746,12 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             }
             let kg = constants.bulk_and_shear(plane).map_err(bad)?;
             correspondence_model(list, model, kg)?
+        }
+        "Elastic Hypoelastic Correspondence"
+        | "Elastic Plastic Hypoelastic Correspondence"
+        | "Isotropic Hardening Hypoelastic Correspondence" => {
+            let kg = constants.bulk_and_shear(plane).map_err(bad)?;
+            super::hypoelastic::hypoelastic_model(list, model, kg)?
         }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;

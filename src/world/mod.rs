@@ -23,6 +23,7 @@ pub mod contact;
 pub mod data_loader;
 pub mod discretization;
 pub mod hints;
+pub mod hypoelastic;
 pub mod material_params;
 pub mod neighbors;
 pub mod node_sets;
@@ -102,7 +103,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     };
     let disc = discretization::discretize(disc_list, base, &horizon_of)?;
     let mut notes = Vec::new();
-    let resolved = blocks::resolve(
+    let mut resolved = blocks::resolve(
         &entries,
         &disc.blocks,
         deck.req_sublist("Materials")?,
@@ -339,6 +340,23 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             ),
         )
     })?;
+
+    // The hypoelastic models evaluate the influence function on current bond lengths.
+    hypoelastic::set_influence(
+        &mut resolved
+            .iter_mut()
+            .map(|r| &mut r.material)
+            .collect::<Vec<_>>(),
+        &function,
+        disc_list,
+    )?;
+    let hypoelastic_blocks = resolved
+        .iter()
+        .filter(|r| matches!(r.material, systems::material::MaterialModel::Hypoelastic(_)))
+        .count();
+    if let Some(w) = hypoelastic::enable_flag_warning(deck, hypoelastic_blocks, resolved.len())? {
+        notes.push(w);
+    }
 
     // A correspondence family needs bonds spanning three dimensions (Users Guide §3.3.1.2).
     let is_correspondence = |i: usize| {

@@ -142,6 +142,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_viscoelastic,
             initialize_pals,
             initialize_correspondence,
+            crate::material::hypoelastic::initialize_hypoelastic,
             initialize_elastic_partial_volume,
             initialize_linear_lps_partial_volume,
             search_contact_pairs,
@@ -163,6 +164,7 @@ fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
         compute_force_viscoelastic,
         compute_force_pals,
         compute_force_correspondence,
+        crate::material::hypoelastic::compute_force_hypoelastic,
         compute_force_elastic_partial_volume,
         compute_force_linear_lps_partial_volume,
     )
@@ -222,6 +224,7 @@ pub fn model_evaluation_schedule() -> Schedule {
         (
             assemble_force_density,
             assemble_correspondence_force,
+            crate::material::hypoelastic::assemble_hypoelastic_force,
             assemble_partial_volume_force,
         )
             .chain()
@@ -281,6 +284,7 @@ pub fn verlet_step_schedule() -> Schedule {
 /// Adds every schedule to the world.
 pub fn add_schedules(world: &mut World) {
     world.init_resource::<CorrespondenceState>();
+    world.init_resource::<crate::material::hypoelastic::HypoelasticState>();
     world.init_resource::<PartialVolumeForces>();
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());

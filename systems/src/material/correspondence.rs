@@ -769,7 +769,7 @@ fn hourglass_term(c: f64, f_i: &Tensor, xi: DVec3, zeta: f64, y_i: DVec3, y_j: D
 /// Sum over point `i`'s bonds in the order serial Peridigm scatters them: owners k < i (their
 /// bonds to i), then i's own bonds, then owners k > i. `own(b, j)` is the term of i's bond b to
 /// j, `other(b, k)` the term i receives from bond b held by k.
-fn sum_in_scatter_order(
+pub(crate) fn sum_in_scatter_order(
     bonds: &BondFamily,
     i: usize,
     own: impl Fn(usize, usize) -> DVec3,

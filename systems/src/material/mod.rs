@@ -27,6 +27,7 @@ pub mod elastic_partial_volume;
 pub mod elastic_plastic;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
+pub mod hypoelastic;
 pub mod isotropic_hardening_correspondence;
 pub mod linear_lps_partial_volume;
 pub mod pair_force;
@@ -80,6 +81,9 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Viscoplastic Needleman Correspondence",
     "Elastic Partial Volume",
     "Linear LPS Partial Volume",
+    "Elastic Hypoelastic Correspondence",
+    "Elastic Plastic Hypoelastic Correspondence",
+    "Isotropic Hardening Hypoelastic Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
@@ -106,6 +110,9 @@ pub enum MaterialModel {
     /// `Linear LPS Partial Volume`: linearised LPS, optionally with partial volumes (Users
     /// Guide §3.3.7).
     LinearLpsPartialVolume(linear_lps_partial_volume::LinearLpsPartialVolumeParams),
+    /// The hypoelastic (bond-associated, semi-Lagrangian) correspondence models (Peridigm
+    /// `Peridigm_HypoelasticCorrespondenceMaterial.cpp`).
+    Hypoelastic(hypoelastic::HypoelasticParams),
 }
 
 impl MaterialModel {
@@ -121,12 +128,16 @@ impl MaterialModel {
             MaterialModel::Correspondence(p) => p.bulk_modulus,
             MaterialModel::ElasticPartialVolume(p) => p.bulk_modulus,
             MaterialModel::LinearLpsPartialVolume(p) => p.bulk_modulus,
+            MaterialModel::Hypoelastic(p) => p.bulk_modulus,
         }
     }
 
     /// Whether the model has the LPS fields `Weighted_Volume` and `Dilatation`.
     pub fn has_dilatation(&self) -> bool {
-        !matches!(self, MaterialModel::ElasticBondBased(_))
+        !matches!(
+            self,
+            MaterialModel::ElasticBondBased(_) | MaterialModel::Hypoelastic(_)
+        )
     }
 
     /// Whether the model has a stored elastic energy density W (`Elastic`, `Elastic Bond Based`

@@ -136,7 +136,10 @@ pub fn run<E>(
         let mut iteration = 0;
         let mut detail = None;
         while norm > params.tolerance && iteration <= params.max_iterations {
-            let mut j = cache.assemble(world, dt);
+            // Newmark's v = ṽ + γΔt (u − ũ)/(βΔt²) moves by γ/(βΔt) per unit of u: the velocity
+            // probes of a rate-dependent model (the correspondence models integrate their
+            // stress from v) take that factor, i.e. a probe step Δt β/γ.
+            let mut j = cache.assemble(world, dt * beta / gamma);
             j.apply_kinematic_bcs(&prescribed);
             j.scale(-bdt2);
             let rho: Vec<f64> = (0..3 * n).map(|k| density[k / 3]).collect();

@@ -64,4 +64,7 @@ pub fn accept_step(world: &mut World) {
     world
         .resource_mut::<crate::material::correspondence::CorrespondenceState>()
         .swap_step();
+    world
+        .resource_mut::<crate::material::hypoelastic::HypoelasticState>()
+        .swap_step();
 }

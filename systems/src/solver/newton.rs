@@ -50,6 +50,15 @@ impl TangentCache {
         };
         let (colours, n_colours) = match kind {
             TangentKind::Analytic => (Vec::new(), 0),
+            TangentKind::ColouredFiniteDifference
+                if world
+                    .get_resource::<crate::material::hypoelastic::HypoelasticState>()
+                    .is_some_and(|s| s.active) =>
+            {
+                crate::material::hypoelastic::wide_colouring(
+                    world.resource::<components::bonds::BondFamily>(),
+                )
+            }
             TangentKind::ColouredFiniteDifference => {
                 tangent::colouring(world.resource::<components::bonds::BondFamily>())
             }

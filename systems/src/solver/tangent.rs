@@ -413,6 +413,14 @@ pub fn assemble_finite_difference(
                     y,
                     g,
                 );
+                // So do the hypoelastic ones (an owner-family approximation, see there).
+                crate::material::hypoelastic::add_bond_force_vectors(
+                    world.resource::<PointData>(),
+                    bonds,
+                    world.resource::<BlockMaterials>(),
+                    world.resource::<crate::material::hypoelastic::HypoelasticState>(),
+                    g,
+                );
                 // So do the partial-volume materials (their scalar states are 0).
                 crate::material::partial_volume::add_bond_force_vectors(
                     world.resource::<crate::material::partial_volume::PartialVolumeForces>(),

@@ -98,9 +98,11 @@ pub fn accept_step(
     mut damage: ResMut<BondDamage>,
     mut state: ResMut<crate::material::state::MaterialState>,
     mut correspondence: ResMut<crate::material::correspondence::CorrespondenceState>,
+    mut hypoelastic: ResMut<crate::material::hypoelastic::HypoelasticState>,
 ) {
     let damage = &mut *damage;
     crate::par::copy(&mut damage.n, &damage.np1);
     state.accept_step();
     correspondence.accept_step();
+    hypoelastic.accept_step();
 }

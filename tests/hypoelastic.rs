@@ -1,0 +1,243 @@
+//! The hypoelastic correspondence models end to end in the static solvers (Peridigm
+//! `Peridigm_HypoelasticCorrespondenceMaterial.cpp`): a 7×3×3 bar in uniaxial strain under
+//! `QuasiStatic`, `NOXQuasiStatic` and `Implicit`, its ends driven to u_x = ε x and its
+//! interior solved for. Their explicit gold is the shared case
+//! ElasticHypoelasticCorrespondenceFullyPrescribedTension (`tests/acceptance.rs`).
+use std::path::Path;
+
+use peridigm::exodus::read_exodus;
+
+const K: f64 = 130.0e9;
+const G: f64 = 78.0e9;
+const STRAIN: f64 = 1.0e-4;
+
+fn deck(model: &str, solver: &str) -> String {
+    let extra = match model {
+        "Elastic Hypoelastic Correspondence" => "",
+        "Elastic Plastic Hypoelastic Correspondence" => "      Yield Stress: 1.0e12\n",
+        _ => "      Yield Stress: 1.0e12\n      Hardening Modulus: 1.0e9\n",
+    };
+    format!(
+        r#"Peridigm:
+  Enable Bond-Associated Hypoelastic Model: true
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: 7.0
+      Y Length: 3.0
+      Z Length: 3.0
+      Number Points X: 7
+      Number Points Y: 3
+      Number Points Z: 3
+  Materials:
+    Steel:
+      Material Model: "{model}"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+      Actual Horizon: 1.75
+{extra}  Blocks:
+    All:
+      Block Names: "block_1"
+      Material: "Steel"
+      Horizon: 1.75
+  Boundary Conditions:
+    Min X Node Set: "1 8 15 22 29 36 43 50 57"
+    Max X Node Set: "7 14 21 28 35 42 49 56 63"
+    Left X:
+      Type: "Prescribed Displacement"
+      Node Set: "Min X Node Set"
+      Coordinate: "x"
+      Value: "{STRAIN}*x*t"
+    Right X:
+      Type: "Prescribed Displacement"
+      Node Set: "Max X Node Set"
+      Coordinate: "x"
+      Value: "{STRAIN}*x*t"
+    Hold Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "y"
+      Value: "0.0"
+    Hold Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Full Domain"
+      Coordinate: "z"
+      Value: "0.0"
+  Solver:
+    Final Time: 1.0
+{solver}
+  Output:
+    Output File Type: "ExodusII"
+    Output Filename: "bar"
+    Output Frequency: 1
+    Output Variables:
+      Displacement: true
+      Unrotated_Cauchy_Stress: true
+      Jacobian_Determinant: true
+      Velocity_Gradient: true
+"#
+    )
+}
+
+const QUASI_STATIC: &str = r#"    QuasiStatic:
+      Number of Load Steps: 2
+      Absolute Tolerance: 1.0e-2
+      Maximum Solver Iterations: 50"#;
+
+const NOX: &str = r#"    NOXQuasiStatic:
+      Number of Load Steps: 2
+      Absolute Tolerance: 1.0e-2
+      Max Solver Iterations: 50
+      Direction:
+        Method: "Newton"
+        Newton:
+          Linear Solver:
+            Jacobian Operator: "Matrix-Free"
+            Preconditioner: "None"
+      Line Search:
+        Method: "Polynomial""#;
+
+const IMPLICIT: &str = r#"    Implicit:
+      Fixed dt: 0.5
+      Beta: 0.25
+      Gamma: 0.5
+      Absolute Tolerance: 1.0e-2
+      Maximum Solver Iterations: 50"#;
+
+/// Runs the deck; returns the x displacements and the centre's σ̂_xx at the last frame.
+fn run(model: &str, solver: &str) -> (Vec<f64>, f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(&deck(model, solver), Path::new("deck.yaml")).unwrap();
+    let mut s = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
+    s.run(&mut |_| {}).unwrap();
+    let f = read_exodus(&dir.path().join("bar.e")).unwrap();
+    let last = f.times.len() - 1;
+    let k = f
+        .nodal_var_names
+        .iter()
+        .position(|n| n == "DisplacementX")
+        .unwrap();
+    let ux = f.nodal_var(last, k);
+    let k = f
+        .element_var_names
+        .iter()
+        .position(|n| n == "Unrotated_Cauchy_StressXX")
+        .unwrap();
+    // Point 31 (id 32) is the centre of the 7×3×3 bar.
+    let sxx = f.element_var(last, k)[31].unwrap();
+    (ux, sxx)
+}
+
+/// The quasi-static answer of the elastic model, to compare the other runs with.
+fn reference() -> (Vec<f64>, f64) {
+    run("Elastic Hypoelastic Correspondence", QUASI_STATIC)
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn quasi_static_bar_converges_to_the_uniaxial_strain_state() {
+    // The interior is free in x: the solve finds u_x close to ε x (the free y and z faces
+    // make the discrete equilibrium non-homogeneous in this formulation: measured 6.6e-2 of
+    // the end displacement at worst), and σ̂_xx at the centre near (K + 4G/3) ε (measured
+    // 1.103 of it).
+    let (ux, sxx) = reference();
+    let mut worst = 0.0_f64;
+    for (i, u) in ux.iter().enumerate() {
+        let x = (i % 7) as f64 + 0.5;
+        worst = worst.max((u - STRAIN * x).abs());
+    }
+    let end = STRAIN * 6.5;
+    eprintln!("u_x off by {:e} of the end displacement", worst / end);
+    assert!(worst < 0.1 * end, "u_x off by {worst:e}");
+    assert!(worst > 0.0);
+    let expected = (K + 4.0 * G / 3.0) * STRAIN;
+    eprintln!("centre σ̂_xx / (K + 4G/3)ε = {}", sxx / expected);
+    assert!(
+        (sxx / expected - 1.0).abs() < 0.15,
+        "σ̂_xx = {sxx}, expected {expected}"
+    );
+}
+
+fn check(model: &str, solver: &str, tolerance: f64) {
+    let (ux_ref, s_ref) = reference();
+    let (ux, sxx) = run(model, solver);
+    let end = STRAIN * 6.5;
+    let du = max_diff(&ux, &ux_ref) / end;
+    let ds = (sxx / s_ref - 1.0).abs();
+    eprintln!("{model}: u_x within {du:e} of the quasi-static answer, σ̂_xx within {ds:e}");
+    assert!(du < tolerance, "{model} {solver}: u_x off by {du:e}");
+    assert!(ds < tolerance, "{model} {solver}: σ̂_xx off by {ds:e}");
+}
+
+#[test]
+fn quasi_static_bar_plastic_models_below_yield_are_elastic() {
+    // Far below yield the plastic models are the elastic one (same iterates, 1e-12).
+    check(
+        "Elastic Plastic Hypoelastic Correspondence",
+        QUASI_STATIC,
+        1e-12,
+    );
+    check(
+        "Isotropic Hardening Hypoelastic Correspondence",
+        QUASI_STATIC,
+        1e-12,
+    );
+}
+
+#[test]
+fn nox_quasi_static_bar_matches_quasi_static() {
+    // Both solve the same equilibrium to their absolute tolerance 1e-2 N.
+    check("Elastic Hypoelastic Correspondence", NOX, 1e-6);
+}
+
+#[test]
+fn implicit_bar_matches_quasi_static() {
+    // Newmark with Δt = 0.5 s, far above the bar's periods (~1e-4 s): the inertia terms are
+    // ~1e-7 of the stiffness, but the rate form integrates σ̂ along Newmark's velocities, not
+    // Δu/Δt: measured 3.7e-6 (u_x) and 2.0e-5 (σ̂_xx) from the quasi-static answer. It
+    // converges only with the velocity probes scaled by γ/(βΔt) (`solver::implicit`).
+    check("Elastic Hypoelastic Correspondence", IMPLICIT, 1e-4);
+}
+
+fn prepare_error(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(text, Path::new("deck.yaml")).unwrap();
+    match peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()) {
+        Ok(_) => panic!("the deck was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn keys_peridigm_rejects_and_restart_are_errors() {
+    let base = deck("Elastic Hypoelastic Correspondence", QUASI_STATIC);
+    // Peridigm's constructor aborts on the key whatever its value.
+    let with_alpha = base.replace(
+        "      Actual Horizon: 1.75\n",
+        "      Actual Horizon: 1.75\n      Thermal Expansion Coefficient: 1.0e-5\n",
+    );
+    let message = prepare_error(&with_alpha);
+    assert!(
+        message.contains("Thermal Expansion Coefficient"),
+        "{message}"
+    );
+    // `Actual Horizon` is required.
+    let message = prepare_error(&base.replace("      Actual Horizon: 1.75\n", ""));
+    assert!(message.contains("Actual Horizon"), "{message}");
+    // The bond state is not in restart files: refused rather than resumed unloaded.
+    let explicit = base.replace(QUASI_STATIC, "    Verlet:\n      Fixed dt: 1.0e-8");
+    let with_restart = explicit.replace("Peridigm:\n", "Peridigm:\n  Restart: true\n");
+    let message = prepare_error(&with_restart);
+    assert!(message.contains("hypoelastic"), "{message}");
+}
