@@ -144,6 +144,14 @@ pub enum Field {
     /// `Orientations`: R e_x, the first column of the rotation of the point's angles (DLR fork
     /// `correspondence.cxx` `getOrientations`).
     Orientations,
+    /// Hypoelastic correspondence: `Velocity_Gradient` L.
+    VelocityGradient,
+    /// Hypoelastic correspondence: `Green_Lagrange_Strain` of the integrated F.
+    GreenLagrangeStrain,
+    /// Hypoelastic correspondence: `Jacobian_Determinant` J.
+    JacobianDeterminant,
+    /// Hypoelastic correspondence: `Flying_Point_Flag` (−1: every point is evaluated).
+    FlyingPointFlag,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -270,6 +278,10 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Local_Angles", Field::LocalAngles),
     ("Point_Time", Field::PointTime),
     ("Orientations", Field::Orientations),
+    ("Velocity_Gradient", Field::VelocityGradient),
+    ("Green_Lagrange_Strain", Field::GreenLagrangeStrain),
+    ("Jacobian_Determinant", Field::JacobianDeterminant),
+    ("Flying_Point_Flag", Field::FlyingPointFlag),
 ];
 
 /// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
@@ -325,7 +337,9 @@ impl Field {
             | UnrotatedRateOfDeformation
             | UnrotatedCauchyStress
             | CauchyStress
-            | PartialStress => Layout::ElementTensor,
+            | PartialStress
+            | VelocityGradient
+            | GreenLagrangeStrain => Layout::ElementTensor,
             Temperature | TemperatureChange | Loaded(_) | FluxDivergence => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
@@ -349,16 +363,20 @@ impl Field {
             | Field::UnrotatedCauchyStress
             | Field::CauchyStress => matches!(
                 material,
-                MaterialModel::Correspondence(_) | MaterialModel::BondAssociatedCorrespondence(_)
+                MaterialModel::Correspondence(_)
+                    | MaterialModel::BondAssociatedCorrespondence(_)
+                    | MaterialModel::Hypoelastic(_)
             ),
             Field::VonMisesStress => match material {
                 MaterialModel::Correspondence(p) => p.is_plastic(),
                 MaterialModel::BondAssociatedCorrespondence(_) => true,
+                MaterialModel::Hypoelastic(p) => p.is_plastic(),
                 _ => false,
             },
             Field::EquivalentPlasticStrain => match material {
                 MaterialModel::Correspondence(p) => p.is_plastic(),
                 MaterialModel::BondAssociatedCorrespondence(p) => p.is_plastic(),
+                MaterialModel::Hypoelastic(p) => p.is_plastic(),
                 _ => false,
             },
             // Peridigm registers the field only in these models (`elastic.cxx` with the flag,
@@ -368,6 +386,10 @@ impl Field {
                 MaterialModel::Correspondence(_) => true,
                 _ => false,
             },
+            Field::VelocityGradient
+            | Field::GreenLagrangeStrain
+            | Field::JacobianDeterminant
+            | Field::FlyingPointFlag => matches!(material, MaterialModel::Hypoelastic(_)),
             _ => true,
         }
     }
@@ -499,6 +521,8 @@ impl Field {
                 None => vec![0.0; n],
             },
             Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress[NP1]),
+            Field::JacobianDeterminant => super::hypoelastic_fields::jacobian(world),
+            Field::FlyingPointFlag => super::hypoelastic_fields::flying_point_flag(world),
             Field::EquivalentPlasticStrain => {
                 correspondence_scalar(world, |p| p.equivalent_plastic_strain[NP1])
             }
@@ -511,15 +535,19 @@ impl Field {
         match self {
             Field::DeformationGradient => {
                 let points = world.resource::<PointData>();
-                correspondence::deformation_gradients(
+                let mut f = correspondence::deformation_gradients(
                     world.resource::<BondFamily>(),
                     &world.resource::<BondInfluence>().0,
                     &points.reference,
                     &world.resource::<Kinematics>().current,
                     &points.volume,
-                )
+                );
+                super::hypoelastic_fields::overlay_deformation_gradient(world, &mut f);
+                f
             }
             Field::ShapeTensorInverse => correspondence_tensor(world, |p| p.shape_tensor_inverse),
+            Field::VelocityGradient => super::hypoelastic_fields::velocity_gradient(world),
+            Field::GreenLagrangeStrain => super::hypoelastic_fields::green_lagrange_strain(world),
             Field::LeftStretchTensor => correspondence_tensor(world, |p| p.left_stretch[NP1]),
             Field::RotationTensor => correspondence_tensor(world, |p| p.rotation[NP1]),
             Field::UnrotatedRateOfDeformation => {

@@ -664,9 +664,6 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             "Multiphysics Elastic" => "not supported: its force couples the fluid pressure of Peridigm's multiphysics QuasiStatic solve (four unknowns per point, `Peridigm_MultiphysicsElasticMaterial.cpp`), which this build does not implement".to_string(),
             "Pressure Dependent Elastic Plastic" => "not supported: Peridigm builds it only with -D USE_CJL from a source (LammiConcreteModel) that was never public (peridigm/peridigm issue #109), and neither the spec, the Users Guide (§3.3.11 lists no parameters) nor any public source gives its equations or parameters".to_string(),
             "Elastic Correspondence Partial Stress" => "not supported: Peridigm builds it only with -D USE_SANDIA_INTERNAL from a source (Peridigm_ElasticCorrespondencePartialStressMaterial) that was never public, and its public build rejects it (\"material model unavailable, recompile with -DUSE_SANDIA_INTERNAL\", Peridigm_MaterialFactory.cpp); neither the spec nor the Users Guide gives its equations. `Elastic Correspondence` writes `Partial_Stress` (its first Piola-Kirchhoff stress), and `Elastic` does with `Compute Partial Stress: true`".to_string(),
-            "Elastic Hypoelastic Correspondence"
-            | "Elastic Plastic Hypoelastic Correspondence"
-            | "Isotropic Hardening Hypoelastic Correspondence" => "not implemented: Peridigm's hypoelastic correspondence models are the semi-Lagrangian, bond-associated formulation (per-bond velocity gradient, stretch, rotation and stress from gradient weights of order `Gradient Order Of Accuracy` in the current configuration, an `Actual Horizon`, a non-homogeneity integral), which needs kinematics of its own; the point-level correspondence models of this build do not reproduce it".to_string(),
             "Anisotropic Elastic Bond Associated Correspondence" => "not implemented: DLR's Peridigm fork (PeriHub/Peridigm) defines it on bond-associated correspondence kinematics (per-bond deformation gradients), which this build does not have yet".to_string(),
             _ => "not implemented in this build".to_string(),
         };
@@ -793,6 +790,12 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             }
             let kg = constants.bulk_and_shear(plane).map_err(bad)?;
             super::bond_associated_params::bond_associated_model(list, model, kg)?
+        }
+        "Elastic Hypoelastic Correspondence"
+        | "Elastic Plastic Hypoelastic Correspondence"
+        | "Isotropic Hardening Hypoelastic Correspondence" => {
+            let kg = constants.bulk_and_shear(plane).map_err(bad)?;
+            super::hypoelastic::hypoelastic_model(list, model, kg)?
         }
         _ => {
             list.check_keys(BOND_BASED_KEYS)?;

@@ -148,6 +148,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_correspondence,
             crate::material::user_correspondence::initialize_user_correspondence,
             initialize_bond_associated,
+            crate::material::hypoelastic::initialize_hypoelastic,
             initialize_elastic_partial_volume,
             initialize_linear_lps_partial_volume,
             crate::damage::bond_level::initialize_bond_level_damage,
@@ -172,6 +173,7 @@ fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
         compute_force_correspondence,
         crate::material::user_correspondence::compute_stress_user_correspondence,
         compute_force_bond_associated,
+        crate::material::hypoelastic::compute_force_hypoelastic,
         compute_force_elastic_partial_volume,
         compute_force_linear_lps_partial_volume,
     )
@@ -235,6 +237,7 @@ pub fn model_evaluation_schedule() -> Schedule {
             assemble_force_density,
             assemble_correspondence_force,
             assemble_bond_associated_force,
+            crate::material::hypoelastic::assemble_hypoelastic_force,
             assemble_partial_volume_force,
         )
             .chain()
@@ -296,6 +299,7 @@ pub fn add_schedules(world: &mut World) {
     world.init_resource::<CorrespondenceState>();
     world.init_resource::<crate::material::user_correspondence::UserCorrespondencePoints>();
     world.init_resource::<BondAssociatedState>();
+    world.init_resource::<crate::material::hypoelastic::HypoelasticState>();
     world.init_resource::<PartialVolumeForces>();
     world.add_schedule(initialize_schedule());
     world.add_schedule(model_evaluation_schedule());

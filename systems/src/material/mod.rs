@@ -31,6 +31,7 @@ pub mod elastic_plastic;
 pub mod elastic_plastic_bond_associated_correspondence;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
+pub mod hypoelastic;
 pub mod isotropic_hardening_correspondence;
 pub mod linear_elastic_correspondence;
 pub mod linear_lps_partial_volume;
@@ -96,6 +97,9 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Elastic Bond Associated Correspondence",
     "Elastic Plastic Bond Associated Correspondence",
     "Diffusion",
+    "Elastic Hypoelastic Correspondence",
+    "Elastic Plastic Hypoelastic Correspondence",
+    "Isotropic Hardening Hypoelastic Correspondence",
 ];
 
 /// The material of one block, with its derived constants.
@@ -127,6 +131,9 @@ pub enum MaterialModel {
     BondAssociatedCorrespondence(bond_associated_kinematics::BondAssociatedParams),
     /// `Diffusion`: peridynamic heat conduction, no mechanics (spec §3, §6.8).
     Diffusion(diffusion::DiffusionParams),
+    /// The hypoelastic (bond-associated, semi-Lagrangian) correspondence models (Peridigm
+    /// `Peridigm_HypoelasticCorrespondenceMaterial.cpp`).
+    Hypoelastic(hypoelastic::HypoelasticParams),
 }
 
 impl MaterialModel {
@@ -146,6 +153,7 @@ impl MaterialModel {
             // No mechanics: its blocks run only with ImplicitDiffusion, which takes no
             // time step from the bulk modulus.
             MaterialModel::Diffusion(_) => 0.0,
+            MaterialModel::Hypoelastic(p) => p.bulk_modulus,
         }
     }
 
@@ -153,7 +161,9 @@ impl MaterialModel {
     pub fn has_dilatation(&self) -> bool {
         !matches!(
             self,
-            MaterialModel::ElasticBondBased(_) | MaterialModel::Diffusion(_)
+            MaterialModel::ElasticBondBased(_)
+                | MaterialModel::Diffusion(_)
+                | MaterialModel::Hypoelastic(_)
         )
     }
 
