@@ -634,7 +634,6 @@ fn plane(list: &ParamList) -> Result<PlaneCondition, DeckError> {
 /// Unknown model names (with a suggestion), models of later issues (`Unsupported`), missing or
 /// out-of-range parameters.
 pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckError> {
-    super::user_material::reject_fork_only(list)?;
     if let Some(name) = list.str("Material Model")?
         && let Some(e) =
             super::dlr_fork::unsupported("Material Model", name, list.span_of("Material Model"))
@@ -664,7 +663,6 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             "Multiphysics Elastic" => "not supported: its force couples the fluid pressure of Peridigm's multiphysics QuasiStatic solve (four unknowns per point, `Peridigm_MultiphysicsElasticMaterial.cpp`), which this build does not implement".to_string(),
             "Pressure Dependent Elastic Plastic" => "not supported: Peridigm builds it only with -D USE_CJL from a source (LammiConcreteModel) that was never public (peridigm/peridigm issue #109), and neither the spec, the Users Guide (§3.3.11 lists no parameters) nor any public source gives its equations or parameters".to_string(),
             "Elastic Correspondence Partial Stress" => "not supported: Peridigm builds it only with -D USE_SANDIA_INTERNAL from a source (Peridigm_ElasticCorrespondencePartialStressMaterial) that was never public, and its public build rejects it (\"material model unavailable, recompile with -DUSE_SANDIA_INTERNAL\", Peridigm_MaterialFactory.cpp); neither the spec nor the Users Guide gives its equations. `Elastic Correspondence` writes `Partial_Stress` (its first Piola-Kirchhoff stress), and `Elastic` does with `Compute Partial Stress: true`".to_string(),
-            "Anisotropic Elastic Bond Associated Correspondence" => "not implemented: DLR's Peridigm fork (PeriHub/Peridigm) defines it on bond-associated correspondence kinematics (per-bond deformation gradients), which this build does not have yet".to_string(),
             _ => "not implemented in this build".to_string(),
         };
         return Err(DeckError::unsupported(

@@ -10,10 +10,10 @@
 //! see `systems::material::user_routine`).
 use std::path::PathBuf;
 
+use systems::material::MaterialModel;
 use systems::material::correspondence::{CorrespondenceLaw, CorrespondenceParams};
 use systems::material::user_correspondence::UserCorrespondenceParams;
 use systems::material::user_routine;
-use systems::material::{MaterialModel, SUPPORTED_MODELS};
 
 use crate::deck::{DeckError, ParamList};
 
@@ -43,41 +43,6 @@ const KEYS: &[&str] = &[
     LIBRARY_KEY,
 ];
 
-/// Material names the fork's `Peridigm_MaterialFactory.cpp` adds to upstream's (over its
-/// versions) that this build does not have, with why, from the fork's material sources.
-/// `Linear Elastic Correspondence` is handled with the other correspondence models.
-pub const FORK_ONLY: &[(&str, &str)] = &[
-    (
-        "User Bond Associated Correspondence",
-        "not implemented: in DLR's Peridigm fork (PeriHub/Peridigm, \
-         Peridigm_UserBondAssociatedCorrespondenceMaterial.cpp) it is a bond-associated \
-         correspondence material whose stress update is the built-in elastic one (no user \
-         routine is called), not a layer on `User Correspondence`; it needs the bond-associated \
-         kinematics",
-    ),
-    (
-        "Anisotropic Elastic Bond Associated Correspondence",
-        "not implemented: a model of DLR's Peridigm fork (PeriHub/Peridigm, \
-         Peridigm_AnisotropicElasticBondAssociatedCorrespondenceMaterial.cpp): bond-associated \
-         correspondence kinematics with an anisotropic stiffness matrix and material angles \
-         (`Local_Angles`), neither of which this build has",
-    ),
-    (
-        "FEM Elastic Material",
-        "not implemented: a model of DLR's Peridigm fork (PeriHub/Peridigm, \
-         src/materials/fem/FEM_ElasticMaterial.cpp): finite elements on the mesh's element \
-         connectivity coupled to peridynamics; this build has no finite-element discretisation",
-    ),
-    (
-        "Thermal Elastic",
-        "not implemented: a model of DLR's Peridigm fork (PeriHub/Peridigm, \
-         Peridigm_ThermalElasticMaterial.cpp): LPS with thermal dilatation coupled to a \
-         peridynamic heat-flow equation (`Thermal Conductivity`, `Specific Heat`, optional \
-         `Fluid Temperature`/`Convection Constant`), with temperature as a solved field, which \
-         this build's solvers do not carry",
-    ),
-];
-
 /// The `k` of a `Prop_k` key (k ≥ 1), ASCII case-insensitive as Peridigm's lists are here.
 fn prop_index(name: &str) -> Option<usize> {
     let (head, digits) = name.split_at_checked(5)?;
@@ -88,32 +53,6 @@ fn prop_index(name: &str) -> Option<usize> {
         return None;
     }
     digits.parse().ok()
-}
-
-/// Exit 3 for a material name of the fork that this build does not have, before the
-/// did-you-mean of unknown names (which would call it a typo).
-///
-/// # Errors
-/// [`DeckError::Unsupported`] naming the fork and the reason.
-pub fn reject_fork_only(list: &ParamList) -> Result<(), DeckError> {
-    let Ok(Some(name)) = list.str("Material Model") else {
-        return Ok(());
-    };
-    // A name another part of this build implements is not rejected here.
-    if SUPPORTED_MODELS
-        .iter()
-        .any(|m| m.eq_ignore_ascii_case(name))
-    {
-        return Ok(());
-    }
-    if let Some((model, why)) = FORK_ONLY.iter().find(|(m, _)| m.eq_ignore_ascii_case(name)) {
-        return Err(DeckError::unsupported(
-            list.span_of("Material Model"),
-            &format!("Material Model: {model}"),
-            *why,
-        ));
-    }
-    Ok(())
 }
 
 /// The library named by the deck or by [`LIBRARY_VARIABLE`], and where to point a message.
