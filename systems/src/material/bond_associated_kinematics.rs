@@ -43,7 +43,7 @@ use components::time::SimTime;
 use rayon::prelude::*;
 
 use super::correspondence::{
-    CorrespondencePoint, CorrespondenceState, IDENTITY, N, NP1, StressUpdate, Tensor, ZERO,
+    CorrespondencePoint, CorrespondenceState, IDENTITY, NP1, StressUpdate, Tensor, ZERO,
     flanagan_taylor, invert, mul, mul_transpose_right, mul_vec,
 };
 use super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
@@ -352,21 +352,7 @@ fn evaluate_point_output(
         return false;
     };
     let l = mul(f_dot, &f_inv);
-    let inc = flanagan_taylor(&l, &p.left_stretch[N], &p.rotation[N], dt);
-    p.left_stretch[NP1] = inc.left_stretch;
-    p.rotation[NP1] = inc.rotation;
-    p.unrotated_rate_of_deformation = inc.unrotated_rate_of_deformation;
-    let update = params.update_stress(
-        &inc.unrotated_rate_of_deformation,
-        dt,
-        &p.unrotated_cauchy_stress[N],
-        p.equivalent_plastic_strain[N],
-    );
-    p.unrotated_cauchy_stress[NP1] = update.stress;
-    p.von_mises_stress[NP1] = update.von_mises;
-    p.equivalent_plastic_strain[NP1] = update.equivalent_plastic_strain;
-    let r = &inc.rotation;
-    p.cauchy_stress[NP1] = mul(r, &mul_transpose_right(&update.stress, r));
+    p.advance_from_velocity_gradient(&l, dt, |d, dt, s, e| params.update_stress(d, dt, s, e));
     true
 }
 

@@ -515,6 +515,36 @@ pub struct CorrespondencePoint {
     pub material_rotation: Option<Tensor>,
 }
 
+impl CorrespondencePoint {
+    /// The rate update of the point from its velocity gradient `l` over `dt`, as Peridigm's
+    /// bond-associated and hypoelastic models make it for their point outputs
+    /// (`computeNodeLevelUnrotatedRateOfDeformationAndRotationTensor`, the model's stress
+    /// update, `rotateCauchyStress`): V, R and d by Flanagan–Taylor from state N, σ̂ and the
+    /// plastic values by `update(d, dt, σ̂_N, ε̄ᵖ_N)`, then σ = R σ̂ Rᵀ, all at NP1.
+    pub fn advance_from_velocity_gradient(
+        &mut self,
+        l: &Tensor,
+        dt: f64,
+        update: impl FnOnce(&Tensor, f64, &Tensor, f64) -> StressUpdate,
+    ) {
+        let inc = flanagan_taylor(l, &self.left_stretch[N], &self.rotation[N], dt);
+        self.left_stretch[NP1] = inc.left_stretch;
+        self.rotation[NP1] = inc.rotation;
+        self.unrotated_rate_of_deformation = inc.unrotated_rate_of_deformation;
+        let u = update(
+            &inc.unrotated_rate_of_deformation,
+            dt,
+            &self.unrotated_cauchy_stress[N],
+            self.equivalent_plastic_strain[N],
+        );
+        self.unrotated_cauchy_stress[NP1] = u.stress;
+        self.von_mises_stress[NP1] = u.von_mises;
+        self.equivalent_plastic_strain[NP1] = u.equivalent_plastic_strain;
+        let r = &inc.rotation;
+        self.cauchy_stress[NP1] = mul(r, &mul_transpose_right(&u.stress, r));
+    }
+}
+
 /// Index of state N in the two-step arrays.
 pub const N: usize = 0;
 /// Index of state NP1 in the two-step arrays.

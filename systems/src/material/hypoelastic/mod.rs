@@ -388,21 +388,7 @@ pub fn evaluate(
     // 3–4. Point polar decomposition and stress (output only).
     corr.points.par_iter_mut().enumerate().for_each(|(i, c)| {
         let Some(p) = hypo(i) else { return };
-        let inc = flanagan_taylor(&l_all[i], &c.left_stretch[N], &c.rotation[N], dt);
-        c.left_stretch[NP1] = inc.left_stretch;
-        c.rotation[NP1] = inc.rotation;
-        c.unrotated_rate_of_deformation = inc.unrotated_rate_of_deformation;
-        let u = p.update_stress(
-            &inc.unrotated_rate_of_deformation,
-            dt,
-            &c.unrotated_cauchy_stress[N],
-            c.equivalent_plastic_strain[N],
-        );
-        c.unrotated_cauchy_stress[NP1] = u.stress;
-        c.von_mises_stress[NP1] = u.von_mises;
-        c.equivalent_plastic_strain[NP1] = u.equivalent_plastic_strain;
-        let r = &inc.rotation;
-        c.cauchy_stress[NP1] = mul(r, &mul_transpose_right(&u.stress, r));
+        c.advance_from_velocity_gradient(&l_all[i], dt, |d, dt, s, e| p.update_stress(d, dt, s, e));
     });
     // 3–4. Bond velocity gradient, polar decomposition and stress.
     par::for_each_family_mut(offsets, b_np1, |i, family| {
