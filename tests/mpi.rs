@@ -780,3 +780,29 @@ fn construct_interfaces_on_two_ranks_writes_the_serial_interfaces_file() {
     );
     assert_eq!(first_difference(&files[0], &files[1]), None);
 }
+
+/// The hypoelastic (and bond-associated) correspondence models on 2 ranks: exit 3 naming why,
+/// not the NaN forces their second ring of ghosts would give (the ranks exchange one), and the
+/// serial run of the same deck passes its gold (`tests/acceptance.rs`).
+#[test]
+fn hypoelastic_correspondence_on_two_ranks_is_refused_naming_why() {
+    let case = "ElasticHypoelasticCorrespondenceFullyPrescribedTension";
+    let Some(dir) = common::case(case) else {
+        return;
+    };
+    let (tmp, np1) = workspace(&dir);
+    let o = run_with(
+        2,
+        &format!("{case}.xml"),
+        &np1,
+        &tmp.path().join("out"),
+        &[],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("bond-associated or hypoelastic correspondence in a distributed run")
+            && err.contains("run it in one process"),
+        "{err}"
+    );
+}

@@ -342,13 +342,15 @@ impl Simulation {
     ) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
-        if let Some(list) = crate::world::bond_associated_params::bond_associated_list(deck)? {
+        if let Some(list) = crate::world::bond_associated_params::bond_level_list(deck)? {
             // Their force reads the point gradients of every neighbour, a second ghost layer
-            // the ranks do not exchange.
+            // the ranks do not exchange (a hypoelastic run on 2 ranks gave NaN forces).
             return Err(DeckError::unsupported(
                 list.span_of("Material Model"),
-                "bond-associated correspondence in a distributed run",
-                "not implemented for more than one rank; run it in one process",
+                "bond-associated or hypoelastic correspondence in a distributed run",
+                "not implemented for more than one rank (their force reads the gradients of \
+                 every neighbour's neighbours, a ghost layer the ranks do not exchange); run it \
+                 in one process",
             )
             .into());
         }

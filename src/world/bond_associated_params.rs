@@ -110,19 +110,20 @@ pub fn bond_associated_model(
     ))
 }
 
-/// The first `Materials` entry of the deck with a bond-associated model, if any.
+/// The first `Materials` entry of the deck with a bond-level correspondence model (the
+/// bond-associated and the hypoelastic ones: their force reads the gradients of every
+/// neighbour, which read their own neighbours), if any.
 ///
 /// # Errors
 /// A malformed `Materials` list.
-pub fn bond_associated_list(deck: &ParamList) -> Result<Option<&ParamList>, DeckError> {
+pub fn bond_level_list(deck: &ParamList) -> Result<Option<&ParamList>, DeckError> {
     let Some(materials) = deck.sublist("Materials")? else {
         return Ok(None);
     };
     for list in materials.sublists() {
-        if list
-            .str("Material Model")?
-            .is_some_and(|m| m.contains("Bond Associated Correspondence"))
-        {
+        if list.str("Material Model")?.is_some_and(|m| {
+            m.contains("Bond Associated Correspondence") || m.contains("Hypoelastic Correspondence")
+        }) {
             return Ok(Some(list));
         }
     }
