@@ -51,15 +51,12 @@ pub fn bond_associated_model(
         "Apply Shear Correction Factor",
         "Thermal Expansion Coefficient",
     ] {
-        if list.contains(key) {
-            return Err(DeckError::invalid(
-                list.span_of(key),
-                key,
-                format!(
-                    "Peridigm rejects this key for {model} whatever its value (\"not supported for the bond-associated correspondence material model\"); remove it"
-                ),
-            ));
-        }
+        super::material_params::rejected(
+            list,
+            key,
+            model,
+            "Peridigm rejects it whatever its value: \"not supported for the bond-associated correspondence material model\"",
+        )?;
     }
     let order = list.i64("Gradient Order Of Accuracy")?.unwrap_or(1);
     if order < 1 {

@@ -81,15 +81,12 @@ pub fn hypoelastic_model(
         "Apply Shear Correction Factor",
         "Thermal Expansion Coefficient",
     ] {
-        if list.contains(key) {
-            return Err(DeckError::invalid(
-                list.span_of(key),
-                key,
-                format!(
-                    "Peridigm rejects it for {model} whatever its value (the hypoelastic correspondence models do not support it); remove it"
-                ),
-            ));
-        }
+        super::material_params::rejected(
+            list,
+            key,
+            model,
+            "Peridigm rejects it whatever its value: the hypoelastic correspondence models do not support it",
+        )?;
     }
     for key in ["Plane Strain", "Plane Stress"] {
         if list.bool(key)? == Some(true) {

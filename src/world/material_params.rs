@@ -32,7 +32,12 @@ fn check_keys(list: &ParamList, own: &[&str]) -> Result<(), DeckError> {
 }
 
 /// A key Peridigm rejects for this model (its constructor throws), as an error naming why.
-fn rejected(list: &ParamList, key: &str, model: &str, why: &str) -> Result<(), DeckError> {
+pub(crate) fn rejected(
+    list: &ParamList,
+    key: &str,
+    model: &str,
+    why: &str,
+) -> Result<(), DeckError> {
     if list.contains(key) {
         return Err(DeckError::invalid(
             list.span_of(key),

@@ -43,7 +43,7 @@ use components::time::SimTime;
 use rayon::prelude::*;
 
 use super::correspondence::{
-    CorrespondencePoint, CorrespondenceState, IDENTITY, NP1, StressUpdate, Tensor, ZERO,
+    CorrespondencePoint, CorrespondenceState, IDENTITY, NP1, StressUpdate, Tensor, ZERO, add_outer,
     flanagan_taylor, invert, mul, mul_transpose_right, mul_vec,
 };
 use super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
@@ -217,18 +217,6 @@ pub struct BondAssociatedState {
     pub force: Vec<DVec3>,
     /// Whether a singular bond gradient was already reported.
     pub singular_reported: bool,
-}
-
-/// Adds `a⊗b` scaled by `s` to `sum`.
-#[inline]
-fn add_outer(sum: &mut Tensor, s: f64, a: DVec3, b: DVec3) {
-    let a = [s * a.x, s * a.y, s * a.z];
-    let b = [b.x, b.y, b.z];
-    for r in 0..3 {
-        for c in 0..3 {
-            sum[3 * r + c] += a[r] * b[c];
-        }
-    }
 }
 
 /// (F_i, Ḟ_i) of point `i` from its gradient weights (Peridigm `computeDeformationGradient`).

@@ -147,7 +147,7 @@ pub fn invert(m: &Tensor) -> Option<(Tensor, f64)> {
 
 /// Adds `w · a⊗b` to `sum`, each entry as (w·a_r)·b_c like Peridigm's loops.
 #[inline]
-fn add_outer(sum: &mut Tensor, w: f64, a: DVec3, b: DVec3) {
+pub(crate) fn add_outer(sum: &mut Tensor, w: f64, a: DVec3, b: DVec3) {
     let wa = [w * a.x, w * a.y, w * a.z];
     let b = [b.x, b.y, b.z];
     for r in 0..3 {
