@@ -163,6 +163,12 @@ impl BondDamage {
     }
 }
 
+/// Per point: how many of the point's bonds broke in the current step (the DLR fork's
+/// `Bond_Damage_Diff`, a NODE TWO_STEP field of `Peridigm_EnergyReleaseDamageCorrepondenceModel.cpp`).
+/// Written by the damage evaluation; read by the fork's adaptive time step in `Verlet`.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct BondDamageDiff(pub Vec<f64>);
+
 /// Per-bond scalar force state t_ij written by materials and read by force assembly.
 #[derive(Resource, Debug, Default, Clone)]
 pub struct BondForces {
