@@ -176,7 +176,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             .map_err(|m| DeckError::invalid(&disc_list.span, "Discretization", m))?
         }
     };
-    let mut warnings = Vec::new();
+    let mut warnings = disc.warnings.clone();
     let filters = match disc_list.sublist("Bond Filters")? {
         Some(f) => {
             warnings.extend(bond_filters::suspicious_vectors(f));

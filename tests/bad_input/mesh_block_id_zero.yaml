@@ -1,5 +1,7 @@
-# expect: block id
-# line: 6
+# A stray block id 0 is block_0 (Peridigm's static_cast<int>), which no Blocks entry names:
+# Peridigm stops too.
+# expect: block_0 of the discretization has no entry in `Blocks`
+# line: 15
 Peridigm:
   Discretization:
     Type: "Text File"

@@ -337,6 +337,7 @@ pub fn from_file(file: &ExodusFile) -> Result<Discretized, String> {
         })
         .collect();
     Ok(Discretized {
+        warnings: Vec::new(),
         points,
         neighbors: None,
         blocks,

@@ -74,6 +74,8 @@ impl MeshBlock {
 /// What the discretization hands to the world builder.
 #[derive(Debug, Clone)]
 pub struct Discretized {
+    /// `warning:` lines about the mesh (what Peridigm reads silently but is likely a mistake).
+    pub warnings: Vec<String>,
     /// The points.
     pub points: Points,
     /// Neighbour lists if the discretization makes its own (PdQuickGrid), else `None`.

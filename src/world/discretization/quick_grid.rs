@@ -75,6 +75,7 @@ pub(super) fn discretize(
         }
     };
     Ok(Discretized {
+        warnings: Vec::new(),
         points,
         neighbors: Some(neighbors),
         blocks: vec![MeshBlock::numbered(1)],
