@@ -257,23 +257,9 @@ fn a_parameter_a_model_does_not_take_is_an_error() {
         (
             material(
                 "Elastic Plastic",
-                "      Yield Stress: 1.0e6\n      Hardening Modulus: 1.0e9\n",
-            ),
-            "Hardening Modulus",
-        ),
-        (
-            material(
-                "Elastic Plastic",
                 "      Yield Stress: 1.0e6\n      Thermal Expansion Coefficient: 1.0e-5\n",
             ),
             "Thermal Expansion Coefficient",
-        ),
-        (
-            material(
-                "Elastic Plastic",
-                "      Yield Stress: 1.0e6\n      Thickness: 0.1\n",
-            ),
-            "Thickness",
         ),
         (
             material(
@@ -300,32 +286,8 @@ fn a_parameter_a_model_does_not_take_is_an_error() {
             "Hardening Modulus",
         ),
         (
-            material("Elastic", "      Yield Stress: 1.0e6\n"),
-            "Yield Stress",
-        ),
-        (
-            material("Pals", "      Yield Stress: 1.0e6\n"),
-            "Yield Stress",
-        ),
-        (
             material("Pals", "      Deviatoric Influence Function: \"zeta*2\"\n"),
             "Deviatoric Influence Function",
-        ),
-        // Viscoplastic Needleman Correspondence reads no Hardening Modulus, and Isotropic
-        // Hardening Correspondence none of Needleman's parameters.
-        (
-            material(
-                "Viscoplastic Needleman Correspondence",
-                &format!("{NEEDLEMAN}      Hardening Modulus: 1.0e9\n"),
-            ),
-            "Hardening Modulus",
-        ),
-        (
-            material(
-                "Isotropic Hardening Correspondence",
-                "      Hourglass Coefficient: 0.0\n      Yield Stress: 1.0e6\n      Hardening Modulus: 1.0e9\n      Rate Hardening Exponent: 0.01\n",
-            ),
-            "Rate Hardening Exponent",
         ),
         // Every Needleman parameter is required (Peridigm reads each with no default).
         (
@@ -351,6 +313,81 @@ fn a_parameter_a_model_does_not_take_is_an_error() {
             "the error names the deck line: {e}"
         );
     }
+}
+
+/// The warnings of preparing `deck` (it must prepare).
+fn warnings_of(deck: &str) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(deck, Path::new("deck.yaml")).unwrap();
+    let sim = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path())
+        .unwrap_or_else(|e| panic!("the deck prepares: {e}"));
+    sim.warnings().to_vec()
+}
+
+/// A key a model does not read, and that is no misspelling of one it reads, is ignored by
+/// Peridigm (its materials read their keys with `get` and never look at the rest): the deck
+/// runs, with a warning naming the key, its line and what the list reads.
+#[test]
+fn a_parameter_a_model_does_not_read_is_ignored_with_a_warning() {
+    let cases = [
+        (
+            material(
+                "Elastic Plastic",
+                "      Yield Stress: 1.0e6\n      Hardening Modulus: 1.0e9\n",
+            ),
+            "Hardening Modulus",
+        ),
+        (
+            material(
+                "Elastic Plastic",
+                "      Yield Stress: 1.0e6\n      Thickness: 0.1\n",
+            ),
+            "Thickness",
+        ),
+        (
+            material("Elastic", "      Yield Stress: 1.0e6\n"),
+            "Yield Stress",
+        ),
+        (
+            material("Pals", "      Yield Stress: 1.0e6\n"),
+            "Yield Stress",
+        ),
+        (
+            material(
+                "Isotropic Hardening Correspondence",
+                "      Hourglass Coefficient: 0.0\n      Yield Stress: 1.0e6\n      Hardening Modulus: 1.0e9\n      Rate Hardening Exponent: 0.01\n",
+            ),
+            "Rate Hardening Exponent",
+        ),
+        // Viscoplastic Needleman Correspondence reads no Hardening Modulus, and Isotropic
+        // Hardening Correspondence none of Needleman's parameters.
+        (
+            material(
+                "Viscoplastic Needleman Correspondence",
+                &format!("{NEEDLEMAN}      Hardening Modulus: 1.0e9\n"),
+            ),
+            "Hardening Modulus",
+        ),
+        // What PeriHub writes on every material.
+        (
+            material("Elastic", "      Stabilizaton Type: \"Global Stiffness\"\n"),
+            "Stabilizaton Type",
+        ),
+    ];
+    for (body, key) in cases {
+        let warnings = warnings_of(&cube_deck(&body, &[], ""));
+        let w = warnings
+            .iter()
+            .find(|w| w.contains(key))
+            .unwrap_or_else(|| panic!("a warning naming {key}: {warnings:?}"));
+        assert!(
+            w.starts_with("deck.yaml:") && w.contains("has no effect"),
+            "{w}"
+        );
+    }
+    // A misspelling of a key the model reads stays an error (Peridigm would drop the setting).
+    let e = error_of(&material("Elastic Plastic", "      Yeild Stress: 1.0e6\n"));
+    assert!(e.contains("did you mean 'Yield Stress'"), "{e}");
 }
 
 #[test]

@@ -282,7 +282,9 @@ fn property_and_state_counts_are_checked_as_the_fork_checks_them() {
             "Number of State Vars",
         ),
         (user(&lib, "      Plane Stress: true"), 3, "Plane Stress"),
-        (user(&lib, "      Yield Stress: 1.0e8"), 2, "Yield Stress"),
+        // Not a key of the model and no misspelling of one: ignored with a warning, as the
+        // fork ignores it.
+        (user(&lib, "      Yield Stress: 1.0e8"), 0, "Yield Stress"),
     ];
     for (material, code, needle) in cases {
         let (_dir, out) = run(&deck(&material));

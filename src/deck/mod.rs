@@ -32,7 +32,10 @@ pub mod xml;
 pub mod yaml;
 
 pub use error::DeckError;
-pub use tree::{Param, ParamList, Span, Value, suggest};
+pub use tree::{
+    Param, ParamList, Span, Value, near_miss, note_deck_warning, note_ignored_entry, suggest,
+    take_ignored_entry_warnings,
+};
 
 use std::path::Path;
 

@@ -372,10 +372,37 @@ impl ParamList {
         self.str(key)?.ok_or_else(|| self.missing(key))
     }
 
-    /// Checks that every entry name equals (ASCII case-insensitively) one of `allowed`.
-    /// The first one that does not gives [`DeckError::UnknownKey`] with the closest
-    /// allowed key (did you mean) and the full allowed list.
+    /// Checks every entry name against `allowed` (ASCII case-insensitively), the way Peridigm's
+    /// parameter lists behave: Peridigm reads the keys it knows with `get` and never looks at
+    /// the others, so a deck may carry keys a list does not read (PeriHub writes `Thickness`,
+    /// `Stabilizaton Type`, `Only Tension`, … on every material and damage model). Such an entry
+    /// is accepted with a `warning:` saying it has no effect (collected for
+    /// [`take_ignored_entry_warnings`]). An entry that is a misspelling of a key the list does
+    /// read ([`near_miss`]) is [`DeckError::UnknownKey`] instead: Peridigm would drop the
+    /// setting silently, which misleads.
     pub fn check_keys(&self, allowed: &[&str]) -> Result<(), DeckError> {
+        for p in &self.entries {
+            if allowed.iter().any(|a| a.eq_ignore_ascii_case(&p.name)) {
+                continue;
+            }
+            if let Some(suggestion) = near_miss(&p.name, allowed.iter().copied()) {
+                return Err(DeckError::UnknownKey {
+                    span: p.span.clone(),
+                    key: p.name.clone(),
+                    list_path: self.path.clone(),
+                    suggestion: Some(suggestion.to_owned()),
+                    valid: allowed.iter().map(|s| (*s).to_owned()).collect(),
+                });
+            }
+            note_ignored_entry(&p.span, &p.name, &self.path, allowed);
+        }
+        Ok(())
+    }
+
+    /// As [`ParamList::check_keys`], for the lists Peridigm validates itself (the output list's
+    /// `validateParameters`, NOX's lists; our own `Rerun` list): every entry name must be one of
+    /// `allowed`, else [`DeckError::UnknownKey`] with the closest allowed key.
+    pub fn check_keys_strict(&self, allowed: &[&str]) -> Result<(), DeckError> {
         for p in &self.entries {
             if !allowed.iter().any(|a| a.eq_ignore_ascii_case(&p.name)) {
                 return Err(DeckError::UnknownKey {
@@ -519,6 +546,73 @@ fn fold(name: &str) -> String {
         .map(str::to_ascii_lowercase)
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// The candidate `name` is a misspelling of, if any: after folding (ASCII case, `_`/`-`/blanks),
+/// at most two edits (Damerau–Levenshtein) and at most a quarter of the name's length
+/// (`Bulk Modulous`, `Stabilization Type` for `Stabilizaton Type`, `Safety Factors`), or a
+/// name cut short to at least three quarters of the key (`TensorProduct3DMeshGen`). Looser
+/// likenesses (`Hourglass Coefficient` and `Thermal Expansion Coefficient`) are other keys, not
+/// typos; [`suggest`] still offers them in messages.
+pub fn near_miss<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let target = fold(name);
+    let len = target.chars().count();
+    candidates
+        .into_iter()
+        .filter_map(|c| {
+            let folded = fold(c);
+            let d = strsim::damerau_levenshtein(&target, &folded);
+            // A name cut short (`TensorProduct3DMeshGen`) or run on: most of the longer one.
+            let (short, long) = if len <= folded.chars().count() {
+                (&target, &folded)
+            } else {
+                (&folded, &target)
+            };
+            let truncated = long.starts_with(short.as_str())
+                && 4 * short.chars().count() >= 3 * long.chars().count();
+            (d <= 2 && 4 * d <= len || truncated).then_some((c, d))
+        })
+        .min_by_key(|&(_, d)| d)
+        .map(|(c, _)| c)
+}
+
+thread_local! {
+    /// Warnings for entries no list reads (see [`ParamList::check_keys`]), collected while a
+    /// deck is turned into a model and taken by whoever reports the model's warnings.
+    static IGNORED_ENTRIES: std::cell::RefCell<Vec<String>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Records the warning for an entry `name` of list `path` that the list does not read.
+pub fn note_ignored_entry(span: &Span, name: &str, path: &str, reads: &[&str]) {
+    let reads = reads
+        .iter()
+        .map(|k| format!("'{k}'"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let warning = format!(
+        "{span}: '{name}' is not a parameter of '{path}' and has no effect (Peridigm does not \
+         read it there either); this list reads {reads}"
+    );
+    note_deck_warning(warning);
+}
+
+/// Records a `warning:` found while a deck is read where no warning list is at hand (taken
+/// with the ignored entries' by [`take_ignored_entry_warnings`]).
+pub fn note_deck_warning(warning: String) {
+    IGNORED_ENTRIES.with(|w| {
+        let mut w = w.borrow_mut();
+        // A list checked twice (the same deck read for two solvers) warns once.
+        if !w.contains(&warning) {
+            w.push(warning);
+        }
+    });
+}
+
+/// The warnings for ignored entries recorded on this thread since the last call, in the order
+/// they were found.
+pub fn take_ignored_entry_warnings() -> Vec<String> {
+    IGNORED_ENTRIES.with(|w| std::mem::take(&mut *w.borrow_mut()))
 }
 
 /// The candidate closest to `name`, or `None` if none is reasonably close.
@@ -718,12 +812,19 @@ mod tests {
             "Sub",
         ];
         l.check_keys(&allowed).unwrap();
-        let e = l.check_keys(&allowed[..6]).unwrap_err();
+        take_ignored_entry_warnings();
+        // Not close to any key the list reads: accepted with a warning, as Peridigm ignores it.
+        l.check_keys(&allowed[..6]).unwrap();
+        l.check_keys(&allowed[..6]).unwrap();
         assert_eq!(
-            e.to_string(),
-            "deck.yaml:10:5: unknown parameter 'Sub' in 'Peridigm/Solver/Verlet'; valid \
-             parameters are 'Fixed dt', 'Safety Factor', 'Verbose', 'Model', 'Steps', 'Ratio'"
+            take_ignored_entry_warnings(),
+            [
+                "deck.yaml:10:5: 'Sub' is not a parameter of 'Peridigm/Solver/Verlet' and has no \
+              effect (Peridigm does not read it there either); this list reads 'Fixed dt', \
+              'Safety Factor', 'Verbose', 'Model', 'Steps', 'Ratio'"
+            ]
         );
+        assert!(take_ignored_entry_warnings().is_empty());
         let e = l
             .check_keys(&["Fixed Dt", "Safety Factors", "Verbose"])
             .unwrap_err();

@@ -204,7 +204,7 @@ fn settings(
     loaded: Option<&'static str>,
     warnings: &mut Vec<String>,
 ) -> Result<(OutputSettings, String), DeckError> {
-    list.check_keys(OUTPUT_KEYS)?;
+    list.check_keys_strict(OUTPUT_KEYS)?;
     if let Some(t) = list.str("Output File Type")?
         && !t.eq_ignore_ascii_case("ExodusII")
     {

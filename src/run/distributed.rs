@@ -340,6 +340,7 @@ impl Simulation {
         comm: Rc<dyn Communicator>,
         peridigm_order: bool,
     ) -> Result<Self, Error> {
+        crate::deck::take_ignored_entry_warnings();
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         if let Some(list) = crate::world::bond_associated_params::bond_level_list(deck)? {
@@ -592,6 +593,7 @@ impl Simulation {
                 .fold(f64::INFINITY, f64::min),
             energy_check,
         };
+        warnings.extend(crate::deck::take_ignored_entry_warnings());
         let sim = Simulation {
             world,
             plan,

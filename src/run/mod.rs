@@ -272,11 +272,18 @@ fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
             continue;
         }
         if !TOP_KEYS.iter().any(|k| k.eq_ignore_ascii_case(n)) {
+            // As in every list (`ParamList::check_keys`): a near miss is an error, anything
+            // else is ignored with a warning, as Peridigm ignores it.
+            let suggestion = crate::deck::near_miss(n, TOP_KEYS.iter().copied());
+            if suggestion.is_none() {
+                crate::deck::note_ignored_entry(&entry.span, n, &deck.path, TOP_KEYS);
+                continue;
+            }
             return Err(DeckError::UnknownKey {
                 span: entry.span.clone(),
                 key: n.clone(),
                 list_path: deck.path.clone(),
-                suggestion: crate::deck::suggest(n, TOP_KEYS.iter().copied()).map(str::to_string),
+                suggestion: suggestion.map(str::to_string),
                 valid: TOP_KEYS.iter().map(|k| k.to_string()).collect(),
             });
         }
@@ -326,6 +333,9 @@ impl Simulation {
     /// # Errors
     /// Any deck or mesh problem.
     pub fn prepare(deck: &ParamList, base: &Path, out_dir: &Path) -> Result<Self, Error> {
+        // Only this deck's ignored entries (an earlier deck read on this thread may have left
+        // some).
+        crate::deck::take_ignored_entry_warnings();
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
@@ -378,6 +388,7 @@ impl Simulation {
         {
             take_pair_force_path(&mut world, plan);
         }
+        warnings.extend(crate::deck::take_ignored_entry_warnings());
         let sim = Simulation {
             world,
             plan,

@@ -66,10 +66,10 @@ const TRUST_REGION_KEYS: &[&str] = &[
 fn trust_region(list: &ParamList) -> Result<TrustRegionParams, DeckError> {
     let mut p = TrustRegionParams::default();
     if let Some(cauchy) = list.sublist("Cauchy Direction")? {
-        cauchy.check_keys(&["Method", "Steepest Descent"])?;
+        cauchy.check_keys_strict(&["Method", "Steepest Descent"])?;
         cauchy.choice("Method", "Cauchy direction", &["Steepest Descent"])?;
         if let Some(sd) = cauchy.sublist("Steepest Descent")? {
-            sd.check_keys(&["Scaling Type"])?;
+            sd.check_keys_strict(&["Scaling Type"])?;
             if let Some(t) = sd.choice(
                 "Scaling Type",
                 "steepest-descent scaling",
@@ -88,7 +88,7 @@ fn trust_region(list: &ParamList) -> Result<TrustRegionParams, DeckError> {
     let Some(tr) = list.sublist("Trust Region")? else {
         return Ok(p);
     };
-    tr.check_keys(TRUST_REGION_KEYS)?;
+    tr.check_keys_strict(TRUST_REGION_KEYS)?;
     if let Some(m) = tr.choice(
         "Inner Iteration Method",
         "inner iteration method",
@@ -190,7 +190,7 @@ fn linear_solver(ls: Option<&ParamList>) -> Result<LinearSolver, DeckError> {
     let Some(ls) = ls else {
         return Ok(out);
     };
-    ls.check_keys(LINEAR_SOLVER_KEYS)?;
+    ls.check_keys_strict(LINEAR_SOLVER_KEYS)?;
     if ls.choice(
         "Jacobian Operator",
         "Jacobian operator",
@@ -304,7 +304,7 @@ fn printing(list: &ParamList) -> Result<(), DeckError> {
     let Some(p) = list.sublist("Printing")? else {
         return Ok(());
     };
-    p.check_keys(&[
+    p.check_keys_strict(&[
         "Output Information",
         "Output Precision",
         "Output Processor",
@@ -331,7 +331,7 @@ fn line_search(list: &ParamList) -> Result<LineSearch, DeckError> {
     let Some(l) = list.sublist("Line Search")? else {
         return Ok(LineSearch::FullStep(1.0));
     };
-    l.check_keys(&[
+    l.check_keys_strict(&[
         "Method",
         "Full Step",
         "Backtrack",
@@ -368,14 +368,14 @@ fn line_search(list: &ParamList) -> Result<LineSearch, DeckError> {
     // Every method's sublist is checked, used or not (NOX reads only the chosen one's).
     let mut full = 1.0;
     if let Some(f) = l.sublist("Full Step")? {
-        f.check_keys(&["Full Step"])?;
+        f.check_keys_strict(&["Full Step"])?;
         if let Some(x) = f.f64("Full Step")? {
             full = x;
         }
     }
     let mut backtrack = BacktrackParams::default();
     if let Some(b) = l.sublist("Backtrack")? {
-        b.check_keys(&[
+        b.check_keys_strict(&[
             "Default Step",
             "Minimum Step",
             "Recovery Step",
@@ -398,7 +398,7 @@ fn line_search(list: &ParamList) -> Result<LineSearch, DeckError> {
     }
     let mut poly = PolynomialParams::default();
     if let Some(p) = l.sublist("Polynomial")? {
-        p.check_keys(&[
+        p.check_keys_strict(&[
             "Default Step",
             "Minimum Step",
             "Max Iters",
@@ -471,7 +471,7 @@ fn line_search(list: &ParamList) -> Result<LineSearch, DeckError> {
         }
     }
     if let Some(m) = l.sublist("More'-Thuente")? {
-        m.check_keys(&[
+        m.check_keys_strict(&[
             "Sufficient Decrease",
             "Curvature Condition",
             "Interval Width",
@@ -501,7 +501,7 @@ fn line_search(list: &ParamList) -> Result<LineSearch, DeckError> {
     }
     if let Some(n) = l.sublist("NonlinearCG")? {
         // NOX's NonlinearCG line search reads no settings.
-        n.check_keys(&[])?;
+        n.check_keys_strict(&[])?;
     }
     Ok(match method {
         None | Some("Full Step") => LineSearch::FullStep(full),
@@ -537,7 +537,7 @@ pub fn nox_quasi_static(
     peridigm_preconditioner: Option<&'static str>,
     notes: &mut Vec<String>,
 ) -> Result<NoxParams, DeckError> {
-    list.check_keys(NOX_KEYS)?;
+    list.check_keys_strict(NOX_KEYS)?;
     list.bool("Verbose")?;
     if let Some(p) = list.get("Nonlinear Solver")
         && let crate::deck::Value::Str(name) = &p.value
@@ -578,7 +578,7 @@ pub fn nox_quasi_static(
     )?;
     printing(list)?;
     if let Some(o) = list.sublist("Solver Options")? {
-        o.check_keys(&["Status Test Check Type"])?;
+        o.check_keys_strict(&["Status Test Check Type"])?;
         // Complete, Minimal or None only decide how many of the OR-combined tests are
         // evaluated once one has decided; the outcome is the same.
         o.choice(
@@ -598,7 +598,7 @@ pub fn nox_quasi_static(
     }
     let tolerance = super::implicit::tolerance(list)?;
     let direction_list = list.req_sublist("Direction")?;
-    direction_list.check_keys(&[
+    direction_list.check_keys_strict(&[
         "Method",
         "Newton",
         "Steepest Descent",
@@ -635,7 +635,7 @@ pub fn nox_quasi_static(
     let mut nlcg = NonlinearCgParams::default();
     let mut scaling = SteepestDescentScaling::TwoNorm;
     if let Some(newton) = direction_list.sublist("Newton")? {
-        newton.check_keys(&[
+        newton.check_keys_strict(&[
             "Linear Solver",
             "Forcing Term Method",
             "Forcing Term Initial Tolerance",
@@ -674,7 +674,7 @@ pub fn nox_quasi_static(
         }
     }
     if let Some(sd) = direction_list.sublist("Steepest Descent")? {
-        sd.check_keys(&["Scaling Type"])?;
+        sd.check_keys_strict(&["Scaling Type"])?;
         scaling = match sd.choice(
             "Scaling Type",
             "steepest-descent scaling",
@@ -687,7 +687,7 @@ pub fn nox_quasi_static(
         };
     }
     if let Some(cg) = direction_list.sublist("Nonlinear CG")? {
-        cg.check_keys(&[
+        cg.check_keys_strict(&[
             "Restart Frequency",
             "Precondition",
             "Orthogonalize",

@@ -545,15 +545,16 @@ fn correspondence_model(
             "Peridigm rejects it for Elastic Plastic Correspondence (thermal expansion is not supported for this correspondence model); remove it",
         ));
     }
-    let unused = MODEL_SPECIFIC_KEYS
+    // Peridigm's correspondence models read their own keys with `get` and ignore the others'
+    // (PeriHub writes some on every material), so they have no effect here either.
+    for key in MODEL_SPECIFIC_KEYS
         .iter()
         .flat_map(|keys| keys.iter())
-        .find(|key| list.contains(key) && !correspondence_model_reads(model, key));
-    if let Some(key) = unused {
-        return Err(DeckError::invalid(
-            list.span_of(key),
-            key,
-            format!("{model} does not read this parameter; remove it"),
+        .filter(|key| list.contains(key) && !correspondence_model_reads(model, key))
+    {
+        crate::deck::note_deck_warning(format!(
+            "{}: `{key}` has no effect on {model} (it does not read it; Peridigm ignores it too)",
+            list.span_of(key)
         ));
     }
     if list.bool("Disable Plasticity")? == Some(true) {

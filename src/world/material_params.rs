@@ -100,12 +100,14 @@ pub fn elastic_plastic(list: &ParamList, k: f64, g: f64) -> Result<MaterialModel
     let planar_thickness = if planar {
         Some(list.req_positive_f64("Thickness")?)
     } else {
-        rejected(
-            list,
-            "Thickness",
-            "Elastic Plastic",
-            "it is read only with \"Planar Problem: true\"",
-        )?;
+        if list.contains("Thickness") {
+            // Peridigm reads it only for a planar problem; PeriHub writes it on every material.
+            crate::deck::note_deck_warning(format!(
+                "{}: `Thickness` has no effect on Elastic Plastic without `Planar Problem: \
+                 true` (Peridigm reads it only then)",
+                list.span_of("Thickness")
+            ));
+        }
         None
     };
     Ok(MaterialModel::ElasticPlastic(ElasticPlasticParams {
@@ -319,12 +321,13 @@ pub fn linear_lps_partial_volume(
         }
         Some(m)
     } else {
-        rejected(
-            list,
-            "Analytic Weighted Volume",
-            "Linear LPS Partial Volume",
-            "it is read only with \"Use Analytic Weighted Volume\": true",
-        )?;
+        if list.contains("Analytic Weighted Volume") {
+            crate::deck::note_deck_warning(format!(
+                "{}: `Analytic Weighted Volume` has no effect without `Use Analytic Weighted \
+                 Volume: true` (Peridigm reads it only then)",
+                list.span_of("Analytic Weighted Volume")
+            ));
+        }
         None
     };
     Ok(MaterialModel::LinearLpsPartialVolume(

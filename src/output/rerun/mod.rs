@@ -181,7 +181,7 @@ pub fn rerun_settings(
     let Some(list) = deck.sublist("Rerun")? else {
         return Ok(s);
     };
-    list.check_keys(RERUN_KEYS)?;
+    list.check_keys_strict(RERUN_KEYS)?;
     s.span = Some(list.span.clone());
     s.sinks.viewer = list.bool("Viewer")?.unwrap_or(false);
     s.sinks.recording = list.str("Recording File")?.map(|f| out_dir.join(f));

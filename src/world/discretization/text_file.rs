@@ -99,7 +99,7 @@ pub fn parse(text: &str, path: &Path) -> Result<TextMesh, String> {
         }
         if !rest.is_empty() {
             warnings.push(format!(
-                "warning: {}: '{}' after the {} numbers is ignored (Peridigm reads a line up to \
+                "{}: '{}' after the {} numbers is ignored (Peridigm reads a line up to \
                  its first non-number)",
                 at(),
                 rest.join(" "),
@@ -121,7 +121,7 @@ pub fn parse(text: &str, path: &Path) -> Result<TextMesh, String> {
         }
         if v[3].fract() != 0.0 {
             warnings.push(format!(
-                "warning: {}: block id '{}' is read as {} (Peridigm truncates it to an int); \
+                "{}: block id '{}' is read as {} (Peridigm truncates it to an int); \
                  is a column out of place?",
                 at(),
                 tokens[3],
@@ -227,14 +227,13 @@ mod tests {
         assert_eq!(mesh.points.volume, vec![1.0; 5]);
         assert_eq!(mesh.warnings.len(), 3, "{:?}", mesh.warnings);
         assert!(
-            mesh.warnings[0].starts_with("warning: m.txt:3: block id '1.7' is read as 1"),
+            mesh.warnings[0].starts_with("m.txt:3: block id '1.7' is read as 1"),
             "{:?}",
             mesh.warnings
         );
         assert!(mesh.warnings[1].contains("'-1.5' is read as -1"));
         assert!(
-            mesh.warnings[2]
-                .starts_with("warning: m.txt:5: '# last point' after the 5 numbers is ignored"),
+            mesh.warnings[2].starts_with("m.txt:5: '# last point' after the 5 numbers is ignored"),
             "{:?}",
             mesh.warnings
         );
