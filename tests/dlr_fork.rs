@@ -148,17 +148,6 @@ fn von_mises_stress_checks_its_thresholds_like_the_fork() {
     assert!(e.contains("Critical Von Mises Stress"), "{e}");
 }
 
-#[test]
-fn critical_energy_correspondence_is_a_fork_feature_not_implemented() {
-    let (e, code) = run(&deck(
-        "Elastic",
-        "      Damage Model: \"Critical Energy Correspondence\"\n      Critical Energy: 1.0\n",
-    ))
-    .unwrap_err();
-    assert_eq!(code, 3, "{e}");
-    assert!(e.contains("DLR fork feature, not implemented"), "{e}");
-}
-
 /// The deck with the Verlet list's `Fixed dt` line followed by `extra` (Verlet keys).
 fn with_verlet(extra: &str) -> String {
     deck(
@@ -220,8 +209,14 @@ fn the_forks_anisotropic_bond_associated_material_is_a_fork_feature() {
 }
 
 #[test]
-fn the_forks_working_fields_are_fork_features_as_output_variables() {
-    for name in ["Damage_Model_Data", "Bond_Damage_Diff", "Detached_Nodes"] {
+fn the_forks_working_fields_as_output_variables() {
+    // Critical Energy's θ, K/m, G/m vector is not written; the Critical Energy Correspondence
+    // fields are (zero without that model: tests/critical_energy_correspondence.rs writes them).
+    for (name, fork_only) in [
+        ("Damage_Model_Data", true),
+        ("Bond_Damage_Diff", false),
+        ("Detached_Nodes", false),
+    ] {
         let d = deck(
             "Elastic",
             "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
@@ -230,11 +225,16 @@ fn the_forks_working_fields_are_fork_features_as_output_variables() {
             "      Damage: true\n",
             &format!("      Damage: true\n      {name}: true\n"),
         );
-        let (e, code) = run(&d).unwrap_err();
-        assert_eq!(code, 3, "{name}: {e}");
-        assert!(
-            e.contains("DLR fork feature, not implemented"),
-            "{name}: {e}"
-        );
+        match run(&d) {
+            Err((e, code)) => {
+                assert!(fork_only, "{name}: {e}");
+                assert_eq!(code, 3, "{name}: {e}");
+                assert!(
+                    e.contains("DLR fork feature, not implemented"),
+                    "{name}: {e}"
+                );
+            }
+            Ok(_) => assert!(!fork_only, "{name} ran"),
+        }
     }
 }

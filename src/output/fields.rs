@@ -152,6 +152,12 @@ pub enum Field {
     JacobianDeterminant,
     /// Hypoelastic correspondence: `Flying_Point_Flag` (−1: every point is evaluated).
     FlyingPointFlag,
+    /// DLR fork `Bond_Damage_Diff`: bonds of the point whose damage grew in the last damage
+    /// evaluation (nodal; `systems::damage::critical_energy_correspondence`).
+    BondDamageDiff,
+    /// DLR fork `Detached_Nodes` (nodal; 1 where Critical Energy Correspondence cut a point
+    /// loose).
+    DetachedNodes,
 }
 
 /// Deck name → field, in Peridigm's spelling.
@@ -282,6 +288,8 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Green_Lagrange_Strain", Field::GreenLagrangeStrain),
     ("Jacobian_Determinant", Field::JacobianDeterminant),
     ("Flying_Point_Flag", Field::FlyingPointFlag),
+    ("Bond_Damage_Diff", Field::BondDamageDiff),
+    ("Detached_Nodes", Field::DetachedNodes),
 ];
 
 /// Output names of bond fields: Peridigm cannot write bond fields to Exodus (spec §3.10, §10),
@@ -340,7 +348,8 @@ impl Field {
             | PartialStress
             | VelocityGradient
             | GreenLagrangeStrain => Layout::ElementTensor,
-            Temperature | TemperatureChange | Loaded(_) | FluxDivergence => Layout::NodalScalar,
+            Temperature | TemperatureChange | Loaded(_) | FluxDivergence | BondDamageDiff
+            | DetachedNodes => Layout::NodalScalar,
             _ => Layout::ElementScalar,
         }
     }
@@ -523,6 +532,13 @@ impl Field {
             Field::VonMisesStress => correspondence_scalar(world, |p| p.von_mises_stress[NP1]),
             Field::JacobianDeterminant => super::hypoelastic_fields::jacobian(world),
             Field::FlyingPointFlag => super::hypoelastic_fields::flying_point_flag(world),
+            Field::BondDamageDiff => world
+                .get_resource::<components::bonds::BondDamageDiff>()
+                .map_or_else(|| vec![0.0; n], |d| d.0.clone()),
+            Field::DetachedNodes => world
+                .resource::<MaterialState>()
+                .get(systems::damage::critical_energy_correspondence::DETACHED_NODES)
+                .map_or_else(|| vec![0.0; n], |f| f.current().to_vec()),
             Field::EquivalentPlasticStrain => {
                 correspondence_scalar(world, |p| p.equivalent_plastic_strain[NP1])
             }

@@ -354,6 +354,16 @@ impl Simulation {
             )
             .into());
         }
+        if model.damage.0.iter().any(|d| {
+            matches!(
+                d,
+                systems::damage::DamageModel::CriticalEnergyCorrespondence(_)
+            )
+        }) {
+            return Err(
+                crate::world::critical_energy_correspondence::distributed_error(deck).into(),
+            );
+        }
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));

@@ -301,6 +301,13 @@ pub fn resolve(
                         &e.span,
                         &mesh[k].name,
                     )?);
+                    if matches!(entry.model, DamageModel::CriticalEnergyCorrespondence(_)) {
+                        notes.extend(super::critical_energy_correspondence::material_warning(
+                            &material,
+                            &e.span,
+                            &mesh[k].name,
+                        ));
+                    }
                     if matches!(entry.model, DamageModel::CriticalEnergy(_))
                         && !matches!(material, MaterialModel::Elastic(_))
                     {
@@ -852,7 +859,7 @@ pub fn damage_model(
     let weighting =
         match list.choice("Damage Weighting", "damage weighting", &["Count", "Volume"])? {
             None => {
-                if model == "Critical Energy" {
+                if model == "Critical Energy" || model == "Critical Energy Correspondence" {
                     DamageWeighting::Volume
                 } else {
                     DamageWeighting::Count
@@ -868,6 +875,11 @@ pub fn damage_model(
     };
     match model {
         "Critical Energy" => return Ok(entry(DamageModel::CriticalEnergy(critical_energy(list)?))),
+        "Critical Energy Correspondence" => {
+            let (p, warnings) = super::critical_energy_correspondence::params(list)?;
+            notes.extend(warnings);
+            return Ok(entry(DamageModel::CriticalEnergyCorrespondence(p)));
+        }
         "Von Mises Stress" => {
             let p = super::dlr_damage::von_mises_stress(list)?;
             return Ok(entry(DamageModel::VonMisesStress(p)));

@@ -11,14 +11,6 @@ use crate::deck::{DeckError, Span};
 /// (where the name appears, the fork keyword, why it is not implemented).
 pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
     (
-        "Damage Model",
-        "Critical Energy Correspondence",
-        "the fork's energy-release damage for correspondence materials \
-     (Peridigm_EnergyReleaseDamageCorrepondenceModel.cpp) integrates bond energies from the \
-     correspondence stress with the Wan et al. hourglass term and a detached-node search; \
-     it is not ported yet",
-    ),
-    (
         "Material Model",
         "Anisotropic Elastic Bond Associated Correspondence",
         "the fork's anisotropic stiffness-matrix variant of the bond-associated correspondence \
@@ -64,12 +56,6 @@ pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
         "Damage_Model_Data",
         CRITICAL_ENERGY_FIELDS,
     ),
-    (
-        "Output Variables",
-        "Bond_Damage_Diff",
-        CRITICAL_ENERGY_FIELDS,
-    ),
-    ("Output Variables", "Detached_Nodes", CRITICAL_ENERGY_FIELDS),
 ];
 
 /// Why the fork's Critical Energy working fields are not output variables here.
@@ -81,7 +67,7 @@ const CRITICAL_ENERGY_FIELDS: &str = "a working field of the fork's Critical Ene
 const ADAPTIVE: &str = "the fork's adaptive time step (executeExplicit) retries a step with \
      dt × `dt Reduce Factor` when a point's `Bond_Damage_Diff` reaches `Maximum Bond \
      Difference` and raises it by `dt Raise Factor` after `Stable Step Difference` quiet steps; \
-     only Critical Energy Correspondence (not implemented) fills Bond_Damage_Diff, and the \
+     only Critical Energy Correspondence fills Bond_Damage_Diff, and the \
      retried step takes its force and counts from the step before, so it is not ported yet";
 
 /// Why the fork's damage stops are not here.

@@ -152,6 +152,7 @@ pub fn initialize_schedule() -> Schedule {
             initialize_elastic_partial_volume,
             initialize_linear_lps_partial_volume,
             crate::damage::bond_level::initialize_bond_level_damage,
+            crate::damage::critical_energy_correspondence::initialize_critical_energy_correspondence,
             search_contact_pairs,
         )
             .chain(),
@@ -218,6 +219,7 @@ pub fn model_evaluation_schedule() -> Schedule {
             break_bonds_critical_stretch,
             break_bonds_interface_aware,
             break_bonds_critical_energy,
+            crate::damage::critical_energy_correspondence::break_bonds_critical_energy_correspondence,
             crate::damage::von_mises_stress::break_bonds_von_mises_stress,
             crate::damage::johnson_cook::break_bonds_johnson_cook,
             disconnect_rank_deficient_points,

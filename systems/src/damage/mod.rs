@@ -14,6 +14,7 @@ use components::point::PointData;
 
 pub mod bond_level;
 pub mod critical_energy;
+pub mod critical_energy_correspondence;
 pub mod critical_stretch;
 pub mod energy_release;
 pub mod initial_damage;
@@ -45,6 +46,7 @@ pub const SUPPORTED_DAMAGE_MODELS: &[&str] = &[
     "Critical Energy",
     "Johnson Cook",
     "Von Mises Stress",
+    "Critical Energy Correspondence",
 ];
 
 /// The damage model of one block.
@@ -67,6 +69,10 @@ pub enum DamageModel {
     VonMisesStress(von_mises_stress::VonMisesStressParams),
     /// `Johnson Cook` (DLR fork): bonds break by accumulated bond plastic strain.
     JohnsonCook(johnson_cook::JohnsonCookParams),
+    /// `Critical Energy Correspondence` (DLR fork): bond energies from the correspondence stress.
+    CriticalEnergyCorrespondence(
+        critical_energy_correspondence::CriticalEnergyCorrespondenceParams,
+    ),
 }
 
 impl DamageModel {

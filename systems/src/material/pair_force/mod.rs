@@ -347,7 +347,7 @@ pub fn evaluate_pair_forces(
 
 /// A small lattice for the tests of both laws.
 #[cfg(test)]
-mod test_lattice {
+pub(crate) mod test_lattice {
     use components::DVec3;
     use components::bonds::BondFamily;
 
