@@ -781,28 +781,222 @@ fn construct_interfaces_on_two_ranks_writes_the_serial_interfaces_file() {
     assert_eq!(first_difference(&files[0], &files[1]), None);
 }
 
-/// The hypoelastic (and bond-associated) correspondence models on 2 ranks: exit 3 naming why,
-/// not the NaN forces their second ring of ghosts would give (the ranks exchange one), and the
-/// serial run of the same deck passes its gold (`tests/acceptance.rs`).
-#[test]
-fn hypoelastic_correspondence_on_two_ranks_is_refused_naming_why() {
-    let case = "ElasticHypoelasticCorrespondenceFullyPrescribedTension";
-    let Some(dir) = common::case(case) else {
-        return;
+/// The bond-level correspondence models' deck of `tests/mpi.rs`: two bars 4 × 4 in section,
+/// points at the cell centres with a spacing of 1 and a horizon of 1.51: block 1 of `model`
+/// on 0 < x < 11 (176 points) and block 2 of `Elastic` (LPS) on 14 < x < 23 (144 points), 3
+/// apart (unbonded). On 2 ranks the cut crosses block 1 near its end; on 3 ranks it crosses
+/// block 1 and block 2, and the last rank owns and holds only LPS points (it still takes part
+/// in the exchanges of the bond-level state). Both bars' end layers (x = ½, 10½, 14½, 22½)
+/// are driven along x; `verlet`: 20 explicit steps in which the bars fly apart at ±5 m/s and
+/// swirl along z (2 m/s at most), so every point moves and the plastic models yield (σ_Y =
+/// 10⁸ Pa); otherwise two QuasiStatic load steps to a 10⁻³ stretch, ends held in y and z.
+/// Returns (mesh text file, deck).
+fn bond_level_deck(model: &str, verlet: bool) -> (String, String) {
+    let mut mesh = String::from("# x y z block volume\n");
+    let mut ends = Vec::new();
+    let mut id = 0;
+    for k in 0..4 {
+        for j in 0..4 {
+            for i in (0..11).chain(14..23) {
+                id += 1;
+                let block = if i < 11 { 1 } else { 2 };
+                mesh.push_str(&format!("{i}.5 {j}.5 {k}.5 {block} 1.0\n"));
+                if [0, 10, 14, 22].contains(&i) {
+                    ends.push(id.to_string());
+                }
+            }
+        }
+    }
+    let extra = match model {
+        "Elastic Plastic Bond Associated Correspondence" => "      Yield Stress: 1.0e8\n",
+        "Elastic Hypoelastic Correspondence" => "      Actual Horizon: 1.51\n",
+        "Isotropic Hardening Hypoelastic Correspondence" => {
+            "      Actual Horizon: 1.51\n      Yield Stress: 1.0e8\n      Hardening Modulus: 1.0e9\n"
+        }
+        _ => "",
     };
-    let (tmp, np1) = workspace(&dir);
-    let o = run_with(
-        2,
-        &format!("{case}.xml"),
-        &np1,
-        &tmp.path().join("out"),
-        &[],
+    let (stretch, rest) = if verlet {
+        (
+            "-10.0",
+            r#"    Throw:
+      Type: "Initial Velocity"
+      Node Set: "Full Domain"
+      Coordinate: "x"
+      Value: "5.0*((x>6.0)-(x<6.0))"
+    Swirl:
+      Type: "Initial Velocity"
+      Node Set: "Full Domain"
+      Coordinate: "z"
+      Value: "2.0*sin(3.141592653589793*y/4.0)"
+  Solver:
+    Final Time: 4.0e-4
+    Verlet:
+      Fixed dt: 2.0e-5
+"#,
+        )
+    } else {
+        (
+            "1.0e-3",
+            r#"    Hold Y:
+      Type: "Prescribed Displacement"
+      Node Set: "Ends Node Set"
+      Coordinate: "y"
+      Value: "0.0"
+    Hold Z:
+      Type: "Prescribed Displacement"
+      Node Set: "Ends Node Set"
+      Coordinate: "z"
+      Value: "0.0"
+  Solver:
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 2
+      Absolute Tolerance: 1.0
+      Maximum Solver Iterations: 12
+"#,
+        )
+    };
+    let deck = format!(
+        r#"Peridigm:
+  Enable Bond-Associated Hypoelastic Model: true
+  Discretization:
+    Type: "Text File"
+    Input Mesh File: "bar.txt"
+  Materials:
+    Level:
+      Material Model: "{model}"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+{extra}    Lps:
+      Material Model: "Elastic"
+      Density: 7800.0
+      Bulk Modulus: 130.0e9
+      Shear Modulus: 78.0e9
+  Blocks:
+    One:
+      Block Names: "block_1"
+      Material: "Level"
+      Horizon: 1.51
+    Two:
+      Block Names: "block_2"
+      Material: "Lps"
+      Horizon: 1.51
+  Boundary Conditions:
+    Ends Node Set: "{}"
+    Stretch:
+      Type: "Prescribed Displacement"
+      Node Set: "Ends Node Set"
+      Coordinate: "x"
+      Value: "{stretch}*(x-11.0)*t"
+{rest}  Output:
+    Output Filename: "bar"
+    Output Frequency: 1
+    Output Variables:
+      Displacement: true
+      Velocity: true
+      Force: true
+      Cauchy_Stress: true
+      Proc_Num: true
+"#,
+        ends.join(" ")
     );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
-    assert!(
-        err.contains("bond-associated or hypoelastic correspondence in a distributed run")
-            && err.contains("run it in one process"),
-        "{err}"
+    (mesh, deck)
+}
+
+/// The bond-level correspondence models (bond-associated and hypoelastic: their force reads
+/// the gradients of every neighbour's neighbours, so the ranks hold a second ghost layer with
+/// families, exchange the hypoelastic J and the bond-associated weighted volume) on 2 and 3
+/// ranks give the serial bits in every frame: four models in Verlet, one of each kind in
+/// QuasiStatic (the distributed implicit path, J exchanged before every evaluation).
+#[test]
+fn bond_level_correspondence_models_on_two_and_three_ranks_give_the_serial_bits() {
+    let runs = [
+        ("Elastic Bond Associated Correspondence", true),
+        ("Elastic Plastic Bond Associated Correspondence", true),
+        ("Elastic Hypoelastic Correspondence", true),
+        ("Isotropic Hardening Hypoelastic Correspondence", true),
+        ("Elastic Bond Associated Correspondence", false),
+        ("Elastic Hypoelastic Correspondence", false),
+    ];
+    let mut failures = Vec::new();
+    for (model, verlet) in runs {
+        let (mesh, deck) = bond_level_deck(model, verlet);
+        let dir = tempfile::tempdir().expect("temporary directory");
+        std::fs::write(dir.path().join("bar.txt"), mesh).expect("mesh written");
+        std::fs::write(dir.path().join("bar.yaml"), deck).expect("deck written");
+        // No warning anywhere: a ghost at the edge of the held layers must not report a
+        // non-finite bond force of its own (the weighted volumes are exchanged for that).
+        let run = |n: usize, out: &Path| {
+            let o = run_with(n, "bar.yaml", dir.path(), out, &[]);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                o.status.success() && !err.contains("warning:"),
+                "{model} (Verlet: {verlet}) on {n} rank(s): {err}"
+            );
+            read_exodus(&out.join("bar.e")).expect("the output reads")
+        };
+        let one = run(1, &dir.path().join("serial"));
+        // Every point moved: the ghosts' values matter everywhere.
+        let k = one
+            .nodal_var_names
+            .iter()
+            .position(|v| v == "DisplacementX")
+            .expect("the deck writes Displacement");
+        let last = one.nodal_var(one.num_steps() - 1, k);
+        assert!(
+            last.iter().all(|u| *u != 0.0 && u.is_finite()),
+            "{model} (Verlet: {verlet}): every point moves"
+        );
+        for n in [2, 3] {
+            let many = run(n, &dir.path().join(format!("np{n}")));
+            if let Some(d) = first_difference(&one, &many) {
+                failures.push(format!("{model} (Verlet: {verlet}) on {n} ranks: {d}"));
+            }
+            // The decomposition is the one the deck is laid out for: every rank owns points,
+            // the cut crosses block 1 (11 of every row of 20 points in mesh order, the element numbers), and on
+            // 3 ranks one rank owns no block-1 point.
+            let k = many
+                .element_var_names
+                .iter()
+                .position(|v| v == "Proc_Num")
+                .expect("the deck writes Proc_Num");
+            let rank: Vec<usize> = many
+                .element_var(0, k)
+                .into_iter()
+                .map(|r| r.expect("every point has a rank") as usize)
+                .collect();
+            let mut level = vec![false; n];
+            let mut any = vec![false; n];
+            for (e, &r) in rank.iter().enumerate() {
+                let p = many.elem_num_map[e] as usize - 1;
+                any[r] = true;
+                level[r] |= p % 20 < 11;
+            }
+            assert!(any.iter().all(|&a| a), "{model}: every rank owns points");
+            assert!(
+                level.iter().filter(|&&l| l).count() >= 2,
+                "{model}: the cut crosses the bond-level bar on {n} ranks"
+            );
+            assert_eq!(
+                level.iter().filter(|&&l| !l).count(),
+                n - 2,
+                "{model}: a rank without bond-level points on {n} ranks"
+            );
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Peridigm's hypoelastic gold case (fully prescribed tension) on 2 and 3 ranks: the serial
+/// bits, and its gold under the case's `.comp` tolerances.
+#[test]
+fn elastic_hypoelastic_gold_case_on_two_and_three_ranks_gives_the_serial_bits_and_its_gold() {
+    check_cases(
+        &[(
+            "ElasticHypoelasticCorrespondenceFullyPrescribedTension",
+            "ElasticHypoelasticCorrespondenceFullyPrescribedTension.xml",
+        )],
+        true,
     );
 }

@@ -85,7 +85,9 @@ pub fn local_points(bonds: &BondFamily, owner: &[u32], ranks: usize) -> Vec<Loca
 /// [`local_points`] with `family_layers` ≥ 1 layers of ghosts that keep their families: the
 /// families of layer-1 points are held too when `family_layers` is 2, for a damage model
 /// that reads, for a bond, a state of the far end's family (`Critical Energy` reads the far
-/// end's dilatation), so that layer-1 bond states come out as their owner's. The outermost
+/// end's dilatation), so that layer-1 bond states come out as their owner's, or for a material
+/// whose force states read the gradients of the far end's family (the bond-level
+/// correspondence models, `run::distributed::bond_level`). The outermost
 /// layer, without families, holds the remaining points of the last family layer's families.
 pub fn layered_points(
     bonds: &BondFamily,

@@ -47,6 +47,7 @@ use crate::parallel::ghosts::{
 use crate::parallel::local::local_model;
 use crate::world::{Model, build_model};
 
+mod bond_level;
 mod contact;
 mod implicit;
 mod restart;
@@ -342,18 +343,8 @@ impl Simulation {
     ) -> Result<Self, Error> {
         check_top_keys(deck)?;
         let model = build_model(deck, base)?;
-        if let Some(list) = crate::world::bond_associated_params::bond_level_list(deck)? {
-            // Their force reads the point gradients of every neighbour, a second ghost layer
-            // the ranks do not exchange (a hypoelastic run on 2 ranks gave NaN forces).
-            return Err(DeckError::unsupported(
-                list.span_of("Material Model"),
-                "bond-associated or hypoelastic correspondence in a distributed run",
-                "not implemented for more than one rank (their force reads the gradients of \
-                 every neighbour's neighbours, a ghost layer the ranks do not exchange); run it \
-                 in one process",
-            )
-            .into());
-        }
+        // The bond-level correspondence models read a second ring of families (`bond_level`).
+        let bond_level = bond_level::extra_family_layers(deck)?;
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
@@ -453,7 +444,7 @@ impl Simulation {
                 &model.bonds,
                 &owner,
                 ranks,
-                1 + usize::from(critical_energy),
+                1 + usize::from(critical_energy) + bond_level,
             )
         };
         let owned_of: Rc<Vec<Vec<u32>>> = Rc::new(
@@ -472,7 +463,8 @@ impl Simulation {
             .materials
             .0
             .iter()
-            .any(|m| matches!(m, MaterialModel::Correspondence(_)));
+            .any(|m| matches!(m, MaterialModel::Correspondence(_)))
+            || bond_level > 0;
         let mut world = world_of(&local_model(&model, &local), &plan);
         let (restart_plan, resume, timeline) = super::resume_plan(
             deck,
@@ -551,6 +543,9 @@ impl Simulation {
                 );
             }
         });
+        if bond_level > 0 {
+            bond_level::prepare(&mut world, &model.materials);
+        }
         if lps_exchange {
             world.schedule_scope(ModelEvaluation, |_, schedule| {
                 schedule.add_systems(

@@ -9,7 +9,8 @@
 //! ([`RanksModel`], the solver world's `systems::solver::model_host::ModelHost`):
 //!
 //! * a model evaluation copies the solver world's kinematics, temperatures and time onto the
-//!   rank's points (ghosts included, so no ghost exchange is needed), evaluates damage and
+//!   rank's points (ghosts included, so no ghost exchange is needed but the hypoelastic J,
+//!   `super::bond_level`), evaluates damage and
 //!   materials there, and all-gathers the owned points' force densities into the solver world;
 //! * a tangent assembly assembles the owned points' rows on the rank (the analytic tangent, or
 //!   finite differences with the serial run's colouring) and keeps them: the tangent is a
@@ -186,6 +187,8 @@ impl RanksModel {
             let from = solver.resource::<Kinematics>();
             contact.copy_ghosts_from(&from.current, &from.velocity);
         }
+        // The hypoelastic ghosts' J_n, which a ghost without its family cannot evolve.
+        super::bond_level::exchange_ghost_jacobian(&mut self.local);
     }
 
     /// Sets up the rank's share of the tangent from the solver world's `cache`.
