@@ -61,49 +61,44 @@ struct BondLevelRun {
     bond_associated: bool,
 }
 
-/// `state`, or, on a rank without such points (whose state is empty), a stand-in of `fill`
-/// per local point: what it sends is then no point of the model's, and what it receives
-/// is dropped.
-fn or_stand_in(state: &[f64], n: usize, fill: f64) -> Option<Vec<f64>> {
-    (state.len() != n).then(|| vec![fill; n])
-}
-
-/// The ghosts' hypoelastic J_n from their owners (in runs with hypoelastic blocks).
-pub(super) fn exchange_ghost_jacobian(world: &mut World) {
-    if !world
-        .get_resource::<BondLevelRun>()
-        .is_some_and(|r| r.hypoelastic)
-    {
+/// The ghosts' values of one per-point field of state `R` from their owners, where
+/// `wanted` says the run has the model. A rank without such points (whose state is empty)
+/// takes part with a stand-in of `fill` per local point: what it sends is then no point of
+/// the model's, and what it receives is dropped.
+fn exchange_point_field<R: Resource<Mutability = bevy_ecs::component::Mutable>>(
+    world: &mut World,
+    wanted: fn(&BondLevelRun) -> bool,
+    field: fn(&mut R) -> &mut Vec<f64>,
+    fill: f64,
+) {
+    if !world.get_resource::<BondLevelRun>().is_some_and(wanted) {
         return;
     }
     let n = world.resource::<Kinematics>().current.len();
     timed_exchange(world, |comm, plan, world| {
-        let mut state = world.resource_mut::<HypoelasticState>();
-        let j = &mut state.jacobian[N];
-        // J is 1 on the points of other materials.
-        let mut stand_in = or_stand_in(j, n, 1.0);
-        let values = stand_in.as_mut().unwrap_or(j);
+        let mut state = world.resource_mut::<R>();
+        let values = field(&mut state);
+        let mut stand_in = (values.len() != n).then(|| vec![fill; n]);
+        let values = stand_in.as_mut().unwrap_or(values);
         exchange_scalars(comm, plan, &mut [&mut values[..]]);
     });
+}
+
+/// The ghosts' hypoelastic J_n from their owners (in runs with hypoelastic blocks; J is 1
+/// on the points of other materials).
+pub(super) fn exchange_ghost_jacobian(world: &mut World) {
+    exchange_point_field::<HypoelasticState>(world, |r| r.hypoelastic, |s| &mut s.jacobian[N], 1.0);
 }
 
 /// The ghosts' bond-associated weighted volumes from their owners (in runs with
 /// bond-associated blocks); once, after initialisation.
 fn exchange_ghost_weighted_volume(world: &mut World) {
-    if !world
-        .get_resource::<BondLevelRun>()
-        .is_some_and(|r| r.bond_associated)
-    {
-        return;
-    }
-    let n = world.resource::<Kinematics>().current.len();
-    timed_exchange(world, |comm, plan, world| {
-        let mut state = world.resource_mut::<BondAssociatedState>();
-        let w = &mut state.weighted_volume;
-        let mut stand_in = or_stand_in(w, n, 0.0);
-        let values = stand_in.as_mut().unwrap_or(w);
-        exchange_scalars(comm, plan, &mut [&mut values[..]]);
-    });
+    exchange_point_field::<BondAssociatedState>(
+        world,
+        |r| r.bond_associated,
+        |s| &mut s.weighted_volume,
+        0.0,
+    );
 }
 
 /// Zeroes the ghosts' force densities (every ghost is received from its owner once, so the
