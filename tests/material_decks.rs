@@ -358,7 +358,6 @@ fn out_of_scope_models_are_not_supported() {
     for model in [
         "LCM",
         "Vector Poisson",
-        "Multiphysics Elastic",
         "Pressure Dependent Elastic Plastic",
     ] {
         let e = error_of(&material(model, ""));

@@ -806,3 +806,22 @@ fn hypoelastic_correspondence_on_two_ranks_is_refused_naming_why() {
         "{err}"
     );
 }
+
+/// A `Multiphysics: 1` deck on 2 ranks: exit 3 naming why (the fluid pressure and its flux are
+/// not exchanged between ranks), while one process runs it (`tests/multiphysics.rs`).
+#[test]
+fn multiphysics_on_two_ranks_is_refused_naming_why() {
+    let deck = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/Multiphysics_QS_3x2x2.xml"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let o = run_with(2, deck, tmp.path(), &tmp.path().join("out"), &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("Multiphysics in a distributed run")
+            && err.contains("run the deck in one process"),
+        "{err}"
+    );
+}

@@ -1,9 +1,12 @@
-//! The `Multiphysics` deck section (issue 22 item 4), as far as this build goes: Peridigm's
-//! own checks of the key (`src/core/Peridigm.cpp`, the constructor) give exit 2 where Peridigm
-//! rejects the deck, and a deck Peridigm would run stops with exit 3 naming `Multiphysics`
-//! (its coupled fluid-pressure QuasiStatic solve is not implemented; see
-//! `src/world/multiphysics.rs`).
+//! The `Multiphysics` deck section (issue 22 item 4): Peridigm's own checks of the key
+//! (`src/core/Peridigm.cpp`, the constructor) give exit 2 where Peridigm rejects the deck; a
+//! deck Peridigm runs solves for the displacement and the fluid pressure in QuasiStatic
+//! (`systems::solver::multiphysics_quasi_static`, `systems::material::multiphysics_elastic`),
+//! checked here against limits computed by hand from the material law as Peridigm's code
+//! writes it (`nonlocal_diffusion.cxx`).
 use std::process::Command;
+
+use peridigm::exodus::{ExodusFile, read_exodus};
 
 /// Upstream's Multiphysics_QS_3x2x2 problem (`test/regression/Multiphysics_QS_3x2x2`) as YAML,
 /// with `{TOP}` added at the top level and `{NAME}` as the material entry's name.
@@ -93,16 +96,25 @@ const UPSTREAM: Case = Case {
 
 /// Runs the deck; (exit code, stderr).
 fn run(c: &Case) -> (Option<i32>, String) {
-    let deck = DECK
-        .replace("{TOP}", c.top)
+    run_text(&deck_of(c), &[])
+}
+
+/// The deck text of a case.
+fn deck_of(c: &Case) -> String {
+    DECK.replace("{TOP}", c.top)
         .replace("{NAME}", c.name)
         .replace("{MODEL}", c.model)
         .replace("{FLUID}", c.fluid)
-        .replace("{BC}", c.bc);
+        .replace("{BC}", c.bc)
+}
+
+/// Runs a YAML deck with extra arguments; (exit code, stderr).
+fn run_text(deck: &str, args: &[&str]) -> (Option<i32>, String) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("deck.yaml"), deck).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
         .arg("deck.yaml")
+        .args(args)
         .current_dir(dir.path())
         .output()
         .expect("the peridigm binary runs");
@@ -113,14 +125,42 @@ fn run(c: &Case) -> (Option<i32>, String) {
 }
 
 #[test]
-fn upstream_multiphysics_deck_is_not_implemented_naming_the_key() {
+fn upstream_multiphysics_deck_runs_and_keeps_its_prescribed_pressures() {
     let (code, stderr) = run(&UPSTREAM);
-    assert_eq!(code, Some(3), "{stderr}");
-    assert!(
-        stderr.contains("unsupported: Multiphysics") && stderr.contains("deck.yaml:2:"),
-        "{stderr}"
+    assert_eq!(code, Some(0), "{stderr}");
+    // The upstream deck itself (tests/decks, XML as upstream has it).
+    let dir = tempfile::tempdir().unwrap();
+    let deck = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/Multiphysics_QS_3x2x2.xml"
     );
-    assert!(stderr.contains("four unknowns per point"), "{stderr}");
+    let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
+        .arg(deck)
+        .current_dir(dir.path())
+        .output()
+        .expect("the peridigm binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = read_exodus(&dir.path().join("Multiphysics_QS_3x2x2.e")).unwrap();
+    assert_eq!(file.times.len(), 21);
+    let last = file.times.len() - 1;
+    let p = nodal(&file, last, "Fluid_Pressure_U");
+    // Min X face (nodes 1 4 7 10) at 0.1 t/5e-5 = 0.1, Max X face (3 6 9 12) at 0.
+    for i in [0, 3, 6, 9] {
+        assert!((p[i] - 0.1).abs() < 1e-15, "node {}: {}", i + 1, p[i]);
+    }
+    for i in [2, 5, 8, 11] {
+        assert_eq!(p[i], 0.0, "node {}", i + 1);
+    }
+    // The middle plane lies between them; its flux balances to the absolute tolerance.
+    let flux = nodal(&file, last, "Flux_Density");
+    for i in [1, 4, 7, 10] {
+        assert!(p[i] > 0.0 && p[i] < 0.1, "node {}: {}", i + 1, p[i]);
+        assert!(flux[i].abs() < 1e-2, "node {}: {}", i + 1, flux[i]);
+    }
 }
 
 #[test]
@@ -219,4 +259,408 @@ fn fluid_pressure_conditions_and_the_model_without_the_key_are_not_implemented()
         stderr.contains("Multiphysics Elastic") && stderr.contains("fluid pressure"),
         "{stderr}"
     );
+}
+
+fn nodal(file: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
+    let k = file
+        .nodal_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no {name} in {:?}", file.nodal_var_names));
+    file.nodal_var(step, k)
+}
+
+/// Bulk and shear modulus of the blocks of [`grid_deck`].
+const K: f64 = 100.0;
+
+/// A `Multiphysics: 1` YAML deck on a PdQuickGrid box of n = (nx, ny, nz) unit cells from the
+/// origin (points at the cell centres, numbered x fastest from 1), with the node sets and
+/// conditions `bcs` and `steps` QuasiStatic load steps from t = 0 to 1.
+fn grid_deck(n: [usize; 3], horizon: f64, bcs: &str, steps: usize) -> String {
+    format!(
+        r#"Peridigm:
+  Multiphysics: 1
+  Discretization:
+    Type: "PdQuickGrid"
+    NeighborhoodType: "Spherical"
+    TensorProduct3DMeshGenerator:
+      X Origin: 0.0
+      Y Origin: 0.0
+      Z Origin: 0.0
+      X Length: {}.0
+      Y Length: {}.0
+      Z Length: {}.0
+      Number Points X: {}
+      Number Points Y: {}
+      Number Points Z: {}
+  Materials:
+    Multiphysics Rock:
+      Material Model: "Multiphysics Elastic"
+      Density: 1.0
+      Bulk Modulus: {K:?}
+      Shear Modulus: 60.0
+      Permeability: 0.02
+      Fluid density: 1.0
+      Fluid compressibility: 1.0
+      Fluid dynamic viscosity: 0.5
+      Fluid Reynolds viscosity temperature effect: 0.0
+      Fluid linear thermal expansion: 0.0
+      Permeability curve inflection damage: 0.1
+      Max permeability: 0.01
+      Permeability alpha: 0.25
+  Blocks:
+    All:
+      Block Names: "block_1"
+      Material: "Multiphysics Rock"
+      Horizon: {horizon}
+  Boundary Conditions:
+{bcs}  Solver:
+    Initial Time: 0.0
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: {steps}
+      Absolute Tolerance: 1.0e-11
+      Maximum Solver Iterations: 20
+  Output:
+    Output Filename: "run"
+    Output Frequency: 1
+    Output Variables:
+      Displacement: true
+      Force_Density: true
+      Fluid_Pressure_U: true
+      Fluid_Pressure_Y: true
+      Fluid_Pressure_V: true
+      Flux_Density: true
+"#,
+        n[0], n[1], n[2], n[0], n[1], n[2]
+    )
+}
+
+/// Runs a YAML deck in a temporary folder and reads its `run.e`.
+fn run_grid(text: &str) -> ExodusFile {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("deck.yaml"), text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
+        .arg("deck.yaml")
+        .current_dir(dir.path())
+        .output()
+        .expect("the peridigm binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    read_exodus(&dir.path().join("run.e")).unwrap()
+}
+
+/// The 1-based numbers of the grid points (i, j, k) where `pick` holds, as a node-set string.
+fn grid_set(n: [usize; 3], pick: impl Fn(usize, usize, usize) -> bool) -> String {
+    let mut ids = Vec::new();
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                if pick(i, j, k) {
+                    ids.push((1 + i + n[0] * (j + n[1] * k)).to_string());
+                }
+            }
+        }
+    }
+    ids.join(" ")
+}
+
+/// A condition list entry.
+fn condition(name: &str, ty: &str, set: &str, coordinate: &str, value: &str) -> String {
+    format!(
+        "    {name}:\n      Type: \"{ty}\"\n      Node Set: \"{set}\"\n      Coordinate: \"{coordinate}\"\n      Value: \"{value}\"\n"
+    )
+}
+
+/// Drained limit. With the pressure p on every point and y = (1 + ε)X, θ = 3ε at every point
+/// (its own truncated family included) and the force state of `nonlocal_diffusion.cxx` is
+/// t = ωζ(9Kε − 3p)/m, zero for every bond at ε = p/(3K): a saturated block free to deform
+/// takes the volumetric strain p/K and carries no effective stress, whatever its shape. Here
+/// p = t is prescribed on the outer points of a 4 × 4 × 4 block only; the inner points' pressure
+/// is unknown (uniform p is their steady flow) and the displacement is held only on three
+/// symmetry planes (u_x on i = 0, u_y on j = 0, u_z on k = 0), so the solve must find both.
+#[test]
+fn a_drained_saturated_block_expands_by_p_over_3k_with_uniform_pressure() {
+    let n = [4, 4, 4];
+    let outer = |i: usize, j: usize, k: usize| [i, j, k].contains(&0) || [i, j, k].contains(&3);
+    let mut bcs = format!(
+        "    Outer Node Set: \"{}\"\n    X0 Node Set: \"{}\"\n    Y0 Node Set: \"{}\"\n    Z0 Node Set: \"{}\"\n",
+        grid_set(n, outer),
+        grid_set(n, |i, _, _| i == 0),
+        grid_set(n, |_, j, _| j == 0),
+        grid_set(n, |_, _, k| k == 0),
+    );
+    bcs += &condition(
+        "Pressure",
+        "Prescribed Fluid Pressure U",
+        "Outer Node Set",
+        "x",
+        "t",
+    );
+    bcs += &condition(
+        "Fix X",
+        "Prescribed Displacement",
+        "X0 Node Set",
+        "x",
+        "0.0",
+    );
+    bcs += &condition(
+        "Fix Y",
+        "Prescribed Displacement",
+        "Y0 Node Set",
+        "y",
+        "0.0",
+    );
+    bcs += &condition(
+        "Fix Z",
+        "Prescribed Displacement",
+        "Z0 Node Set",
+        "z",
+        "0.0",
+    );
+    let file = run_grid(&grid_deck(n, 1.75, &bcs, 4));
+    assert_eq!(file.times, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+    for (step, &t) in file.times.iter().enumerate().skip(1) {
+        let eps = t / (3.0 * K);
+        let p = nodal(&file, step, "Fluid_Pressure_U");
+        let u = [
+            nodal(&file, step, "DisplacementX"),
+            nodal(&file, step, "DisplacementY"),
+            nodal(&file, step, "DisplacementZ"),
+        ];
+        for i in 0..p.len() {
+            assert!(
+                (p[i] - t).abs() <= 1e-12 * t,
+                "step {step} point {i}: p = {}",
+                p[i]
+            );
+            for (c, u_c) in u.iter().enumerate() {
+                // Expansion about the fixed planes, the cell centres at 0.5.
+                let expected = eps * (file.coords[i][c] - 0.5);
+                assert!(
+                    (u_c[i] - expected).abs() <= 1e-9 * eps,
+                    "step {step} point {i} u{c} = {:e}, drained {expected:e}",
+                    u_c[i]
+                );
+            }
+        }
+    }
+}
+
+/// Undrained (confined) limit: with every displacement held, the block cannot change volume
+/// and the constraint carries the whole pore pressure. On a line of six unit points with
+/// horizon 1.5 (nearest neighbours, ω = 1, V = 1: m = 2 inside, 1 at the ends), pressure 2t at
+/// both ends and unknown inside: the steady flow makes it uniform, p = 2t, and the force state
+/// −3ωpζ/m gives (`f_i = Σ_j (t_ij + t_ji) M_ij V_j`) f_1 = −3p(1/1 + 1/2) = −4.5p at the
+/// first point, f_2 = 4.5p − 3p(1/2 + 1/2) = 1.5p at the second, 0 at the inner two, and the
+/// mirror at the other end.
+#[test]
+fn a_confined_saturated_line_carries_the_pore_pressure_on_its_constraints() {
+    let n = [6, 1, 1];
+    let mut bcs = format!(
+        "    Ends Node Set: \"{}\"\n",
+        grid_set(n, |i, _, _| i == 0 || i == 5)
+    );
+    bcs += &condition(
+        "Pressure",
+        "Prescribed Fluid Pressure U",
+        "Ends Node Set",
+        "x",
+        "2.0*t",
+    );
+    for c in ["x", "y", "z"] {
+        bcs += &condition(
+            &format!("Hold {c}"),
+            "Prescribed Displacement",
+            "Full Domain",
+            c,
+            "0.0",
+        );
+    }
+    let file = run_grid(&grid_deck(n, 1.5, &bcs, 2));
+    for (step, &t) in file.times.iter().enumerate().skip(1) {
+        let p_end = 2.0 * t;
+        let p = nodal(&file, step, "Fluid_Pressure_U");
+        let f = nodal(&file, step, "Force_DensityX");
+        let flux = nodal(&file, step, "Flux_Density");
+        let expected = [-4.5, 1.5, 0.0, 0.0, -1.5, 4.5];
+        for i in 0..6 {
+            assert!(
+                (p[i] - p_end).abs() <= 1e-12 * p_end,
+                "point {i}: p = {}",
+                p[i]
+            );
+            assert!(
+                (f[i] - expected[i] * p_end).abs() <= 1e-12 * p_end,
+                "point {i}: f = {}, hand {}",
+                f[i],
+                expected[i] * p_end
+            );
+        }
+        for (i, q) in flux.iter().enumerate().take(5).skip(1) {
+            assert!(q.abs() <= 1e-11, "point {i}: flux {q:e}");
+        }
+    }
+}
+
+/// Steady 1-D flow: on a 12 × 3 × 3 bar with every displacement held, p = 1 + x t/2 prescribed
+/// on the two end layers. Every inner point's family is symmetric under x-reflection (horizon
+/// 1.75 < 2) and its bond permeabilities depend on η², so Σ_j q_ij V_j vanishes for a pressure
+/// linear in x: the steady state is the linear profile between the two prescribed pressures.
+#[test]
+fn steady_fluid_pressure_between_two_prescribed_pressures_is_linear() {
+    let n = [12, 3, 3];
+    let mut bcs = format!(
+        "    Ends Node Set: \"{}\"\n",
+        grid_set(n, |i, _, _| i == 0 || i == 11)
+    );
+    bcs += &condition(
+        "Pressure",
+        "Prescribed Fluid Pressure U",
+        "Ends Node Set",
+        "x",
+        "1.0 + 0.5*x*t",
+    );
+    for c in ["x", "y", "z"] {
+        bcs += &condition(
+            &format!("Hold {c}"),
+            "Prescribed Displacement",
+            "Full Domain",
+            c,
+            "0.0",
+        );
+    }
+    let file = run_grid(&grid_deck(n, 1.75, &bcs, 2));
+    for (step, &t) in file.times.iter().enumerate().skip(1) {
+        let p = nodal(&file, step, "Fluid_Pressure_U");
+        let flux = nodal(&file, step, "Flux_Density");
+        let scale = flux.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(
+            scale > 1e-6,
+            "the end layers carry the flow: max |F| = {scale:e}"
+        );
+        for i in 0..p.len() {
+            // The increment rule: U(t) = g(t) − g(0) = x t/2 at the prescribed points.
+            let x = file.coords[i][0];
+            let linear = 0.5 * x * t;
+            assert!(
+                (p[i] - linear).abs() <= 1e-10,
+                "step {step} point {i} (x = {x}): p = {}, linear {linear}",
+                p[i]
+            );
+            let inner = x > 1.0 && x < 11.0;
+            if inner {
+                assert!(
+                    flux[i].abs() <= 1e-9 * scale,
+                    "point {i}: F = {:e}",
+                    flux[i]
+                );
+            }
+        }
+    }
+}
+
+/// The solvers a multiphysics deck runs with: QuasiStatic and Verlet (which, as Peridigm's
+/// `executeExplicit`, leaves the fluid pressure alone); NOXQuasiStatic and Implicit have
+/// multiphysics branches this build lacks (exit 3, naming them).
+#[test]
+fn multiphysics_runs_with_quasi_static_and_verlet_and_refuses_the_other_solvers() {
+    let deck = deck_of(&UPSTREAM);
+    let qs = "    QuasiStatic:\n      Number of Load Steps: 20\n      Absolute Tolerance: 1.0e-2\n      Maximum Solver Iterations: 10\n";
+    assert!(deck.contains(qs));
+    let verlet = deck.replace(qs, "    Verlet:\n      Fixed dt: 1.0e-7\n");
+    let (code, stderr) = run_text(&verlet, &[]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let nox = deck.replace(
+        qs,
+        "    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: 2\n      Absolute Tolerance: 1.0e-2\n      Direction:\n        Method: \"Newton\"\n",
+    );
+    let (code, stderr) = run_text(&nox, &[]);
+    assert_eq!(code, Some(3), "{stderr}");
+    assert!(
+        stderr.contains("Multiphysics with NOXQuasiStatic"),
+        "{stderr}"
+    );
+    let implicit = deck.replace(qs, "    Implicit:\n      Fixed dt: 1.0e-6\n");
+    let (code, stderr) = run_text(&implicit, &[]);
+    assert_eq!(code, Some(3), "{stderr}");
+    assert!(stderr.contains("Multiphysics with Implicit"), "{stderr}");
+}
+
+/// What the model and the conditions refuse: Peridigm's own "supports only AD jacobian"
+/// (exit 2), a pressure condition on y (a scalar: Peridigm would pin the next point's
+/// displacement, exit 2), a block of another model under `Multiphysics: 1` (exit 3).
+#[test]
+fn multiphysics_inputs_that_peridigm_rejects_or_this_build_lacks_are_refused() {
+    let no_ad = FLUID.replace(
+        "Apply Automatic Differentiation Jacobian: true",
+        "Apply Automatic Differentiation Jacobian: false",
+    );
+    let (code, stderr) = run(&Case {
+        fluid: &no_ad,
+        ..UPSTREAM
+    });
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("supports only AD jacobian"), "{stderr}");
+    let on_y = PRESSURE_BC.replace("Coordinate: \"x\"", "Coordinate: \"y\"");
+    let (code, stderr) = run(&Case {
+        bc: &on_y,
+        ..UPSTREAM
+    });
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("fluid pressure is a scalar"), "{stderr}");
+    let (code, stderr) = run(&Case {
+        model: "Elastic",
+        fluid: "",
+        ..UPSTREAM
+    });
+    assert_eq!(code, Some(3), "{stderr}");
+    assert!(
+        stderr.contains("Multiphysics with a model other than Multiphysics Elastic"),
+        "{stderr}"
+    );
+}
+
+/// Every point's sums run in a fixed order: the upstream deck gives the same numbers on one
+/// thread and on four.
+#[test]
+fn multiphysics_results_do_not_depend_on_the_thread_count() {
+    let deck = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/Multiphysics_QS_3x2x2.xml"
+    ))
+    .unwrap();
+    let mut files = Vec::new();
+    for threads in ["1", "4"] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("deck.xml"), &deck).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
+            .args(["deck.xml", "--threads", threads])
+            .current_dir(dir.path())
+            .output()
+            .expect("the peridigm binary runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        files.push(read_exodus(&dir.path().join("Multiphysics_QS_3x2x2.e")).unwrap());
+    }
+    for name in [
+        "DisplacementX",
+        "Fluid_Pressure_U",
+        "Flux_Density",
+        "Force_DensityX",
+    ] {
+        for step in 0..files[0].times.len() {
+            assert_eq!(
+                nodal(&files[0], step, name),
+                nodal(&files[1], step, name),
+                "{name} at step {step}"
+            );
+        }
+    }
 }

@@ -108,6 +108,9 @@ pub enum Field {
     TemperatureChange,
     /// q, the flux divergence of `Diffusion` blocks (`systems::material::diffusion`).
     FluxDivergence,
+    /// U, Y, V and the flux density F of a `Multiphysics: 1` run
+    /// (`systems::material::multiphysics_elastic::FluidPressure`; 0 without one).
+    Fluid(FluidField),
     /// A point field of a material model's state (`systems::material::state`), by its
     /// Peridigm name; 0 on the points of models without it.
     State(&'static str),
@@ -191,6 +194,10 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Temperature", Field::Temperature),
     ("Temperature_Change", Field::TemperatureChange),
     ("Flux_Divergence", Field::FluxDivergence),
+    ("Fluid_Pressure_U", Field::Fluid(FluidField::U)),
+    ("Fluid_Pressure_Y", Field::Fluid(FluidField::Y)),
+    ("Fluid_Pressure_V", Field::Fluid(FluidField::V)),
+    ("Flux_Density", Field::Fluid(FluidField::FluxDensity)),
     ("Lambda", Field::State("Lambda")),
     (
         "Broken_Bond_Volume_Averaged",
@@ -299,11 +306,7 @@ pub const UNWRITTEN_FIELDS: &[&str] = &[
     "Interface_Proximity",
     "Critical_Stretch",
     "Concentration",
-    "Fluid_Pressure_U",
-    "Fluid_Pressure_V",
-    "Fluid_Pressure_Y",
     "Flux",
-    "Flux_Density",
     "Strain_Energy_Density",
     "Tangent_Reference_Coordinates",
     "Partial_Volume",
@@ -340,7 +343,9 @@ impl Field {
             | PartialStress
             | VelocityGradient
             | GreenLagrangeStrain => Layout::ElementTensor,
-            Temperature | TemperatureChange | Loaded(_) | FluxDivergence => Layout::NodalScalar,
+            Temperature | TemperatureChange | Loaded(_) | FluxDivergence | Fluid(_) => {
+                Layout::NodalScalar
+            }
             _ => Layout::ElementScalar,
         }
     }
@@ -516,6 +521,9 @@ impl Field {
                 .get_resource::<systems::material::diffusion::FluxDivergence>()
                 .map_or_else(|| vec![0.0; n], |q| q.0.clone()),
             Field::Loaded(_) => loaded_values(world),
+            Field::Fluid(which) => world
+                .get_resource::<systems::material::multiphysics_elastic::FluidPressure>()
+                .map_or_else(|| vec![0.0; n], |f| which.of(f).to_vec()),
             Field::State(name) => match world.resource::<MaterialState>().get(name) {
                 Some(f) => f.current().to_vec(),
                 None => vec![0.0; n],
@@ -817,4 +825,29 @@ fn partial_stress(world: &World) -> Vec<Tensor> {
         }
     }
     out
+}
+
+/// Which nodal field of the fluid pressure a [`Field::Fluid`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FluidField {
+    /// `Fluid_Pressure_U`.
+    U,
+    /// `Fluid_Pressure_Y`.
+    Y,
+    /// `Fluid_Pressure_V`.
+    V,
+    /// `Flux_Density`.
+    FluxDensity,
+}
+
+impl FluidField {
+    /// The field's values.
+    fn of(self, f: &systems::material::multiphysics_elastic::FluidPressure) -> &[f64] {
+        match self {
+            FluidField::U => &f.u,
+            FluidField::Y => &f.y,
+            FluidField::V => &f.v,
+            FluidField::FluxDensity => &f.flux_density,
+        }
+    }
 }

@@ -369,6 +369,15 @@ impl Simulation {
             )
             .into());
         }
+        if model.multiphysics() {
+            return Err(DeckError::unsupported(
+                deck.span_of("Multiphysics"),
+                "Multiphysics in a distributed run",
+                "not implemented for more than one rank (the fluid pressure and its flux are \
+                 not exchanged between ranks); run the deck in one process",
+            )
+            .into());
+        }
         // The explicit run a `Switch to Verlet` starts inside a QuasiStatic solver is not
         // distributed (the ranks' Verlet loop runs whole Verlet solvers only).
         if solvers.iter().any(|s| {

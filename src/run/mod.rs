@@ -40,6 +40,7 @@ use crate::world::{Model, NodeSet, build_model};
 mod distributed;
 pub mod implicit;
 mod implicit_diffusion_deck;
+mod multiphysics_deck;
 pub mod nox_deck;
 mod sinks;
 mod solvers;
@@ -1358,6 +1359,10 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         &mut temperatures,
     );
     bad_condition = bad_condition.or(bad_prescribed);
+    let (fluid, bad_fluid) =
+        systems::bc::fluid_pressure::initial_state(&model.conditions, p, model.multiphysics());
+    bad_condition = bad_condition.or(bad_fluid);
+    world.insert_resource(fluid);
     let n_bonds = model.bonds.n_bonds();
     world.insert_resource(p.clone());
     world.insert_resource(kin);

@@ -401,6 +401,7 @@ pub(super) fn solver_plans(
         if let Some(loader) = &model.data_loader {
             check_data_loader_solver(deck, loader, l, &spec)?;
         }
+        super::multiphysics_deck::check_solver(model, l, &spec)?;
         specs.push(spec);
     }
     super::implicit_diffusion_deck::check_sequence(&lists, &specs, model)?;

@@ -659,8 +659,6 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             "LCM" | "Vector Poisson" => {
                 "not supported by this build (out of scope)".to_string()
             }
-            // `world::multiphysics` says why a `Multiphysics: 1` deck does not run.
-            "Multiphysics Elastic" => "not supported: its force couples the fluid pressure of Peridigm's multiphysics QuasiStatic solve (four unknowns per point, `Peridigm_MultiphysicsElasticMaterial.cpp`), which this build does not implement".to_string(),
             "Pressure Dependent Elastic Plastic" => "not supported: Peridigm builds it only with -D USE_CJL from a source (LammiConcreteModel) that was never public (peridigm/peridigm issue #109), and neither the spec, the Users Guide (§3.3.11 lists no parameters) nor any public source gives its equations or parameters".to_string(),
             "Elastic Correspondence Partial Stress" => "not supported: Peridigm builds it only with -D USE_SANDIA_INTERNAL from a source (Peridigm_ElasticCorrespondencePartialStressMaterial) that was never public, and its public build rejects it (\"material model unavailable, recompile with -DUSE_SANDIA_INTERNAL\", Peridigm_MaterialFactory.cpp); neither the spec nor the Users Guide gives its equations. `Elastic Correspondence` writes `Partial_Stress` (its first Piola-Kirchhoff stress), and `Elastic` does with `Compute Partial Stress: true`".to_string(),
             _ => "not implemented in this build".to_string(),
@@ -765,6 +763,10 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
                 .bulk_and_shear(PlaneCondition::None)
                 .map_err(bad)?;
             super::user_material::user_correspondence(list, kg)?
+        }
+        "Multiphysics Elastic" => {
+            let kg = constants.bulk_and_shear(plane).map_err(bad)?;
+            super::multiphysics_params::material(list, kg)?
         }
         "Linear Elastic Correspondence" => {
             let kg = constants

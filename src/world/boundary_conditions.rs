@@ -116,7 +116,7 @@ fn condition(
         return Err(DeckError::unsupported(
             bc.span_of("Type"),
             &format!("Type: {canonical}"),
-            "not implemented in this build (heat flux and fluid pressure need Peridigm's multiphysics solvers)",
+            "not implemented in this build (Peridigm applies a heat flux through its NeumannBC class, whose source is not available)",
         ));
     }
     let kind = match canonical {
@@ -125,6 +125,8 @@ fn condition(
         "Prescribed Displacement" => BcKind::PrescribedDisplacement,
         "Initial Temperature" => BcKind::InitialTemperature,
         "Prescribed Temperature" => BcKind::PrescribedTemperature,
+        "Prescribed Fluid Pressure U" => BcKind::PrescribedFluidPressure,
+        "Initial Fluid Pressure U" => BcKind::InitialFluidPressure,
         _ => BcKind::BodyForce,
     };
     let set_name = bc.req_str("Node Set")?;
@@ -179,6 +181,20 @@ fn condition(
             bc.span_of("Coordinate"),
             "Coordinate",
             "a temperature is a scalar: leave Coordinate out (or give x, as Peridigm allows)",
+        ));
+    }
+    if coordinate != 0
+        && matches!(
+            kind,
+            BcKind::InitialFluidPressure | BcKind::PrescribedFluidPressure
+        )
+    {
+        // Peridigm adds the coordinate to the pressure's offset in the 4-unknown vector
+        // (`applyKinematicBC_InsertZeros`), so y or z would pin the next point's x.
+        return Err(DeckError::invalid(
+            bc.span_of("Coordinate"),
+            "Coordinate",
+            "a fluid pressure is a scalar: leave Coordinate out or give x (Peridigm would apply y or z to the next point's displacement unknowns)",
         ));
     }
     let source = match bc.get("Value").map(|p| &p.value) {

@@ -41,7 +41,8 @@ const KEYS: &[&str] = &[
 /// there).
 const STABILIZATIONS: &[&str] = &["Global Stiffness", "Bond Based", "State Based"];
 
-fn finite(list: &ParamList, key: &str) -> Result<Option<f64>, DeckError> {
+/// An optional double that must be finite where given.
+pub(crate) fn finite(list: &ParamList, key: &str) -> Result<Option<f64>, DeckError> {
     match list.f64(key)? {
         Some(v) if !v.is_finite() => Err(DeckError::invalid(
             list.span_of(key),

@@ -26,7 +26,8 @@ const COMMON_KEYS: &[&str] = &[
     "Hourglass Coefficient",
 ];
 
-fn check_keys(list: &ParamList, own: &[&str]) -> Result<(), DeckError> {
+/// Checks the keys of a material list: [`COMMON_KEYS`] and the model's `own`.
+pub(crate) fn check_keys(list: &ParamList, own: &[&str]) -> Result<(), DeckError> {
     let keys: Vec<&str> = COMMON_KEYS.iter().chain(own).copied().collect();
     list.check_keys(&keys)
 }

@@ -31,6 +31,7 @@ pub mod hypoelastic;
 pub mod linear_elastic_correspondence;
 pub mod material_params;
 pub mod multiphysics;
+pub mod multiphysics_params;
 pub mod neighbors;
 pub mod node_sets;
 pub mod partial_volume;

@@ -176,6 +176,7 @@ fn internal_force_systems() -> ScheduleConfigs<ScheduleSystem> {
         crate::material::hypoelastic::compute_force_hypoelastic,
         compute_force_elastic_partial_volume,
         compute_force_linear_lps_partial_volume,
+        crate::material::multiphysics_elastic::compute_force_multiphysics_elastic,
     )
         .chain()
         .into_configs()

@@ -84,7 +84,8 @@ pub(super) fn discretize(
     })
 }
 
-fn finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+/// A required double that must be finite.
+pub(crate) fn finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
     let v = list.req_f64(key)?;
     if !v.is_finite() {
         return Err(DeckError::invalid(

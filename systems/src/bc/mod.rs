@@ -10,6 +10,7 @@ use crate::function::Function;
 use crate::status::BadConditionValue;
 
 pub mod body_force;
+pub mod fluid_pressure;
 pub mod initial_conditions;
 pub mod prescribed_displacement;
 pub mod temperature;
@@ -22,6 +23,8 @@ pub const SUPPORTED_TYPES: &[&str] = &[
     "Body Force",
     "Initial Temperature",
     "Prescribed Temperature",
+    "Prescribed Fluid Pressure U",
+    "Initial Fluid Pressure U",
 ];
 
 /// Every condition type Peridigm knows (spec §8.2), for did-you-mean messages.
@@ -52,6 +55,11 @@ pub enum BcKind {
     InitialTemperature,
     /// T = g(X, t), ΔT = g(X, t) − g(X, 0) (spec §8.2).
     PrescribedTemperature,
+    /// The fluid pressure U of a `Multiphysics: 1` run follows g(X, t) through increments, as
+    /// a prescribed displacement (`material::multiphysics_elastic`).
+    PrescribedFluidPressure,
+    /// U = g(X, 0) once, then Y = U.
+    InitialFluidPressure,
 }
 
 /// One condition from the deck's `Boundary Conditions` list.

@@ -35,6 +35,7 @@ pub mod hypoelastic;
 pub mod isotropic_hardening_correspondence;
 pub mod linear_elastic_correspondence;
 pub mod linear_lps_partial_volume;
+pub mod multiphysics_elastic;
 pub mod pair_force;
 pub mod pals;
 pub mod partial_stress;
@@ -100,6 +101,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Elastic Hypoelastic Correspondence",
     "Elastic Plastic Hypoelastic Correspondence",
     "Isotropic Hardening Hypoelastic Correspondence",
+    "Multiphysics Elastic",
 ];
 
 /// The material of one block, with its derived constants.
@@ -134,6 +136,8 @@ pub enum MaterialModel {
     /// The hypoelastic (bond-associated, semi-Lagrangian) correspondence models (Peridigm
     /// `Peridigm_HypoelasticCorrespondenceMaterial.cpp`).
     Hypoelastic(hypoelastic::HypoelasticParams),
+    /// `Multiphysics Elastic`: LPS coupled to the fluid pressure of a `Multiphysics: 1` run.
+    MultiphysicsElastic(multiphysics_elastic::MultiphysicsElasticParams),
 }
 
 impl MaterialModel {
@@ -154,6 +158,7 @@ impl MaterialModel {
             // time step from the bulk modulus.
             MaterialModel::Diffusion(_) => 0.0,
             MaterialModel::Hypoelastic(p) => p.bulk_modulus,
+            MaterialModel::MultiphysicsElastic(p) => p.elastic.bulk_modulus,
         }
     }
 
@@ -184,6 +189,7 @@ impl MaterialModel {
                 | MaterialModel::ElasticPlastic(_)
                 | MaterialModel::ElasticPlasticHardening(_)
                 | MaterialModel::Viscoelastic(_)
+                | MaterialModel::MultiphysicsElastic(_)
         )
     }
 

@@ -6,6 +6,8 @@ pub mod critical_time_step;
 pub mod implicit;
 pub mod implicit_diffusion;
 pub mod model_host;
+pub mod multiphysics_quasi_static;
+pub mod multiphysics_tangent;
 pub mod newton;
 pub mod nonlinear_cg;
 pub mod nox_quasi_static;

@@ -133,14 +133,45 @@ struct Stepper<'a> {
 }
 
 /// The result of one attempted step.
-enum Attempt {
+pub(super) enum Attempt {
+    /// Accepted (u and the predictor are updated).
     Converged(StepReport),
+    /// Above 100 × tolerance, or a failed linear solve.
     Failed {
+        /// Iterations done.
         iteration: u32,
+        /// The final measure.
         residual: f64,
+        /// The tolerance it was compared with.
         tolerance: f64,
+        /// What else went wrong, if anything.
         detail: Option<String>,
     },
+}
+
+/// What the load-step loop ([`drive`]) needs of a solver: the plain one here and the
+/// multiphysics one (`super::multiphysics_quasi_static`).
+pub(super) trait LoadSteps {
+    /// One load step t_prev → t (step number `step`).
+    fn attempt(&mut self, world: &mut World, step: u64, t: f64, t_prev: f64) -> Attempt;
+    /// Passes a message to the user.
+    fn warn(&mut self, message: String);
+    /// Puts the world back at the last converged state before a `Switch to Verlet`.
+    fn restore_converged(&self, world: &mut World);
+}
+
+impl LoadSteps for Stepper<'_> {
+    fn attempt(&mut self, world: &mut World, step: u64, t: f64, t_prev: f64) -> Attempt {
+        Stepper::attempt(self, world, step, t, t_prev)
+    }
+
+    fn warn(&mut self, message: String) {
+        (self.on_warning)(message);
+    }
+
+    fn restore_converged(&self, world: &mut World) {
+        restore_converged(world, &self.predictor);
+    }
 }
 
 impl Stepper<'_> {
@@ -163,65 +194,12 @@ impl Stepper<'_> {
         dt: f64,
         norm0: f64,
     ) -> f64 {
-        if norm0 == 0.0 {
-            return 0.0;
-        }
-        let trial = |s: &mut Self, world: &mut World, alpha: f64| {
+        line_search_length(norm0, false, &mut |alpha| {
             let mut d = du.to_vec();
             newton::add_scaled(&mut d, p, alpha);
-            s.norm_at(world, &d, dt)
-        };
-        // Secant estimate of the zero of p·R(Δu + αp).
-        let eps = 1.0e-4;
-        self.evaluations += 1;
-        newton::evaluate_at(world, du, dt);
-        newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
-        newton::residual(world, &self.prescribed, &mut self.r);
-        let s0 = sparse::dot(p, &self.r);
-        let _ = trial(self, world, eps);
-        let s1 = sparse::dot(p, &self.r);
-        let mut candidates = Vec::with_capacity(8);
-        let secant = -eps * s0 / (s1 - s0);
-        if secant.is_finite() && secant > -0.1 && secant < 10.0 {
-            candidates.push(secant);
-        }
-        candidates.extend_from_slice(&[0.1, 0.2, 0.3, 0.5, 0.75, 1.0]);
-        let mut best = (f64::INFINITY, 1.0);
-        let mut tried: Vec<(f64, f64)> = Vec::new();
-        for &a in &candidates {
-            let n = trial(self, world, a);
-            tried.push((a, n));
-            if n < best.0 {
-                best = (n, a);
-            }
-        }
-        if best.0 < 0.98 * norm0 {
-            return best.1;
-        }
-        let mut second: Vec<f64> = (1..=25).map(|k| 0.002 * k as f64).collect();
-        second.extend((6..=20).map(|k| 0.01 * k as f64));
-        second.extend([0.25, 0.30, 0.35, 0.40, 0.45, 0.50]);
-        second.extend([0.75, 1.0, 1.5, 2.0, 5.0, 10.0]);
-        for &a in &second {
-            let n = trial(self, world, a);
-            tried.push((a, n));
-            if n < best.0 {
-                best = (n, a);
-            }
-        }
-        if best.0 < 0.9999 * norm0 {
-            return best.1;
-        }
-        // Nothing reduces the residual: take the length whose increase is closest to +10 %.
-        tried
-            .iter()
-            .filter(|(_, n)| n.is_finite())
-            .min_by(|x, y| {
-                let dx = (x.1 / norm0 - 1.1).abs();
-                let dy = (y.1 / norm0 - 1.1).abs();
-                dx.total_cmp(&dy)
-            })
-            .map_or(1.0, |&(a, _)| a)
+            let n = self.norm_at(world, &d, dt);
+            (n, sparse::dot(p, &self.r))
+        })
     }
 
     /// Solves (−K)p = R, damping the diagonal first if `damped`.
@@ -299,24 +277,20 @@ impl Stepper<'_> {
                 p
             } else {
                 // Damped Newton only after 50 iterations, or as the retry of a failed solve.
-                let damped = iteration > 50;
-                match self.direction(world, dt, damped) {
-                    Ok(p) => p,
-                    Err(e) if !self.params.disable_heuristics && !damped => {
-                        newton::evaluate_at(world, &du, dt);
-                        newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
-                        newton::residual(world, &self.prescribed, &mut self.r);
-                        match self.direction(world, dt, true) {
-                            Ok(p) => p,
-                            Err(e2) => {
-                                detail = Some(format!("{e}; damped retry: {e2}"));
-                                norm = 1.0e50;
-                                break;
-                            }
+                let heuristics = !self.params.disable_heuristics;
+                let solved =
+                    direction_with_retry(iteration > 50, heuristics, &mut |damped, retry| {
+                        if retry {
+                            newton::evaluate_at(world, &du, dt);
+                            newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
+                            newton::residual(world, &self.prescribed, &mut self.r);
                         }
-                    }
+                        self.direction(world, dt, damped).map_err(|e| e.to_string())
+                    });
+                match solved {
+                    Ok(p) => p,
                     Err(e) => {
-                        detail = Some(e.to_string());
+                        detail = Some(e);
                         norm = 1.0e50;
                         break;
                     }
@@ -332,21 +306,14 @@ impl Stepper<'_> {
             iteration += 1;
         }
         let iterations = iteration - 1;
-        if norm > tolerance {
-            if norm < 100.0 * tolerance {
-                (self.on_warning)(format!(
-                    "load step {step} (t = {t:e}): residual {norm:e} above the tolerance \
-                     {tolerance:e} after {iterations} iterations, but within 100 × tolerance: \
-                     accepted"
-                ));
-            } else {
-                return Attempt::Failed {
-                    iteration: iterations,
-                    residual: norm,
-                    tolerance,
-                    detail,
-                };
-            }
+        if let Some(failed) = verdict(
+            (step, t),
+            (norm, tolerance),
+            iterations,
+            detail,
+            &mut *self.on_warning,
+        ) {
+            return failed;
         }
         // Accept: u += Δu, y = X + u, predictor = v = Δu/Δt.
         let mut kin = world.resource_mut::<Kinematics>();
@@ -367,6 +334,116 @@ impl Stepper<'_> {
     }
 }
 
+/// A Newton direction with Peridigm's fallback: `solve(damped, retry)` solves with the
+/// tangent damped or not; where the first solve fails (undamped, with heuristics on) it is
+/// retried damped, with `retry` set so the solver can restore its evaluated state first.
+/// `Err` says what went wrong.
+pub(super) fn direction_with_retry(
+    damped: bool,
+    heuristics: bool,
+    solve: &mut dyn FnMut(bool, bool) -> Result<Vec<f64>, String>,
+) -> Result<Vec<f64>, String> {
+    match solve(damped, false) {
+        Ok(p) => Ok(p),
+        Err(e) if heuristics && !damped => {
+            solve(true, true).map_err(|e2| format!("{e}; damped retry: {e2}"))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Peridigm's verdict on load step `step` (at t) that ended at the measure `norm`: accepted
+/// under the tolerance, accepted with a warning under 100 × tolerance, else failed (the
+/// returned attempt).
+pub(super) fn verdict(
+    (step, t): (u64, f64),
+    (norm, tolerance): (f64, f64),
+    iterations: u32,
+    detail: Option<String>,
+    warn: &mut dyn FnMut(String),
+) -> Option<Attempt> {
+    if norm <= tolerance {
+        return None;
+    }
+    if norm < 100.0 * tolerance {
+        warn(format!(
+            "load step {step} (t = {t:e}): residual {norm:e} above the tolerance \
+             {tolerance:e} after {iterations} iterations, but within 100 × tolerance: accepted"
+        ));
+        return None;
+    }
+    Some(Attempt::Failed {
+        iteration: iterations,
+        residual: norm,
+        tolerance,
+        detail,
+    })
+}
+
+/// The step length of Peridigm's `quasiStaticsLineSearch` (spec §6.6). `trial(α)` evaluates
+/// the model at Δu + αp and returns the convergence measure there (∞ where it is not finite)
+/// and p·R; `norm0` is the measure at α = 0.
+///
+/// With `multiphysics`, the first pass is Peridigm's multiphysics branch as its code has it:
+/// that loop adds ε p instead of α p for every candidate, so all of them see the residual at
+/// Δu + εp and the first candidate is the best of the pass (`Peridigm.cpp`,
+/// `quasiStaticsLineSearch`, `if(analysisHasMultiphysics)`); the second pass is the plain one.
+pub(super) fn line_search_length(
+    norm0: f64,
+    multiphysics: bool,
+    trial: &mut dyn FnMut(f64) -> (f64, f64),
+) -> f64 {
+    if norm0 == 0.0 {
+        return 0.0;
+    }
+    // Secant estimate of the zero of p·R(Δu + αp).
+    let eps = 1.0e-4;
+    let (_, s0) = trial(0.0);
+    let (n_eps, s1) = trial(eps);
+    let mut candidates = Vec::with_capacity(8);
+    let secant = -eps * s0 / (s1 - s0);
+    if secant.is_finite() && secant > -0.1 && secant < 10.0 {
+        candidates.push(secant);
+    }
+    candidates.extend_from_slice(&[0.1, 0.2, 0.3, 0.5, 0.75, 1.0]);
+    let mut best = (f64::INFINITY, 1.0);
+    let mut tried: Vec<(f64, f64)> = Vec::new();
+    for &a in &candidates {
+        let n = if multiphysics { n_eps } else { trial(a).0 };
+        tried.push((a, n));
+        if n < best.0 {
+            best = (n, a);
+        }
+    }
+    if best.0 < 0.98 * norm0 {
+        return best.1;
+    }
+    let mut second: Vec<f64> = (1..=25).map(|k| 0.002 * k as f64).collect();
+    second.extend((6..=20).map(|k| 0.01 * k as f64));
+    second.extend([0.25, 0.30, 0.35, 0.40, 0.45, 0.50]);
+    second.extend([0.75, 1.0, 1.5, 2.0, 5.0, 10.0]);
+    for &a in &second {
+        let n = trial(a).0;
+        tried.push((a, n));
+        if n < best.0 {
+            best = (n, a);
+        }
+    }
+    if best.0 < 0.9999 * norm0 {
+        return best.1;
+    }
+    // Nothing reduces the residual: take the length whose increase is closest to +10 %.
+    tried
+        .iter()
+        .filter(|(_, n)| n.is_finite())
+        .min_by(|x, y| {
+            let dx = (x.1 / norm0 - 1.1).abs();
+            let dy = (y.1 / norm0 - 1.1).abs();
+            dx.total_cmp(&dy)
+        })
+        .map_or(1.0, |&(a, _)| a)
+}
+
 /// Runs the load steps of `params` on `world`, calling `on_step` after every accepted step
 /// (before the state N ← NP1 swap, as Peridigm writes output there), `on_reduction` after
 /// every halving of a failed step (where Peridigm multiplies the output frequencies with
@@ -385,6 +462,16 @@ pub fn run<E>(
     on_reduction: &mut dyn FnMut(&mut World),
     on_warning: &mut dyn FnMut(String),
 ) -> Result<Finish, QuasiStaticError<E>> {
+    if super::multiphysics_quasi_static::active(world) {
+        return super::multiphysics_quasi_static::run(
+            world,
+            params,
+            previous_velocity,
+            on_step,
+            on_reduction,
+            on_warning,
+        );
+    }
     let n = world.resource::<components::point::PointData>().len();
     let predictor = if params.initialize_predictor && previous_velocity.len() == n {
         previous_velocity.to_vec()
@@ -403,6 +490,22 @@ pub fn run<E>(
         solve_time: std::time::Duration::ZERO,
         evaluations: 0,
     };
+    drive(world, params, &mut s, on_step, on_reduction)
+}
+
+/// The load-step loop shared by the plain and the multiphysics QuasiStatic: every time of the
+/// (adaptive) schedule is attempted, an accepted step is passed to `on_step` and accepted in the
+/// world, a failed one halved or given up (see [`run`]).
+///
+/// # Errors
+/// As [`run`].
+pub(super) fn drive<E>(
+    world: &mut World,
+    params: &QuasiStaticParams,
+    s: &mut dyn LoadSteps,
+    on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
+    on_reduction: &mut dyn FnMut(&mut World),
+) -> Result<Finish, QuasiStaticError<E>> {
     let Some(&t0) = params.times.first() else {
         return Ok(Finish::Completed(0));
     };
@@ -435,7 +538,7 @@ pub fn run<E>(
                 }
                 match schedule.failed(t_prev) {
                     OnFailure::Halve(mid) => {
-                        (s.on_warning)(format!(
+                        s.warn(format!(
                             "load step {number} (t = {t:e}) did not converge (residual \
                              {residual:e}, tolerance {tolerance:e}); halving it: next step to \
                              t = {mid:e}"
@@ -444,7 +547,7 @@ pub fn run<E>(
                     }
                     OnFailure::GiveUp => {
                         if let Some(settings) = params.adaptive.and_then(|a| a.switch_to_verlet) {
-                            (s.on_warning)(format!(
+                            s.warn(format!(
                                 "load step {number} (t = {t:e}) did not converge (residual \
                                  {residual:e}, tolerance {tolerance:e}) and the load-step \
                                  reduction limits are reached ({} failed steps in all): \
@@ -453,7 +556,7 @@ pub fn run<E>(
                                 schedule.failures(),
                                 schedule.final_time()
                             ));
-                            restore_converged(world, &s.predictor);
+                            s.restore_converged(world);
                             return Ok(Finish::SwitchToVerlet {
                                 steps: step,
                                 time: t_prev,

@@ -425,14 +425,21 @@ impl LuFactors {
     /// # Errors
     /// A zero pivot.
     pub fn new(a: &BlockMatrix) -> Result<Self, LinearSolveError> {
-        let csc = a.gathered().to_csc();
-        let mut symbolic = rsparse::sqr(&csc, 1, false);
-        let numeric = rsparse::lu(&csc, &mut symbolic, 1.0)
+        Self::of_csc(&a.gathered().to_csc())
+    }
+
+    /// Factorises a square matrix given in compressed columns.
+    ///
+    /// # Errors
+    /// A zero pivot.
+    pub fn of_csc(csc: &rsparse::data::Sprs<f64>) -> Result<Self, LinearSolveError> {
+        let mut symbolic = rsparse::sqr(csc, 1, false);
+        let numeric = rsparse::lu(csc, &mut symbolic, 1.0)
             .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
         Ok(LuFactors {
             symbolic,
             numeric,
-            n: a.dim(),
+            n: csc.n,
         })
     }
 

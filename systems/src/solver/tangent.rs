@@ -41,7 +41,10 @@ fn couples_family(model: &MaterialModel) -> bool {
 
 /// The bonds b = (o → r) held by other points o that act on point r: the reverse copies of
 /// r's own bonds and r's incoming-only bonds, with their owners.
-fn incoming_bonds(bonds: &BondFamily, r: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+pub(super) fn incoming_bonds(
+    bonds: &BondFamily,
+    r: usize,
+) -> impl Iterator<Item = (usize, usize)> + '_ {
     bonds
         .range(r)
         .filter_map(move |b| {
