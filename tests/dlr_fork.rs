@@ -209,17 +209,6 @@ fn output_frequency_in_a_verlet_list_is_not_read_as_in_peridigm() {
 }
 
 #[test]
-fn the_forks_anisotropic_bond_associated_material_is_a_fork_feature() {
-    let (e, code) = run(&deck(
-        "Anisotropic Elastic Bond Associated Correspondence",
-        "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
-    ))
-    .unwrap_err();
-    assert_eq!(code, 3, "{e}");
-    assert!(e.contains("DLR fork feature, not implemented"), "{e}");
-}
-
-#[test]
 fn the_forks_working_fields_are_fork_features_as_output_variables() {
     for name in ["Damage_Model_Data", "Bond_Damage_Diff", "Detached_Nodes"] {
         let d = deck(

@@ -131,7 +131,10 @@ fn a_mesh_line_of_seven_numbers_is_rejected_as_the_fork_rejects_it() {
 }
 
 #[test]
-fn anisotropic_elastic_bond_associated_correspondence_is_unsupported_naming_the_fork() {
+fn anisotropic_elastic_bond_associated_correspondence_runs_on_the_angles() {
+    // The fork's bond-associated model with the same stiffness reads the same angles; at rest
+    // no bond deforms, so every force is 0. `Stabilizaton Type`, which its base class never
+    // reads, is accepted with a warning.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("mesh.txt"), mesh().0).unwrap();
     let deck = DECK.replace(
@@ -139,15 +142,22 @@ fn anisotropic_elastic_bond_associated_correspondence_is_unsupported_naming_the_
         "\"Anisotropic Elastic Bond Associated Correspondence\"",
     );
     let deck = peridigm::deck::parse_yaml(&deck, Path::new("cols.yaml")).unwrap();
-    let err = match Simulation::prepare(&deck, dir.path(), dir.path()) {
-        Ok(_) => panic!("the model must be refused"),
-        Err(e) => e.to_string(),
-    };
-    assert!(err.contains("unsupported"), "{err}");
+    let mut sim = Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
     assert!(
-        err.contains("PeriHub/Peridigm") && err.contains("bond-associated"),
-        "{err}"
+        sim.warnings()
+            .iter()
+            .chain(sim.notes())
+            .any(|w| w.contains("`Stabilizaton Type` has no effect")),
+        "{:?}",
+        sim.warnings()
     );
+    sim.run(&mut |_| {}).unwrap();
+    let e = read_exodus(&dir.path().join("cols.e")).unwrap();
+    let last = e.num_steps() - 1;
+    for c in ["Force_DensityX", "Force_DensityY", "Force_DensityZ"] {
+        let k = e.nodal_var_names.iter().position(|n| n == c).unwrap();
+        assert!(e.nodal_var(last, k).iter().all(|f| f.abs() < 1e-12), "{c}");
+    }
 }
 
 /// Force_Density after one step of the lattice with the initial displacement

@@ -306,12 +306,7 @@ fn properties_beyond_the_count_are_accepted_with_a_warning() {
 
 #[test]
 fn the_forks_other_models_are_unsupported_naming_the_fork() {
-    for model in [
-        "User Bond Associated Correspondence",
-        "Anisotropic Elastic Bond Associated Correspondence",
-        "FEM Elastic Material",
-        "Thermal Elastic",
-    ] {
+    for model in ["FEM Elastic Material", "Thermal Elastic"] {
         let material = format!(
             "      Material Model: \"{model}\"\n      Density: 7800.0\n      \
              Bulk Modulus: 1.0e9\n      Shear Modulus: 1.0e9"

@@ -789,6 +789,13 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             let kg = constants.bulk_and_shear(plane).map_err(bad)?;
             super::bond_associated_params::bond_associated_model(list, model, kg)?
         }
+        "Anisotropic Elastic Bond Associated Correspondence"
+        | "User Bond Associated Correspondence" => {
+            let kg = constants
+                .bulk_and_shear(PlaneCondition::None)
+                .map_err(bad)?;
+            super::fork_bond_associated_params::fork_bond_associated_model(list, model, kg)?
+        }
         "Elastic Hypoelastic Correspondence"
         | "Elastic Plastic Hypoelastic Correspondence"
         | "Isotropic Hardening Hypoelastic Correspondence" => {

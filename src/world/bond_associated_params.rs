@@ -46,28 +46,7 @@ pub fn bond_associated_model(
     (k, g): (f64, f64),
 ) -> Result<MaterialModel, DeckError> {
     list.check_keys(BOND_ASSOCIATED_KEYS)?;
-    for key in [
-        "Apply Automatic Differentiation Jacobian",
-        "Apply Shear Correction Factor",
-        "Thermal Expansion Coefficient",
-    ] {
-        super::material_params::rejected(
-            list,
-            key,
-            model,
-            "Peridigm rejects it whatever its value: \"not supported for the bond-associated correspondence material model\"",
-        )?;
-    }
-    let order = list.i64("Gradient Order Of Accuracy")?.unwrap_or(1);
-    if order < 1 {
-        return Err(DeckError::invalid(
-            list.span_of("Gradient Order Of Accuracy"),
-            "Gradient Order Of Accuracy",
-            format!(
-                "must be 1 or more (the gradient weights need the first-order terms), found {order}"
-            ),
-        ));
-    }
+    let order = accuracy_order(list, model)?;
     let elastic = model == "Elastic Bond Associated Correspondence";
     if elastic && list.contains("Yield Stress") {
         return Err(DeckError::invalid(
@@ -101,10 +80,42 @@ pub fn bond_associated_model(
         BondAssociatedParams {
             bulk_modulus: k,
             shear_modulus: g,
-            accuracy_order: order as usize,
+            accuracy_order: order,
             law,
         },
     ))
+}
+
+/// The checks every bond-associated model shares (`BondAssociatedCorrespondenceMaterial`'s
+/// constructor): the keys Peridigm rejects whatever their values, and `Gradient Order Of
+/// Accuracy` (default 1).
+///
+/// # Errors
+/// A rejected key, an order below 1.
+pub fn accuracy_order(list: &ParamList, model: &str) -> Result<usize, DeckError> {
+    for key in [
+        "Apply Automatic Differentiation Jacobian",
+        "Apply Shear Correction Factor",
+        "Thermal Expansion Coefficient",
+    ] {
+        super::material_params::rejected(
+            list,
+            key,
+            model,
+            "Peridigm rejects it whatever its value: \"not supported for the bond-associated correspondence material model\"",
+        )?;
+    }
+    let order = list.i64("Gradient Order Of Accuracy")?.unwrap_or(1);
+    if order < 1 {
+        return Err(DeckError::invalid(
+            list.span_of("Gradient Order Of Accuracy"),
+            "Gradient Order Of Accuracy",
+            format!(
+                "must be 1 or more (the gradient weights need the first-order terms), found {order}"
+            ),
+        ));
+    }
+    Ok(order as usize)
 }
 
 /// The first `Materials` entry of the deck with a bond-level correspondence model (the

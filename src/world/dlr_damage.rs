@@ -148,6 +148,7 @@ pub fn johnson_cook(list: &ParamList) -> Result<JohnsonCookParams, DeckError> {
 fn needs(model: &DamageModel) -> Option<(&'static str, &'static str, &'static [&'static str])> {
     const VM: &[&str] = &[
         "Elastic Bond Associated Correspondence",
+        "User Bond Associated Correspondence",
         "Elastic Plastic Bond Associated Correspondence",
         "Isotropic Hardening Bond Associated Correspondence",
     ];

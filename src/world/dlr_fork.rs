@@ -20,21 +20,6 @@ pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
     ),
     (
         "Material Model",
-        "Anisotropic Elastic Bond Associated Correspondence",
-        "the fork's anisotropic stiffness-matrix variant of the bond-associated correspondence \
-         model (PeriHub/Peridigm Peridigm_AnisotropicElasticBondAssociatedCorrespondenceMaterial.cpp: \
-         the bond-associated kinematics with a rotated anisotropic stiffness and `Local_Angles`) \
-         is not ported",
-    ),
-    (
-        "Material Model",
-        "User Bond Associated Correspondence",
-        "in PeriHub/Peridigm (Peridigm_UserBondAssociatedCorrespondenceMaterial.cpp) it is a \
-         bond-associated correspondence material whose stress update is the built-in elastic one \
-         (no user routine is called), not a layer on `User Correspondence`; it is not ported",
-    ),
-    (
-        "Material Model",
         "FEM Elastic Material",
         "PeriHub/Peridigm src/materials/fem/FEM_ElasticMaterial.cpp couples finite elements on \
          the mesh's element connectivity to peridynamics; this build has no finite-element \

@@ -11,7 +11,7 @@ use systems::material::linear_elastic_correspondence::{
 use crate::deck::{DeckError, ParamList};
 
 /// The stiffness entries the fork reads, upper triangle.
-const STIFFNESS_KEYS: [&str; 21] = [
+pub const STIFFNESS_KEYS: [&str; 21] = [
     "C11", "C12", "C13", "C14", "C15", "C16", "C22", "C23", "C24", "C25", "C26", "C33", "C34",
     "C35", "C36", "C44", "C45", "C46", "C55", "C56", "C66",
 ];
@@ -77,6 +77,58 @@ pub fn material(list: &ParamList, (k, g): (f64, f64)) -> Result<MaterialModel, D
             ));
         }
     }
+    let stiffness = stiffness(list, (k, g))?;
+    // The fork reads `Hourglass Coefficient` only with a `Stabilizaton Type`; its default is
+    // `Global Stiffness` with coefficient 0.
+    let stabilization = list.choice("Stabilizaton Type", "stabilization type", STABILIZATIONS)?;
+    let coefficient = if stabilization.is_some() {
+        let c = finite(list, "Hourglass Coefficient")?.ok_or_else(|| DeckError::MissingKey {
+            span: list.span.clone(),
+            key: "Hourglass Coefficient".into(),
+            list_path: list.path.clone(),
+        })?;
+        if c < 0.0 {
+            return Err(DeckError::invalid(
+                list.span_of("Hourglass Coefficient"),
+                "Hourglass Coefficient",
+                format!("must be zero or positive, found {c}"),
+            ));
+        }
+        c
+    } else {
+        0.0
+    };
+    let (stabilization, bond_based) = match stabilization {
+        Some("Bond Based") => (Stabilization::BondBased, coefficient),
+        Some("State Based") => (Stabilization::StateBased, 0.0),
+        _ => (Stabilization::GlobalStiffness, 0.0),
+    };
+    let law = CorrespondenceLaw::LinearElastic(LinearElasticCorrespondenceParams {
+        stiffness: Stiffness::from_full(&stiffness),
+        stabilization,
+        global_stiffness_coefficient: if stabilization == Stabilization::BondBased {
+            0.0
+        } else {
+            coefficient
+        },
+    });
+    Ok(MaterialModel::Correspondence(CorrespondenceParams {
+        bulk_modulus: k,
+        shear_modulus: g,
+        hourglass_coefficient: bond_based,
+        law,
+    }))
+}
+
+/// The material-frame stiffness of `Material Symmetry` (`Peridigm_Material.cpp`
+/// `getStiffnessmatrix`), shared with `Anisotropic Elastic Bond Associated Correspondence`:
+/// the engineering constants (k, g) without one, `C11`/`C44` for `Isotropic`, the upper
+/// triangle `C11` … `C66` (a missing entry 0) for `Anisotropic`.
+///
+/// # Errors
+/// A `Material Symmetry` the fork does not know, a missing `C11`/`C44` of `Isotropic`
+/// symmetry, a non-finite entry or a non-positive diagonal.
+pub fn stiffness(list: &ParamList, (k, g): (f64, f64)) -> Result<[[f64; 6]; 6], DeckError> {
     let symmetry = list.choice(
         "Material Symmetry",
         "material symmetry",
@@ -122,44 +174,5 @@ pub fn material(list: &ParamList, (k, g): (f64, f64)) -> Result<MaterialModel, D
             "the stiffness needs positive diagonal entries C11, C22, …, C66",
         ));
     }
-    // The fork reads `Hourglass Coefficient` only with a `Stabilizaton Type`; its default is
-    // `Global Stiffness` with coefficient 0.
-    let stabilization = list.choice("Stabilizaton Type", "stabilization type", STABILIZATIONS)?;
-    let coefficient = if stabilization.is_some() {
-        let c = finite(list, "Hourglass Coefficient")?.ok_or_else(|| DeckError::MissingKey {
-            span: list.span.clone(),
-            key: "Hourglass Coefficient".into(),
-            list_path: list.path.clone(),
-        })?;
-        if c < 0.0 {
-            return Err(DeckError::invalid(
-                list.span_of("Hourglass Coefficient"),
-                "Hourglass Coefficient",
-                format!("must be zero or positive, found {c}"),
-            ));
-        }
-        c
-    } else {
-        0.0
-    };
-    let (stabilization, bond_based) = match stabilization {
-        Some("Bond Based") => (Stabilization::BondBased, coefficient),
-        Some("State Based") => (Stabilization::StateBased, 0.0),
-        _ => (Stabilization::GlobalStiffness, 0.0),
-    };
-    let law = CorrespondenceLaw::LinearElastic(LinearElasticCorrespondenceParams {
-        stiffness: Stiffness::from_full(&stiffness),
-        stabilization,
-        global_stiffness_coefficient: if stabilization == Stabilization::BondBased {
-            0.0
-        } else {
-            coefficient
-        },
-    });
-    Ok(MaterialModel::Correspondence(CorrespondenceParams {
-        bulk_modulus: k,
-        shear_modulus: g,
-        hourglass_coefficient: bond_based,
-        law,
-    }))
+    Ok(stiffness)
 }

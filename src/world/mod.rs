@@ -26,6 +26,7 @@ pub mod diffusion_params;
 pub mod discretization;
 pub mod dlr_damage;
 pub mod dlr_fork;
+pub mod fork_bond_associated_params;
 pub mod hints;
 pub mod hypoelastic;
 pub mod linear_elastic_correspondence;
@@ -473,6 +474,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
         notes.extend(user_material::warnings(list));
+        notes.extend(fork_bond_associated_params::warnings(list));
         if list.contains("Hourglass Coefficient")
             && (!model.contains("Correspondence") || model.contains("Bond Associated"))
         {

@@ -44,7 +44,7 @@ const KEYS: &[&str] = &[
 ];
 
 /// The `k` of a `Prop_k` key (k ≥ 1), ASCII case-insensitive as Peridigm's lists are here.
-fn prop_index(name: &str) -> Option<usize> {
+pub(crate) fn prop_index(name: &str) -> Option<usize> {
     let (head, digits) = name.split_at_checked(5)?;
     if !head.eq_ignore_ascii_case("Prop_") || digits.is_empty() {
         return None;

@@ -38,6 +38,7 @@
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily, NO_REVERSE};
+use components::orientation::PointOrientation;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 use rayon::prelude::*;
@@ -47,6 +48,7 @@ use super::correspondence::{
     flanagan_taylor, invert, mul, mul_transpose_right, mul_vec,
 };
 use super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
+use super::linear_elastic_correspondence::Stiffness;
 use super::state::{MaterialState, Relation};
 use super::{BlockMaterials, MaterialModel};
 use crate::influence::BondInfluence;
@@ -66,6 +68,11 @@ pub enum BondAssociatedLaw {
     Elastic,
     /// `Elastic Plastic Bond Associated Correspondence` (J2 perfect plasticity).
     ElasticPlastic(ElasticPlasticCorrespondenceParams),
+    /// `Anisotropic Elastic Bond Associated Correspondence` (DLR fork): the material-frame
+    /// stiffness, rotated by each point's `Local_Angles`.
+    AnisotropicElastic(Stiffness),
+    /// `User Bond Associated Correspondence` (DLR fork): the elastic update.
+    User,
 }
 
 /// Constants of one bond-associated correspondence block.
@@ -89,21 +96,32 @@ impl BondAssociatedParams {
             BondAssociatedLaw::ElasticPlastic(_) => {
                 "Elastic Plastic Bond Associated Correspondence"
             }
+            BondAssociatedLaw::AnisotropicElastic(_) => {
+                "Anisotropic Elastic Bond Associated Correspondence"
+            }
+            BondAssociatedLaw::User => "User Bond Associated Correspondence",
         }
     }
 
     /// Whether the model has `Equivalent_Plastic_Strain`.
     pub fn is_plastic(&self) -> bool {
-        !matches!(self.law, BondAssociatedLaw::Elastic)
+        !matches!(
+            self.law,
+            BondAssociatedLaw::Elastic
+                | BondAssociatedLaw::AnisotropicElastic(_)
+                | BondAssociatedLaw::User
+        )
     }
 
-    /// σ̂_{n+1} from σ̂_n and the unrotated rate of deformation `d` over `dt`.
+    /// σ̂_{n+1} from σ̂_n and the unrotated rate of deformation `d` over `dt`; `rotation` is
+    /// the point's material rotation (read by the anisotropic model only).
     pub fn update_stress(
         &self,
         d: &Tensor,
         dt: f64,
         stress_n: &Tensor,
         eqps_n: f64,
+        rotation: Option<&Tensor>,
     ) -> StressUpdate {
         let (k, g) = (self.bulk_modulus, self.shear_modulus);
         match &self.law {
@@ -114,6 +132,14 @@ impl BondAssociatedParams {
                 super::elastic_plastic_bond_associated_correspondence::update_stress(
                     p, k, g, d, dt, stress_n, eqps_n,
                 )
+            }
+            BondAssociatedLaw::AnisotropicElastic(c) => {
+                super::anisotropic_elastic_bond_associated_correspondence::update_stress(
+                    c, d, dt, stress_n, rotation,
+                )
+            }
+            BondAssociatedLaw::User => {
+                super::user_bond_associated_correspondence::update_stress(k, g, d, dt, stress_n)
             }
         }
     }
@@ -217,6 +243,9 @@ pub struct BondAssociatedState {
     pub force: Vec<DVec3>,
     /// Whether a singular bond gradient was already reported.
     pub singular_reported: bool,
+    /// The material rotation of every point's `Local_Angles` for the anisotropic model
+    /// (`None` where the angles are zero; empty without an anisotropic block).
+    pub material_rotation: Vec<Option<Tensor>>,
 }
 
 /// (F_i, Ḟ_i) of point `i` from its gradient weights (Peridigm `computeDeformationGradient`).
@@ -290,12 +319,13 @@ fn evaluate_bond(
     eta: DVec3,
     nu: DVec3,
     dt: f64,
+    rotation: Option<&Tensor>,
 ) -> Option<BondUpdate> {
     let (v_n, r_n, s_n, eqps_n) = history;
     if omega <= 0.0 {
         // Peridigm keeps V and R and feeds d = 0 to the stress update; the bond carries no
         // force.
-        let update = params.update_stress(&ZERO, dt, &s_n, eqps_n);
+        let update = params.update_stress(&ZERO, dt, &s_n, eqps_n, rotation);
         return Some(BondUpdate {
             left_stretch: v_n,
             rotation: r_n,
@@ -309,7 +339,13 @@ fn evaluate_bond(
     let (f_inv, jacobian) = invert(&fb)?;
     let l = mul(&fb_dot, &f_inv);
     let inc = flanagan_taylor(&l, &v_n, &r_n, dt);
-    let update = params.update_stress(&inc.unrotated_rate_of_deformation, dt, &s_n, eqps_n);
+    let update = params.update_stress(
+        &inc.unrotated_rate_of_deformation,
+        dt,
+        &s_n,
+        eqps_n,
+        rotation,
+    );
     let r = &inc.rotation;
     let sigma = mul(r, &mul_transpose_right(&update.stress, r));
     // P = J σ F⁻ᵀ, scaled after the product as Peridigm's MatrixMultiply does.
@@ -334,13 +370,16 @@ fn evaluate_point_output(
     f: &Tensor,
     f_dot: &Tensor,
     dt: f64,
+    rotation: Option<&Tensor>,
     p: &mut CorrespondencePoint,
 ) -> bool {
     let Some((f_inv, _)) = invert(f) else {
         return false;
     };
     let l = mul(f_dot, &f_inv);
-    p.advance_from_velocity_gradient(&l, dt, |d, dt, s, e| params.update_stress(d, dt, s, e));
+    p.advance_from_velocity_gradient(&l, dt, |d, dt, s, e| {
+        params.update_stress(d, dt, s, e, rotation)
+    });
     true
 }
 
@@ -360,6 +399,7 @@ pub fn initialize_bond_associated(
     mut state: ResMut<BondAssociatedState>,
     mut fields: ResMut<MaterialState>,
     mut corr: ResMut<CorrespondenceState>,
+    orientation: Option<Res<PointOrientation>>,
 ) {
     let n = points.len();
     let active = (0..n).any(|i| params_of(&mats, points.block[i]).is_some());
@@ -427,6 +467,33 @@ pub fn initialize_bond_associated(
     state.bonds = vec![BondUpdate::default(); nb];
     state.stress_integral = vec![ZERO; n];
     state.force = vec![DVec3::ZERO; nb];
+    state.material_rotation = material_rotations(&points, &mats, orientation.as_deref());
+}
+
+/// R of `Local_Angles` for every point of an anisotropic block (`None` where its angles
+/// are zero, as the fork skips the rotation there); empty without such a block.
+fn material_rotations(
+    points: &PointData,
+    mats: &BlockMaterials,
+    orientation: Option<&PointOrientation>,
+) -> Vec<Option<Tensor>> {
+    let anisotropic = |i: usize| {
+        matches!(
+            params_of(mats, points.block[i]).map(|p| p.law),
+            Some(BondAssociatedLaw::AnisotropicElastic(_))
+        )
+    };
+    let n = points.len();
+    if !(0..n).any(anisotropic) {
+        return Vec::new();
+    }
+    (0..n)
+        .map(|i| {
+            let angles = orientation.map_or([0.0; 3], |o| o.angles_of(i));
+            (anisotropic(i) && angles != [0.0; 3])
+                .then(|| components::orientation::rotation_matrix(angles))
+        })
+        .collect()
 }
 
 /// Model evaluation (Peridigm `BondAssociatedCorrespondenceMaterial::precompute` and
@@ -510,6 +577,8 @@ pub fn compute_force_bond_associated(
             eqps: get(BOND_EQPS),
         };
         let (f, f_dot) = (&st.deformation_gradient, &st.deformation_gradient_dot);
+        let rotations = &st.material_rotation;
+        let rotation = |i: usize| rotations.get(i).and_then(Option::as_ref);
         par::for_each_family_mut(&bonds.offsets, &mut st.bonds, |i, out| {
             let Some(params) = selected(i) else {
                 return;
@@ -528,6 +597,7 @@ pub fn compute_force_bond_associated(
                     y[j] - y[i],
                     v[j] - v[i],
                     dt,
+                    rotation(i),
                 )
                 .unwrap_or(BondUpdate {
                     piola: [f64::NAN; 9],
@@ -621,6 +691,7 @@ pub fn compute_force_bond_associated(
     });
     // Point-level output state.
     let (f, f_dot) = (&st.deformation_gradient, &st.deformation_gradient_dot);
+    let rotations = &st.material_rotation;
     let corr = &mut *corr;
     corr.points
         .par_iter_mut()
@@ -632,7 +703,8 @@ pub fn compute_force_bond_associated(
                 return;
             };
             *fi = f[i];
-            if !evaluate_point_output(params, &f[i], &f_dot[i], dt, p) {
+            let rotation = rotations.get(i).and_then(Option::as_ref);
+            if !evaluate_point_output(params, &f[i], &f_dot[i], dt, rotation, p) {
                 p.cauchy_stress[NP1] = [f64::NAN; 9];
             }
         });
@@ -741,5 +813,7 @@ pub fn reach(model: &MaterialModel) -> Option<usize> {
     matches!(model, MaterialModel::BondAssociatedCorrespondence(_)).then_some(2)
 }
 
+#[cfg(test)]
+mod fork_tests;
 #[cfg(test)]
 mod tests;

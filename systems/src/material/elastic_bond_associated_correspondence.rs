@@ -14,7 +14,14 @@ use super::elastic_plastic_correspondence::{contract, deviator};
 
 /// σ̂_{n+1} and its von Mises stress for unrotated rate of deformation `d` over `dt`.
 pub fn update_stress(k: f64, g: f64, d: &Tensor, dt: f64, stress_n: &Tensor) -> StressUpdate {
-    let stress = super::elastic_correspondence::update_stress(k, g, d, dt, stress_n, 0.0);
+    with_von_mises(super::elastic_correspondence::update_stress(
+        k, g, d, dt, stress_n, 0.0,
+    ))
+}
+
+/// The update of an elastic bond-associated model to `stress`: its von Mises stress
+/// √(3/2 s:s) and no plastic strain.
+pub fn with_von_mises(stress: Tensor) -> StressUpdate {
     let (dev, _) = deviator(&stress);
     StressUpdate {
         stress,

@@ -69,6 +69,34 @@ impl Stiffness {
         }
         c
     }
+
+    /// σ = R (C : E') Rᵀ with E' = Rᵀ e R for a symmetric strain (or strain increment) `e` in
+    /// the global frame and the point's material rotation R (`None`: the fork skips both
+    /// rotations), the fork's `MATRICES::tensorRotation` and
+    /// `updateElasticCauchyStressAnisotropicCode` (type 0).
+    pub fn stress_of(&self, e: &Tensor, rotation: Option<&Tensor>) -> Tensor {
+        let mut e = *e;
+        if let Some(r) = rotation {
+            e = mul(&mul_transpose_left(r, &e), r);
+        }
+        let c = &self.full();
+        // `updateElasticCauchyStressAnisotropicCode` (type 0): row p of C against
+        // (E_xx, E_yy, E_zz, E_yz + E_zy, E_xz + E_zx, E_xy + E_yx).
+        let row = |p: usize| {
+            (e[1] + e[3]) * c[p][5]
+                + (e[2] + e[6]) * c[p][4]
+                + (e[5] + e[7]) * c[p][3]
+                + c[p][0] * e[0]
+                + c[p][1] * e[4]
+                + c[p][2] * e[8]
+        };
+        let (xx, yy, zz, yz, xz, xy) = (row(0), row(1), row(2), row(3), row(4), row(5));
+        let s = [xx, xy, xz, xy, yy, yz, xz, yz, zz];
+        match rotation {
+            Some(r) => mul_transpose_right(&mul(r, &s), r),
+            None => s,
+        }
+    }
 }
 
 /// Parameters of one `Linear Elastic Correspondence` block.
@@ -130,26 +158,7 @@ impl LinearElasticCorrespondenceParams {
         e[0] -= 0.5;
         e[4] -= 0.5;
         e[8] -= 0.5;
-        if let Some(r) = rotation {
-            e = mul(&mul_transpose_left(r, &e), r);
-        }
-        let c = &self.stiffness.full();
-        // `updateElasticCauchyStressAnisotropicCode` (type 0): row p of C against
-        // (E_xx, E_yy, E_zz, E_yz + E_zy, E_xz + E_zx, E_xy + E_yx).
-        let row = |p: usize| {
-            (e[1] + e[3]) * c[p][5]
-                + (e[2] + e[6]) * c[p][4]
-                + (e[5] + e[7]) * c[p][3]
-                + c[p][0] * e[0]
-                + c[p][1] * e[4]
-                + c[p][2] * e[8]
-        };
-        let (xx, yy, zz, yz, xz, xy) = (row(0), row(1), row(2), row(3), row(4), row(5));
-        let s = [xx, xy, xz, xy, yy, yz, xz, yz, zz];
-        match rotation {
-            Some(r) => mul_transpose_right(&mul(r, &s), r),
-            None => s,
-        }
+        self.stiffness.stress_of(&e, rotation)
     }
 
     /// The stiffness in the global frame, M C Mᵀ (`createRotatedStiff`).

@@ -18,6 +18,7 @@ use components::DVec3;
 use components::bonds::{BondFamily, BondForces, NO_REVERSE};
 use components::point::{Kinematics, PointData};
 
+pub mod anisotropic_elastic_bond_associated_correspondence;
 pub mod bond_associated_kinematics;
 pub mod constants;
 pub mod correspondence;
@@ -40,6 +41,7 @@ pub mod pals;
 pub mod partial_stress;
 pub mod partial_volume;
 pub mod state;
+pub mod user_bond_associated_correspondence;
 pub mod user_correspondence;
 pub mod user_routine;
 pub mod viscoelastic;
@@ -76,6 +78,7 @@ pub const PERIDIGM_MODELS: &[&str] = &[
     "User Correspondence",
     "Linear Elastic Correspondence",
     "Anisotropic Elastic Bond Associated Correspondence",
+    "User Bond Associated Correspondence",
 ];
 
 /// The models this build implements.
@@ -96,6 +99,8 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Linear Elastic Correspondence",
     "Elastic Bond Associated Correspondence",
     "Elastic Plastic Bond Associated Correspondence",
+    "Anisotropic Elastic Bond Associated Correspondence",
+    "User Bond Associated Correspondence",
     "Diffusion",
     "Elastic Hypoelastic Correspondence",
     "Elastic Plastic Hypoelastic Correspondence",

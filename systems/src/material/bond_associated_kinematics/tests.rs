@@ -13,12 +13,12 @@ use crate::material::correspondence::{
 use crate::material::elastic_correspondence::ElasticCorrespondenceParams;
 use crate::material::elastic_plastic_correspondence::{contract, deviator};
 
-const K: f64 = 1.6e11;
-const G: f64 = 7.9e10;
+pub(super) const K: f64 = 1.6e11;
+pub(super) const G: f64 = 7.9e10;
 
 /// An `n`³ lattice of unit spacing (each point moved by up to `jitter` in every direction, by
 /// a fixed pseudo-random sequence), unit volumes, horizon 1.75, ω = 1, one block of `model`.
-fn world(n: usize, jitter: f64, model: MaterialModel) -> World {
+pub(super) fn world(n: usize, jitter: f64, model: MaterialModel) -> World {
     let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut rand = move || {
         seed ^= seed << 13;
@@ -81,7 +81,7 @@ fn world(n: usize, jitter: f64, model: MaterialModel) -> World {
     w
 }
 
-fn bond_associated(law: BondAssociatedLaw, order: usize) -> MaterialModel {
+pub(super) fn bond_associated(law: BondAssociatedLaw, order: usize) -> MaterialModel {
     MaterialModel::BondAssociatedCorrespondence(BondAssociatedParams {
         bulk_modulus: K,
         shear_modulus: G,
@@ -100,7 +100,7 @@ fn classic() -> MaterialModel {
 }
 
 /// Positions X + u and velocities `v`, one evaluation and assembly; the force densities.
-fn evaluate(w: &mut World, u: &[DVec3], v: &[DVec3]) -> Vec<DVec3> {
+pub(super) fn evaluate(w: &mut World, u: &[DVec3], v: &[DVec3]) -> Vec<DVec3> {
     {
         let x = w.resource::<PointData>().reference.clone();
         let mut kin = w.resource_mut::<Kinematics>();
@@ -122,16 +122,16 @@ fn evaluate(w: &mut World, u: &[DVec3], v: &[DVec3]) -> Vec<DVec3> {
     w.resource::<Kinematics>().force_density.clone()
 }
 
-fn accept(w: &mut World) {
+pub(super) fn accept(w: &mut World) {
     w.resource_mut::<MaterialState>().accept_step();
     w.resource_mut::<CorrespondenceState>().accept_step();
 }
 
-fn max_abs(t: &Tensor) -> f64 {
+pub(super) fn max_abs(t: &Tensor) -> f64 {
     t.iter().fold(0.0f64, |m, v| m.max(v.abs()))
 }
 
-fn affine(w: &World, h: &Tensor) -> Vec<DVec3> {
+pub(super) fn affine(w: &World, h: &Tensor) -> Vec<DVec3> {
     w.resource::<PointData>()
         .reference
         .iter()
@@ -142,13 +142,32 @@ fn affine(w: &World, h: &Tensor) -> Vec<DVec3> {
 /// Whether the stress integrals of point `i` and of all its neighbours see complete families:
 /// every point within three bonds of `i` has the 26 bonds of horizon 1.75 (S_j reads the
 /// weighted volumes of j's neighbours).
-fn three_ring_complete(bonds: &BondFamily, i: usize) -> bool {
+pub(super) fn three_ring_complete(bonds: &BondFamily, i: usize) -> bool {
     let full = |p: usize| bonds.count(p) == 26;
     full(i)
         && bonds.range(i).all(|b| {
             let j = bonds.neighbors[b] as usize;
             full(j) && bonds.range(j).all(|c| full(bonds.neighbors[c] as usize))
         })
+}
+
+/// The points whose three-ring is complete, and their largest |f_i| in units of the force
+/// one of their bonds carries (which sets the scale of f_i).
+pub(super) fn interior_force(
+    force: &[DVec3],
+    bonds: &BondFamily,
+    state: &BondAssociatedState,
+) -> (usize, f64) {
+    let mut interior = 0;
+    let mut worst = 0.0f64;
+    for (i, f_i) in force.iter().enumerate() {
+        if three_ring_complete(bonds, i) {
+            interior += 1;
+            let typical = state.force[bonds.range(i).start].length();
+            worst = worst.max(f_i.length() / typical);
+        }
+    }
+    (interior, worst)
 }
 
 #[test]
@@ -179,7 +198,8 @@ fn homogeneous_deformation_gives_the_exact_stress_on_every_bond_and_no_force_ins
         let MaterialModel::BondAssociatedCorrespondence(params) = &model else {
             unreachable!()
         };
-        let update = params.update_stress(&inc.unrotated_rate_of_deformation, 1.0, &ZERO, 0.0);
+        let update =
+            params.update_stress(&inc.unrotated_rate_of_deformation, 1.0, &ZERO, 0.0, None);
         let sigma = mul(
             &inc.rotation,
             &mul_transpose_right(&update.stress, &inc.rotation),
@@ -197,9 +217,7 @@ fn homogeneous_deformation_gives_the_exact_stress_on_every_bond_and_no_force_ins
         let scale = max_abs(&piola);
         let mut worst_bond = 0.0f64;
         let mut worst_point = 0.0f64;
-        let mut worst_force = 0.0f64;
-        let mut interior = 0;
-        for (i, f_i) in force.iter().enumerate() {
+        for i in 0..force.len() {
             if order > 1 && bonds.count(i) != 26 {
                 continue;
             }
@@ -219,13 +237,8 @@ fn homogeneous_deformation_gives_the_exact_stress_on_every_bond_and_no_force_ins
                 d[k] -= sigma[k];
             }
             worst_point = worst_point.max(max_abs(&d) / max_abs(&sigma));
-            if three_ring_complete(&bonds, i) {
-                interior += 1;
-                // The force a single bond carries sets the scale of f_i.
-                let typical = state.force[bonds.range(i).start].length();
-                worst_force = worst_force.max(f_i.length() / typical);
-            }
         }
+        let (interior, worst_force) = interior_force(&force, &bonds, state);
         assert!(interior >= 8, "{interior} interior points");
         assert!(
             worst_bond < 1.0e-9,
