@@ -6,7 +6,9 @@
 //! model's stress update per bond, the first Piola stress per bond, a stress integral per point
 //! and the force state. The stress update is the only model-specific part
 //! ([`BondAssociatedLaw`]: `elastic_bond_associated_correspondence`,
-//! `elastic_plastic_bond_associated_correspondence`).
+//! `elastic_plastic_bond_associated_correspondence`, and the DLR fork's
+//! `anisotropic_elastic_bond_associated_correspondence`, which also reads each point's
+//! material rotation, and `user_bond_associated_correspondence`).
 //!
 //! Behzadinasab & Foster 2020, "A semi-Lagrangian constitutive correspondence framework for
 //! peridynamics", doi:10.1016/j.jmps.2019.103862 (the bond-associated deformation gradient);
