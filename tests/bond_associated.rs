@@ -2,8 +2,9 @@
 //! `Peridigm_BondAssociatedCorrespondenceMaterial.cpp`): QuasiStatic, NOXQuasiStatic and
 //! Implicit settle the free interior of a cube whose outer layers follow an affine field on
 //! that field, with the Hooke stress; the coloured finite-difference tangent equals brute-force
-//! differences of the whole force; Verlet runs the plastic model; the deck keys Peridigm
-//! rejects are exit-2 errors that say so.
+//! differences of the whole force; Verlet runs the plastic models, and QuasiStatic the
+//! hardening one, on its hardening rule; the deck keys Peridigm rejects are exit-2 errors
+//! that say so.
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::{Kinematics, PointData};
@@ -331,9 +332,10 @@ fn coloured_tangent_equals_brute_force_differences_of_the_whole_force() {
     );
 }
 
-#[test]
-fn verlet_runs_the_plastic_model_and_writes_its_fields() {
-    let text = format!(
+/// A 4³ grid of `model` (with its `extra` keys) pulled in uniaxial strain u_x = 0.02 x t by
+/// Verlet, writing `Von_Mises_Stress` and `Equivalent_Plastic_Strain` every 10 steps.
+fn verlet_pull(model: &str, extra: &str) -> String {
+    format!(
         r#"Peridigm:
 {}{}  Boundary Conditions:
     Pull:
@@ -363,10 +365,15 @@ fn verlet_runs_the_plastic_model_and_writes_its_fields() {
       Equivalent_Plastic_Strain: true
 "#,
         grid(4),
-        material(
-            "Elastic Plastic Bond Associated Correspondence",
-            "      Yield Stress: 2.0e8\n      Hourglass Coefficient: 0.0\n"
-        )
+        material(model, extra)
+    )
+}
+
+#[test]
+fn verlet_runs_the_plastic_model_and_writes_its_fields() {
+    let text = verlet_pull(
+        "Elastic Plastic Bond Associated Correspondence",
+        "      Yield Stress: 2.0e8\n      Hourglass Coefficient: 0.0\n",
     );
     let (_dir, file) = run(&text);
     let file = file.unwrap();
@@ -404,6 +411,153 @@ fn keys_peridigm_rejects_are_errors_that_say_so() {
     assert!(e.contains("Gradient Order Of Accuracy"), "{e}");
     let e = error_of("Elastic Plastic Bond Associated Correspondence", "");
     assert!(e.contains("Yield Stress"), "{e}");
-    let e = error_of("Isotropic Hardening Bond Associated Correspondence", "");
-    assert!(e.contains("unsupported"), "{e}");
+}
+
+/// The power law of the hardening decks below: σ_y = 2e6 (1 + ε̄ᵖ/1e-4)^0.3.
+const POWER_LAW: &str = "      Hardening Rule: \"Power-law\"\n      Hardening Parameters:\n        Yield Stress: 2.0e6\n        Hardening Characteristic Strain: 1.0e-4\n        Hardening Exponent: 0.3\n";
+
+fn power_law_flow(eqps: f64) -> f64 {
+    2.0e6 * (1.0 + eqps / 1.0e-4).powf(0.3)
+}
+
+#[test]
+fn verlet_runs_the_isotropic_hardening_model_on_its_hardening_rule() {
+    // The uniaxial-strain pull of the plastic test above (2G ε = 3.1e9 at the end, far past
+    // σ_y(0) = 2e6): every point flows, and its von Mises stress is the rule's flow stress at
+    // its plastic strain.
+    let text = verlet_pull(
+        "Isotropic Hardening Bond Associated Correspondence",
+        POWER_LAW,
+    );
+    let (_dir, file) = run(&text);
+    let file = file.unwrap();
+    let last = file.times.len() - 1;
+    let vm = element(&file, last, "Von_Mises_Stress");
+    let eqps = element(&file, last, "Equivalent_Plastic_Strain");
+    for (v, e) in vm.iter().zip(&eqps) {
+        assert!(*e > 1.0e-3, "{e}");
+        let flow = power_law_flow(*e);
+        assert!(
+            (v - flow).abs() < 1.0e-9 * flow,
+            "σ_vm = {v}, σ_y(ε̄ᵖ) = {flow}"
+        );
+    }
+}
+
+#[test]
+fn quasi_static_settles_the_hardening_cube_on_the_affine_field_and_the_rule() {
+    // The affine cube of the implicit test (2G|ε| ≈ 1.6e7 > σ_y(0) = 2e6): the plastic state
+    // is as homogeneous as the elastic one, so the free interior still sits on the affine
+    // field, and each of its points on the rule's flow stress.
+    for rule in [
+        POWER_LAW,
+        "      Hardening Rule: \"Saturation type exponential\"\n      Hardening Parameters:\n        Initial Yield Stress: 2.0e6\n        Saturated Yield Stress: 4.0e6\n        Exponential Constant: 5.0e3\n        Linear Constant: 1.0e8\n",
+    ] {
+        let text = affine_cube(
+            "    QuasiStatic:\n      Number of Load Steps: 1\n      Relative Tolerance: 1.0e-10\n",
+            "Isotropic Hardening Bond Associated Correspondence",
+            rule,
+        )
+        .replace(
+            "      Von_Mises_Stress: true\n",
+            "      Von_Mises_Stress: true\n      Equivalent_Plastic_Strain: true\n",
+        );
+        let (_dir, file) = run(&text);
+        let file = file.unwrap_or_else(|e| panic!("{rule}: {e}"));
+        let last = file.times.len() - 1;
+        let ux = nodal(&file, last, "DisplacementX");
+        let vm = element(&file, last, "Von_Mises_Stress");
+        let eqps = element(&file, last, "Equivalent_Plastic_Strain");
+        let n = 8;
+        for k in 3..5 {
+            for j in 3..5 {
+                for i in 3..5 {
+                    let p = i + n * j + n * n * k;
+                    let x = [i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5];
+                    let exact = H[0] * x[0] + H[1] * x[1] + H[2] * x[2];
+                    assert!(
+                        (ux[p] - exact).abs() < 1.0e-9,
+                        "{rule}: u_x {} vs {exact}",
+                        ux[p]
+                    );
+                    assert!(eqps[p] > 0.0, "{rule}: no plastic strain");
+                    let flow = if rule == POWER_LAW {
+                        power_law_flow(eqps[p])
+                    } else {
+                        2.0e6 + 2.0e6 * (1.0 - (-5.0e3 * eqps[p]).exp()) + 1.0e8 * eqps[p]
+                    };
+                    assert!(
+                        (vm[p] - flow).abs() < 1.0e-9 * flow,
+                        "{rule}: σ_vm = {}, σ_y(ε̄ᵖ) = {flow}",
+                        vm[p]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn isotropic_hardening_deck_errors_say_what_peridigm_rejects() {
+    let model = "Isotropic Hardening Bond Associated Correspondence";
+    let rejects = "Peridigm rejects";
+    let cases: [(String, [&str; 2]); 7] = [
+        (String::new(), ["Hardening Rule", rejects]),
+        (
+            POWER_LAW.replace("Power-law", "Linear"),
+            ["unrecognized hardening rule", rejects],
+        ),
+        (
+            "      Hardening Rule: \"Power-law\"\n".into(),
+            ["Hardening Parameters", rejects],
+        ),
+        (
+            POWER_LAW.replace("        Hardening Exponent: 0.3\n", ""),
+            ["Hardening Exponent", rejects],
+        ),
+        (
+            POWER_LAW.replace("Strain: 1.0e-4", "Strain: 0.0"),
+            ["Hardening Characteristic Strain", "positive"],
+        ),
+        (
+            POWER_LAW.replace("Exponent:", "Exponant:"),
+            ["Exponant", "Hardening Exponent"],
+        ),
+        (
+            format!("{POWER_LAW}      Yield Stress: 2.0e6\n"),
+            ["Yield Stress", "Hardening Parameters"],
+        ),
+    ];
+    for (extra, expected) in &cases {
+        let e = error_of(model, extra);
+        assert!(expected.iter().all(|x| e.contains(x)), "{extra}: {e}");
+    }
+    let e = error_of(
+        "Elastic Plastic Bond Associated Correspondence",
+        &format!("      Yield Stress: 2.0e8\n{POWER_LAW}"),
+    );
+    assert!(e.contains("Hardening Rule") && e.contains(model), "{e}");
+}
+
+#[test]
+fn a_key_of_the_other_hardening_rule_is_a_warning() {
+    let text = format!(
+        "Peridigm:\n{}{}  Solver:\n    Final Time: 0.1\n    Verlet:\n      Fixed dt: 0.1\n",
+        grid(4),
+        material(
+            "Isotropic Hardening Bond Associated Correspondence",
+            &format!("{POWER_LAW}        Linear Constant: 1.0e8\n")
+        )
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let deck = peridigm::deck::parse_yaml(&text, std::path::Path::new("deck.yaml")).unwrap();
+    let sim = peridigm::run::Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
+    assert!(
+        sim.notes()
+            .iter()
+            .any(|n| n.starts_with("warning: deck.yaml:")
+                && n.contains("`Linear Constant` belongs to the \"Saturation type exponential\"")),
+        "{:?}",
+        sim.notes()
+    );
 }

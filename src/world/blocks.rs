@@ -773,7 +773,8 @@ pub fn material_model(list: &ParamList) -> Result<(MaterialModel, f64), DeckErro
             super::linear_elastic_correspondence::material(list, kg)?
         }
         "Elastic Bond Associated Correspondence"
-        | "Elastic Plastic Bond Associated Correspondence" => {
+        | "Elastic Plastic Bond Associated Correspondence"
+        | "Isotropic Hardening Bond Associated Correspondence" => {
             if plane != PlaneCondition::None {
                 let key = if list.contains("Plane Strain") {
                     "Plane Strain"

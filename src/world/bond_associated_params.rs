@@ -1,6 +1,7 @@
 //! The deck parameters of the bond-associated correspondence models (Peridigm
-//! `Peridigm_BondAssociatedCorrespondenceMaterial.cpp` and its `Elastic` and `Elastic Plastic`
-//! subclasses).
+//! `Peridigm_BondAssociatedCorrespondenceMaterial.cpp` and its `Elastic`, `Elastic Plastic`
+//! and `Isotropic Hardening` subclasses; the last one's hardening rule in
+//! [`hardening_rule`]).
 //!
 //! Peridigm reads `Density`, the elastic constants, `Gradient Order Of Accuracy` (an int,
 //! default 1) and, for the plastic model, `Yield Stress`; it throws on `Apply Automatic
@@ -14,6 +15,9 @@ use systems::material::bond_associated_kinematics::{BondAssociatedLaw, BondAssoc
 use systems::material::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
 
 use crate::deck::{DeckError, ParamList};
+
+mod hardening_rule;
+pub use hardening_rule::warnings as hardening_rule_warnings;
 
 /// Keys the bond-associated models accept.
 pub const BOND_ASSOCIATED_KEYS: &[&str] = &[
@@ -31,15 +35,20 @@ pub const BOND_ASSOCIATED_KEYS: &[&str] = &[
     "Apply Automatic Differentiation Jacobian",
     "Apply Shear Correction Factor",
     "Thermal Expansion Coefficient",
+    "Hardening Rule",
+    "Hardening Parameters",
 ];
 
-/// `Elastic Bond Associated Correspondence` or `Elastic Plastic Bond Associated
-/// Correspondence` with bulk and shear moduli `(k, g)`.
+/// `Elastic Bond Associated Correspondence`, `Elastic Plastic Bond Associated
+/// Correspondence` or `Isotropic Hardening Bond Associated Correspondence` with bulk and shear
+/// moduli `(k, g)`.
 ///
 /// # Errors
 /// Keys Peridigm rejects, a `Gradient Order Of Accuracy` below 1 (Peridigm indexes past its
 /// moment matrix), a missing or non-positive `Yield Stress` on the plastic model, `Yield
-/// Stress` on the elastic one.
+/// Stress` on the elastic and the hardening ones (the latter reads it from `Hardening
+/// Parameters`), the hardening rule's errors ([`hardening_rule::hardening_rule`]), its keys on
+/// the other models.
 pub fn bond_associated_model(
     list: &ParamList,
     model: &str,
@@ -69,6 +78,24 @@ pub fn bond_associated_model(
         ));
     }
     let elastic = model == "Elastic Bond Associated Correspondence";
+    let hardening = model == hardening_rule::MODEL;
+    if hardening {
+        super::material_params::rejected(
+            list,
+            "Yield Stress",
+            model,
+            "Peridigm reads its yield stress from \"Hardening Parameters\"; put it there",
+        )?;
+    } else {
+        for key in hardening_rule::KEYS {
+            super::material_params::rejected(
+                list,
+                key,
+                model,
+                "Peridigm does not read it: only \"Isotropic Hardening Bond Associated Correspondence\" has a hardening rule",
+            )?;
+        }
+    }
     if elastic && list.contains("Yield Stress") {
         return Err(DeckError::invalid(
             list.span_of("Yield Stress"),
@@ -80,6 +107,8 @@ pub fn bond_associated_model(
     }
     let law = if elastic {
         BondAssociatedLaw::Elastic
+    } else if hardening {
+        BondAssociatedLaw::IsotropicHardening(hardening_rule::hardening_rule(list)?)
     } else {
         let yield_stress = list
             .f64("Yield Stress")?

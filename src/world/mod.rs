@@ -473,6 +473,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
     for list in deck.req_sublist("Materials")?.sublists() {
         let model = list.str("Material Model")?.unwrap_or("");
         notes.extend(user_material::warnings(list));
+        notes.extend(bond_associated_params::hardening_rule_warnings(list));
         if list.contains("Hourglass Coefficient")
             && (!model.contains("Correspondence") || model.contains("Bond Associated"))
         {

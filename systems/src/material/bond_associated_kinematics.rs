@@ -6,7 +6,8 @@
 //! model's stress update per bond, the first Piola stress per bond, a stress integral per point
 //! and the force state. The stress update is the only model-specific part
 //! ([`BondAssociatedLaw`]: `elastic_bond_associated_correspondence`,
-//! `elastic_plastic_bond_associated_correspondence`).
+//! `elastic_plastic_bond_associated_correspondence`,
+//! `isotropic_hardening_bond_associated_correspondence`).
 //!
 //! Behzadinasab & Foster 2020, "A semi-Lagrangian constitutive correspondence framework for
 //! peridynamics", doi:10.1016/j.jmps.2019.103862 (the bond-associated deformation gradient);
@@ -47,6 +48,7 @@ use super::correspondence::{
     flanagan_taylor, invert, mul, mul_transpose_right, mul_vec,
 };
 use super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
+use super::hardening_rules::HardeningRule;
 use super::state::{MaterialState, Relation};
 use super::{BlockMaterials, MaterialModel};
 use crate::influence::BondInfluence;
@@ -66,6 +68,8 @@ pub enum BondAssociatedLaw {
     Elastic,
     /// `Elastic Plastic Bond Associated Correspondence` (J2 perfect plasticity).
     ElasticPlastic(ElasticPlasticCorrespondenceParams),
+    /// `Isotropic Hardening Bond Associated Correspondence` (J2 with a hardening rule).
+    IsotropicHardening(HardeningRule),
 }
 
 /// Constants of one bond-associated correspondence block.
@@ -88,6 +92,9 @@ impl BondAssociatedParams {
             BondAssociatedLaw::Elastic => "Elastic Bond Associated Correspondence",
             BondAssociatedLaw::ElasticPlastic(_) => {
                 "Elastic Plastic Bond Associated Correspondence"
+            }
+            BondAssociatedLaw::IsotropicHardening(_) => {
+                "Isotropic Hardening Bond Associated Correspondence"
             }
         }
     }
@@ -113,6 +120,14 @@ impl BondAssociatedParams {
             BondAssociatedLaw::ElasticPlastic(p) => {
                 super::elastic_plastic_bond_associated_correspondence::update_stress(
                     p, k, g, d, dt, stress_n, eqps_n,
+                )
+            }
+            BondAssociatedLaw::IsotropicHardening(rule) => {
+                super::isotropic_hardening_bond_associated_correspondence::update_stress(
+                    rule,
+                    (k, g),
+                    (d, dt),
+                    (stress_n, eqps_n),
                 )
             }
         }
@@ -643,12 +658,13 @@ pub fn compute_force_bond_associated(
         let i = bonds.owner(b);
         let xi = x[i];
         status.warnings.push(format!(
-            "the bond-associated force of a bond of point {} (at {}, {}, {}) is not finite at step {}: its bond deformation gradient is singular (a collapsed or inverted neighbourhood) or the motion has blown up",
+            "the bond-associated force of a bond of point {} (at {}, {}, {}) is not finite at step {}: its bond deformation gradient is singular (a collapsed or inverted neighbourhood), the motion has blown up, or a plastic return did not reach the yield surface in {} iterations (Peridigm aborts there)",
             points.global_id[i] + 1,
             xi.x,
             xi.y,
             xi.z,
-            time.step
+            time.step,
+            super::hardening_rules::MAX_ITERATIONS
         ));
     }
 }

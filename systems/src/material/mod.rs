@@ -31,7 +31,9 @@ pub mod elastic_plastic;
 pub mod elastic_plastic_bond_associated_correspondence;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
+pub mod hardening_rules;
 pub mod hypoelastic;
+pub mod isotropic_hardening_bond_associated_correspondence;
 pub mod isotropic_hardening_correspondence;
 pub mod linear_elastic_correspondence;
 pub mod linear_lps_partial_volume;
@@ -96,6 +98,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Linear Elastic Correspondence",
     "Elastic Bond Associated Correspondence",
     "Elastic Plastic Bond Associated Correspondence",
+    "Isotropic Hardening Bond Associated Correspondence",
     "Diffusion",
     "Elastic Hypoelastic Correspondence",
     "Elastic Plastic Hypoelastic Correspondence",

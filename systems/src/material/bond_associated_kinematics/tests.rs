@@ -439,3 +439,95 @@ fn pseudo_inverse_drops_the_null_space() {
     assert_eq!(moment_dimension(1), 3);
     assert_eq!(moment_dimension(2), 9);
 }
+
+#[test]
+fn isotropic_hardening_bond_associated_follows_its_hardening_rule_on_every_bond() {
+    // Uniaxial strain ε_xx in steps of 2e-4 (v = Δu/Δt, Δt = 1) on a homogeneous block: every
+    // bond (and point) sees L = diag(Δ/(1 + ε), 0, 0), whose deviator keeps its direction, so
+    // the closed form is σ_vm = 2G E − 3G ε̄ᵖ = σ_y(ε̄ᵖ) with E = Σ Δ/(1 + ε_n) the
+    // accumulated rate-of-deformation strain (σ_vm = 2G E and ε̄ᵖ = 0 below σ_y(0)).
+    use crate::material::hardening_rules::HardeningRule;
+    let rules = [
+        HardeningRule::PowerLaw {
+            yield_stress: 2.0e8,
+            characteristic_strain: 1.0e-3,
+            exponent: 0.25,
+        },
+        HardeningRule::SaturationExponential {
+            initial_yield_stress: 2.0e8,
+            saturated_yield_stress: 3.0e8,
+            exponential_constant: 300.0,
+            linear_constant: 1.0e9,
+        },
+    ];
+    for rule in rules {
+        let mut w = world(
+            5,
+            0.0,
+            bond_associated(BondAssociatedLaw::IsotropicHardening(rule), 1),
+        );
+        let step = 2.0e-4;
+        let mut accumulated = 0.0;
+        let mut yielded = false;
+        for n in 1..=16 {
+            let e = step * n as f64;
+            accumulated += step / (1.0 + e);
+            let u = affine(&w, &[e, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            let v = affine(&w, &[step, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            evaluate(&mut w, &u, &v);
+            // The closed form's ε̄ᵖ, by bisection on 2G E − 3G ε̄ᵖ − σ_y(ε̄ᵖ) (decreasing).
+            let elastic_vm = 2.0 * G * accumulated;
+            let eqps = if elastic_vm < rule.flow_stress(0.0) {
+                0.0
+            } else {
+                let (mut lo, mut hi) = (0.0, accumulated);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if elastic_vm - 3.0 * G * mid - rule.flow_stress(mid) > 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                yielded |= lo > 0.0;
+                0.5 * (lo + hi)
+            };
+            let vm = elastic_vm - 3.0 * G * eqps;
+            let bonds = w.resource::<BondFamily>().clone();
+            let fields = w.resource::<MaterialState>();
+            let bond_eqps = fields.current(BOND_EQPS);
+            let mut states: Vec<(f64, f64)> = (0..bonds.n_bonds())
+                .map(|b| {
+                    let s: Tensor = std::array::from_fn(|k| fields.current(UNROTATED_STRESS[k])[b]);
+                    let (dev, _) = deviator(&s);
+                    ((1.5 * contract(&dev, &dev)).sqrt(), bond_eqps[b])
+                })
+                .collect();
+            let corr = w.resource::<CorrespondenceState>();
+            states.extend(
+                corr.points
+                    .iter()
+                    .map(|p| (p.von_mises_stress[NP1], p.equivalent_plastic_strain[NP1])),
+            );
+            for (vm_b, eqps_b) in states {
+                assert!(
+                    (vm_b - vm).abs() < 1.0e-9 * vm,
+                    "{rule:?} step {n}: σ_vm = {vm_b}, closed form {vm}"
+                );
+                assert!(
+                    (eqps_b - eqps).abs() < 1.0e-9 * accumulated,
+                    "{rule:?} step {n}: ε̄ᵖ = {eqps_b}, closed form {eqps}"
+                );
+                if eqps > 0.0 {
+                    let flow = rule.flow_stress(eqps_b);
+                    assert!((vm_b - flow).abs() < 1.0e-9 * flow, "{rule:?} step {n}");
+                }
+            }
+            accept(&mut w);
+        }
+        assert!(
+            yielded,
+            "{rule:?}: the loading never passed the yield stress"
+        );
+    }
+}
