@@ -6,7 +6,8 @@
 //! model's stress update per bond, the first Piola stress per bond, a stress integral per point
 //! and the force state. The stress update is the only model-specific part
 //! ([`BondAssociatedLaw`]: `elastic_bond_associated_correspondence`,
-//! `elastic_plastic_bond_associated_correspondence`, and the DLR fork's
+//! `elastic_plastic_bond_associated_correspondence`,
+//! `isotropic_hardening_bond_associated_correspondence`, and the DLR fork's
 //! `anisotropic_elastic_bond_associated_correspondence`, which also reads each point's
 //! material rotation, and `user_bond_associated_correspondence`).
 //!
@@ -51,6 +52,7 @@ use super::correspondence::{
 };
 use super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
 use super::linear_elastic_correspondence::Stiffness;
+use super::hardening_rules::HardeningRule;
 use super::state::{MaterialState, Relation};
 use super::{BlockMaterials, MaterialModel};
 use crate::influence::BondInfluence;
@@ -75,6 +77,8 @@ pub enum BondAssociatedLaw {
     AnisotropicElastic(Stiffness),
     /// `User Bond Associated Correspondence` (DLR fork): the elastic update.
     User,
+    /// `Isotropic Hardening Bond Associated Correspondence` (J2 with a hardening rule).
+    IsotropicHardening(HardeningRule),
 }
 
 /// Constants of one bond-associated correspondence block.
@@ -102,6 +106,9 @@ impl BondAssociatedParams {
                 "Anisotropic Elastic Bond Associated Correspondence"
             }
             BondAssociatedLaw::User => "User Bond Associated Correspondence",
+            BondAssociatedLaw::IsotropicHardening(_) => {
+                "Isotropic Hardening Bond Associated Correspondence"
+            }
         }
     }
 
@@ -142,6 +149,14 @@ impl BondAssociatedParams {
             }
             BondAssociatedLaw::User => {
                 super::user_bond_associated_correspondence::update_stress(k, g, d, dt, stress_n)
+            }
+            BondAssociatedLaw::IsotropicHardening(rule) => {
+                super::isotropic_hardening_bond_associated_correspondence::update_stress(
+                    rule,
+                    (k, g),
+                    (d, dt),
+                    (stress_n, eqps_n),
+                )
             }
         }
     }
@@ -717,12 +732,13 @@ pub fn compute_force_bond_associated(
         let i = bonds.owner(b);
         let xi = x[i];
         status.warnings.push(format!(
-            "the bond-associated force of a bond of point {} (at {}, {}, {}) is not finite at step {}: its bond deformation gradient is singular (a collapsed or inverted neighbourhood) or the motion has blown up",
+            "the bond-associated force of a bond of point {} (at {}, {}, {}) is not finite at step {}: its bond deformation gradient is singular (a collapsed or inverted neighbourhood), the motion has blown up, or a plastic return did not reach the yield surface in {} iterations (Peridigm aborts there)",
             points.global_id[i] + 1,
             xi.x,
             xi.y,
             xi.z,
-            time.step
+            time.step,
+            super::hardening_rules::MAX_ITERATIONS
         ));
     }
 }

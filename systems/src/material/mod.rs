@@ -32,7 +32,9 @@ pub mod elastic_plastic;
 pub mod elastic_plastic_bond_associated_correspondence;
 pub mod elastic_plastic_correspondence;
 pub mod elastic_plastic_hardening;
+pub mod hardening_rules;
 pub mod hypoelastic;
+pub mod isotropic_hardening_bond_associated_correspondence;
 pub mod isotropic_hardening_correspondence;
 pub mod linear_elastic_correspondence;
 pub mod linear_lps_partial_volume;
@@ -102,6 +104,7 @@ pub const SUPPORTED_MODELS: &[&str] = &[
     "Elastic Plastic Bond Associated Correspondence",
     "Anisotropic Elastic Bond Associated Correspondence",
     "User Bond Associated Correspondence",
+    "Isotropic Hardening Bond Associated Correspondence",
     "Diffusion",
     "Elastic Hypoelastic Correspondence",
     "Elastic Plastic Hypoelastic Correspondence",
