@@ -173,15 +173,8 @@ fn with_verlet(extra: &str) -> String {
 
 #[test]
 fn the_forks_verlet_keys_are_fork_features_not_implemented() {
+    // The adaptive step's keys (`Adapt dt`, …) work: tests/adaptive_dt.rs.
     for key in [
-        "Adapt dt: true",
-        "Stable Step Difference: 4",
-        "Maximum Bond Difference: 4",
-        "Stable Bond Difference: 1",
-        "max dt: 1.0e-3",
-        "min dt: 1.0e-4",
-        "dt Reduce Factor: 0.5",
-        "dt Raise Factor: 1.2",
         "Stop before damage initiation: true",
         "Stop after damage initiation: true",
         "Stop after all nodes damaged: true",

@@ -369,6 +369,26 @@ impl Simulation {
             )
             .into());
         }
+        // The fork's `Adapt dt` decides from a scan in point order that the ranks would have
+        // to agree on; the ranks' Verlet loop has no retry.
+        if solvers.iter().any(|s| {
+            matches!(
+                &s.kind,
+                SolverKind::Verlet {
+                    adaptive: Some(_),
+                    ..
+                }
+            )
+        }) {
+            return Err(DeckError::unsupported(
+                &deck.span,
+                "Adapt dt",
+                "the DLR fork's adaptive Verlet step is not implemented in a distributed run \
+                 (its retry decision scans Bond_Damage_Diff in global point order, which the \
+                 ranks' Verlet loop does not gather); run the deck in one process",
+            )
+            .into());
+        }
         // The explicit run a `Switch to Verlet` starts inside a QuasiStatic solver is not
         // distributed (the ranks' Verlet loop runs whole Verlet solvers only).
         if solvers.iter().any(|s| {
@@ -938,6 +958,7 @@ impl Simulation {
                 dt,
                 steps,
                 numerical_damping,
+                ..
             } = spec.kind
             else {
                 self.run_distributed_implicit(index, spec, sinks, done, progress)?;

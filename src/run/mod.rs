@@ -37,6 +37,7 @@ use crate::output::{ComputeClasses, OutputSettings, output_settings};
 use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
+pub mod adaptive_verlet;
 mod distributed;
 pub mod implicit;
 mod implicit_diffusion_deck;
@@ -633,6 +634,7 @@ impl Simulation {
                     dt,
                     steps,
                     numerical_damping,
+                    adaptive,
                 } => {
                     self.world.insert_resource(VerletParams {
                         numerical_damping: *numerical_damping,
@@ -650,6 +652,14 @@ impl Simulation {
                         }
                     };
                     sinks.initial_frame(&self.world, index, timeline.time(0, *dt))?;
+                    let span = spec.final_time - spec.initial_time;
+                    adaptive_verlet::install(
+                        &mut self.world,
+                        adaptive.as_ref(),
+                        *dt,
+                        span,
+                        timeline,
+                    );
                     self.run_verlet(
                         *dt,
                         *steps,
@@ -660,6 +670,7 @@ impl Simulation {
                         done,
                         progress,
                     )
+                    .map(|n| taken = n)
                 }
                 SolverKind::QuasiStatic(params) => {
                     let previous = newton::take_velocity(&mut self.world);
@@ -753,20 +764,23 @@ impl Simulation {
         periodic: &mut Option<PathBuf>,
         done: u64,
         progress: &mut dyn FnMut(Progress),
-    ) -> Result<(), Error> {
+    ) -> Result<u64, Error> {
         let monitor = StepMonitor::new(&self.world);
-        for n in 0..steps {
-            let t_prev = timeline.time(n, dt);
-            let t = timeline.time(n + 1, dt);
-            *self.world.resource_mut::<SimTime>() = SimTime {
-                t,
-                t_prev,
-                dt,
-                step: timeline.offset + n + 1,
-            };
+        // Fixed, or the DLR fork's `Adapt dt` (`adaptive_verlet`): Δt and the step count may
+        // change, and an abandoned pass counts no step.
+        let mut clock = adaptive_verlet::Clock::new(&self.world, dt, steps, timeline);
+        let mut n = 0;
+        while clock.more(&self.world, n) {
+            let time = clock.begin(&mut self.world, n);
+            let (t, dt) = (time.t, time.dt);
+            *self.world.resource_mut::<SimTime>() = time;
             self.world.run_schedule(VerletStep);
             self.report_warnings();
             self.check_status()?;
+            if clock.abandoned(&self.world) {
+                continue;
+            }
+            clock.replan(&self.world, n + 1, sinks);
             // After the one warning the checks are off for the rest of the run (see `stop`).
             let trouble = if self.instability_warned {
                 None
@@ -808,7 +822,7 @@ impl Simulation {
             if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
                 && let Some(f) = r.settings.frequency
                 && (n + 1) % f == 0
-                && n + 1 < steps
+                && n + 1 < clock.steps(&self.world)
             {
                 let dir = self.write_restart(*number, timeline, n + 1, &sinks.exodus)?;
                 *number += 1;
@@ -825,8 +839,10 @@ impl Simulation {
                 newton: None,
                 verbose: false,
             });
+            n += 1;
         }
-        Ok(())
+        clock.finish(&mut self.world);
+        Ok(n)
     }
 
     /// The error for what the after-step check found at `step`, time `t`, step length `dt`.
@@ -1254,6 +1270,22 @@ fn resume_plan(
             &deck.span_of("Restart").clone(),
             "Restart",
             "restart is implemented for a single Verlet solver only",
+        )
+        .into());
+    }
+    // The restart files hold no adaptive Δt, step count or flags (`adaptive_verlet`).
+    if matches!(
+        solvers[0].kind,
+        SolverKind::Verlet {
+            adaptive: Some(_),
+            ..
+        }
+    ) {
+        return Err(DeckError::unsupported(
+            &deck.span_of("Restart").clone(),
+            "Restart with Adapt dt",
+            "restart of the DLR fork's adaptive Verlet step is not implemented (the restart \
+             files hold no changed time step or step count)",
         )
         .into());
     }

@@ -62,6 +62,12 @@ impl Sinks {
         }
     }
 
+    /// A solver planned to take `from` steps takes `to`: a Verlet solver with the DLR fork's
+    /// `Adapt dt` changes its step count as it runs (`adaptive_verlet`).
+    pub fn replan(&mut self, from: u64, to: u64) {
+        self.last_step = (self.last_step - from.min(self.last_step)).saturating_add(to);
+    }
+
     /// The initial frame of solver number `index` of the sequence (spec §6.1: every solver
     /// writes its initial state; the first one's may be in a continued stream already). The
     /// rerun stream logs the run's initial state once: a later solver's initial state is the

@@ -27,6 +27,8 @@ pub enum SolverKind {
         steps: u64,
         /// `Numerical Damping`.
         numerical_damping: f64,
+        /// The DLR fork's `Adapt dt` (`super::adaptive_verlet`).
+        adaptive: Option<super::adaptive_verlet::AdaptivePlan>,
     },
     /// Load-stepped Newton (spec §6.6).
     QuasiStatic(QuasiStaticParams),
@@ -249,6 +251,7 @@ fn solver_spec(
                 dt,
                 steps: steps as u64,
                 numerical_damping: settings.numerical_damping,
+                adaptive: settings.adaptive.map(|a| a.resolve(dt)),
             }
         }
         "QuasiStatic" => {
@@ -373,7 +376,14 @@ pub(super) fn solver_plans(
         .iter()
         .any(|d| matches!(d, systems::damage::DamageModel::InterfaceAware(_)));
     for l in &lists {
-        let spec = solver_spec(l, critical, notes)?;
+        let mut spec = solver_spec(l, critical, notes)?;
+        if let SolverKind::Verlet {
+            adaptive: Some(plan),
+            ..
+        } = &mut spec.kind
+        {
+            super::adaptive_verlet::complete(deck, model, l, plan, warnings);
+        }
         if let (SolverKind::Verlet { dt, .. }, Ok(Some(verlet))) = (&spec.kind, l.sublist("Verlet"))
         {
             warnings.extend(crate::world::hints::planar_step_warning(

@@ -1,7 +1,7 @@
 //! Deck settings of a `Verlet` solver list (spec §6.2, Users Guide §3.9.2).
 use crate::deck::{DeckError, ParamList};
 
-const VERLET_KEYS: &[&str] = &[
+pub(super) const VERLET_KEYS: &[&str] = &[
     "Fixed dt",
     "Safety Factor",
     "Numerical Damping",
@@ -28,14 +28,16 @@ pub struct VerletSettings {
     pub safety_factor: Option<f64>,
     /// `Numerical Damping` (DLR fork, default 0).
     pub numerical_damping: f64,
+    /// The DLR fork's adaptive step, when `Adapt dt` is true (`super::adaptive_verlet`).
+    pub adaptive: Option<super::adaptive_verlet::AdaptiveDeck>,
 }
 
 impl VerletSettings {
     /// Reads the sublist.
     ///
     /// # Errors
-    /// Unknown keys, non-positive values, a damping outside [0, 1), the DLR fork's adaptive
-    /// time step and damage stops (`Unsupported`, see `crate::world::dlr_fork`). Both `Fixed dt` and `Safety
+    /// Unknown keys, non-positive values, a damping outside [0, 1), the DLR fork's damage
+    /// stops (`Unsupported`, see `crate::world::dlr_fork`). Both `Fixed dt` and `Safety
     /// Factor` are taken as Peridigm takes them (see [`VerletSettings::time_step`]), with a
     /// warning in `notes`.
     pub fn from_deck(list: &ParamList, notes: &mut Vec<String>) -> Result<Self, DeckError> {
@@ -50,6 +52,7 @@ impl VerletSettings {
                 list.span_of("Output Frequency")
             ));
         }
+        let adaptive = super::adaptive_verlet::AdaptiveDeck::from_deck(list, notes)?;
         // The DLR fork's own keys (fork `src/core/Peridigm.cpp`, `executeExplicit`).
         for key in &VERLET_KEYS[4..] {
             if list.contains(key)
@@ -85,6 +88,7 @@ impl VerletSettings {
             fixed_dt,
             safety_factor,
             numerical_damping,
+            adaptive,
         })
     }
 

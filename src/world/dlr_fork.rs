@@ -48,14 +48,6 @@ pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
          optional `Fluid Temperature`/`Convection Constant`), with temperature as a solved \
          field, which this build's mechanical solvers do not carry",
     ),
-    ("Verlet", "Adapt dt", ADAPTIVE),
-    ("Verlet", "Stable Step Difference", ADAPTIVE),
-    ("Verlet", "Maximum Bond Difference", ADAPTIVE),
-    ("Verlet", "Stable Bond Difference", ADAPTIVE),
-    ("Verlet", "max dt", ADAPTIVE),
-    ("Verlet", "min dt", ADAPTIVE),
-    ("Verlet", "dt Reduce Factor", ADAPTIVE),
-    ("Verlet", "dt Raise Factor", ADAPTIVE),
     ("Verlet", "Stop before damage initiation", STOPS),
     ("Verlet", "Stop after damage initiation", STOPS),
     ("Verlet", "Stop after all nodes damaged", STOPS),
@@ -76,13 +68,6 @@ pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
 const CRITICAL_ENERGY_FIELDS: &str = "a working field of the fork's Critical Energy models \
      (θ, K, G per point; bonds broken in the step; points cut loose by Critical Energy \
      Correspondence); this build keeps no such field";
-
-/// Why the fork's adaptive Verlet step is not here.
-const ADAPTIVE: &str = "the fork's adaptive time step (executeExplicit) retries a step with \
-     dt × `dt Reduce Factor` when a point's `Bond_Damage_Diff` reaches `Maximum Bond \
-     Difference` and raises it by `dt Raise Factor` after `Stable Step Difference` quiet steps; \
-     only Critical Energy Correspondence (not implemented) fills Bond_Damage_Diff, and the \
-     retried step takes its force and counts from the step before, so it is not ported yet";
 
 /// Why the fork's damage stops are not here.
 const STOPS: &str = "the fork ends the Verlet loop at the first damaged point (before or after \

@@ -109,6 +109,9 @@ pub enum VerletSystems {
     Drift,
     /// Step 9: model evaluation.
     Evaluate,
+    /// The DLR fork's `Adapt dt`: `Bond_Damage_Diff` and its scan, which may abandon the step
+    /// before the sets below (`solver::adaptive_time_step`).
+    AdaptiveTimeStep,
     /// Step 10: abort on NaN/Inf.
     CheckFinite,
     /// Step 11: a = (f + b)/ρ.
@@ -265,6 +268,7 @@ pub fn verlet_step_schedule() -> Schedule {
             V::NumericalDamping,
             V::Drift,
             V::Evaluate,
+            V::AdaptiveTimeStep,
             V::CheckFinite,
             V::Acceleration,
             V::SecondHalfKick,
@@ -291,7 +295,38 @@ pub fn verlet_step_schedule() -> Schedule {
         half_kick.in_set(V::SecondHalfKick),
         accept_step.in_set(V::AcceptStep),
     ));
+    adaptive_time_step_hooks(&mut s);
     s
+}
+
+/// The DLR fork's `Adapt dt` in the Verlet step (`solver::adaptive_time_step`): after the
+/// evaluation the count and scan of `Bond_Damage_Diff`; an abandoned step skips the rest; a
+/// retry's acceleration takes the last kept step's force.
+fn adaptive_time_step_hooks(s: &mut Schedule) {
+    use crate::solver::adaptive_time_step as a;
+    use VerletSystems as V;
+    s.configure_sets(
+        (
+            V::CheckFinite,
+            V::Acceleration,
+            V::SecondHalfKick,
+            V::AcceptStep,
+        )
+            .run_if(a::step_kept),
+    );
+    s.add_systems((
+        (a::count_broken_bonds, a::scan_bond_damage_diff)
+            .chain()
+            .run_if(a::adaptive)
+            .in_set(V::AdaptiveTimeStep),
+        a::retry_acceleration
+            .run_if(a::adaptive)
+            .after(update_acceleration)
+            .in_set(V::Acceleration),
+        a::accept_bond_damage_diff
+            .run_if(a::adaptive)
+            .in_set(V::AcceptStep),
+    ));
 }
 
 /// Adds every schedule to the world.

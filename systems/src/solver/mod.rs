@@ -2,6 +2,7 @@
 //! parameters and the systems or loop of its step; the order of systems is written in
 //! `crate::schedule`.
 pub mod adaptive_load_stepping;
+pub mod adaptive_time_step;
 pub mod critical_time_step;
 pub mod implicit;
 pub mod implicit_diffusion;
