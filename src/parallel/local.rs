@@ -122,6 +122,8 @@ pub fn local_model(model: &Model, local: &LocalPoints) -> Model {
         contact: model.contact.clone(),
         notes: model.notes.clone(),
         data_loader: model.data_loader.clone(),
+        // A distributed run refuses RKPM kernels (`run::distributed`).
+        rkpm: None,
         warnings: model.warnings.clone(),
         // The interfaces file is written by the run as a whole, not by a rank's share.
         interfaces: None,

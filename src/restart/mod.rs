@@ -60,6 +60,7 @@ const MODEL_LISTS: &[&str] = &[
     "Damage Models",
     "Blocks",
     "Contact",
+    crate::world::rkpm::KERNELS_KEY,
 ];
 
 /// What the deck asks for.

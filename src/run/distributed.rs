@@ -354,6 +354,16 @@ impl Simulation {
             )
             .into());
         }
+        if model.rkpm.is_some() {
+            // Each block smooths its points in order, reading neighbours already smoothed: a
+            // rank's block copy would read other ranks' points unsmoothed, not the serial bits.
+            return Err(DeckError::unsupported(
+                deck.span_of(crate::world::rkpm::KERNELS_KEY),
+                "RKPM Kernels in a distributed run",
+                "not implemented for more than one rank (the smoothing runs point by point in a block's order, so ranks would not give the serial result); run it in one process",
+            )
+            .into());
+        }
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));

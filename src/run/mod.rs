@@ -71,6 +71,7 @@ const TOP_KEYS: &[&str] = &[
     // Read by `world::multiphysics` (exit 2 or 3, as Peridigm decides).
     "Multiphysics",
     "Enable Bond-Associated Hypoelastic Model",
+    crate::world::rkpm::KERNELS_KEY,
 ];
 
 /// The settings of the one solver this build runs.
@@ -374,6 +375,7 @@ impl Simulation {
         // Explicit runs of the models the pair-force path covers take it (see
         // `systems::material::pair_force`); `use_peridigm_order` turns it off.
         if all_explicit(&solvers)
+            && model.rkpm.is_none()
             && let Ok(plan) = PairForcePlan::of(&world)
         {
             take_pair_force_path(&mut world, plan);
@@ -1394,6 +1396,9 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         model.data_loader.clone(),
     ));
     world.insert_resource(model.orientation.clone());
+    if let Some(r) = &model.rkpm {
+        world.insert_resource(r.clone());
+    }
     schedule::add_schedules(&mut world);
     world.run_schedule(Initialize);
     world

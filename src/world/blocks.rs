@@ -118,7 +118,13 @@ pub struct DamageEntry {
     pub filters: Vec<BondFilter>,
 }
 
-const BLOCK_KEYS: &[&str] = &["Block Names", "Material", "Damage Model", "Horizon"];
+const BLOCK_KEYS: &[&str] = &[
+    "Block Names",
+    "Material",
+    "Damage Model",
+    "Horizon",
+    super::rkpm::BLOCK_KEY,
+];
 
 /// Parses the `Blocks` list.
 ///

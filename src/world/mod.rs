@@ -35,6 +35,7 @@ pub mod neighbors;
 pub mod node_sets;
 pub mod partial_volume;
 pub mod resources;
+pub mod rkpm;
 pub mod user_material;
 
 pub use node_sets::NodeSet;
@@ -75,6 +76,8 @@ pub struct Model {
     pub interfaces: Option<std::sync::Arc<discretization::interfaces::Interfaces>>,
     /// `Point_Time` and `Local_Angles` of a `Text File` with extra columns (DLR fork).
     pub orientation: components::orientation::PointOrientation,
+    /// The blocks' `RKPM Kernel`s and shape functions, when a block names one.
+    pub rkpm: Option<systems::rkpm::RkpmSetup>,
 }
 
 /// Builds the model from a deck. Relative file names resolve against `base` (the current
@@ -524,7 +527,8 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         )?)),
         None => None,
     };
-    Ok(Model {
+    let mut model = Model {
+        rkpm: None,
         notes,
         data_loader,
         warnings,
@@ -551,5 +555,13 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             angles: p.angles.clone(),
             time: p.point_time.clone(),
         },
-    })
+    };
+    model.rkpm = rkpm::read(
+        deck,
+        &resolved,
+        &model.points,
+        &model.bonds,
+        &model.bond_damage,
+    )?;
+    Ok(model)
 }

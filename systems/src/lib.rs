@@ -15,6 +15,7 @@ pub mod function;
 pub mod influence;
 pub mod material;
 pub mod par;
+pub mod rkpm;
 pub mod schedule;
 pub mod solver;
 pub mod status;

@@ -249,6 +249,32 @@ pub fn model_evaluation_schedule() -> Schedule {
             .in_set(M::PairForce),
     );
     s.add_systems(compute_contact_force.in_set(M::Contact));
+    // RKPM kernels replace the force phases by one evaluation per block view (`rkpm`).
+    s.configure_sets((
+        M::InternalForce.run_if(crate::rkpm::rkpm_off),
+        M::Assemble.run_if(crate::rkpm::rkpm_off),
+    ));
+    s.add_systems(
+        crate::rkpm::rkpm_internal_force
+            .run_if(crate::rkpm::rkpm_on)
+            .after(M::Assemble)
+            .before(M::PairForce),
+    );
+    s
+}
+
+/// One block view of [`crate::rkpm::rkpm_internal_force`]: the materials, the force states of
+/// that block's bonds only, their assembly.
+pub fn rkpm_block_force_schedule() -> Schedule {
+    let mut s = new_schedule(crate::rkpm::RkpmBlockForce);
+    s.add_systems(
+        (
+            internal_force_systems(),
+            crate::rkpm::keep_block_bonds,
+            assemble_force_density,
+        )
+            .chain(),
+    );
     s
 }
 
@@ -305,6 +331,7 @@ pub fn add_schedules(world: &mut World) {
     world.add_schedule(model_evaluation_schedule());
     world.add_schedule(verlet_step_schedule());
     world.add_schedule(internal_force_probe_schedule());
+    world.add_schedule(rkpm_block_force_schedule());
 }
 
 #[cfg(test)]
@@ -319,6 +346,7 @@ mod tests {
             model_evaluation_schedule(),
             verlet_step_schedule(),
             internal_force_probe_schedule(),
+            rkpm_block_force_schedule(),
         ] {
             s.initialize(&mut world)
                 .expect("schedule builds with ambiguity detection on");
