@@ -51,8 +51,8 @@ use super::correspondence::{
     flanagan_taylor, invert, mul, mul_transpose_right, mul_vec,
 };
 use super::elastic_plastic_correspondence::ElasticPlasticCorrespondenceParams;
-use super::linear_elastic_correspondence::Stiffness;
 use super::hardening_rules::HardeningRule;
+use super::linear_elastic_correspondence::Stiffness;
 use super::state::{MaterialState, Relation};
 use super::{BlockMaterials, MaterialModel};
 use crate::influence::BondInfluence;
