@@ -220,3 +220,47 @@ fn the_forks_working_fields_as_output_variables() {
         }
     }
 }
+
+/// The fork's output switch `Write After Damage` and its FEM topology file are exit 3 naming
+/// the fork; `Write After Damage: false` is the fork's default and runs. A key neither
+/// Peridigm nor the fork reads stays exit 2 in the output list, which Peridigm validates.
+#[test]
+fn the_forks_output_and_discretization_keys_are_fork_features() {
+    let base = deck(
+        "Elastic",
+        "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
+    );
+    let with = |after: &str, line: &str| base.replacen(after, &format!("{after}{line}"), 1);
+    let (e, code) = run(&with(
+        "    Output Frequency: 1\n",
+        "    Write After Damage: true\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 3, "{e}");
+    assert!(
+        e.contains("Write After Damage") && e.contains("DLR fork feature, not implemented"),
+        "{e}"
+    );
+    run(&with(
+        "    Output Frequency: 1\n",
+        "    Write After Damage: false\n",
+    ))
+    .expect("the fork's default runs");
+    let (e, code) = run(&with(
+        "    Type: \"PdQuickGrid\"\n",
+        "    Input FEM Topology File: \"topology.txt\"\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 3, "{e}");
+    assert!(e.contains("Input FEM Topology File"), "{e}");
+    let (e, code) = run(&with(
+        "    Output Frequency: 1\n",
+        "    Number of Output Steps: 10\n",
+    ))
+    .unwrap_err();
+    assert_eq!(code, 2, "{e}");
+    assert!(
+        e.contains("unknown parameter 'Number of Output Steps'"),
+        "{e}"
+    );
+}

@@ -32,6 +32,8 @@ const OUTPUT_KEYS: &[&str] = &[
     "Parallel Write",
     "Bond Family",
     "Output Variables",
+    // DLR fork; `false` (its default) is accepted, `true` is exit 3 (`world::dlr_fork`).
+    "Write After Damage",
 ];
 
 /// Why an output stream could not be written. Every message names the file.
@@ -204,6 +206,7 @@ fn settings(
     loaded: Option<&'static str>,
     warnings: &mut Vec<String>,
 ) -> Result<(OutputSettings, String), DeckError> {
+    crate::world::dlr_fork::unsupported_key("Output", list)?;
     list.check_keys_strict(OUTPUT_KEYS)?;
     if let Some(t) = list.str("Output File Type")?
         && !t.eq_ignore_ascii_case("ExodusII")

@@ -35,6 +35,41 @@ pub const NOT_IMPLEMENTED: &[(&str, &str, &str)] = &[
     ),
 ];
 
+/// Output and discretization keys of the fork: (list, key, why). Checked before the list's
+/// keys, so that a deck with them stops at exit 3 rather than at the output list's exit 2
+/// (Peridigm validates that list) or a discretization warning.
+pub const FORK_KEYS: &[(&str, &str, &str)] = &[
+    (
+        "Output",
+        "Write After Damage",
+        "the fork's output manager (Peridigm_OutputManager_ExodusII.cpp) writes a frame only \
+         once damage exists when it is true; not ported (false, the default, is accepted)",
+    ),
+    (
+        "Discretization",
+        "Input FEM Topology File",
+        "the fork's Text File discretization adds one point per finite element of that file \
+         (its nodes' mean position, angle and volume, a horizon of 1.01 × its largest node \
+         distance) for the FEM-coupled materials, which this build does not have",
+    ),
+];
+
+/// The exit-3 error for a fork key of `list_kind` (`Output`, `Discretization`) that `list`
+/// sets, if any (`Write After Damage: false` is the default and accepted).
+pub fn unsupported_key(list_kind: &str, list: &crate::deck::ParamList) -> Result<(), DeckError> {
+    for (kind, key, reason) in FORK_KEYS.iter().filter(|(k, _, _)| *k == list_kind) {
+        if !list.contains(key) || (*key == "Write After Damage" && list.bool(key)? == Some(false)) {
+            continue;
+        }
+        return Err(DeckError::unsupported(
+            list.span_of(key),
+            &format!("{kind}: {key}"),
+            format!("DLR fork feature, not implemented: {reason}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Why the fork's Critical Energy working fields are not output variables here.
 const CRITICAL_ENERGY_FIELDS: &str = "a working field of the fork's Critical Energy models \
      (θ, K, G per point; bonds broken in the step; points cut loose by Critical Energy \

@@ -134,6 +134,7 @@ pub fn discretize(
     base: &Path,
     horizon_of: HorizonOf,
 ) -> Result<Discretized, DeckError> {
+    crate::world::dlr_fork::unsupported_key("Discretization", list)?;
     list.check_keys(KEYS)?;
     if list.contains("Horizon") {
         return Err(DeckError::invalid(
