@@ -76,12 +76,12 @@ pub fn bond_associated_model(
         }
     }
     if elastic && list.contains("Yield Stress") {
-        return Err(DeckError::invalid(
-            list.span_of("Yield Stress"),
-            "Yield Stress",
-            format!(
-                "{model} does not read this parameter; use \"Elastic Plastic Bond Associated Correspondence\" for a plastic block, or remove it"
-            ),
+        // Peridigm's elastic model never reads it (PeriHub writes it on every material).
+        crate::deck::note_deck_warning(format!(
+            "{}: `Yield Stress` has no effect on {model} (it stays elastic; use \"Elastic \
+             Plastic Bond Associated Correspondence\" for a plastic block); Peridigm ignores it \
+             too",
+            list.span_of("Yield Stress")
         ));
     }
     let law = if elastic {

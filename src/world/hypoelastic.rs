@@ -104,10 +104,10 @@ pub fn hypoelastic_model(
     };
     for key in ["Yield Stress", "Hardening Modulus"] {
         if list.contains(key) && !reads(key) {
-            return Err(DeckError::invalid(
-                list.span_of(key),
-                key,
-                format!("{model} does not read this parameter; remove it"),
+            crate::deck::note_deck_warning(format!(
+                "{}: `{key}` has no effect on {model} (it does not read it; Peridigm ignores it \
+                 too)",
+                list.span_of(key)
             ));
         }
     }
