@@ -521,6 +521,20 @@ fn correspondence_model(
     model: &str,
     (k, g): (f64, f64),
 ) -> Result<MaterialModel, DeckError> {
+    if list.contains("Stabilizaton Type") {
+        // The fork's correspondence base class (PeriHub/Peridigm
+        // Peridigm_CorrespondenceMaterial.cpp) switches every correspondence model's
+        // stabilisation with it; this build has those stabilisations only for
+        // `Linear Elastic Correspondence`.
+        return Err(DeckError::unsupported(
+            list.span_of("Stabilizaton Type"),
+            &format!("Stabilizaton Type on {model}"),
+            "DLR fork feature, not implemented: the fork's correspondence base class replaces \
+             the hourglass force by its `Global Stiffness`, `Bond Based` or `State Based` \
+             stabilisation; this build has them for `Linear Elastic Correspondence` only (use it \
+             with isotropic constants, or remove the key for Peridigm's hourglass force)",
+        ));
+    }
     list.check_keys(CORRESPONDENCE_KEYS)?;
     for key in [
         "Apply Automatic Differentiation Jacobian",
