@@ -33,8 +33,7 @@ pub mod yaml;
 
 pub use error::DeckError;
 pub use tree::{
-    Param, ParamList, Span, Value, near_miss, note_deck_warning, note_ignored_entry, suggest,
-    take_ignored_entry_warnings,
+    Param, ParamList, Span, Value, note_deck_warning, suggest, take_ignored_entry_warnings,
 };
 
 use std::path::Path;

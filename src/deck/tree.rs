@@ -382,20 +382,27 @@ impl ParamList {
     /// setting silently, which misleads.
     pub fn check_keys(&self, allowed: &[&str]) -> Result<(), DeckError> {
         for p in &self.entries {
-            if allowed.iter().any(|a| a.eq_ignore_ascii_case(&p.name)) {
-                continue;
-            }
-            if let Some(suggestion) = near_miss(&p.name, allowed.iter().copied()) {
-                return Err(DeckError::UnknownKey {
-                    span: p.span.clone(),
-                    key: p.name.clone(),
-                    list_path: self.path.clone(),
-                    suggestion: Some(suggestion.to_owned()),
-                    valid: allowed.iter().map(|s| (*s).to_owned()).collect(),
-                });
-            }
-            note_ignored_entry(&p.span, &p.name, &self.path, allowed);
+            self.check_entry(p, allowed)?;
         }
+        Ok(())
+    }
+
+    /// The rule of [`ParamList::check_keys`] for one entry `p` of this list: accepted if
+    /// `allowed` has it, an error if it misspells one of `allowed`, else ignored with a warning.
+    pub fn check_entry(&self, p: &Param, allowed: &[&str]) -> Result<(), DeckError> {
+        if allowed.iter().any(|a| a.eq_ignore_ascii_case(&p.name)) {
+            return Ok(());
+        }
+        if let Some(suggestion) = near_miss(&p.name, allowed.iter().copied()) {
+            return Err(DeckError::UnknownKey {
+                span: p.span.clone(),
+                key: p.name.clone(),
+                list_path: self.path.clone(),
+                suggestion: Some(suggestion.to_owned()),
+                valid: allowed.iter().map(|s| (*s).to_owned()).collect(),
+            });
+        }
+        note_ignored_entry(&p.span, &p.name, &self.path, allowed);
         Ok(())
     }
 

@@ -274,22 +274,8 @@ fn check_top_keys(deck: &ParamList) -> Result<(), DeckError> {
         if n.contains("Solver") || n.contains("Output") {
             continue;
         }
-        if !TOP_KEYS.iter().any(|k| k.eq_ignore_ascii_case(n)) {
-            // As in every list (`ParamList::check_keys`): a near miss is an error, anything
-            // else is ignored with a warning, as Peridigm ignores it.
-            let suggestion = crate::deck::near_miss(n, TOP_KEYS.iter().copied());
-            if suggestion.is_none() {
-                crate::deck::note_ignored_entry(&entry.span, n, &deck.path, TOP_KEYS);
-                continue;
-            }
-            return Err(DeckError::UnknownKey {
-                span: entry.span.clone(),
-                key: n.clone(),
-                list_path: deck.path.clone(),
-                suggestion: suggestion.map(str::to_string),
-                valid: TOP_KEYS.iter().map(|k| k.to_string()).collect(),
-            });
-        }
+        // As in every list: a near miss is an error, anything else a warning.
+        deck.check_entry(entry, TOP_KEYS)?;
     }
     deck.bool("Verbose")?;
     Ok(())
