@@ -50,6 +50,8 @@ use crate::world::{Model, build_model};
 mod bond_level;
 mod contact;
 mod implicit;
+mod implicit_diffusion;
+mod multiphysics;
 mod restart;
 
 /// What a rank of a distributed run holds besides its local world.
@@ -370,26 +372,6 @@ impl Simulation {
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
         let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
-        if solvers
-            .iter()
-            .any(|s| matches!(s.kind, SolverKind::ImplicitDiffusion(_)))
-        {
-            return Err(DeckError::unsupported(
-                &deck.span,
-                "ImplicitDiffusion",
-                "not implemented in a distributed run; run the deck in one process",
-            )
-            .into());
-        }
-        if model.multiphysics() {
-            return Err(DeckError::unsupported(
-                deck.span_of("Multiphysics"),
-                "Multiphysics in a distributed run",
-                "not implemented for more than one rank (the fluid pressure and its flux are \
-                 not exchanged between ranks); run the deck in one process",
-            )
-            .into());
-        }
         // The fork's `Adapt dt` decides from a scan in point order that the ranks would have
         // to agree on; the ranks' Verlet loop has no retry.
         if solvers.iter().any(|s| {

@@ -173,10 +173,10 @@ pub fn start(world: &mut bevy_ecs::world::World, t0: f64) {
 
 /// The run's error for a failed ImplicitDiffusion solver (`crate::error::Error::DiffusionFailed`,
 /// exit 1), naming the step and what to change; the callback's own error passes through.
-pub fn outcome(
+pub fn outcome<T>(
     world: &bevy_ecs::world::World,
     spec: &SolverSpec,
-    result: Result<u64, systems::solver::SolveError<crate::error::Error>>,
+    result: Result<T, systems::solver::SolveError<crate::error::Error>>,
 ) -> Result<(), crate::error::Error> {
     use systems::solver::SolveError;
     let time = world.resource::<components::time::SimTime>();

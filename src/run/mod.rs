@@ -165,6 +165,15 @@ impl NewtonProgress {
             work: None,
         }
     }
+
+    fn of_diffusion(r: &implicit_diffusion::StepReport) -> Self {
+        NewtonProgress {
+            iterations: r.iterations,
+            residual: r.residual,
+            tolerance: r.tolerance,
+            work: None,
+        }
+    }
 }
 
 /// The note for an output that a resumed run writes anew instead of continuing it.
@@ -1069,13 +1078,7 @@ impl Simulation {
             &mut self.world,
             params,
             &mut |world: &mut World, r: &implicit_diffusion::StepReport| -> Result<(), Error> {
-                let newton = NewtonProgress {
-                    iterations: r.iterations,
-                    residual: r.residual,
-                    tolerance: r.tolerance,
-                    work: None,
-                };
-                steps.converged(world, r.step, r.time, newton)
+                steps.converged(world, r.step, r.time, NewtonProgress::of_diffusion(r))
             },
             &mut |w| warnings.push(w),
         );
@@ -1083,6 +1086,16 @@ impl Simulation {
             (self.on_warning)(w);
         }
         self.report_warnings();
+        self.diffusion_outcome(spec, result)
+    }
+
+    /// The run's outcome of an ImplicitDiffusion solver on the world it ran on: a condition
+    /// value that is not finite is reported as such (`check_status`), as a serial run does.
+    fn diffusion_outcome<T>(
+        &mut self,
+        spec: &SolverSpec,
+        result: Result<T, systems::solver::SolveError<Error>>,
+    ) -> Result<(), Error> {
         if let Err(systems::solver::SolveError::NonFinite) = result {
             self.check_status()?;
         }

@@ -21,6 +21,9 @@
 //!   gather the whole matrix;
 //! * an accepted step accepts the model state (bond damage, material state) on the rank.
 //!
+//! `ImplicitDiffusion` (`super::implicit_diffusion`) and the fluid pressure of `Multiphysics: 1`
+//! (`super::multiphysics`) run on the same solver world and ranks.
+//!
 //! Owned rows and forces are the serial run's bits (the rank's points are numbered in global
 //! order and hold the families every owned row reads), so the solver world sees the serial
 //! force vectors and tangents and the run gives the serial bits. What does not scale with the
@@ -38,7 +41,9 @@ use components::thermal::Temperatures;
 use components::time::SimTime;
 use systems::damage::interface_aware::RankDeficientNodes;
 use systems::schedule::ModelEvaluation;
+use systems::solver::implicit_diffusion::StepReport;
 use systems::solver::model_host::{HostedModel, ModelHost};
+use systems::solver::multiphysics_tangent::Matrix4;
 use systems::solver::newton::{TangentCache, TangentKind};
 use systems::solver::sparse::{BlockMatrix, BlockPattern, RowExchange, RowSplit};
 use systems::solver::tangent;
@@ -54,14 +59,14 @@ use crate::parallel::comm::{Communicator, agree};
 /// A rank's world as the model of the solver world.
 pub(super) struct RanksModel {
     /// The rank's owned and ghost points.
-    local: World,
-    comm: Rc<dyn Communicator>,
+    pub(super) local: World,
+    pub(super) comm: Rc<dyn Communicator>,
     /// Global index of every local point, ascending.
-    global: Vec<u32>,
+    pub(super) global: Vec<u32>,
     /// Local indices of the owned points, ascending.
-    owned: Vec<u32>,
+    pub(super) owned: Vec<u32>,
     /// Per rank, the global indices of its owned points, ascending.
-    owned_of: Rc<Vec<Vec<u32>>>,
+    pub(super) owned_of: Rc<Vec<Vec<u32>>>,
     /// Whether an `Interface Aware` model can disconnect points (their node set is gathered).
     interface_aware: bool,
     /// With `Bond_Damage` output: the global families' CSR offsets.
@@ -155,8 +160,9 @@ impl RanksModel {
         self.local
     }
 
-    /// The solver world's kinematics, temperatures and time on the rank's points.
-    fn copy_state(&mut self, solver: &World) {
+    /// The solver world's kinematics, temperatures, fluid pressure and time on the rank's
+    /// points.
+    pub(super) fn copy_state(&mut self, solver: &World) {
         let from = solver.resource::<Kinematics>();
         let global = &self.global;
         {
@@ -179,6 +185,7 @@ impl RanksModel {
                 to.change[l] = from.change[g as usize];
             }
         }
+        super::multiphysics::copy_fluid(solver, &mut self.local, global);
         *self.local.resource_mut::<SimTime>() = *solver.resource::<SimTime>();
         if let Some(mut contact) = self
             .local
@@ -191,20 +198,14 @@ impl RanksModel {
         super::bond_level::exchange_ghost_jacobian(&mut self.local);
     }
 
-    /// Sets up the rank's share of the tangent from the solver world's `cache`.
-    fn local_tangent(&self, cache: &TangentCache) -> LocalTangent {
-        let pattern = Arc::new(tangent::pattern_of(&self.local));
-        let colours = match cache.kind {
-            TangentKind::Analytic => Vec::new(),
-            TangentKind::ColouredFiniteDifference => self
-                .global
-                .iter()
-                .map(|&g| cache.colours[g as usize])
-                .collect(),
-        };
-        let global_pattern = &*cache.pattern;
-        let places = self
-            .owned
+    /// Per owned point (ascending): for each block of its row in the rank's `pattern`, the
+    /// block's place in the solver world's row of that point (`global_pattern`).
+    pub(super) fn places(
+        &self,
+        pattern: &BlockPattern,
+        global_pattern: &BlockPattern,
+    ) -> Vec<Vec<u32>> {
+        self.owned
             .iter()
             .map(|&l| {
                 let l = l as usize;
@@ -222,7 +223,22 @@ impl RanksModel {
                     })
                     .collect()
             })
-            .collect();
+            .collect()
+    }
+
+    /// Sets up the rank's share of the tangent from the solver world's `cache`.
+    fn local_tangent(&self, cache: &TangentCache) -> LocalTangent {
+        let pattern = Arc::new(tangent::pattern_of(&self.local));
+        let colours = match cache.kind {
+            TangentKind::Analytic => Vec::new(),
+            TangentKind::ColouredFiniteDifference => self
+                .global
+                .iter()
+                .map(|&g| cache.colours[g as usize])
+                .collect(),
+        };
+        let global_pattern = &*cache.pattern;
+        let places = self.places(&pattern, global_pattern);
         let row_length = |g: u32| {
             let g = g as usize;
             global_pattern.offsets[g + 1] - global_pattern.offsets[g]
@@ -312,6 +328,7 @@ impl ModelHost for RanksModel {
             |g, v| force[g] = DVec3::from_slice(v),
         );
         solver.resource_mut::<Kinematics>().force_density = force;
+        super::multiphysics::gather_flux(self, solver);
         if self.interface_aware {
             let local = self.local.resource::<RankDeficientNodes>();
             let n = solver.resource::<components::point::PointData>().len();
@@ -358,6 +375,15 @@ impl ModelHost for RanksModel {
 
     fn accept_step(&mut self, _solver: &mut World) {
         systems::solver::model_host::accept_step(&mut self.local);
+    }
+
+    fn assemble_multiphysics(
+        &mut self,
+        solver: &mut World,
+        pattern: &Arc<BlockPattern>,
+    ) -> Matrix4 {
+        self.copy_state(solver);
+        super::multiphysics::assemble(self, pattern)
     }
 }
 
@@ -407,6 +433,13 @@ impl Simulation {
                 },
             );
         }
+        super::multiphysics::gather_fluid(
+            &*d.comm,
+            &d.owned,
+            &d.owned_of,
+            &self.world,
+            &mut solver,
+        );
         solver
     }
 
@@ -455,8 +488,13 @@ impl Simulation {
             solver.insert_non_send(host);
             gathered
         };
-        // b(t₀) and T(t₀) before the initial frame, as in the serial run (`newton`).
-        newton::apply_start_conditions(&mut solver, spec.initial_time);
+        // b(t₀) and T(t₀) before the initial frame, as in the serial run (`newton`,
+        // `implicit_diffusion_deck::start`).
+        if let SolverKind::ImplicitDiffusion(_) = spec.kind {
+            super::super::implicit_diffusion_deck::start(&mut solver, spec.initial_time);
+        } else {
+            newton::apply_start_conditions(&mut solver, spec.initial_time);
+        }
         let gathered = frame(&mut solver);
         let written = if root {
             let f = FrameData::with_values(&solver, gathered.unwrap_or_default());
@@ -569,9 +607,18 @@ impl Simulation {
                 .map(|_| ()),
             ),
             SolverKind::Verlet { .. } => unreachable!("invariant: an implicit solver"),
-            SolverKind::ImplicitDiffusion(_) => {
-                unreachable!("invariant: ImplicitDiffusion is refused in a distributed run")
-            }
+            SolverKind::ImplicitDiffusion(params) => (
+                "ImplicitDiffusion",
+                super::implicit_diffusion::run(
+                    &mut solver,
+                    params,
+                    &mut |w: &mut World, r: &StepReport| {
+                        converged(w, r.step, r.time, NewtonProgress::of_diffusion(r))
+                    },
+                    &mut |w| warnings.push(w),
+                )
+                .map(|_| ()),
+            ),
         };
         for w in &warnings {
             (self.on_warning)(w);
@@ -588,7 +635,11 @@ impl Simulation {
         // rank), then the worlds go back where they were.
         self.world = solver;
         self.report_warnings();
-        let outcome = self.solver_outcome(spec, kind, result);
+        let outcome = if let SolverKind::ImplicitDiffusion(_) = spec.kind {
+            self.diffusion_outcome(spec, result)
+        } else {
+            self.solver_outcome(spec, kind, result)
+        };
         let solver = std::mem::replace(&mut self.world, ranks.into_local());
         self.dist
             .as_mut()

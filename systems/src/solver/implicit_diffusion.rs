@@ -24,12 +24,17 @@
 //! symmetric, c 6/(πδ⁴|ξ|) V_i V_j with one horizon per block), so conjugate gradients with a
 //! Jacobi preconditioner solve it; every product sums each row in a fixed order, so the result
 //! does not depend on the thread count.
+//!
+//! A distributed run calls [`run_hosted`] on every rank with the ranks as the
+//! [`DiffusionHost`] (`super::diffusion_host`): q and the Jacobian rows are evaluated by the
+//! ranks for their own points and every product is split by rows, each row summed as here.
 use bevy_ecs::prelude::*;
 use components::bonds::BondFamily;
 use components::point::PointData;
 use components::thermal::Temperatures;
 
 use super::SolveError;
+use super::diffusion_host::{DiffusionHost, Rows};
 use super::newton;
 use super::sparse::{dot, norm2};
 use crate::bc::{BcKind, BoundaryConditions};
@@ -81,16 +86,27 @@ pub fn prescribed_points(bcs: &BoundaryConditions, n: usize) -> Vec<bool> {
     fixed
 }
 
-/// q of the world's temperatures into [`FluxDivergence`]; returns R = q V with the prescribed
-/// rows zeroed, and its measure ‖R‖₂ + 20 ‖R‖_∞.
-fn residual(world: &mut World, fixed: &[bool]) -> (Vec<f64>, f64) {
+/// q of the world's temperatures into [`FluxDivergence`] (by the `host`'s processes where
+/// there is one); returns R = q V with the prescribed rows zeroed, and its measure
+/// ‖R‖₂ + 20 ‖R‖_∞.
+fn residual(
+    world: &mut World,
+    fixed: &[bool],
+    host: Option<&mut (dyn DiffusionHost + '_)>,
+) -> (Vec<f64>, f64) {
     world.resource_scope(|world, mut q: Mut<FluxDivergence>| {
+        q.0.resize(world.resource::<PointData>().len(), 0.0);
+        match host {
+            Some(host) => host.flux_divergence(world, &mut q.0),
+            None => {
+                let points = world.resource::<PointData>();
+                let bonds = world.resource::<BondFamily>();
+                let materials = world.resource::<BlockMaterials>();
+                let t = &world.resource::<Temperatures>().temperature;
+                flux_divergence(points, bonds, materials, t, &mut q.0);
+            }
+        }
         let points = world.resource::<PointData>();
-        let bonds = world.resource::<BondFamily>();
-        let materials = world.resource::<BlockMaterials>();
-        let t = &world.resource::<Temperatures>().temperature;
-        q.0.resize(points.len(), 0.0);
-        flux_divergence(points, bonds, materials, t, &mut q.0);
         let r: Vec<f64> = (0..points.len())
             .map(|i| {
                 if fixed[i] {
@@ -121,27 +137,40 @@ fn reaction_norm(world: &World, fixed: &[bool]) -> f64 {
     norm2(&reaction)
 }
 
-/// −J restricted to the free points, in CSR form over the free numbering.
-struct FreeMatrix {
+/// −J restricted to the free points, in CSR form over the free numbering: all its rows, or
+/// with [`Rows`] this process's.
+struct FreeMatrix<'a> {
     offsets: Vec<usize>,
     columns: Vec<usize>,
     values: Vec<f64>,
+    /// The rows held, where they are not all of them.
+    rows: Option<&'a Rows<'a>>,
 }
 
-impl FreeMatrix {
+impl<'a> FreeMatrix<'a> {
     /// Assembles −J (see [`jacobian_row`]) on the free points `free` (`index[i]` the free
-    /// number of point i, or `usize::MAX`).
-    fn assemble(world: &World, free: &[usize], index: &[usize]) -> Self {
+    /// number of point i, or `usize::MAX`): every row, or with `rows` this process's (from
+    /// its host).
+    fn assemble(
+        world: &World,
+        free: &[usize],
+        index: &[usize],
+        rows: Option<&'a Rows<'a>>,
+    ) -> Self {
         let points = world.resource::<PointData>();
         let bonds = world.resource::<BondFamily>();
         let materials = world.resource::<BlockMaterials>();
-        let mut offsets = Vec::with_capacity(free.len() + 1);
+        let held = rows.map_or(free.len(), |r| r.mine().len());
+        let mut offsets = Vec::with_capacity(held + 1);
         offsets.push(0);
         let (mut columns, mut values) = (Vec::new(), Vec::new());
         let mut row = Vec::new();
         let mut merged: Vec<(usize, f64)> = Vec::new();
-        for &i in free {
-            jacobian_row(points, bonds, materials, i, &mut row);
+        for k in 0..held {
+            match rows {
+                Some(r) => r.host.jacobian_row(world, free[r.mine()[k]], &mut row),
+                None => jacobian_row(points, bonds, materials, free[k], &mut row),
+            }
             merged.clear();
             merged.extend(
                 row.iter()
@@ -164,38 +193,67 @@ impl FreeMatrix {
             offsets,
             columns,
             values,
+            rows,
         }
     }
 
-    fn mul(&self, x: &[f64], y: &mut [f64]) {
-        crate::par::fill_per_point(y, |r| {
-            let range = self.offsets[r]..self.offsets[r + 1];
-            self.columns[range.clone()]
-                .iter()
-                .zip(&self.values[range])
-                .map(|(&c, &v)| v * x[c])
-                .sum()
-        });
+    /// Free number of held row `r`.
+    fn row_number(&self, r: usize) -> usize {
+        self.rows.map_or(r, |rows| rows.mine()[r])
     }
 
-    fn diagonal(&self) -> Vec<f64> {
-        (0..self.offsets.len() - 1)
+    /// y = A x, each row summed in column order; with [`Rows`], the held rows' values joined
+    /// (the same sums).
+    fn mul(&self, x: &[f64], y: &mut [f64]) {
+        let (offsets, columns, values) = (&self.offsets, &self.columns, &self.values);
+        let held = |y: &mut [f64]| {
+            crate::par::fill_per_point(y, |r| {
+                let range = offsets[r]..offsets[r + 1];
+                columns[range.clone()]
+                    .iter()
+                    .zip(&values[range])
+                    .map(|(&c, &v)| v * x[c])
+                    .sum()
+            });
+        };
+        match self.rows {
+            None => held(y),
+            Some(rows) => {
+                let mut mine = vec![0.0; self.offsets.len() - 1];
+                held(&mut mine);
+                rows.join(&mine, y);
+            }
+        }
+    }
+
+    /// The diagonal of A (every row's, joined where the rows are split).
+    fn diagonal(&self, n: usize) -> Vec<f64> {
+        let mine: Vec<f64> = (0..self.offsets.len() - 1)
             .map(|r| {
                 let range = self.offsets[r]..self.offsets[r + 1];
+                let number = self.row_number(r);
                 self.columns[range.clone()]
                     .iter()
                     .zip(&self.values[range])
-                    .find(|(c, _)| **c == r)
+                    .find(|(c, _)| **c == number)
                     .map_or(0.0, |(_, v)| *v)
             })
-            .collect()
+            .collect();
+        match self.rows {
+            None => mine,
+            Some(rows) => {
+                let mut full = vec![0.0; n];
+                rows.join(&mine, &mut full);
+                full
+            }
+        }
     }
 }
 
 /// Jacobi-preconditioned conjugate gradients for A x = b to ‖b − A x‖₂ ≤ tol ‖b‖₂ (Belos'
 /// relative residual test). `None` when it does not get there in `max_iterations`.
 fn conjugate_gradient(
-    a: &FreeMatrix,
+    a: &FreeMatrix<'_>,
     b: &[f64],
     tol: f64,
     max_iterations: usize,
@@ -207,7 +265,7 @@ fn conjugate_gradient(
         return Some(x);
     }
     let inverse_diagonal: Vec<f64> = a
-        .diagonal()
+        .diagonal(n)
         .iter()
         .map(|d| if *d > 0.0 { 1.0 / d } else { 1.0 })
         .collect();
@@ -260,6 +318,22 @@ pub fn run<E>(
     on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
     warn: &mut dyn FnMut(String),
 ) -> Result<u64, SolveError<E>> {
+    run_hosted(world, params, None, on_step, warn)
+}
+
+/// [`run`] with the flux divergence and the Jacobian's rows evaluated by `host`'s processes
+/// (`super::diffusion_host`): every process calls it on a world of all the points and gets
+/// the serial run's temperatures bit for bit.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_hosted<E>(
+    world: &mut World,
+    params: &ImplicitDiffusionParams,
+    mut host: Option<&mut dyn DiffusionHost>,
+    on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
+    warn: &mut dyn FnMut(String),
+) -> Result<u64, SolveError<E>> {
     let n = world.resource::<PointData>().len();
     if !world.contains_resource::<FluxDivergence>() {
         world.insert_resource(FluxDivergence(vec![0.0; n]));
@@ -270,6 +344,7 @@ pub fn run<E>(
     for (k, &i) in free.iter().enumerate() {
         index[i] = k;
     }
+    let free_of = host.as_deref().map(|h| Rows::free_of(h, &index));
     let mut t_current = params.times[0];
     for (step, &t) in params.times.iter().enumerate().skip(1) {
         let step = step as u64;
@@ -281,7 +356,7 @@ pub fn run<E>(
         if world.resource::<RunStatus>().bad_condition.is_some() {
             return Err(SolveError::NonFinite);
         }
-        let (mut r, mut measure) = residual(world, &fixed);
+        let (mut r, mut measure) = residual(world, &fixed, host.as_deref_mut());
         // Upstream throws "NaN detected in DiffusionMaterial::computeFluxDivergence()" (e.g.
         // conductances that overflow); a NaN measure would otherwise pass every test.
         if !measure.is_finite() {
@@ -294,7 +369,11 @@ pub fn run<E>(
         };
         let mut iteration = 1;
         while measure > tolerance && iteration <= params.max_iterations {
-            let matrix = FreeMatrix::assemble(world, &free, &index);
+            let rows = host
+                .as_deref()
+                .zip(free_of.as_deref())
+                .map(|(host, of)| Rows { host, of });
+            let matrix = FreeMatrix::assemble(world, &free, &index, rows.as_ref());
             let rhs: Vec<f64> = free.iter().map(|&i| r[i]).collect();
             let max = params.linear_max_iterations.unwrap_or(free.len()).max(1);
             let Some(dt) = conjugate_gradient(&matrix, &rhs, params.linear_tolerance, max) else {
@@ -317,7 +396,7 @@ pub fn run<E>(
                     temps.temperature[i] += dt[k];
                 }
             }
-            (r, measure) = residual(world, &fixed);
+            (r, measure) = residual(world, &fixed, host.as_deref_mut());
             if !measure.is_finite() {
                 return Err(SolveError::NonFinite);
             }

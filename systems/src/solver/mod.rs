@@ -4,6 +4,7 @@
 pub mod adaptive_load_stepping;
 pub mod adaptive_time_step;
 pub mod critical_time_step;
+pub mod diffusion_host;
 pub mod implicit;
 pub mod implicit_diffusion;
 pub mod model_host;

@@ -10,8 +10,11 @@
 //! [`accept_step`], which hand the work to the host when there is one.
 use bevy_ecs::prelude::*;
 
+use std::sync::Arc;
+
+use super::multiphysics_tangent::Matrix4;
 use super::newton::TangentCache;
-use super::sparse::BlockMatrix;
+use super::sparse::{BlockMatrix, BlockPattern};
 use crate::schedule::ModelEvaluation;
 
 /// Evaluates the model of a solver's world elsewhere.
@@ -25,6 +28,10 @@ pub trait ModelHost: std::any::Any {
     fn assemble(&mut self, world: &mut World, cache: &TangentCache, dt: f64) -> BlockMatrix;
     /// State N ← NP1 of the model after an accepted step.
     fn accept_step(&mut self, world: &mut World);
+    /// The 4-unknown tangent of a `Multiphysics: 1` solve that
+    /// `super::multiphysics_tangent::assemble` gives at the state last evaluated, on the
+    /// world's `pattern`.
+    fn assemble_multiphysics(&mut self, world: &mut World, pattern: &Arc<BlockPattern>) -> Matrix4;
 }
 
 /// The [`ModelHost`] of a world whose model is evaluated elsewhere (a non-send resource).
@@ -46,6 +53,14 @@ pub fn evaluate_model(world: &mut World) {
     if with_host(world, |host, world| host.evaluate(world)).is_none() {
         world.run_schedule(ModelEvaluation);
     }
+}
+
+/// The multiphysics tangent at the state last evaluated: the world's own, or its host's.
+pub fn assemble_multiphysics(world: &mut World, pattern: &Arc<BlockPattern>) -> Matrix4 {
+    with_host(world, |host, world| {
+        host.assemble_multiphysics(world, pattern)
+    })
+    .unwrap_or_else(|| super::multiphysics_tangent::assemble(world, pattern))
 }
 
 /// After an accepted implicit step (and its output, as in Peridigm): bond damage and every

@@ -28,7 +28,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::{Kinematics, PointData};
 
-use super::multiphysics_tangent::{self, Matrix4};
+use super::multiphysics_tangent::Matrix4;
 use super::newton;
 use super::quasi_static::{
     Attempt, Finish, LoadSteps, QuasiStaticError, QuasiStaticParams, StepReport, Tolerance,
@@ -113,9 +113,10 @@ impl Stepper<'_> {
     }
 
     /// (−J)p = R at the evaluated state, the diagonal damped first if `damped`.
-    fn direction(&mut self, world: &World, damped: bool) -> Result<Vec<f64>, String> {
+    fn direction(&mut self, world: &mut World, damped: bool) -> Result<Vec<f64>, String> {
         let start = std::time::Instant::now();
-        let j = multiphysics_tangent::assemble(world, &self.pattern);
+        // A distributed run's ranks assemble their rows (`model_host`).
+        let j = super::model_host::assemble_multiphysics(world, &self.pattern);
         let shift = if damped {
             self.damping(&j)
         } else {
