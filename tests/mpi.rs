@@ -1019,29 +1019,3 @@ fn multiphysics_on_two_ranks_is_refused_naming_why() {
         "{err}"
     );
 }
-
-/// The DLR fork's `Adapt dt` on 2 ranks: exit 3 naming why (the retry decision scans
-/// Bond_Damage_Diff in global point order, which the ranks' Verlet loop does not gather); the
-/// serial run works (`tests/adaptive_dt.rs`).
-#[test]
-fn adapt_dt_on_two_ranks_is_refused_naming_why() {
-    let deck = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/decks/determinism.yaml"
-    ))
-    .expect("deck");
-    let deck = deck.replace(
-        "      Safety Factor: 0.5\n",
-        "      Safety Factor: 0.5\n      Adapt dt: true\n",
-    );
-    assert!(deck.contains("Adapt dt"));
-    let dir = tempfile::tempdir().expect("temporary directory");
-    std::fs::write(dir.path().join("adapt.yaml"), deck).expect("deck");
-    let o = run_with(2, "adapt.yaml", dir.path(), &dir.path().join("out"), &[]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
-    assert!(
-        err.contains("Adapt dt") && err.contains("run the deck in one process"),
-        "{err}"
-    );
-}

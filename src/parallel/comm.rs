@@ -251,7 +251,7 @@ pub fn exchange_scalars(comm: &dyn Communicator, plan: &ExchangePlan, fields: &m
 /// One exchange of `width` values per point of `state`: `pack(state, l, buffer)` appends the
 /// values of owned point `l` that a partner holds as a ghost, `unpack(state, l, values)`
 /// stores a ghost's values.
-fn exchange_packed<T: ?Sized>(
+pub fn exchange_packed<T: ?Sized>(
     comm: &dyn Communicator,
     plan: &ExchangePlan,
     width: usize,

@@ -47,8 +47,10 @@ use crate::parallel::ghosts::{
 use crate::parallel::local::local_model;
 use crate::world::{Model, build_model};
 
+mod adaptive_verlet;
 mod bond_level;
 mod contact;
+mod critical_energy_correspondence;
 mod implicit;
 mod restart;
 
@@ -346,16 +348,12 @@ impl Simulation {
         let model = build_model(deck, base)?;
         // The bond-level correspondence models read a second ring of families (`bond_level`).
         let bond_level = bond_level::extra_family_layers(deck)?;
-        if model.damage.0.iter().any(|d| {
+        let cec = model.damage.0.iter().any(|d| {
             matches!(
                 d,
                 systems::damage::DamageModel::CriticalEnergyCorrespondence(_)
             )
-        }) {
-            return Err(
-                crate::world::critical_energy_correspondence::distributed_error(deck).into(),
-            );
-        }
+        });
         if model.rkpm.is_some() {
             // Each block smooths its points in order, reading neighbours already smoothed: a
             // rank's block copy would read other ranks' points unsmoothed, not the serial bits.
@@ -387,26 +385,6 @@ impl Simulation {
                 "Multiphysics in a distributed run",
                 "not implemented for more than one rank (the fluid pressure and its flux are \
                  not exchanged between ranks); run the deck in one process",
-            )
-            .into());
-        }
-        // The fork's `Adapt dt` decides from a scan in point order that the ranks would have
-        // to agree on; the ranks' Verlet loop has no retry.
-        if solvers.iter().any(|s| {
-            matches!(
-                &s.kind,
-                SolverKind::Verlet {
-                    adaptive: Some(_),
-                    ..
-                }
-            )
-        }) {
-            return Err(DeckError::unsupported(
-                &deck.span,
-                "Adapt dt",
-                "the DLR fork's adaptive Verlet step is not implemented in a distributed run \
-                 (its retry decision scans Bond_Damage_Diff in global point order, which the \
-                 ranks' Verlet loop does not gather); run the deck in one process",
             )
             .into());
         }
@@ -484,12 +462,14 @@ impl Simulation {
             neighbour_ghosts(&model.bonds, &owner, ranks)
         } else {
             // Critical Energy reads the far end's dilatation for a bond: the layer-1 families'
-            // points need their own families too.
+            // points need their own families too (Critical Energy Correspondence: the reverse
+            // bond's influence; its tensors come from the owners, `critical_energy_correspondence`).
             let critical_energy = model
                 .damage
                 .0
                 .iter()
-                .any(|d| matches!(d, DamageModel::CriticalEnergy(_)));
+                .any(|d| matches!(d, DamageModel::CriticalEnergy(_)))
+                || cec;
             layered_points(
                 &model.bonds,
                 &owner,
@@ -595,6 +575,25 @@ impl Simulation {
         });
         if bond_level > 0 {
             bond_level::prepare(&mut world, &model.materials);
+        }
+        if cec {
+            critical_energy_correspondence::prepare(
+                &mut world,
+                Rc::clone(&comm),
+                Rc::clone(&exchange),
+                &local,
+            );
+        }
+        if solvers.iter().any(|s| {
+            matches!(
+                &s.kind,
+                SolverKind::Verlet {
+                    adaptive: Some(_),
+                    ..
+                }
+            )
+        }) {
+            adaptive_verlet::prepare(&mut world, Rc::clone(&comm), &local);
         }
         if lps_exchange {
             world.schedule_scope(ModelEvaluation, |_, schedule| {
@@ -913,11 +912,14 @@ impl Simulation {
         };
         let steps_start = Instant::now();
         let mut periodic = None;
+        // Steps taken: the planned ones, or what `Adapt dt` made of them.
+        let mut taken = self.plan.steps;
         let result = self.run_distributed_solvers(
             &mut sinks,
             resume.is_some(),
             &mut restart_number,
             &mut periodic,
+            &mut taken,
             progress,
         );
         let mut restart_dir = None;
@@ -958,7 +960,7 @@ impl Simulation {
         Ok(RunSummary {
             points: d.global_points,
             bonds: d.global_bonds,
-            steps: self.plan.steps,
+            steps: taken,
             wall: start.elapsed(),
             outputs: written,
             restart: restart_dir,
@@ -974,6 +976,7 @@ impl Simulation {
         resumed: bool,
         restart_number: &mut Option<u32>,
         periodic: &mut Option<PathBuf>,
+        taken: &mut u64,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<(), Error> {
         let comm = Rc::clone(&self.dist.as_ref().expect("invariant").comm);
@@ -984,7 +987,7 @@ impl Simulation {
                 dt,
                 steps,
                 numerical_damping,
-                ..
+                ref adaptive,
             } = spec.kind
             else {
                 self.run_distributed_implicit(index, spec, sinks, done, progress)?;
@@ -1019,19 +1022,23 @@ impl Simulation {
                     (e0 > 0.0 && e0.is_finite()).then_some(e0)
                 }
             };
-            for n in 0..steps {
-                let t_prev = timeline.time(n, dt);
-                let t = timeline.time(n + 1, dt);
-                *self.world.resource_mut::<components::time::SimTime>() =
-                    components::time::SimTime {
-                        t,
-                        t_prev,
-                        dt,
-                        step: timeline.offset + n + 1,
-                    };
+            // Fixed, or the DLR fork's `Adapt dt` as in a serial run (`super::adaptive_verlet`;
+            // its scan reduced over the ranks, `adaptive_verlet`).
+            let span = spec.final_time - spec.initial_time;
+            super::adaptive_verlet::install(&mut self.world, adaptive.as_ref(), dt, span, timeline);
+            let mut clock = super::adaptive_verlet::Clock::new(&self.world, dt, steps, timeline);
+            let mut n = 0;
+            while clock.more(&self.world, n) {
+                let time = clock.begin(&mut self.world, n);
+                let (t, dt) = (time.t, time.dt);
+                *self.world.resource_mut::<components::time::SimTime>() = time;
                 self.world.run_schedule(VerletStep);
                 self.report_warnings();
                 agree(&*comm, self.check_status())?;
+                if clock.abandoned(&self.world) {
+                    continue;
+                }
+                clock.replan(&self.world, n + 1, sinks);
                 let step = timeline.offset + n + 1;
                 // Every rank finds the same, so every rank warns (only rank 0 prints) or
                 // stops alike; after the one warning the checks are off (see `super::stop`).
@@ -1095,7 +1102,7 @@ impl Simulation {
                 if let (Some(r), Some(number)) = (&self.restart, restart_number.as_mut())
                     && let Some(f) = r.settings.frequency
                     && (n + 1) % f == 0
-                    && n + 1 < steps
+                    && n + 1 < clock.steps(&self.world)
                 {
                     let dir =
                         self.write_distributed_restart(*number, timeline, n + 1, &sinks.exodus)?;
@@ -1110,8 +1117,11 @@ impl Simulation {
                     newton: None,
                     verbose: false,
                 });
+                n += 1;
             }
-            done += steps;
+            clock.finish(&mut self.world);
+            done += n;
+            *taken = (*taken + n).saturating_sub(steps);
         }
         Ok(())
     }

@@ -129,19 +129,3 @@ pub fn material_warning(material: &MaterialModel, span: &Span, block: &str) -> O
         )
     })
 }
-
-/// Exit 3 for a distributed run: a bond's energy reads the neighbour's P K⁻¹ at the current
-/// positions, which needs the neighbours' own families (a ghost layer the ranks do not
-/// exchange), and the fork's `Stable Bond Difference` stop and detached-node search run over a
-/// block's points in order.
-pub fn distributed_error(deck: &ParamList) -> DeckError {
-    DeckError::unsupported(
-        &deck.span,
-        "Critical Energy Correspondence in a distributed run",
-        "not implemented for more than one rank (a bond's energy reads the far end's \
-         correspondence stress at the current positions, computed from that point's own \
-         neighbours, a ghost layer the ranks do not exchange; the Stable Bond Difference stop \
-         and the detached-node search go over a block's points in order); run it in one \
-         process",
-    )
-}

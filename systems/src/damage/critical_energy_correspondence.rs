@@ -188,15 +188,18 @@ pub fn is_singular(k: &Tensor, plane: bool) -> bool {
     det == 0.0
 }
 
-/// The fork's `checkDetachedNodes`, repeated until nothing changes, over the points `block`
-/// (ascending): breaks bonds in `d` and sets `detached` (1.0) in place. Only points of the same
-/// block count as detached neighbours (the fork's block data manager holds its own flags).
+/// The fork's `checkDetachedNodes`, repeated until nothing changes, over the points `sweep`
+/// (ascending) of the block that `in_block` tells (the whole block; a rank of a distributed
+/// run sweeps its owned points, its ghosts of the block counting as neighbours): breaks bonds
+/// in `d` and sets `detached` (1.0) in place. Only points of the same block count as detached
+/// neighbours (the fork's block data manager holds its own flags).
 #[expect(
     clippy::too_many_arguments,
     reason = "a kernel takes its slices explicitly"
 )]
-pub fn detach_points(
-    block: &[usize],
+pub fn detach_points_in(
+    sweep: &[usize],
+    in_block: &dyn Fn(usize) -> bool,
     bonds: &BondFamily,
     omega: &[f64],
     x: &[DVec3],
@@ -205,10 +208,9 @@ pub fn detach_points(
     d: &mut [f64],
     detached: &mut [f64],
 ) {
-    let in_block = |j: usize| block.binary_search(&j).is_ok();
     loop {
         let mut changed = false;
-        for &i in block {
+        for &i in sweep {
             let r = bonds.range(i);
             let mut k = [0.0; 9];
             for b in r.clone() {
@@ -408,12 +410,14 @@ pub fn break_bonds_critical_energy_correspondence(
     mut state: ResMut<MaterialState>,
     mut damage: ResMut<BondDamage>,
     mut diff: Option<ResMut<BondDamageDiff>>,
+    ranks: Option<NonSend<ranks::CecRanksHook>>,
 ) {
     if any_model(&models).is_none() {
         return;
     }
+    let ranks = ranks.as_deref().map(|r| &*r.0);
     let n = points.len();
-    let tensors = current_tensors(
+    let mut tensors = current_tensors(
         &points,
         &kin,
         &bonds,
@@ -423,6 +427,9 @@ pub fn break_bonds_critical_energy_correspondence(
         time.dt,
         &temperatures.change,
     );
+    if let Some(r) = ranks {
+        r.exchange_tensors(&mut tensors);
+    }
     // `Plastic`: Y_N of the last step, and this evaluation's positions as its NP1.
     let plastic = models
         .0
@@ -511,10 +518,21 @@ pub fn break_bonds_critical_energy_correspondence(
     }
     // The fork stops the whole block at its first point past `Stable Bond Difference`: every
     // later point of that block keeps its state of step N and its old count.
-    let mut stopped_blocks: Vec<u32> = Vec::new();
+    // On ranks, the first over all ranks' owned points (`ranks`).
+    let mut first_stopped: Vec<Option<usize>> = vec![None; models.0.len()];
+    for (i, result) in results.iter().enumerate() {
+        let first = &mut first_stopped[points.block[i] as usize];
+        if result.stopped && first.is_none() && ranks.is_none_or(|r| r.owned(i)) {
+            *first = Some(i);
+        }
+    }
+    let reset_from = match ranks {
+        Some(r) => r.reset_from(&first_stopped),
+        None => first_stopped.iter().map(|f| f.map(|i| i + 1)).collect(),
+    };
     for (i, result) in results.iter_mut().enumerate() {
         let blk = points.block[i];
-        if stopped_blocks.contains(&blk) {
+        if reset_from[blk as usize].is_some_and(|from| i >= from) {
             *result = PointResult {
                 count: None,
                 stopped: false,
@@ -524,8 +542,6 @@ pub fn break_bonds_critical_energy_correspondence(
             damage.np1[r.clone()].copy_from_slice(&damage.n[r.clone()]);
             let (energy_n, energy_np1) = state.two_step_mut(BOND_ENERGY);
             energy_np1[r.clone()].copy_from_slice(&energy_n[r]);
-        } else if result.stopped {
-            stopped_blocks.push(blk);
         }
     }
     if let Some(diff) = diff.as_mut() {
@@ -549,21 +565,55 @@ pub fn break_bonds_critical_energy_correspondence(
         if !p.detached_nodes_check {
             continue;
         }
-        let block: Vec<usize> = (0..n)
-            .filter(|&i| points.block[i] as usize == blk)
+        let in_block = |j: usize| points.block[j] as usize == blk;
+        let sweep: Vec<usize> = (0..n)
+            .filter(|&i| in_block(i) && ranks.is_none_or(|r| r.owned(i)))
             .collect();
-        detach_points(
-            &block,
-            &bonds,
-            &omega.0,
-            &points.reference,
-            &points.volume,
-            p.plane,
-            &mut damage.np1,
-            detached,
-        );
+        loop {
+            detach_points_in(
+                &sweep,
+                &in_block,
+                &bonds,
+                &omega.0,
+                &points.reference,
+                &points.volume,
+                p.plane,
+                &mut damage.np1,
+                detached,
+            );
+            if !ranks.is_some_and(|r| r.exchange_detached(detached)) {
+                break;
+            }
+        }
+        if ranks.is_some() {
+            let ghosts: Vec<usize> = (0..n)
+                .filter(|&i| in_block(i) && sweep.binary_search(&i).is_err())
+                .collect();
+            break_detached_bonds(&ghosts, &in_block, &bonds, detached, &mut damage.np1);
+        }
     }
 }
 
+/// After a distributed search, the bonds of the points `ghosts` (another rank's, swept there)
+/// as their owners leave them, from the final flags: the search breaks a bond only because its
+/// point or (in the block) its far end is detached.
+pub fn break_detached_bonds(
+    ghosts: &[usize],
+    in_block: &dyn Fn(usize) -> bool,
+    bonds: &BondFamily,
+    detached: &[f64],
+    d: &mut [f64],
+) {
+    for &i in ghosts {
+        for b in bonds.range(i) {
+            let j = bonds.neighbors[b] as usize;
+            if detached[i] != 0.0 || (detached[j] != 0.0 && in_block(j)) {
+                d[b] = 1.0;
+            }
+        }
+    }
+}
+
+pub mod ranks;
 #[cfg(test)]
 mod tests;

@@ -187,18 +187,40 @@ impl AdaptiveDt {
     /// The scan of the points' `Bond_Damage_Diff` after the damage evaluation, in point
     /// order, stopping at the first above `Stable Bond Difference`.
     pub fn scan(&mut self, counts: &[f64]) {
+        let marks = self.marks(counts.iter().enumerate().map(|(i, &c)| (i as u64, c)));
+        self.scan_marks(marks);
+    }
+
+    /// The scan's marks over `counts` ((position in the point order, count), ascending): the
+    /// first position above `Stable Bond Difference` and the first at or above `Maximum Bond
+    /// Difference` before or at it (a later one is never seen).
+    pub fn marks(&self, counts: impl Iterator<Item = (u64, f64)>) -> ScanMarks {
         let s = &self.settings;
-        let mut all_low = true;
-        for &c in counts {
-            if c >= s.maximum_bond_difference as f64 {
-                self.high = true;
+        let mut marks = ScanMarks::default();
+        for (i, c) in counts {
+            if c >= s.maximum_bond_difference as f64 && marks.first_high.is_none() {
+                marks.first_high = Some(i);
             }
             if c > s.stable_bond_difference as f64 {
-                all_low = false;
+                marks.first_above_stable = Some(i);
                 break;
             }
         }
-        self.low = all_low;
+        marks
+    }
+
+    /// The scan's outcome from its marks (those of all the points, which a distributed run
+    /// takes as the smallest of every rank's): high if a point at or above `Maximum Bond
+    /// Difference` comes no later than the first above `Stable Bond Difference`, low if none
+    /// is above.
+    pub fn scan_marks(&mut self, marks: ScanMarks) {
+        if marks
+            .first_high
+            .is_some_and(|h| marks.first_above_stable.is_none_or(|s| h <= s))
+        {
+            self.high = true;
+        }
+        self.low = marks.first_above_stable.is_none();
     }
 
     /// Whether the scanned pass is abandoned before its force evaluation.
@@ -206,6 +228,28 @@ impl AdaptiveDt {
         self.high && self.dt * self.settings.reduce_factor >= self.settings.min_dt
     }
 }
+
+/// What the scan of [`AdaptiveDt::marks`] found, as positions in the point order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ScanMarks {
+    /// The first point above `Stable Bond Difference` (where the fork's scan stops).
+    pub first_above_stable: Option<u64>,
+    /// The first point at or above `Maximum Bond Difference`, if the scan reaches it.
+    pub first_high: Option<u64>,
+}
+
+/// What a distributed run lends the scan (the fork's scan goes over the points in global
+/// order; a rank holds some of them): the marks of its owned points by their global indices,
+/// and the smallest over the ranks.
+pub trait ScanRanks {
+    /// The global index of local point `i` if this rank owns it.
+    fn owned_global(&self, i: usize) -> Option<u64>;
+    /// Each mark's smallest over all ranks (a collective).
+    fn smallest(&self, marks: ScanMarks) -> ScanMarks;
+}
+
+/// A rank's [`ScanRanks`] (a non-send resource of a distributed run's world).
+pub struct ScanRanksHook(pub Box<dyn ScanRanks>);
 
 /// The controller of the running `Verlet` solver, present only while one with `Adapt dt` runs.
 #[derive(Resource, Debug, Clone)]
@@ -318,14 +362,28 @@ pub fn count_broken_bonds(
 
 /// The fork's scan after the damage evaluation (STEP_N counts in a retry), and whether the
 /// pass is abandoned.
-pub fn scan_bond_damage_diff(mut ctl: ResMut<AdaptiveTimeStep>, diff: Res<BondDamageDiff>) {
+pub fn scan_bond_damage_diff(
+    mut ctl: ResMut<AdaptiveTimeStep>,
+    diff: Res<BondDamageDiff>,
+    ranks: Option<NonSend<ScanRanksHook>>,
+) {
     let ctl = &mut *ctl;
     let counts = if ctl.kind == StepKind::Retry {
         &ctl.counts_n
     } else {
         &diff.0
     };
-    ctl.control.scan(counts);
+    match ranks {
+        None => ctl.control.scan(counts),
+        Some(r) => {
+            let owned = counts
+                .iter()
+                .enumerate()
+                .filter_map(|(i, &c)| r.0.owned_global(i).map(|g| (g, c)));
+            let marks = r.0.smallest(ctl.control.marks(owned));
+            ctl.control.scan_marks(marks);
+        }
+    }
     ctl.abandoned = ctl.control.abandons();
 }
 
@@ -401,6 +459,49 @@ mod tests {
         assert!(!c.abandons(), "Δt × reduce = 0.125 < min dt 0.2");
         assert_eq!(c.begin_step(), StepKind::Normal);
         assert_eq!((c.step(), c.dt(), c.time(4)), (4, 0.25, 2.5));
+    }
+
+    /// A distributed run's scan: each rank's marks over its own points (by global index),
+    /// the smallest of each over the ranks, give the serial scan's high and low, however the
+    /// points are split.
+    #[test]
+    fn the_smallest_marks_of_the_ranks_give_the_serial_scan() {
+        let cases: [&[f64]; 5] = [
+            &[0.0, 2.0, 0.0, 5.0, 1.0],
+            &[0.0, 5.0, 0.0, 2.0, 1.0],
+            &[1.0, 0.0, 1.0, 0.0, 1.0],
+            &[0.0, 0.0, 4.0, 0.0, 9.0],
+            &[3.0, 0.0, 0.0, 0.0, 0.0],
+        ];
+        for counts in cases {
+            let mut serial = control();
+            serial.scan(counts);
+            // Every split of the 5 points over 2 ranks (bit k: the rank of point k).
+            for split in 0u32..32 {
+                let mut split_run = control();
+                let rank_marks = |r: u32| {
+                    split_run.marks(
+                        (0..counts.len())
+                            .filter(|&k| (split >> k) & 1 == r)
+                            .map(|k| (k as u64, counts[k])),
+                    )
+                };
+                let (a, b) = (rank_marks(0), rank_marks(1));
+                let min = |x: Option<u64>, y: Option<u64>| match (x, y) {
+                    (Some(x), Some(y)) => Some(x.min(y)),
+                    (x, y) => x.or(y),
+                };
+                split_run.scan_marks(ScanMarks {
+                    first_above_stable: min(a.first_above_stable, b.first_above_stable),
+                    first_high: min(a.first_high, b.first_high),
+                });
+                assert_eq!(
+                    (split_run.high, split_run.low),
+                    (serial.high, serial.low),
+                    "{counts:?}, split {split:05b}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -102,6 +102,30 @@ fn degradation_grows_damage_in_steps_and_a_broken_bond_can_count_again() {
     assert_eq!(bond_energy(&p, &none), 0.0);
 }
 
+/// (1, 1, 1) and (2, 1, 1) of [`centre_and_side_lattice`]: the lattice runs z fastest.
+const CENTRE: usize = 13;
+const SIDE: usize = 22;
+
+/// The lattice of the two tests below and its bond damage: the centre keeps only its ±x
+/// bonds, (2, 1, 1) its bond to the centre and those in its plane x = 2.
+fn centre_and_side_lattice() -> (Vec<DVec3>, BondFamily, Vec<f64>, Vec<f64>) {
+    let (x, bonds, volume, _) = crate::material::pair_force::test_lattice::lattice(3, 1.75);
+    let mut d = vec![0.0; bonds.n_bonds()];
+    for b in bonds.range(CENTRE) {
+        let xi = x[bonds.neighbors[b] as usize] - x[CENTRE];
+        if xi.y != 0.0 || xi.z != 0.0 {
+            d[b] = 1.0;
+        }
+    }
+    for b in bonds.range(SIDE) {
+        let j = bonds.neighbors[b] as usize;
+        if j != CENTRE && x[j].x != 2.0 {
+            d[b] = 1.0;
+        }
+    }
+    (x, bonds, volume, d)
+}
+
 /// A 3×3×3 lattice, horizon 1.75 (every point bonds to all lattice neighbours). The centre
 /// keeps only its ±x bonds, so its shape tensor has only an xx entry (determinant exactly 0):
 /// it is detached and every bond to it breaks. Point (2, 1, 1) keeps, besides its bond to the
@@ -109,27 +133,23 @@ fn degradation_grows_damage_in_steps_and_a_broken_bond_can_count_again() {
 /// its shape tensor is singular too and the second pass detaches it; nothing else is.
 #[test]
 fn the_detached_node_search_cuts_loose_singular_points_until_nothing_changes() {
-    let (x, bonds, volume, _) = crate::material::pair_force::test_lattice::lattice(3, 1.75);
-    // (1, 1, 1) and (2, 1, 1): the lattice runs z fastest.
-    let (centre, side) = (13, 22);
-    let mut d = vec![0.0; bonds.n_bonds()];
-    for b in bonds.range(centre) {
-        let xi = x[bonds.neighbors[b] as usize] - x[centre];
-        if xi.y != 0.0 || xi.z != 0.0 {
-            d[b] = 1.0;
-        }
-    }
-    for b in bonds.range(side) {
-        let j = bonds.neighbors[b] as usize;
-        if j != centre && x[j].x != 2.0 {
-            d[b] = 1.0;
-        }
-    }
+    let (x, bonds, volume, mut d) = centre_and_side_lattice();
+    let (centre, side) = (CENTRE, SIDE);
     let omega = vec![1.0; bonds.n_bonds()];
     let block: Vec<usize> = (0..x.len()).collect();
     let search = |d: &mut [f64]| {
         let mut detached = vec![0.0; x.len()];
-        detach_points(&block, &bonds, &omega, &x, &volume, false, d, &mut detached);
+        detach_points_in(
+            &block,
+            &|_| true,
+            &bonds,
+            &omega,
+            &x,
+            &volume,
+            false,
+            d,
+            &mut detached,
+        );
         detached
     };
     let detached = search(&mut d);
@@ -153,4 +173,66 @@ fn the_detached_node_search_cuts_loose_singular_points_until_nothing_changes() {
     let mut d = vec![0.0; bonds.n_bonds()];
     let detached = search(&mut d);
     assert!(detached.iter().all(|&v| v == 0.0) && d.iter().all(|&v| v == 0.0));
+}
+
+/// The distributed search (`ranks`): two ranks, each sweeping its own points to a fixed point
+/// and then taking the other's flags, until no flag changes, then breaking the other's
+/// points' bonds from the final flags, end with the serial search's flags and bond damage,
+/// for every split of the lattice by a plane x = c, y = c or z = c (the centre's detachment
+/// reaches (2, 1, 1) across the split x = 1.5).
+#[test]
+fn the_search_split_over_two_ranks_ends_where_the_serial_search_ends() {
+    let (x, bonds, volume, d0) = centre_and_side_lattice();
+    let omega = vec![1.0; bonds.n_bonds()];
+    let all: Vec<usize> = (0..x.len()).collect();
+    let in_block = |_: usize| true;
+    let mut serial_d = d0.clone();
+    let mut serial = vec![0.0; x.len()];
+    detach_points_in(
+        &all,
+        &in_block,
+        &bonds,
+        &omega,
+        &x,
+        &volume,
+        false,
+        &mut serial_d,
+        &mut serial,
+    );
+    assert_eq!(serial.iter().sum::<f64>(), 2.0);
+    for axis in 0..3 {
+        for cut in [0.5, 1.5] {
+            let rank = |i: usize| usize::from(x[i].to_array()[axis] > cut);
+            let owned: [Vec<usize>; 2] =
+                [0, 1].map(|r| all.iter().copied().filter(|&i| rank(i) == r).collect());
+            let mut d = [d0.clone(), d0.clone()];
+            let mut flags = [vec![0.0; x.len()], vec![0.0; x.len()]];
+            loop {
+                for r in 0..2 {
+                    detach_points_in(
+                        &owned[r],
+                        &in_block,
+                        &bonds,
+                        &omega,
+                        &x,
+                        &volume,
+                        false,
+                        &mut d[r],
+                        &mut flags[r],
+                    );
+                }
+                // Every point's flag from its owner.
+                let owners: Vec<f64> = (0..x.len()).map(|i| flags[rank(i)][i]).collect();
+                if flags.iter().all(|f| *f == owners) {
+                    break;
+                }
+                flags = [owners.clone(), owners];
+            }
+            for r in 0..2 {
+                break_detached_bonds(&owned[1 - r], &in_block, &bonds, &flags[r], &mut d[r]);
+                assert_eq!(flags[r], serial, "axis {axis}, cut {cut}, rank {r}");
+                assert_eq!(d[r], serial_d, "axis {axis}, cut {cut}, rank {r}");
+            }
+        }
+    }
 }
