@@ -186,19 +186,14 @@ fn the_search_split_over_two_ranks_ends_where_the_serial_search_ends() {
     let omega = vec![1.0; bonds.n_bonds()];
     let all: Vec<usize> = (0..x.len()).collect();
     let in_block = |_: usize| true;
+    let sweep = |points: &[usize], d: &mut [f64], flags: &mut [f64]| {
+        detach_points_in(
+            points, &in_block, &bonds, &omega, &x, &volume, false, d, flags,
+        );
+    };
     let mut serial_d = d0.clone();
     let mut serial = vec![0.0; x.len()];
-    detach_points_in(
-        &all,
-        &in_block,
-        &bonds,
-        &omega,
-        &x,
-        &volume,
-        false,
-        &mut serial_d,
-        &mut serial,
-    );
+    sweep(&all, &mut serial_d, &mut serial);
     assert_eq!(serial.iter().sum::<f64>(), 2.0);
     for axis in 0..3 {
         for cut in [0.5, 1.5] {
@@ -208,18 +203,8 @@ fn the_search_split_over_two_ranks_ends_where_the_serial_search_ends() {
             let mut d = [d0.clone(), d0.clone()];
             let mut flags = [vec![0.0; x.len()], vec![0.0; x.len()]];
             loop {
-                for r in 0..2 {
-                    detach_points_in(
-                        &owned[r],
-                        &in_block,
-                        &bonds,
-                        &omega,
-                        &x,
-                        &volume,
-                        false,
-                        &mut d[r],
-                        &mut flags[r],
-                    );
+                for ((o, d), f) in owned.iter().zip(&mut d).zip(&mut flags) {
+                    sweep(o, d, f);
                 }
                 // Every point's flag from its owner.
                 let owners: Vec<f64> = (0..x.len()).map(|i| flags[rank(i)][i]).collect();
