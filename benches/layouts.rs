@@ -12,6 +12,13 @@
 //! and its forces are checked against the SoA/read result before timing (relative 1e-12).
 //! Throughput is in bonds, so criterion's "elem/s" reads as bonds per second.
 //!
+//! Then the production run's per-bond layouts (`peridigm --layout`, issue 25), each on the same
+//! `LAYOUT_RUN_N`³ cube (default 24³) with Critical Stretch, `Elastic` and `Elastic Bond
+//! Based`: the bytes per bond of the per-bond arrays the run holds and the ns per bond of one
+//! whole Verlet step (median of 15 steps after 3, one line each, with the time and load); the
+//! compact layout's state after those steps is checked bit for bit against the pair-force
+//! layout's, and Peridigm's order against both to rounding.
+//!
 //! Kernels (full lists, gather per point, as production does):
 //! PMB  f_i = Σ_j (1−d) c s_ij η/|η| V_j, s = (|η| − ζ)/ζ;
 //! LPS  θ_i = 3/m_i Σ_j (1−d) ζ e V_j, then
@@ -19,6 +26,9 @@
 use bevy_ecs::prelude::*;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
+use peridigm::run::{Layout, Simulation};
+
+mod common;
 
 const HORIZON: f64 = 3.015;
 const C: f64 = 1.0e3;
@@ -521,5 +531,85 @@ fn layouts(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, layouts);
+/// Bytes per bond of the per-bond arrays `sim` holds (capacities: what is allocated).
+fn per_bond_bytes(sim: &Simulation) -> f64 {
+    let w = sim.world();
+    let f = w.resource::<components::bonds::BondFamily>();
+    let d = w.resource::<components::bonds::BondDamage>();
+    let bytes = 4 * (f.neighbors.capacity() + f.reverse.capacity() + f.incoming_bonds.capacity())
+        + 8 * (f.length.capacity() + d.n.capacity() + d.np1.capacity())
+        + 8 * w.resource::<components::bonds::BondForces>().t.capacity()
+        + 8 * w
+            .resource::<systems::influence::BondInfluence>()
+            .0
+            .capacity();
+    bytes as f64 / f.n_bonds() as f64
+}
+
+/// Each run layout on one problem: bytes and ns per bond (see the module docs).
+fn run_layouts(_: &mut Criterion) {
+    use systems::schedule::VerletStep;
+    let n: usize = std::env::var("LAYOUT_RUN_N")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(24);
+    for (material, deck) in [
+        ("Elastic", common::ELASTIC),
+        ("Elastic Bond Based", common::BOND_BASED),
+    ] {
+        let mut states = Vec::new();
+        for layout in Layout::ALL {
+            let mut sim = common::cube_with_damage(n, deck);
+            sim.use_layout(layout);
+            assert_eq!(sim.layout(), layout, "{material} takes {layout:?}");
+            sim.world_mut()
+                .resource_mut::<components::time::SimTime>()
+                .dt = 1.0e-5;
+            let bonds = sim
+                .world()
+                .resource::<components::bonds::BondFamily>()
+                .n_bonds();
+            let mut times: Vec<f64> = (0..18)
+                .map(|_| {
+                    let t = std::time::Instant::now();
+                    sim.world_mut().run_schedule(VerletStep);
+                    t.elapsed().as_secs_f64()
+                })
+                .skip(3)
+                .collect();
+            times.sort_by(f64::total_cmp);
+            println!(
+                "layouts/run {material}, {n}³, {bonds} bonds, {:>14}: {:5.1} B/bond, {:6.2} ns/bond \
+                 ({}, load {})",
+                layout.name(),
+                per_bond_bytes(&sim),
+                times[times.len() / 2] * 1e9 / bonds as f64,
+                common::now(),
+                common::load()
+            );
+            let w = sim.world();
+            states.push((
+                w.resource::<components::point::Kinematics>()
+                    .current
+                    .clone(),
+                w.resource::<components::bonds::BondDamage>().np1.clone(),
+            ));
+        }
+        let (order, pair, compact) = (&states[0], &states[1], &states[2]);
+        assert!(
+            pair == compact,
+            "{material}: compact gives the pair-force bits"
+        );
+        assert_eq!(order.1, pair.1, "{material}: the same bonds break");
+        let scale = order.0.iter().map(|y| y.length()).fold(0.0, f64::max);
+        for (a, b) in order.0.iter().zip(&pair.0) {
+            assert!(
+                (*a - *b).length() <= 1e-12 * scale,
+                "{material}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+criterion_group!(benches, layouts, run_layouts);
 criterion_main!(benches);

@@ -138,6 +138,13 @@ struct RunArgs {
     /// damage compute each pair force from one end, 2–3× faster, agreeing to rounding.
     #[arg(long)]
     peridigm_order: bool,
+    /// Per-bond layout (not in Peridigm): `compact` (the default) keeps on the pair-force path
+    /// one damage array updated in place, no ω where every weight is 1 and no reverse-bond
+    /// index (20 B a bond); `pair-force` keeps Peridigm's per-bond arrays but the force state;
+    /// `peridigm-order` is `--peridigm-order`. Runs the pair-force path does not cover take
+    /// Peridigm's order whatever is asked. The run summary names the layout taken.
+    #[arg(long, value_name = "LAYOUT", value_parser = ["peridigm-order", "pair-force", "compact"])]
+    layout: Option<String>,
     /// End the run (exit code 1, the offending step's frame written) when a point moves more
     /// than its horizon relative to a bonded neighbour in one step, or the kinetic energy of a
     /// run without loads grows past twice its starting energy. By default these heuristics give
@@ -398,16 +405,18 @@ fn run(
             out_dir.display()
         ))
     })?;
-    let mut sim = match ranks {
-        Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm, args.peridigm_order)?,
-        None => {
-            let mut sim = peridigm::prepare(&deck, &out_dir)?;
-            if args.peridigm_order {
-                sim.use_peridigm_order();
-            }
-            sim
-        }
+    let layout = match (args.peridigm_order, args.layout.as_deref()) {
+        (true, _) => peridigm::run::Layout::PeridigmOrder,
+        (false, name) => name
+            .and_then(peridigm::run::Layout::from_name)
+            .unwrap_or(peridigm::run::Layout::Compact),
     };
+    let peridigm_order = layout == peridigm::run::Layout::PeridigmOrder;
+    let mut sim = match ranks {
+        Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm, peridigm_order)?,
+        None => peridigm::prepare(&deck, &out_dir)?,
+    };
+    sim.use_layout(layout);
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,
         recording: args.rerun_save,
@@ -489,7 +498,7 @@ fn run(
         files.push(format!("restart state {}", dir.display()));
     }
     println!(
-        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s ({}); wrote {}",
+        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s ({}), {} layout; wrote {}",
         summary.points,
         summary.bonds,
         summary.steps,
@@ -500,6 +509,7 @@ fn run(
         } else {
             "Peridigm's force order"
         },
+        sim.layout().name(),
         if files.is_empty() {
             "no output".to_string()
         } else {

@@ -158,8 +158,12 @@ impl BondDamage {
 
     /// Accept the step: N ← NP1 (Peridigm swaps buffers, spec §7.2; Critical Stretch then
     /// copies N into NP1 at the next evaluation, so a copy is equivalent).
+    /// Without N (the pair-force path's compact layout, which updates NP1 in place) there is
+    /// nothing to copy.
     pub fn accept_step(&mut self) {
-        self.n.copy_from_slice(&self.np1);
+        if !self.n.is_empty() {
+            self.n.copy_from_slice(&self.np1);
+        }
     }
 }
 

@@ -90,14 +90,17 @@ impl BondOutput {
     }
 }
 
-/// Each physical bond once: (i, j, bond index on i's side, the reverse copy if any).
+/// Each physical bond once: (i, j, bond index on i's side, the reverse copy if any). Without
+/// a reverse index (the pair-force path's compact layout, `material::pair_force::compact`,
+/// whose families are symmetric with equal damage at both copies) every bond has its copy,
+/// and the copy's own index is not needed: i's side is written.
 fn physical_bonds(
     bonds: &BondFamily,
 ) -> impl Iterator<Item = (usize, usize, usize, Option<usize>)> + '_ {
     (0..bonds.n_points()).flat_map(move |i| {
         bonds.range(i).filter_map(move |b| {
             let j = bonds.neighbors[b] as usize;
-            let rev = bonds.reverse[b];
+            let rev = bonds.reverse.get(b).copied().unwrap_or(b as u32);
             let rev = (rev != NO_REVERSE).then_some(rev as usize);
             // A two-sided bond is written from its lower-numbered end.
             (rev.is_none() || i < j).then_some((i, j, b, rev))

@@ -557,9 +557,10 @@ impl Field {
         match self {
             Field::DeformationGradient => {
                 let points = world.resource::<PointData>();
+                let bonds = world.resource::<BondFamily>();
                 let mut f = correspondence::deformation_gradients(
-                    world.resource::<BondFamily>(),
-                    &world.resource::<BondInfluence>().0,
+                    bonds,
+                    &world.resource::<BondInfluence>().weights(bonds.n_bonds()),
                     &points.reference,
                     &world.resource::<Kinematics>().current,
                     &points.volume,
@@ -644,10 +645,11 @@ impl<'w> FrameData<'w> {
 
 /// W_i of every point and material (`Strain_Energy_Density`, see `systems::compute::energy`).
 pub fn strain_energy_density(world: &World) -> Vec<f64> {
+    let bonds = world.resource::<BondFamily>();
     energy::strain_energy_density(
         world.resource::<PointData>(),
-        world.resource::<BondFamily>(),
-        &world.resource::<BondInfluence>().0,
+        bonds,
+        &world.resource::<BondInfluence>().weights(bonds.n_bonds()),
         &world.resource::<Kinematics>().current,
         &world.resource::<BondDamage>().np1,
         &world.resource::<Temperatures>().change,
@@ -676,9 +678,10 @@ fn energy_density(world: &World) -> Vec<f64> {
     };
     let lps = lps(world);
     let mut w = vec![0.0; points.len()];
+    let bonds = world.resource::<BondFamily>();
     stored_elastic_energy_density(
-        world.resource::<BondFamily>(),
-        &world.resource::<BondInfluence>().0,
+        bonds,
+        &world.resource::<BondInfluence>().weights(bonds.n_bonds()),
         &world.resource::<Kinematics>().current,
         &points.volume,
         &world.resource::<BondDamage>().np1,
@@ -785,7 +788,7 @@ fn partial_stress(world: &World) -> Vec<Tensor> {
     let points = world.resource::<PointData>();
     let bonds = world.resource::<BondFamily>();
     let mats = world.resource::<BlockMaterials>();
-    let omega = &world.resource::<BondInfluence>().0;
+    let omega = &world.resource::<BondInfluence>().weights(bonds.n_bonds());
     let y = &world.resource::<Kinematics>().current;
     let n = points.len();
     let mut out = vec![correspondence::ZERO; n];

@@ -280,14 +280,24 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
             "External_Force_Density".into(),
             flat(&kin.external_force_density),
         ),
-        ("Bond_Damage_N".into(), damage.n.clone()),
+        // The compact layout updates damage in place (`pair_force::compact`): between steps
+        // d^N = d^NP1, written as a full-layout run writes it.
+        (
+            "Bond_Damage_N".into(),
+            if damage.n.is_empty() {
+                &damage.np1
+            } else {
+                &damage.n
+            }
+            .clone(),
+        ),
         ("Bond_Damage_NP1".into(), damage.np1.clone()),
         (
             // The pair-force path keeps no force state (`run::take_pair_force_path`): the
             // state it would hold is written as zeros, what a fresh run starts with.
             "Bond_Force_State".into(),
             match &world.resource::<BondForces>().t {
-                t if t.is_empty() => vec![0.0; damage.n.len()],
+                t if t.is_empty() => vec![0.0; damage.np1.len()],
                 t => t.clone(),
             },
         ),
@@ -384,10 +394,14 @@ pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), S
         "External_Force_Density",
         len("External_Force_Density"),
     )?);
-    let damage = BondDamage {
+    let mut damage = BondDamage {
         n: get("Bond_Damage_N", len("Bond_Damage_N"))?,
         np1: get("Bond_Damage_NP1", len("Bond_Damage_NP1"))?,
     };
+    if world.resource::<BondDamage>().n.is_empty() {
+        // The compact layout keeps one damage array (see `capture`).
+        damage.n = Vec::new();
+    }
     let forces = BondForces {
         t: get("Bond_Force_State", len("Bond_Force_State"))?,
     };

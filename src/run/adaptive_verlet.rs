@@ -163,6 +163,7 @@ pub(super) fn install(
         world.remove_resource::<AdaptiveTimeStep>();
         return;
     };
+    systems::material::pair_force::compact::keep_previous_damage(world);
     let n = world.resource::<components::point::PointData>().len();
     let mut counted = vec![false; n];
     let blocks = world.resource::<components::blocks::Blocks>();

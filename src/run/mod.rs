@@ -17,6 +17,7 @@ use systems::bc::body_force::set_body_force;
 use systems::bc::initial_conditions::apply_initial_conditions;
 use systems::damage::PointDamage;
 use systems::material::elastic::LpsState;
+pub use systems::material::pair_force::compact::{self, Layout};
 use systems::material::pair_force::{PairForceEvaluation, PairForcePlan};
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
 use systems::solver::NonlinearSolverIterations;
@@ -419,6 +420,7 @@ impl Simulation {
         if self.dist.is_some() {
             return;
         }
+        compact::expand(&mut self.world);
         if self
             .world
             .remove_resource::<PairForceEvaluation>()
@@ -427,6 +429,24 @@ impl Simulation {
             let n_bonds = self.world.resource::<BondFamily>().n_bonds();
             self.world.resource_mut::<BondForces>().t = vec![0.0; n_bonds];
         }
+    }
+
+    /// Runs in `layout` where the model allows it (`--layout`): `PeridigmOrder` as
+    /// [`Simulation::use_peridigm_order`]; `PairForce` keeps every per-bond array of the
+    /// pair-force path; `Compact` (the default) releases what the path does not read
+    /// (`systems::material::pair_force::compact`). A run the pair-force path does not cover
+    /// stays in Peridigm's order.
+    pub fn use_layout(&mut self, layout: Layout) {
+        match layout {
+            Layout::PeridigmOrder => self.use_peridigm_order(),
+            Layout::PairForce => compact::expand(&mut self.world),
+            Layout::Compact => {}
+        }
+    }
+
+    /// The per-bond layout the run takes.
+    pub fn layout(&self) -> Layout {
+        compact::layout_of(&self.world)
     }
 
     /// Whether force evaluations take the pair-force path.
@@ -1451,4 +1471,6 @@ pub(crate) fn all_explicit(solvers: &[SolverSpec]) -> bool {
 pub(crate) fn take_pair_force_path(world: &mut World, plan: PairForcePlan) {
     world.insert_resource(PairForceEvaluation(Some(plan)));
     world.resource_mut::<BondForces>().t = Vec::new();
+    // The compact per-bond layout is the default (`--layout`, `Simulation::use_layout`).
+    compact::compact(world);
 }

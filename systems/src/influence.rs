@@ -91,6 +91,17 @@ impl BondInfluence {
         }
         Ok(BondInfluence(w))
     }
+
+    /// ω of the `n_bonds` bonds: the stored weights, or ones where the pair-force path's
+    /// compact layout released them because every weight was 1
+    /// (`material::pair_force::compact`).
+    pub fn weights(&self, n_bonds: usize) -> std::borrow::Cow<'_, [f64]> {
+        if self.0.is_empty() && n_bonds > 0 {
+            std::borrow::Cow::Owned(vec![1.0; n_bonds])
+        } else {
+            std::borrow::Cow::Borrowed(&self.0)
+        }
+    }
 }
 
 #[cfg(test)]

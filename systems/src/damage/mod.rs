@@ -129,7 +129,10 @@ impl DamageDisplay {
 /// Damage phase, first system: every bond starts from the last accepted damage.
 pub fn begin_damage(mut damage: ResMut<BondDamage>) {
     let damage = &mut *damage;
-    crate::par::copy(&mut damage.np1, &damage.n);
+    // Without d^N (the compact layout, `material::pair_force::compact`) NP1 already holds it.
+    if !damage.n.is_empty() {
+        crate::par::copy(&mut damage.np1, &damage.n);
+    }
 }
 
 /// D_i of one point: broken bonds (weight 1 or V_j) plus the filtered bonds shown as broken,

@@ -101,7 +101,10 @@ pub fn accept_step(
     mut hypoelastic: ResMut<crate::material::hypoelastic::HypoelasticState>,
 ) {
     let damage = &mut *damage;
-    crate::par::copy(&mut damage.n, &damage.np1);
+    // The compact layout keeps no d^N: its damage is updated in place (`pair_force::compact`).
+    if !damage.n.is_empty() {
+        crate::par::copy(&mut damage.n, &damage.np1);
+    }
     state.accept_step();
     correspondence.accept_step();
     hypoelastic.accept_step();

@@ -41,7 +41,9 @@ fn point_force(
     sum
 }
 
-/// Bond damage (with `critical_stretch`) and the force density of every point.
+/// Bond damage (with `critical_stretch`) and the force density of every point. Without d^N
+/// (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N just
+/// before it is written.
 pub fn evaluate(
     bonds: &BondFamily,
     y: &[DVec3],
@@ -52,6 +54,14 @@ pub fn evaluate(
     f: &mut [DVec3],
 ) {
     match critical_stretch {
+        Some(s_c) if damage.n.is_empty() => {
+            par::for_each_point_and_family_mut(&bonds.offsets, f, &mut damage.np1, |i, f_i, d| {
+                *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
+                    d[k] = if s > s_c { 1.0 } else { d[k] };
+                    d[k]
+                });
+            });
+        }
         None => {
             let d = &damage.np1;
             par::fill_per_point(f, |i| {
@@ -132,5 +142,12 @@ mod tests {
         let mut f = vec![DVec3::ZERO; x.len()];
         evaluate(&bonds, &y, &volume, &c, None, &mut damage, &mut f);
         assert_eq!(f, f1);
+        // The compact layout's damage in place (no d^N): the same bits.
+        let mut damage = BondDamage {
+            n: Vec::new(),
+            np1: before.clone(),
+        };
+        evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f);
+        assert_eq!((f, damage.np1), (f1, d1));
     }
 }

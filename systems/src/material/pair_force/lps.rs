@@ -16,8 +16,11 @@ use crate::par;
 pub struct LpsInput<'a> {
     /// The families.
     pub bonds: &'a BondFamily,
-    /// ω per bond (equal at both copies of a bond).
+    /// ω per bond (equal at both copies of a bond); empty where the compact layout released
+    /// it (every weight 1).
     pub omega: &'a [f64],
+    /// Ones as long as the longest family, read for ω where `omega` is empty.
+    pub unit_omega: &'a [f64],
     /// Current positions.
     pub y: &'a [DVec3],
     /// Point volumes.
@@ -32,6 +35,19 @@ pub struct LpsInput<'a> {
     pub critical_stretch: Option<f64>,
 }
 
+impl LpsInput<'_> {
+    /// ω of the bonds `family`: stored, or ones (×1 is exact, so the bits are those of a
+    /// stored ω = 1).
+    #[inline(always)]
+    fn omega_of(&self, family: std::ops::Range<usize>) -> &[f64] {
+        if self.omega.is_empty() {
+            &self.unit_omega[..family.len()]
+        } else {
+            &self.omega[family]
+        }
+    }
+}
+
 /// θ_i; `damage_of(k, e)` gives (and records) the NP1 damage of the family's k-th bond from
 /// its extension e = |η| − ζ.
 #[inline(always)]
@@ -44,18 +60,14 @@ fn dilatation(
         return 0.0;
     }
     let LpsInput {
-        bonds,
-        omega,
-        y,
-        volume,
-        ..
+        bonds, y, volume, ..
     } = *input;
     let yi = y[i];
     let family = bonds.range(i);
     let bond_data = bonds.neighbors[family.clone()]
         .iter()
         .zip(&bonds.length[family.clone()])
-        .zip(&omega[family]);
+        .zip(input.omega_of(family));
     let mut sum = 0.0;
     for (k, ((&j, &zeta), &w)) in bond_data.enumerate() {
         let j = j as usize;
@@ -70,18 +82,14 @@ fn dilatation(
 #[inline(always)]
 fn point_force(input: &LpsInput, constants: &[[f64; 2]], d_i: &[f64], i: usize) -> DVec3 {
     let LpsInput {
-        bonds,
-        omega,
-        y,
-        volume,
-        ..
+        bonds, y, volume, ..
     } = *input;
     let (yi, [alpha_i, c_i]) = (y[i], constants[i]);
     let family = bonds.range(i);
     let bond_data = bonds.neighbors[family.clone()]
         .iter()
         .zip(&bonds.length[family.clone()])
-        .zip(&omega[family])
+        .zip(input.omega_of(family))
         .zip(d_i);
     let mut sum = DVec3::ZERO;
     for (((&j, &zeta), &w), &d) in bond_data {
@@ -111,10 +119,25 @@ pub fn evaluate(
     force(input, damage, theta, constants, f);
 }
 
-/// Pass 1: bond damage (with a critical stretch) and θ of every point with a family.
+/// Pass 1: bond damage (with a critical stretch) and θ of every point with a family. Without
+/// d^N (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N
+/// just before it is written.
 pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &mut [f64]) {
     let bonds = input.bonds;
     match input.critical_stretch {
+        Some(s_c) if damage.n.is_empty() => {
+            par::for_each_point_and_family_mut(
+                &bonds.offsets,
+                theta,
+                &mut damage.np1,
+                |i, t, d| {
+                    *t = dilatation(input, i, |k, e, zeta| {
+                        d[k] = if e / zeta > s_c { 1.0 } else { d[k] };
+                        d[k]
+                    });
+                },
+            );
+        }
         None => {
             let d = &damage.np1;
             par::fill_per_point(theta, |i| {
@@ -218,6 +241,7 @@ mod tests {
         let input = LpsInput {
             bonds: &bonds,
             omega: &omega,
+            unit_omega: &[],
             y: &y,
             volume: &volume,
             m: &m,
@@ -252,5 +276,44 @@ mod tests {
             f1 == f3 && d1 == d3 && theta1 == theta3,
             "independent of the thread count"
         );
+    }
+
+    /// The compact layout's damage in place (no d^N) and unit ω from a slice of ones give the
+    /// bits of d^N, d^NP1 and a stored ω = 1.
+    #[test]
+    fn in_place_damage_and_unit_omega_give_the_same_bits() {
+        let (x, bonds, volume, _) = lattice(6, 2.015);
+        let y = perturbed(&x, 0.02);
+        let omega = vec![1.0; bonds.n_bonds()];
+        let ones = vec![1.0; 32];
+        let mut m = vec![0.0; x.len()];
+        weighted_volume(&bonds, &omega, &volume, |_| true, &mut m);
+        let before = broken_every(&bonds, 13);
+        let run = |omega: &[f64], unit_omega: &[f64], n: Vec<f64>| {
+            let input = LpsInput {
+                bonds: &bonds,
+                omega,
+                unit_omega,
+                y: &y,
+                volume: &volume,
+                m: &m,
+                bulk_modulus: 1.0e3,
+                shear_modulus: 6.0e2,
+                critical_stretch: Some(0.01),
+            };
+            let mut damage = BondDamage {
+                n,
+                np1: before.clone(),
+            };
+            let mut theta = vec![0.0; x.len()];
+            let mut constants = vec![[0.0; 2]; x.len()];
+            let mut f = vec![DVec3::ZERO; x.len()];
+            evaluate(&input, &mut damage, &mut theta, &mut constants, &mut f);
+            (f, damage.np1, theta)
+        };
+        let stored = run(&omega, &[], before.clone());
+        let compact = run(&[], &ones, Vec::new());
+        assert!(stored.1 != before, "bonds break");
+        assert_eq!(stored, compact);
     }
 }

@@ -40,6 +40,7 @@ use crate::damage::{BlockDamageModels, DamageModel};
 use crate::influence::BondInfluence;
 
 pub mod bond_based;
+pub mod compact;
 pub mod lps;
 
 /// The material law of a pair-force run.
@@ -69,6 +70,9 @@ pub struct PairForcePlan {
     pub law: PairLaw,
     /// The critical stretch s_c of every block, `None` without damage.
     pub critical_stretch: Option<f64>,
+    /// Ones as long as the longest family, where the compact layout released ω (every weight
+    /// 1, [`compact`]); empty otherwise.
+    pub unit_omega: Vec<f64>,
 }
 
 /// What [`PairForcePlan::of_model`] decides from.
@@ -123,6 +127,7 @@ impl PairForcePlan {
         PairForcePlan {
             law,
             critical_stretch: self.critical_stretch,
+            unit_omega: self.unit_omega.clone(),
         }
     }
 
@@ -232,6 +237,7 @@ impl PairForcePlan {
         Ok(PairForcePlan {
             law,
             critical_stretch,
+            unit_omega: Vec::new(),
         })
     }
 }
@@ -240,6 +246,7 @@ impl PairForcePlan {
 fn lps_input<'a>(
     bonds: &'a BondFamily,
     omega: &'a BondInfluence,
+    unit_omega: &'a [f64],
     points: &'a PointData,
     y: &'a [DVec3],
     m: &'a [f64],
@@ -248,6 +255,7 @@ fn lps_input<'a>(
     lps::LpsInput {
         bonds,
         omega: &omega.0,
+        unit_omega,
         y,
         volume: &points.volume,
         m,
@@ -282,6 +290,7 @@ pub fn pair_force_dilatation(
         let input = lps_input(
             &bonds,
             &omega,
+            &plan.unit_omega,
             &points,
             &kin.current,
             &lps.weighted_volume,
@@ -308,6 +317,7 @@ pub fn evaluate_pair_forces(
     let Some(plan) = plan.0.as_mut() else { return };
     let critical_stretch = plan.critical_stretch;
     let kin = &mut *kin;
+    let unit_omega = &plan.unit_omega;
     match &mut plan.law {
         PairLaw::BondBased { micromodulus } => {
             bond_based::evaluate(
@@ -329,6 +339,7 @@ pub fn evaluate_pair_forces(
             let input = lps_input(
                 &bonds,
                 &omega,
+                unit_omega,
                 &points,
                 &kin.current,
                 &lps.weighted_volume,
