@@ -398,6 +398,9 @@ fn run(
             out_dir.display()
         ))
     })?;
+    // Setup: reading the deck and mesh, the bond families, the world (issue 24 reports it
+    // beside the time loop's wall time).
+    let setup = Instant::now();
     let mut sim = match ranks {
         Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm, args.peridigm_order)?,
         None => {
@@ -408,6 +411,7 @@ fn run(
             sim
         }
     };
+    let setup = setup.elapsed();
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,
         recording: args.rerun_save,
@@ -489,12 +493,13 @@ fn run(
         files.push(format!("restart state {}", dir.display()));
     }
     println!(
-        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s ({}); wrote {}",
+        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s after a {:.3} s setup ({}); wrote {}",
         summary.points,
         summary.bonds,
         summary.steps,
         sim.time_steps(),
         summary.wall.as_secs_f64(),
+        setup.as_secs_f64(),
         if sim.uses_pair_forces() {
             "pair-force evaluation"
         } else {

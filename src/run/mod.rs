@@ -326,13 +326,14 @@ impl Simulation {
         // some).
         crate::deck::take_ignored_entry_warnings();
         check_top_keys(deck)?;
-        let model = build_model(deck, base)?;
+        let mut model = build_model(deck, base)?;
         let mut notes = model.notes.clone();
         let mut warnings = model.warnings.clone();
         warnings.extend(crate::world::hints::model_warnings(deck, &model));
         let (solvers, plan) = solver_plans(deck, &model, &mut notes, &mut warnings)?;
-        let mut world = world_of(&model, &plan);
-        warnings.extend(layer_step_warnings(deck, &model, &mut world, &solvers));
+        let critical = solvers::layer_critical_step(&model);
+        let mut world = world_taking_bonds(&mut model, &plan);
+        warnings.extend(layer_step_warnings(deck, critical, &mut world, &solvers));
         let computes = Arc::new(ComputeClasses::from_deck(deck, &world, &model.node_sets)?);
         let outputs = output_settings(
             deck,
@@ -355,7 +356,12 @@ impl Simulation {
             )
             .into());
         }
-        let (restart, resume, timeline) = resume_plan(
+        // The restart hash reads the model's bond family, which the world now holds: it is
+        // lent back for the call (restoring a state reads no bond family).
+        model.bonds = world
+            .remove_resource::<BondFamily>()
+            .expect("invariant: the world was built with the bond family");
+        let resumed = resume_plan(
             deck,
             &model,
             &solvers,
@@ -363,7 +369,9 @@ impl Simulation {
             out_dir,
             &mut notes,
             |state| restart::restore(&mut world, &state.payload.arrays),
-        )?;
+        );
+        world.insert_resource(std::mem::take(&mut model.bonds));
+        let (restart, resume, timeline) = resumed?;
         notes.extend(unwritten_last_frame_notes(
             &outputs,
             solvers.len(),
@@ -1359,8 +1367,39 @@ fn resume_plan(
 }
 
 /// Spawns the point entities, inserts the resources, applies the initial conditions and runs
-/// the material initialisation (spec §7.1 order).
+/// the material initialisation (spec §7.1 order), with copies of the model's per-bond arrays
+/// (a distributed run keeps its global model).
 fn world_of(model: &Model, plan: &SolverPlan) -> World {
+    let bonds = BondArrays {
+        family: model.bonds.clone(),
+        influence: model.influence.clone(),
+        damage: model.bond_damage.clone(),
+    };
+    world_with(model, bonds, plan)
+}
+
+/// [`world_of`] that moves the model's per-bond arrays (bond family, ω, bond damage) into the
+/// world instead of copying them, leaving them empty in `model`: a serial run then holds one
+/// copy of each during its setup, not two (issue 24: setup peak ≤ 1.5× the steady footprint).
+fn world_taking_bonds(model: &mut Model, plan: &SolverPlan) -> World {
+    let bonds = BondArrays {
+        family: std::mem::take(&mut model.bonds),
+        influence: std::mem::take(&mut model.influence),
+        damage: std::mem::take(&mut model.bond_damage),
+    };
+    world_with(model, bonds, plan)
+}
+
+/// The per-bond arrays a world is built with.
+struct BondArrays {
+    family: BondFamily,
+    influence: systems::influence::BondInfluence,
+    damage: components::bonds::BondDamage,
+}
+
+/// Spawns the point entities, inserts the resources (`bonds` for the per-bond ones), applies
+/// the initial conditions and runs the material initialisation.
+fn world_with(model: &Model, bonds: BondArrays, plan: &SolverPlan) -> World {
     let mut world = World::new();
     let p = &model.points;
     world.spawn_batch((0..p.len()).map(|i| {
@@ -1394,12 +1433,12 @@ fn world_of(model: &Model, plan: &SolverPlan) -> World {
         systems::bc::fluid_pressure::initial_state(&model.conditions, p, model.multiphysics());
     bad_condition = bad_condition.or(bad_fluid);
     world.insert_resource(fluid);
-    let n_bonds = model.bonds.n_bonds();
+    let n_bonds = bonds.family.n_bonds();
     world.insert_resource(p.clone());
     world.insert_resource(kin);
-    world.insert_resource(model.bonds.clone());
-    world.insert_resource(model.influence.clone());
-    world.insert_resource(model.bond_damage.clone());
+    world.insert_resource(bonds.family);
+    world.insert_resource(bonds.influence);
+    world.insert_resource(bonds.damage);
     world.insert_resource(model.damage_display.clone());
     world.insert_resource(systems::damage::interface_aware::RankDeficientNodes::default());
     world.insert_resource(BondForces {

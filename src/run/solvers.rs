@@ -313,19 +313,27 @@ fn solver_spec(
     })
 }
 
+/// Peridigm's critical step estimate of a model with an `Elastic` block of one layer of
+/// points, for [`layer_step_warnings`]; `None` for every other model. Taken from the model
+/// before its bond arrays move into the world.
+pub(super) fn layer_critical_step(model: &Model) -> Option<f64> {
+    crate::world::hints::has_lps_layer(model)
+        .then(|| critical_time_step(&model.points, &model.bonds, &model.blocks).0)
+}
+
 /// The start-up warnings of the `Verlet` solvers whose step exceeds the stable step of the
 /// model's own stiffness, for models with an `Elastic` block of one layer of points
 /// (`crate::world::hints::layer_step_warning`); computed on the built `world`, once.
+/// `critical` is [`layer_critical_step`] of the model.
 pub(super) fn layer_step_warnings(
     deck: &ParamList,
-    model: &Model,
+    critical: Option<f64>,
     world: &mut bevy_ecs::world::World,
     solvers: &[SolverSpec],
 ) -> Vec<String> {
-    if !crate::world::hints::has_lps_layer(model) {
+    let Some(critical) = critical else {
         return Vec::new();
-    }
-    let critical = critical_time_step(&model.points, &model.bonds, &model.blocks).0;
+    };
     let mut bound: Option<Option<f64>> = None;
     let mut out = Vec::new();
     let lists = deck.sublists().filter(|l| l.name.contains("Solver"));

@@ -19,6 +19,7 @@ use crate::deck::{DeckError, ParamList};
 pub mod blocks;
 pub mod bond_associated_params;
 pub mod bond_filters;
+pub mod bond_table;
 pub mod boundary_conditions;
 pub mod contact;
 pub mod critical_energy_correspondence;
@@ -238,7 +239,7 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
             None
         }
     };
-    let mut bonds = BondFamily::from_lists(&lists, &reference);
+    let mut bonds = bond_table::bond_family(lists, &reference);
     if let Some(e) = &disc.element_hexes {
         let neighbor = partial_volume::partial_volumes(
             &bonds.offsets,

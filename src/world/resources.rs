@@ -4,7 +4,9 @@
 //! swapping for an hour or being killed by the kernel's out-of-memory killer halfway through.
 //!
 //! The estimate is an upper bound of the peak, which is reached at the end of preparation, when
-//! the model (`super::Model`) and its copy in the ECS world both exist:
+//! the model (`super::Model`) and its copy in the ECS world both exist (a distributed run; a
+//! serial run moves the model's bond family, ω and bond damage into the world, issue 24, so
+//! its per-bond peak is about 28 bytes lower than the table's):
 //!
 //! | per point | bytes | what |
 //! | --- | --- | --- |

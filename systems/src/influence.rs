@@ -12,6 +12,7 @@
 //! bond-based force, the critical time step or contact (spec §2). The weights only depend on
 //! reference data, so they are computed once per bond ([`BondInfluence`]).
 use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 
 use crate::function::{Function, FunctionError};
 
@@ -79,17 +80,24 @@ impl BondInfluence {
         bonds: &components::bonds::BondFamily,
         horizon: &[f64],
     ) -> Result<Self, usize> {
-        let mut w = Vec::with_capacity(bonds.n_bonds());
-        for (i, &h) in horizon.iter().enumerate().take(bonds.n_points()) {
-            for b in bonds.range(i) {
-                let omega = function.omega(bonds.length[b], h);
-                if !omega.is_finite() {
-                    return Err(b);
-                }
-                w.push(omega);
-            }
+        // In parallel over the points, each weight by the same expression, then the first
+        // bad bond: the same weights and error for any thread count (issue 24).
+        if bonds.offsets.is_empty() {
+            return Ok(BondInfluence(Vec::new()));
         }
-        Ok(BondInfluence(w))
+        let points = bonds.n_points().min(horizon.len());
+        let offsets = &bonds.offsets[..points + 1];
+        let mut w = vec![0.0; offsets[points]];
+        crate::par::for_each_family_mut(offsets, &mut w, |i, family| {
+            let first = offsets[i];
+            for (k, omega) in family.iter_mut().enumerate() {
+                *omega = function.omega(bonds.length[first + k], horizon[i]);
+            }
+        });
+        match w.par_iter().position_first(|omega| !omega.is_finite()) {
+            Some(b) => Err(b),
+            None => Ok(BondInfluence(w)),
+        }
     }
 }
 

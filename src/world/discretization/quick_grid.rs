@@ -184,10 +184,12 @@ fn tensor_product(
     let x = &points.reference;
     let neighbors = (0..total)
         .into_par_iter()
-        .map(|me| {
+        // One scratch list per worker and one exact-size copy per point: no regrowth of
+        // every family while it is filled, and no spare capacity kept (issue 24).
+        .map_init(Vec::new, |list: &mut Vec<u32>, me| {
             let (i, j, k) = (me % n[0], (me / n[0]) % n[1], me / (n[0] * n[1]));
             let range = |c: usize, d: usize| c.saturating_sub(hw[d])..(c + hw[d] + 1).min(n[d]);
-            let mut list = Vec::new();
+            list.clear();
             for kk in range(k, 2) {
                 for jj in range(j, 1) {
                     for ii in range(i, 0) {
@@ -198,7 +200,7 @@ fn tensor_product(
                     }
                 }
             }
-            list
+            list.to_vec()
         })
         .collect();
     Ok((points, neighbors))

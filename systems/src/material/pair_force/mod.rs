@@ -33,6 +33,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily, NO_REVERSE};
 use components::point::{Kinematics, PointData};
+use rayon::prelude::*;
 
 use super::elastic::LpsState;
 use super::{BlockMaterials, MaterialModel};
@@ -179,8 +180,10 @@ impl PairForcePlan {
                 if p.thermal_expansion != 0.0 {
                     return Err("the material has thermal strain");
                 }
+                // The checks over every bond run in parallel: serially they took about a
+                // tenth of the setup (issue 24); a yes/no answer does not depend on the split.
                 if omega.len() != bonds.n_bonds()
-                    || (0..omega.len()).any(|b| {
+                    || (0..omega.len()).into_par_iter().any(|b| {
                         let r = bonds.reverse[b];
                         r == NO_REVERSE || omega[b] != omega[r as usize]
                     })
@@ -221,7 +224,7 @@ impl PairForcePlan {
             return Err("the families are not symmetric");
         }
         let symmetric = |d: &[f64]| {
-            (0..bonds.n_bonds()).all(|b| {
+            (0..bonds.n_bonds()).into_par_iter().all(|b| {
                 let r = bonds.reverse[b];
                 r != NO_REVERSE && d[b] == d[r as usize]
             })
