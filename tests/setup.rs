@@ -51,48 +51,7 @@ static GLOBAL: PeakTracking = PeakTracking;
 
 /// An n³ PdQuickGrid cube of PMB glass, horizon 3.03 cells, Critical Stretch, 10 steps.
 fn cube(n: usize) -> String {
-    format!(
-        "Peridigm:
-  Discretization:
-    Type: \"PdQuickGrid\"
-    NeighborhoodType: \"Spherical\"
-    TensorProduct3DMeshGenerator:
-      X Origin: 0.0
-      Y Origin: 0.0
-      Z Origin: 0.0
-      X Length: {n}.0e-3
-      Y Length: {n}.0e-3
-      Z Length: {n}.0e-3
-      Number Points X: {n}
-      Number Points Y: {n}
-      Number Points Z: {n}
-  Materials:
-    Glass:
-      Material Model: \"Elastic Bond Based\"
-      Density: 2440.0
-      Bulk Modulus: 48.0e9
-  Damage Models:
-    Brittle:
-      Damage Model: \"Critical Stretch\"
-      Critical Stretch: 0.02
-  Blocks:
-    All:
-      Block Names: \"block_1\"
-      Material: \"Glass\"
-      Damage Model: \"Brittle\"
-      Horizon: 3.03e-3
-  Boundary Conditions:
-    Kick:
-      Type: \"Initial Velocity\"
-      Node Set: \"Full Domain\"
-      Coordinate: \"x\"
-      Value: \"10.0*x\"
-  Solver:
-    Final Time: 1.05e-6
-    Verlet:
-      Fixed dt: 1.0e-7
-"
-    )
+    format!("#{{N = {n}}}\n{}", include_str!("decks/pmb_cube.yaml"))
 }
 
 #[test]

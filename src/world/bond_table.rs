@@ -58,36 +58,35 @@ pub fn bond_family(lists: Vec<Vec<u32>>, reference: &[DVec3]) -> BondFamily {
     // Incoming-only bonds k → i (asymmetric families, different horizons), grouped by i in
     // ascending bond order, as `from_lists` pushes them. Symmetric families have none, and
     // this pass is then one parallel scan.
-    let mut incoming_offsets = vec![0usize; n + 1];
-    let mut incoming_bonds = Vec::new();
-    if reverse.par_iter().any(|&r| r == NO_REVERSE) {
-        for (b, &r) in reverse.iter().enumerate() {
-            if r == NO_REVERSE {
-                incoming_offsets[neighbors[b] as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            incoming_offsets[i + 1] += incoming_offsets[i];
-        }
-        incoming_bonds = vec![0u32; incoming_offsets[n]];
-        let mut next = incoming_offsets.clone();
-        for (b, &r) in reverse.iter().enumerate() {
-            if r == NO_REVERSE {
-                let j = neighbors[b] as usize;
-                incoming_bonds[next[j]] = b as u32;
-                next[j] += 1;
-            }
-        }
-    }
-    BondFamily {
+    let mut family = BondFamily {
+        incoming_offsets: vec![0; n + 1],
         offsets,
         neighbors,
         length,
         reverse,
-        incoming_offsets,
-        incoming_bonds,
-        partial: None,
+        ..BondFamily::default()
+    };
+    if family.reverse.par_iter().any(|&r| r == NO_REVERSE) {
+        let f = &mut family;
+        for (b, &r) in f.reverse.iter().enumerate() {
+            if r == NO_REVERSE {
+                f.incoming_offsets[f.neighbors[b] as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            f.incoming_offsets[i + 1] += f.incoming_offsets[i];
+        }
+        f.incoming_bonds = vec![0; f.incoming_offsets[n]];
+        let mut next = f.incoming_offsets.clone();
+        for (b, &r) in f.reverse.iter().enumerate() {
+            if r == NO_REVERSE {
+                let j = f.neighbors[b] as usize;
+                f.incoming_bonds[next[j]] = b as u32;
+                next[j] += 1;
+            }
+        }
     }
+    family
 }
 
 #[cfg(test)]
