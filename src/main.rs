@@ -412,11 +412,15 @@ fn run(
             .unwrap_or(peridigm::run::Layout::Compact),
     };
     let peridigm_order = layout == peridigm::run::Layout::PeridigmOrder;
+    // Setup: reading the deck and mesh, the bond families, the world and its layout (issue 24
+    // reports it beside the time loop's wall time).
+    let setup = Instant::now();
     let mut sim = match ranks {
         Some(comm) => peridigm::prepare_distributed(&deck, &out_dir, comm, peridigm_order)?,
         None => peridigm::prepare(&deck, &out_dir)?,
     };
     sim.use_layout(layout);
+    let setup = setup.elapsed();
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,
         recording: args.rerun_save,
@@ -498,12 +502,13 @@ fn run(
         files.push(format!("restart state {}", dir.display()));
     }
     println!(
-        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s ({}), {} layout; wrote {}",
+        "peridigm: {} points, {} bonds, {} steps ({}) in {:.3} s after a {:.3} s setup ({}), {} layout; wrote {}",
         summary.points,
         summary.bonds,
         summary.steps,
         sim.time_steps(),
         summary.wall.as_secs_f64(),
+        setup.as_secs_f64(),
         if sim.uses_pair_forces() {
             "pair-force evaluation"
         } else {
