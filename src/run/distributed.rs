@@ -26,7 +26,7 @@ use systems::material::elastic::LpsState;
 use systems::material::pair_force::{
     PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces, pair_force_dilatation,
 };
-use systems::schedule::{ModelEvaluation, ModelEvaluationSystems, VerletStep, VerletSystems};
+use systems::schedule::{ModelEvaluation, VerletStep, VerletSystems};
 use systems::solver::verlet::VerletParams;
 
 use super::sinks::{RerunStart, Sinks};
@@ -48,6 +48,7 @@ use crate::parallel::local::local_model;
 use crate::world::{Model, build_model};
 
 mod bond_level;
+mod checkpoint;
 mod contact;
 mod implicit;
 mod restart;
@@ -330,8 +331,21 @@ impl Simulation {
         comm: Rc<dyn Communicator>,
         peridigm_order: bool,
     ) -> Result<Self, Error> {
-        let prepared = Self::prepare_rank(deck, base, out_dir, Rc::clone(&comm), peridigm_order);
-        agree(&*comm, prepared)
+        // A failure at the checkpoint (`checkpoint`) is known to every rank already.
+        let mut agreed = false;
+        let prepared = Self::prepare_rank(
+            deck,
+            base,
+            out_dir,
+            Rc::clone(&comm),
+            peridigm_order,
+            &mut agreed,
+        );
+        if agreed {
+            prepared
+        } else {
+            agree(&*comm, prepared)
+        }
     }
 
     fn prepare_rank(
@@ -340,6 +354,7 @@ impl Simulation {
         out_dir: &Path,
         comm: Rc<dyn Communicator>,
         peridigm_order: bool,
+        agreed: &mut bool,
     ) -> Result<Self, Error> {
         crate::deck::take_ignored_entry_warnings();
         check_top_keys(deck)?;
@@ -516,6 +531,10 @@ impl Simulation {
             .any(|m| matches!(m, MaterialModel::Correspondence(_)))
             || bond_level > 0;
         let mut world = world_of(&local_model(&model, &local), &plan);
+        checkpoint::agree_before_collectives(&*comm, &model, agreed)?;
+        // Contact runs on the ranks' own systems (`contact`), its pairs searched here as the
+        // serial world's `Initialize` searches them (before a restart state is restored).
+        contact::install(&mut world, &comm, &local, &owner, &model.points);
         let (restart_plan, resume, timeline) = super::resume_plan(
             deck,
             &model,
@@ -538,36 +557,6 @@ impl Simulation {
             timeline.offset,
             &plan,
         ));
-        // Contact runs on the ranks' own systems (`contact`): the serial ones find no
-        // settings in the rank's world.
-        if let Some(settings) = world.remove_resource::<systems::contact::ContactSettings>() {
-            world.insert_non_send(contact::DistributedContact::new(
-                settings,
-                Rc::clone(&comm),
-                local.global.clone(),
-                local.owned(),
-                owner.clone(),
-                &model.points,
-            ));
-            world.schedule_scope(VerletStep, |_, schedule| {
-                schedule.add_systems((
-                    contact::search_contact_on_ranks
-                        .in_set(VerletSystems::ContactSearch)
-                        .after(systems::contact::search::search_contact_pairs),
-                    contact::exchange_contact_ghosts
-                        .after(exchange_ghost_positions)
-                        .after(exchange_ghost_positions_and_velocities)
-                        .before(VerletSystems::Evaluate),
-                ));
-            });
-            world.schedule_scope(ModelEvaluation, |_, schedule| {
-                schedule.add_systems(
-                    contact::contact_force_on_ranks
-                        .in_set(ModelEvaluationSystems::Contact)
-                        .after(systems::contact::short_range_force::compute_contact_force),
-                );
-            });
-        }
         let lps_exchange = matches!(&pair, Some(p) if matches!(p.law, PairLaw::Lps { .. }));
         if let Some(pair) = pair {
             super::take_pair_force_path(&mut world, pair.restricted(&local.global));

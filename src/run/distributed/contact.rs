@@ -13,7 +13,7 @@
 //! the serial order with the serial values, so it is the serial bits.
 //!
 //! The rank's world keeps no `ContactSettings`, so the serial contact systems do nothing there;
-//! the systems here take their places in the schedules.
+//! the systems here take their places in the schedules ([`install`]).
 use std::rc::Rc;
 
 use bevy_ecs::prelude::*;
@@ -24,10 +24,11 @@ use components::time::SimTime;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use systems::contact::short_range_force::contact_force_density;
 use systems::contact::{ContactPairs, ContactSettings};
+use systems::schedule::{ModelEvaluation, ModelEvaluationSystems, VerletStep, VerletSystems};
 use systems::status::RunStatus;
 
 use crate::parallel::comm::{Communicator, exchange_lists};
-use crate::parallel::ghosts::ExchangePlan;
+use crate::parallel::ghosts::{ExchangePlan, LocalPoints};
 
 /// A rank's contact: settings, the global point data the search reads, and the contact
 /// ghosts of the last search (a non-send resource of the rank's world).
@@ -326,6 +327,55 @@ impl DistributedContact {
             self.ghost_v[k] = v[g as usize];
         }
     }
+}
+
+/// Puts a deck's contact on the rank's world: takes its `ContactSettings` (so the serial
+/// contact systems do nothing there), searches the owned points' pairs at the world's current
+/// positions and adds the rank's systems to the schedules. The search here stands for the
+/// one of the serial world's `Initialize` schedule (`systems::schedule::initialize_schedule`
+/// runs `search_contact_pairs`): the Verlet initialisation's model evaluation at t₀ and every
+/// evaluation of an implicit solver use those pairs, so a deck whose bodies touch at t₀ gets
+/// its contact force from the first evaluation on, as serially. Collective: every rank calls
+/// it, before a restart state is restored (as serially, where `Initialize` runs first).
+pub(super) fn install(
+    world: &mut World,
+    comm: &Rc<dyn Communicator>,
+    local: &LocalPoints,
+    owner: &[u32],
+    points: &PointData,
+) {
+    let Some(settings) = world.remove_resource::<ContactSettings>() else {
+        return;
+    };
+    let mut contact = DistributedContact::new(
+        settings,
+        Rc::clone(comm),
+        local.global.clone(),
+        local.owned(),
+        owner.to_vec(),
+        points,
+    );
+    let kin = world.resource::<Kinematics>();
+    contact.search(world.resource::<BondFamily>(), &kin.current, &kin.velocity);
+    world.insert_non_send(contact);
+    world.schedule_scope(VerletStep, |_, schedule| {
+        schedule.add_systems((
+            search_contact_on_ranks
+                .in_set(VerletSystems::ContactSearch)
+                .after(systems::contact::search::search_contact_pairs),
+            exchange_contact_ghosts
+                .after(super::exchange_ghost_positions)
+                .after(super::exchange_ghost_positions_and_velocities)
+                .before(VerletSystems::Evaluate),
+        ));
+    });
+    world.schedule_scope(ModelEvaluation, |_, schedule| {
+        schedule.add_systems(
+            contact_force_on_ranks
+                .in_set(ModelEvaluationSystems::Contact)
+                .after(systems::contact::short_range_force::compute_contact_force),
+        );
+    });
 }
 
 /// Verlet step, contact search set: the pairs of the owned points on the first step and
