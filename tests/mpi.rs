@@ -112,9 +112,7 @@ const EXPLICIT_CASES: &[(&str, &str)] = &[
         "IsotropicHardeningPlasticFullyPrescribedTension_NoFlaw.xml",
     ),
     ("NeighborhoodVolume", "NeighborhoodVolume.xml"),
-    // Contact: pairs searched over all ranks' points, contact ghosts exchanged every step.
-    ("Contact_2x1x1", "Contact_2x1x1.xml"),
-    ("Contact_Cubes", "Contact_Cubes.xml"),
+    // Contact: every shared contact case runs in tests/mpi_contact.rs, its files compared whole.
 ];
 
 /// Shared cases with QuasiStatic, NOXQuasiStatic or Implicit solvers (some in a sequence
