@@ -3,8 +3,9 @@
 //! Implicit settle the free interior of a cube whose outer layers follow an affine field on
 //! that field, with the Hooke stress; the coloured finite-difference tangent equals brute-force
 //! differences of the whole force; Verlet runs the plastic models, and QuasiStatic the
-//! hardening one, on its hardening rule; the deck keys Peridigm rejects are exit-2 errors
-//! that say so.
+//! hardening one, on its hardening rule; the DLR fork's `Von Mises Stress` damage breaks an
+//! elastic block's bonds at the bond von Mises stress the model writes, and the plastic model
+//! writes `Stress_Triaxiality`; the deck keys Peridigm rejects are exit-2 errors that say so.
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::{Kinematics, PointData};
@@ -385,6 +386,118 @@ fn verlet_runs_the_plastic_model_and_writes_its_fields() {
     }
     for e in element(&file, last, "Equivalent_Plastic_Strain") {
         assert!(e > 0.0, "{e}");
+    }
+}
+
+/// [`verlet_pull`] with damage model `damage` on the block, written every step with `Damage`
+/// and `Cauchy_Stress` (every point is prescribed, so every bond keeps F = I + 0.02 t e_x⊗e_x
+/// whatever breaks).
+fn pull(model: &str, extra: &str, damage: &str) -> String {
+    verlet_pull(model, extra)
+        .replace(
+            "  Blocks:\n",
+            &format!("  Damage Models:\n    D:\n{damage}  Blocks:\n"),
+        )
+        .replace(
+            "      Material: \"M\"\n",
+            "      Material: \"M\"\n      Damage Model: \"D\"\n",
+        )
+        .replace("Output Frequency: 10", "Output Frequency: 1")
+        .replace(
+            "      Equivalent_Plastic_Strain: true\n",
+            "      Equivalent_Plastic_Strain: true\n      Damage: true\n      Cauchy_Stress: true\n",
+        )
+}
+
+/// σ_c = 2G ln(1.011), the von Mises stress of uniaxial strain at t = 0.55, between steps 5
+/// and 6; with `Threshold Damage` 0.5 a bond's damage ramps from σ_vm = σ_c/2 (t ≈ 0.275) to
+/// σ_c. Every bond of the homogeneous block has the point's von Mises stress (the
+/// bond-associated patch test), so the point `Damage` is the bond damage
+/// d̃ = (σ_vm/σ_c − ½)/½. As in the fork, the damage model at step k reads the bond stress of
+/// the force evaluation of step k − 1: partial at steps 4 to 6, every bond broken from step 7.
+#[test]
+fn von_mises_stress_damage_breaks_elastic_bond_associated_bonds_at_the_critical_stress() {
+    let sigma_c = 2.0 * G * 1.011f64.ln();
+    let text = pull(
+        "Elastic Bond Associated Correspondence",
+        "",
+        &format!(
+            "      Damage Model: \"Von Mises Stress\"\n      Critical Von Mises Stress: {sigma_c:e}\n      Threshold Damage: 0.5\n      Critical Damage: 1.0\n"
+        ),
+    )
+    // The elastic model has no plastic strain to write.
+    .replace("      Equivalent_Plastic_Strain: true\n", "");
+    let file = run(&text).1.unwrap();
+    assert_eq!(file.times.len(), 11);
+    let ramp = |vm: f64| ((vm / sigma_c - 0.5) / 0.5).clamp(0.0, 1.0);
+    let mut seen = Vec::new();
+    let mut vm_before = 0.0;
+    for step in 1..file.times.len() {
+        let t = file.times[step];
+        let vm = element(&file, step, "Von_Mises_Stress");
+        let damage = element(&file, step, "Damage");
+        let want = ramp(vm_before);
+        for d in &damage {
+            assert!((d - want).abs() < 1e-9, "t = {t}: damage {d} vs {want}");
+        }
+        if want < 1.0 {
+            // The rate form integrates d = ε̇/(1 + ε): σ_vm = 2G ln(1 + 0.02 t) to the step's
+            // rounding (once every bond is broken the point gradient has no weights left).
+            let exact = 2.0 * G * (1.0 + 0.02 * t).ln();
+            for v in &vm {
+                assert!((v - exact).abs() < 2e-3 * exact, "t = {t}: {v} vs {exact}");
+            }
+        }
+        vm_before = vm[0];
+        seen.push(want);
+    }
+    // No damage before the threshold, partial between, every bond broken from step 7.
+    assert_eq!(&seen[..3], &[0.0, 0.0, 0.0], "{seen:?}");
+    assert!(seen[3..6].iter().all(|&d| d > 0.0 && d < 1.0), "{seen:?}");
+    assert!(seen[6..].iter().all(|&d| d == 1.0), "{seen:?}");
+}
+
+/// Past yield every point of the uniaxial-strain block is on the yield surface, σ_vm = σ_Y,
+/// and its triaxiality is the mean stress over σ_Y: `Stress_Triaxiality` = tr σ / (3 σ_Y) of the
+/// written Cauchy stress (whose trace the rotation keeps), ≈ K ln(1.02)/σ_Y at t = 1.
+#[test]
+fn the_plastic_model_writes_the_point_stress_triaxiality() {
+    let sigma_y = 2.0e8;
+    let text = pull(
+        "Elastic Plastic Bond Associated Correspondence",
+        &format!("      Yield Stress: {sigma_y:e}\n"),
+        "      Damage Model: \"Von Mises Stress\"\n      Critical Von Mises Stress: 1.0e12\n",
+    )
+    .replace(
+        "      Cauchy_Stress: true\n",
+        "      Cauchy_Stress: true\n      Stress_Triaxiality: true\n",
+    );
+    let file = run(&text).1.unwrap();
+    let last = file.times.len() - 1;
+    let eta = element(&file, last, "Stress_Triaxiality");
+    let vm = element(&file, last, "Von_Mises_Stress");
+    let trace: Vec<f64> = (0..eta.len())
+        .map(|i| {
+            ["XX", "YY", "ZZ"]
+                .iter()
+                .map(|c| element(&file, last, &format!("Cauchy_Stress{c}"))[i])
+                .sum()
+        })
+        .collect();
+    for i in 0..eta.len() {
+        assert!((vm[i] - sigma_y).abs() < 1e-6 * sigma_y, "{}", vm[i]);
+        let want = trace[i] / (3.0 * vm[i]);
+        assert!(
+            (eta[i] - want).abs() < 1e-9 * want.abs(),
+            "{} vs {want}",
+            eta[i]
+        );
+        let approx = K * 1.02f64.ln() / sigma_y;
+        assert!(
+            (eta[i] - approx).abs() < 2e-3 * approx,
+            "{} vs {approx}",
+            eta[i]
+        );
     }
 }
 

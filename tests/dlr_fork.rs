@@ -264,24 +264,3 @@ fn the_forks_output_and_discretization_keys_are_fork_features() {
         "{e}"
     );
 }
-
-/// The fork's `Stabilizaton Type` switches the stabilisation of every correspondence model;
-/// this build has it for Linear Elastic Correspondence only, so elsewhere it is exit 3 naming
-/// the fork (not a warning that it has no effect).
-#[test]
-fn stabilizaton_type_on_other_correspondence_models_is_a_fork_feature() {
-    let d = deck(
-        "Elastic Correspondence",
-        "      Damage Model: \"Critical Stretch\"\n      Critical Stretch: 0.5\n",
-    )
-    .replace(
-        "      Shear Modulus: 60.0\n",
-        "      Shear Modulus: 60.0\n      Stabilizaton Type: \"Global Stiffness\"\n",
-    );
-    let (e, code) = run(&d).unwrap_err();
-    assert_eq!(code, 3, "{e}");
-    assert!(
-        e.contains("Stabilizaton Type") && e.contains("DLR fork feature, not implemented"),
-        "{e}"
-    );
-}

@@ -184,6 +184,58 @@ fn a_user_routine_reproducing_elastic_correspondence_matches_it_over_100_steps()
     assert!(n > 10_000, "{n}");
 }
 
+/// The fork's correspondence base class stabilises `User Correspondence` as every other
+/// classic correspondence model (`Peridigm_CorrespondenceMaterial.cpp`): with each
+/// `Stabilizaton Type` the routine that reproduces `Elastic Correspondence` still matches the
+/// built-in model given the same stabilisation.
+#[test]
+fn each_stabilization_type_stabilizes_a_user_routine_as_the_built_in_model() {
+    let lib = library("elastic_umat");
+    // A non-affine velocity (x y z), so the stabilisations have something to resist.
+    let cube = |material: &str| {
+        deck(material).replace(
+            "Value: \"2.0*(y-2.5) + 0.5*z\"",
+            "Value: \"2.0*(y-2.5) + 0.5*z + 0.2*(x-2.5)*(y-2.5)*(z-2.5)\"",
+        )
+    };
+    let last_force_x = |dir: &Path| {
+        let f = read_exodus(&dir.join("cube.e")).unwrap();
+        let k = f
+            .nodal_var_names
+            .iter()
+            .position(|n| n == "ForceX")
+            .unwrap();
+        f.nodal_var(f.times.len() - 1, k)
+    };
+    let (plain, out) = run(&cube(&elastic()));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let plain = last_force_x(plain.path());
+    let scale = plain.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for stab in ["Global Stiffness", "State Based", "Bond Based"] {
+        let keys =
+            format!("      Stabilizaton Type: \"{stab}\"\n      Hourglass Coefficient: 0.5\n");
+        let builtin_material = elastic().replace("      Hourglass Coefficient: 0.0", &keys);
+        let (builtin, out) = run(&cube(builtin_material.trim_end()));
+        assert!(out.status.success(), "{stab}: {}", stderr(&out));
+        let change = last_force_x(builtin.path())
+            .iter()
+            .zip(&plain)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            change > 1e-6 * scale,
+            "{stab} changes nothing: {change} of {scale}"
+        );
+        let (by_user, out) = run(&cube(user(&lib, &keys).trim_end()));
+        assert!(out.status.success(), "{stab}: {}", stderr(&out));
+        assert!(!stderr(&out).contains("has no effect"), "{}", stderr(&out));
+        assert_same_results(
+            &by_user.path().join("cube.e"),
+            &builtin.path().join("cube.e"),
+            1e-12,
+        );
+    }
+}
+
 #[test]
 fn state_variables_carry_the_state_of_the_last_accepted_step() {
     // The routine ignores STRESS and integrates its own copy in STATEV(1..6): wrong or stale

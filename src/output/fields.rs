@@ -205,6 +205,7 @@ pub const FIELDS: &[(&str, Field)] = &[
     ("Fluid_Pressure_V", Field::Fluid(FluidField::V)),
     ("Flux_Density", Field::Fluid(FluidField::FluxDensity)),
     ("Lambda", Field::State("Lambda")),
+    ("Stress_Triaxiality", Field::State("Stress_Triaxiality")),
     (
         "Broken_Bond_Volume_Averaged",
         Field::State(systems::damage::bond_level::BROKEN_BOND_VOLUME_AVERAGED),

@@ -411,6 +411,7 @@ const CORRESPONDENCE_KEYS: &[&str] = &[
     "Reference Strain Rate",
     "Reference Strain 0",
     "Reference Strain 1",
+    "Stabilizaton Type",
 ];
 
 /// The keys of `CORRESPONDENCE_KEYS` only some correspondence models read.
@@ -521,20 +522,6 @@ fn correspondence_model(
     model: &str,
     (k, g): (f64, f64),
 ) -> Result<MaterialModel, DeckError> {
-    if list.contains("Stabilizaton Type") {
-        // The fork's correspondence base class (PeriHub/Peridigm
-        // Peridigm_CorrespondenceMaterial.cpp) switches every correspondence model's
-        // stabilisation with it; this build has those stabilisations only for
-        // `Linear Elastic Correspondence`.
-        return Err(DeckError::unsupported(
-            list.span_of("Stabilizaton Type"),
-            &format!("Stabilizaton Type on {model}"),
-            "DLR fork feature, not implemented: the fork's correspondence base class replaces \
-             the hourglass force by its `Global Stiffness`, `Bond Based` or `State Based` \
-             stabilisation; this build has them for `Linear Elastic Correspondence` only (use it \
-             with isotropic constants, or remove the key for Peridigm's hourglass force)",
-        ));
-    }
     list.check_keys(CORRESPONDENCE_KEYS)?;
     for key in [
         "Apply Automatic Differentiation Jacobian",
@@ -591,7 +578,16 @@ fn correspondence_model(
             "Peridigm's correspondence models never read this flag (they stay plastic); use \"Elastic Correspondence\" for an elastic block",
         ));
     }
-    let hourglass = required_nonnegative(list, "Hourglass Coefficient", false)?;
+    // The fork's correspondence base class (PeriHub/Peridigm Peridigm_CorrespondenceMaterial.cpp)
+    // replaces the hourglass force by its `Stabilizaton Type` for every model.
+    let (hourglass, stabilization) =
+        match super::correspondence_stabilization::of_model(list, (k, g))? {
+            Some(s) => s,
+            None => (
+                required_nonnegative(list, "Hourglass Coefficient", false)?,
+                None,
+            ),
+        };
     let law = match model {
         "Elastic Correspondence" => {
             CorrespondenceLaw::Elastic(ElasticCorrespondenceParams { thermal_expansion })
@@ -624,6 +620,7 @@ fn correspondence_model(
         bulk_modulus: k,
         shear_modulus: g,
         hourglass_coefficient: hourglass,
+        stabilization,
         law,
     }))
 }

@@ -37,10 +37,6 @@ const KEYS: &[&str] = &[
     "Tension pressure separation for damage model",
 ];
 
-/// The stabilisations the fork's `Stabilizaton Type` names (`Sub Horizon` is commented out
-/// there).
-const STABILIZATIONS: &[&str] = &["Global Stiffness", "Bond Based", "State Based"];
-
 /// `key` as a finite double, if present (shared with `critical_energy_correspondence`).
 pub(crate) fn finite(list: &ParamList, key: &str) -> Result<Option<f64>, DeckError> {
     match list.f64(key)? {
@@ -81,28 +77,12 @@ pub fn material(list: &ParamList, (k, g): (f64, f64)) -> Result<MaterialModel, D
     let stiffness = stiffness(list, (k, g))?;
     // The fork reads `Hourglass Coefficient` only with a `Stabilizaton Type`; its default is
     // `Global Stiffness` with coefficient 0.
-    let stabilization = list.choice("Stabilizaton Type", "stabilization type", STABILIZATIONS)?;
-    let coefficient = if stabilization.is_some() {
-        let c = finite(list, "Hourglass Coefficient")?.ok_or_else(|| DeckError::MissingKey {
-            span: list.span.clone(),
-            key: "Hourglass Coefficient".into(),
-            list_path: list.path.clone(),
-        })?;
-        if c < 0.0 {
-            return Err(DeckError::invalid(
-                list.span_of("Hourglass Coefficient"),
-                "Hourglass Coefficient",
-                format!("must be zero or positive, found {c}"),
-            ));
-        }
-        c
+    let (stabilization, coefficient) = super::correspondence_stabilization::choice(list)?
+        .unwrap_or((Stabilization::GlobalStiffness, 0.0));
+    let bond_based = if stabilization == Stabilization::BondBased {
+        coefficient
     } else {
         0.0
-    };
-    let (stabilization, bond_based) = match stabilization {
-        Some("Bond Based") => (Stabilization::BondBased, coefficient),
-        Some("State Based") => (Stabilization::StateBased, 0.0),
-        _ => (Stabilization::GlobalStiffness, 0.0),
     };
     let law = CorrespondenceLaw::LinearElastic(LinearElasticCorrespondenceParams {
         stiffness: Stiffness::from_full(&stiffness),
@@ -117,6 +97,7 @@ pub fn material(list: &ParamList, (k, g): (f64, f64)) -> Result<MaterialModel, D
         bulk_modulus: k,
         shear_modulus: g,
         hourglass_coefficient: bond_based,
+        stabilization: None,
         law,
     }))
 }

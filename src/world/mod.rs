@@ -21,6 +21,7 @@ pub mod bond_associated_params;
 pub mod bond_filters;
 pub mod boundary_conditions;
 pub mod contact;
+pub mod correspondence_stabilization;
 pub mod critical_energy_correspondence;
 pub mod data_loader;
 pub mod diffusion_params;

@@ -35,6 +35,7 @@ const KEYS: &[&str] = &[
     "Young's Modulus",
     "Poisson's Ratio",
     "Hourglass Coefficient",
+    "Stabilizaton Type",
     "Plane Strain",
     "Plane Stress",
     "Thermal Expansion Coefficient",
@@ -89,19 +90,12 @@ fn library(list: &ParamList) -> Result<PathBuf, DeckError> {
 ///
 /// # Errors
 /// Keys the model does not take, N < 1 or a missing `Prop_k` (the fork terminates on both),
-/// `Plane Strain`/`Plane Stress` or `Stabilizaton Type` (exit 3), no library, a library that
+/// `Plane Strain`/`Plane Stress` (exit 3), a bad `Stabilizaton Type`, no library, a library that
 /// cannot be loaded or lacks the routine.
 pub fn user_correspondence(
     list: &ParamList,
     (k, g): (f64, f64),
 ) -> Result<MaterialModel, DeckError> {
-    if list.contains("Stabilizaton Type") {
-        return Err(DeckError::unsupported(
-            list.span_of("Stabilizaton Type"),
-            "Stabilizaton Type",
-            "the stabilisation types of DLR's Peridigm fork are not implemented in this build",
-        ));
-    }
     let mut allowed: Vec<&str> = KEYS.to_vec();
     allowed.extend(
         list.entries()
@@ -154,12 +148,15 @@ pub fn user_correspondence(
         };
         DeckError::invalid(key_span, LIBRARY_KEY, e)
     })?;
+    // The fork's correspondence base class applies the coefficient only with a `Stabilizaton
+    // Type` (`Peridigm_CorrespondenceMaterial.cpp`); without one it is 0.
+    let (hourglass_coefficient, stabilization) =
+        super::correspondence_stabilization::of_model(list, (k, g))?.unwrap_or((0.0, None));
     Ok(MaterialModel::Correspondence(CorrespondenceParams {
         bulk_modulus: k,
         shear_modulus: g,
-        // The fork's correspondence base class applies the coefficient only with a
-        // `Stabilizaton Type` (`Peridigm_CorrespondenceMaterial.cpp`); without one it is 0.
-        hourglass_coefficient: 0.0,
+        hourglass_coefficient,
+        stabilization,
         law: CorrespondenceLaw::User(UserCorrespondenceParams {
             routine,
             props: Box::leak(props.into_boxed_slice()),
@@ -188,7 +185,7 @@ pub fn warnings(list: &ParamList) -> Vec<String> {
             ));
         }
     }
-    if list.contains("Hourglass Coefficient") {
+    if list.contains("Hourglass Coefficient") && !list.contains("Stabilizaton Type") {
         out.push(format!(
             "warning: {}: `Hourglass Coefficient` has no effect on User Correspondence (the fork applies it only with a `Stabilizaton Type`); accepted as Peridigm accepts it",
             list.span_of("Hourglass Coefficient")

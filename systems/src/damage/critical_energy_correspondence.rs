@@ -353,7 +353,7 @@ fn current_tensors(
 }
 
 /// H_i, the fork's `Hourglass_Stiffness` (`createHourglassStiffness`, without the material's
-/// coefficient): nonzero only for `Linear Elastic Correspondence` with `Global Stiffness`.
+/// coefficient): nonzero only for a correspondence model with `Global Stiffness`.
 fn hourglass_stiffness(
     params: Option<&CorrespondenceParams>,
     corr: &CorrespondenceState,
@@ -375,6 +375,18 @@ fn hourglass_stiffness(
                 *bulk_modulus,
                 horizon,
             )
+        }
+        // The same H of every other model the fork stabilises with `Global Stiffness`.
+        Some(CorrespondenceParams {
+            stabilization: Some(s),
+            bulk_modulus,
+            ..
+        }) if s.kind == Stabilization::GlobalStiffness => {
+            let unit = crate::material::correspondence_stabilization::ForkStabilization {
+                coefficient: 1.0,
+                ..*s
+            };
+            unit.hourglass_stiffness(&corr.points[i].shape_tensor_inverse, *bulk_modulus, horizon)
         }
         _ => ZERO,
     }

@@ -224,6 +224,10 @@ pub struct BondUpdate {
     pub eqps: f64,
     /// P_b (0 on a bond without influence).
     pub piola: Tensor,
+    /// σ_vm of σ̂_b at NP1 (`Bond_Von_Mises_Stress`).
+    pub von_mises: f64,
+    /// η of σ̂_b at NP1 (`Bond_Stress_Triaxiality`; 0 for the elastic models).
+    pub triaxiality: f64,
 }
 
 impl Default for BondUpdate {
@@ -234,6 +238,8 @@ impl Default for BondUpdate {
             unrotated_stress: ZERO,
             eqps: 0.0,
             piola: ZERO,
+            von_mises: 0.0,
+            triaxiality: 0.0,
         }
     }
 }
@@ -343,12 +349,15 @@ fn evaluate_bond(
         // Peridigm keeps V and R and feeds d = 0 to the stress update; the bond carries no
         // force.
         let update = params.update_stress(&ZERO, dt, &s_n, eqps_n, rotation);
+        let (von_mises, triaxiality) = super::bond_associated_outputs::bond_values(params, &update);
         return Some(BondUpdate {
             left_stretch: v_n,
             rotation: r_n,
             unrotated_stress: update.stress,
             eqps: update.equivalent_plastic_strain,
             piola: ZERO,
+            von_mises,
+            triaxiality,
         });
     }
     let fb = bond_gradient(&mean(f.0, f.1), eta, xi);
@@ -370,12 +379,15 @@ fn evaluate_bond(
     for c in &mut piola {
         *c *= jacobian;
     }
+    let (von_mises, triaxiality) = super::bond_associated_outputs::bond_values(params, &update);
     Some(BondUpdate {
         left_stretch: inc.left_stretch,
         rotation: inc.rotation,
         unrotated_stress: update.stress,
         eqps: update.equivalent_plastic_strain,
         piola,
+        von_mises,
+        triaxiality,
     })
 }
 
@@ -434,6 +446,7 @@ pub fn initialize_bond_associated(
         }
     }
     fields.register(BOND_EQPS, Relation::Bond, true, nb);
+    super::bond_associated_outputs::register(&mut fields, n, nb);
     for names in [&LEFT_STRETCH, &ROTATION] {
         for k in [0, 4, 8] {
             fields.two_step_mut(names[k]).1.fill(1.0);
@@ -651,6 +664,7 @@ pub fn compute_force_bond_associated(
             .with_min_len(4096)
             .for_each(|(o, u)| *o = u.eqps);
     }
+    super::bond_associated_outputs::write_bond_fields(&mut fields, bond_results);
     // Stress integrals.
     let w0 = &st.weighted_volume;
     {
@@ -725,6 +739,9 @@ pub fn compute_force_bond_associated(
                 p.cauchy_stress[NP1] = [f64::NAN; 9];
             }
         });
+    super::bond_associated_outputs::write_point_triaxiality(&mut fields, &corr.points, |i| {
+        selected(i).is_some_and(BondAssociatedParams::is_plastic)
+    });
     if !st.singular_reported
         && let Some(b) = st.force.iter().position(|t| !t.x.is_finite())
     {
@@ -751,6 +768,8 @@ fn history_update(h: (Tensor, Tensor, Tensor, f64)) -> BondUpdate {
         unrotated_stress: h.2,
         eqps: h.3,
         piola: ZERO,
+        von_mises: 0.0,
+        triaxiality: 0.0,
     }
 }
 

@@ -379,6 +379,9 @@ pub struct CorrespondenceParams {
     pub shear_modulus: f64,
     /// `Hourglass Coefficient` C_hg (required, no default: spec §3.6).
     pub hourglass_coefficient: f64,
+    /// The DLR fork's `State Based` or `Global Stiffness` stabilisation of a model other than
+    /// `Linear Elastic Correspondence` (`None`: the hourglass force of `hourglass_coefficient`).
+    pub stabilization: Option<super::correspondence_stabilization::ForkStabilization>,
     /// The constitutive update.
     pub law: CorrespondenceLaw,
 }
@@ -579,8 +582,8 @@ pub struct CorrespondenceState {
     pub force_tensor: Vec<Tensor>,
     /// Hourglass constant C_i (zero on other materials' points).
     pub hourglass_constant: Vec<f64>,
-    /// C_hg H_i of `Linear Elastic Correspondence` with `Global Stiffness` (zero elsewhere;
-    /// empty when no block uses it): the bond force gains ω C_hg H_i (η − F_i ξ).
+    /// C_hg H_i of the fork's `Global Stiffness` or `State Based` stabilisation (zero
+    /// elsewhere; empty when no block uses one): the bond force gains ω H_i (η − F_i ξ).
     pub global_stiffness: Vec<Tensor>,
     /// Whether any block uses a correspondence model (nothing to do otherwise).
     pub active: bool,
@@ -687,26 +690,21 @@ pub fn initialize_correspondence(
                     (angles != [0.0; 3]).then(|| components::orientation::rotation_matrix(angles));
             }
         });
-    // `Global Stiffness` of `Linear Elastic Correspondence`: C_hg H_i from K⁻¹ and the
-    // rotated stiffness (fork `createHourglassStiffness`), constant over the run.
+    // The fork's `Global Stiffness` / `State Based` stabilisation: C_hg H_i from K⁻¹ and the
+    // (rotated) stiffness (fork `createHourglassStiffness`), constant over the run.
     let any_global = (0..n).any(|i| {
-        matches!(params_of(&mats, points.block[i]), Some(CorrespondenceParams {
-            law: CorrespondenceLaw::LinearElastic(p), ..
-        }) if p.hourglass_stiffness(&IDENTITY, &IDENTITY, 1.0, 1.0) != ZERO)
+        params_of(&mats, points.block[i])
+            .is_some_and(super::correspondence_stabilization::has_hourglass_stiffness)
     });
     if any_global {
         let mut h = vec![ZERO; n];
         par::fill_per_point(&mut h, |i| match params_of(&mats, points.block[i]) {
-            Some(CorrespondenceParams {
-                law: CorrespondenceLaw::LinearElastic(lp),
-                bulk_modulus,
-                ..
-            }) => {
+            Some(params) => {
                 let p = &state.points[i];
-                lp.hourglass_stiffness(
+                super::correspondence_stabilization::point_hourglass_stiffness(
+                    params,
                     &p.shape_tensor_inverse,
-                    &p.material_rotation.unwrap_or(IDENTITY),
-                    *bulk_modulus,
+                    p.material_rotation.as_ref(),
                     points.horizon[i],
                 )
             }

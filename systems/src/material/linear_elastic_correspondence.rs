@@ -27,18 +27,7 @@
 //! `Stabilizaton Type`: without one the coefficient is 0.
 use super::correspondence::{Tensor, mul, mul_transpose_left, mul_transpose_right};
 
-/// How zero-energy modes are suppressed (the fork's `m_stabilizationType`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stabilization {
-    /// `Global Stiffness` (type 3, the default): Wan et al.'s stiffness-based bond force.
-    GlobalStiffness,
-    /// `Bond Based` (type 1): Peridigm's hourglass force.
-    BondBased,
-    /// `State Based` (type 2): Silling 2017 (doi:10.1016/j.cma.2017.03.043), the bond force
-    /// ω 18 C_hg K/(π δ⁵) (η − F ξ) (fork `computeCorrespondenceStabilityForce`, whose
-    /// normalisation ω₀ is set to 1).
-    StateBased,
-}
+pub use super::correspondence_stabilization::Stabilization;
 
 /// A symmetric 6×6 stiffness kept as its upper triangle (row by row), so that a block's
 /// material stays small.
@@ -182,11 +171,8 @@ impl LinearElasticCorrespondenceParams {
 
     /// The tensor H_i of the bond force ω H_i (η − F_i ξ): C_hg H of `Global Stiffness` for
     /// shape-tensor inverse `k_inv` and the point's rotation, 18 C_hg K/(π δ⁵) I of `State
-    /// Based` for bulk modulus `k` and horizon `delta`, zero for `Bond Based`.
-    /// H is the fork's `createHourglassStiffness`, term by term,
-    /// including its choice of C entries for the off-diagonal terms (it reads C[3][5] where
-    /// the contraction C_ijkl K⁻¹_kl has C[4][5], and the like): those entries vanish for an
-    /// orthotropic stiffness in its own frame, so only rotated anisotropic blocks see them.
+    /// Based` for bulk modulus `k` and horizon `delta`, zero for `Bond Based`
+    /// ([`super::correspondence_stabilization::hourglass_stiffness`] of the rotated stiffness).
     pub fn hourglass_stiffness(
         &self,
         k_inv: &Tensor,
@@ -194,73 +180,14 @@ impl LinearElasticCorrespondenceParams {
         k: f64,
         delta: f64,
     ) -> Tensor {
-        let c_hg = self.global_stiffness_coefficient;
-        if self.stabilization == Stabilization::BondBased || c_hg == 0.0 {
-            return [0.0; 9];
-        }
-        if self.stabilization == Stabilization::StateBased {
-            let first = 18.0 * c_hg * k / std::f64::consts::PI;
-            let c = first / (delta * delta * delta * delta * delta);
-            return [c, 0.0, 0.0, 0.0, c, 0.0, 0.0, 0.0, c];
-        }
-        let c = self.rotated_stiffness(rotation);
-        let s = k_inv;
-        let h0 = s[0] * c[0][0]
-            + s[1] * c[0][5]
-            + s[2] * c[0][4]
-            + s[3] * c[0][5]
-            + s[4] * c[0][1]
-            + s[5] * c[0][3]
-            + s[6] * c[0][4]
-            + s[7] * c[0][3]
-            + s[8] * c[0][2];
-        let h1 = s[0] * c[0][5]
-            + s[1] * c[5][5]
-            + s[2] * c[3][5]
-            + s[3] * c[5][5]
-            + s[4] * c[1][5]
-            + s[5] * c[3][4]
-            + s[6] * c[3][5]
-            + s[7] * c[3][4]
-            + s[8] * c[2][3];
-        let h2 = s[0] * c[0][4]
-            + s[1] * c[3][5]
-            + s[2] * c[4][4]
-            + s[3] * c[3][5]
-            + s[4] * c[1][4]
-            + s[5] * c[4][5]
-            + s[6] * c[4][4]
-            + s[7] * c[4][5]
-            + s[8] * c[2][4];
-        let h4 = s[0] * c[0][1]
-            + s[1] * c[1][5]
-            + s[2] * c[1][4]
-            + s[3] * c[1][5]
-            + s[4] * c[1][1]
-            + s[5] * c[1][3]
-            + s[6] * c[1][4]
-            + s[7] * c[1][3]
-            + s[8] * c[1][2];
-        let h5 = s[0] * c[0][3]
-            + s[1] * c[3][4]
-            + s[2] * c[4][5]
-            + s[3] * c[3][4]
-            + s[4] * c[1][3]
-            + s[5] * c[3][3]
-            + s[6] * c[4][5]
-            + s[7] * c[3][3]
-            + s[8] * c[2][3];
-        let h8 = s[0] * c[0][2]
-            + s[1] * c[2][3]
-            + s[2] * c[2][4]
-            + s[3] * c[2][3]
-            + s[4] * c[1][2]
-            + s[5] * c[2][3]
-            + s[6] * c[2][4]
-            + s[7] * c[2][3]
-            + s[8] * c[2][2];
-        let h = [h0, h1, h2, h1, h4, h5, h2, h5, h8];
-        h.map(|v| self.global_stiffness_coefficient * v)
+        super::correspondence_stabilization::hourglass_stiffness(
+            self.stabilization,
+            self.global_stiffness_coefficient,
+            || self.rotated_stiffness(rotation),
+            k_inv,
+            k,
+            delta,
+        )
     }
 }
 
@@ -515,6 +442,7 @@ mod tests {
             bulk_modulus: k,
             shear_modulus: g,
             hourglass_coefficient: 0.0,
+            stabilization: None,
             law,
         };
         let elastic = with(CorrespondenceLaw::Elastic(ElasticCorrespondenceParams {

@@ -20,8 +20,10 @@ use components::point::{Kinematics, PointData};
 
 pub mod anisotropic_elastic_bond_associated_correspondence;
 pub mod bond_associated_kinematics;
+pub mod bond_associated_outputs;
 pub mod constants;
 pub mod correspondence;
+pub mod correspondence_stabilization;
 pub mod diffusion;
 pub mod elastic;
 pub mod elastic_bond_associated_correspondence;
@@ -211,6 +213,9 @@ impl MaterialModel {
                 elastic_plastic_hardening::SURFACE_CORRECTION_FACTOR,
             ],
             MaterialModel::Pals(_) => pals::POINT_FIELDS,
+            MaterialModel::BondAssociatedCorrespondence(p) => {
+                bond_associated_outputs::point_fields(p)
+            }
             _ => &[],
         }
     }

@@ -95,6 +95,7 @@ fn classic() -> MaterialModel {
         bulk_modulus: K,
         shear_modulus: G,
         hourglass_coefficient: 0.0,
+        stabilization: None,
         law: CorrespondenceLaw::Elastic(ElasticCorrespondenceParams::default()),
     })
 }

@@ -85,6 +85,7 @@ fn params(law: CorrespondenceLaw) -> CorrespondenceParams {
         bulk_modulus: 130.0e9,
         shear_modulus: 78.0e9,
         hourglass_coefficient: 0.0,
+        stabilization: None,
         law,
     }
 }
