@@ -22,6 +22,7 @@ pub mod bond_filters;
 pub mod bond_table;
 pub mod boundary_conditions;
 pub mod contact;
+pub mod correspondence_stabilization;
 pub mod critical_energy_correspondence;
 pub mod data_loader;
 pub mod diffusion_params;
