@@ -814,4 +814,3 @@ fn elastic_hypoelastic_gold_case_on_two_and_three_ranks_gives_the_serial_bits_an
         true,
     );
 }
-
