@@ -3,6 +3,9 @@
 //! them): each stabilisation adds balanced bond forces to `Elastic Correspondence` and
 //! `Elastic Plastic Correspondence`, none for an affine deformation, `Bond Based` is Peridigm's
 //! hourglass force; every classic model runs with it and the fork's checks hold.
+#[path = "common/forces.rs"]
+mod forces;
+
 use std::path::Path;
 
 use peridigm::exodus::read_exodus;
@@ -67,17 +70,7 @@ fn forces(text: &str) -> Result<Vec<[f64; 3]>, (String, u8)> {
     sim.run(&mut |_| {})
         .map_err(|e| (e.to_string(), e.exit_code()))?;
     let e = read_exodus(&dir.path().join("run.e")).unwrap();
-    let last = e.num_steps() - 1;
-    let comp = |c: &str| {
-        let k = e.nodal_var_names.iter().position(|n| n == c).unwrap();
-        e.nodal_var(last, k)
-    };
-    let (x, y, z) = (
-        comp("Force_DensityX"),
-        comp("Force_DensityY"),
-        comp("Force_DensityZ"),
-    );
-    Ok((0..x.len()).map(|i| [x[i], y[i], z[i]]).collect())
+    Ok(forces::last_force_densities(&e))
 }
 
 const MODELS: [(&str, &str); 2] = [

@@ -3,6 +3,9 @@
 //! back unchanged as `Point_Time` and `Local_AnglesX/Y/Z`, and `Orientations` as R e_x.
 //! The mesh is a 3×3×3 unit lattice of `Linear Elastic Correspondence` points rotated about z,
 //! so the run also exercises the model that reads the angles (at rest: every force is 0).
+#[path = "common/forces.rs"]
+mod forces;
+
 use std::path::Path;
 
 use peridigm::exodus::read_exodus;
@@ -178,17 +181,7 @@ fn stabilized_forces(stab: &str, c_hg: f64) -> Vec<[f64; 3]> {
     let mut sim = Simulation::prepare(&deck, dir.path(), dir.path()).unwrap();
     sim.run(&mut |_| {}).unwrap();
     let e = read_exodus(&dir.path().join("cols.e")).unwrap();
-    let last = e.num_steps() - 1;
-    let comp = |c: &str| {
-        let k = e.nodal_var_names.iter().position(|n| n == c).unwrap();
-        e.nodal_var(last, k)
-    };
-    let (x, y, z) = (
-        comp("Force_DensityX"),
-        comp("Force_DensityY"),
-        comp("Force_DensityZ"),
-    );
-    (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect()
+    forces::last_force_densities(&e)
 }
 
 #[test]
