@@ -241,3 +241,64 @@ fn keys_peridigm_rejects_and_restart_are_errors() {
     let message = prepare_error(&with_restart);
     assert!(message.contains("hypoelastic"), "{message}");
 }
+
+/// The last frame's element variable `name` of a QuasiStatic run of `model` with the
+/// triaxiality, von Mises and unrotated stress outputs.
+fn triaxiality_run(model: &str) -> impl Fn(&str) -> Vec<Option<f64>> {
+    let dir = tempfile::tempdir().unwrap();
+    // A yield stress the uniaxial strain state of the bar exceeds (σ_vm ≈ 2Gε = 1.56e7).
+    let text = deck(model, QUASI_STATIC)
+        .replace("Yield Stress: 1.0e12", "Yield Stress: 1.0e7")
+        .replace(
+            "      Velocity_Gradient: true\n",
+            "      Velocity_Gradient: true\n      Von_Mises_Stress: true\n      \
+             Stress_Triaxiality: true\n",
+        );
+    let d = peridigm::deck::parse_yaml(&text, Path::new("deck.yaml")).unwrap();
+    let mut s = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
+    s.run(&mut |_| {}).unwrap();
+    let f = read_exodus(&dir.path().join("bar.e")).unwrap();
+    move |name: &str| {
+        let last = f.times.len() - 1;
+        let k = f
+            .element_var_names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("{name} is written"));
+        f.element_var(last, k)
+    }
+}
+
+#[test]
+fn plastic_models_output_the_stress_triaxiality_of_their_points() {
+    // Peridigm's plastic hypoelastic models write η = tr σ̂ / (3 σ_vm) of every point after
+    // the return (`updateElasticPerfectlyPlasticCauchyStress` and its hardening twin): the
+    // output equals that of the written stress (1e-12); in the yielded uniaxial strain state
+    // η is well above uniaxial tension's 1/3 (measured 1.49 at the centre). The elastic
+    // model's block does not hold the field (Peridigm registers it only in the plastic ones).
+    for model in [
+        "Elastic Plastic Hypoelastic Correspondence",
+        "Isotropic Hardening Hypoelastic Correspondence",
+    ] {
+        let var = triaxiality_run(model);
+        let eta = var("Stress_Triaxiality");
+        let vm = var("Von_Mises_Stress");
+        let diag: Vec<_> = ["XX", "YY", "ZZ"]
+            .iter()
+            .map(|c| var(&format!("Unrotated_Cauchy_Stress{c}")))
+            .collect();
+        for i in 0..eta.len() {
+            let tr: f64 = diag.iter().map(|d| d[i].unwrap()).sum();
+            let expected = tr / (3.0 * vm[i].unwrap().max(1e-20));
+            let got = eta[i].unwrap();
+            assert!(
+                (got - expected).abs() <= 1e-12 * expected.abs(),
+                "{model} point {i}: η {got} against {expected}"
+            );
+        }
+        eprintln!("{model}: centre η = {}", eta[31].unwrap());
+        assert!(eta[31].unwrap() > 0.5, "{model}: centre η {:?}", eta[31]);
+    }
+    let var = triaxiality_run("Elastic Hypoelastic Correspondence");
+    assert!(var("Stress_Triaxiality").iter().all(Option::is_none));
+}

@@ -216,6 +216,7 @@ impl MaterialModel {
             MaterialModel::BondAssociatedCorrespondence(p) => {
                 bond_associated_outputs::point_fields(p)
             }
+            MaterialModel::Hypoelastic(p) => hypoelastic::outputs::point_fields(p),
             _ => &[],
         }
     }

@@ -38,6 +38,7 @@ use super::correspondence::{
     CorrespondencePoint, CorrespondenceState, IDENTITY, StressUpdate, Tensor, ZERO,
     flanagan_taylor, mul, mul_transpose_right,
 };
+use super::state::MaterialState;
 use super::{BlockMaterials, MaterialModel};
 use crate::par;
 
@@ -45,6 +46,7 @@ pub mod elastic;
 pub mod elastic_plastic;
 pub mod isotropic_hardening;
 pub mod kinematics;
+pub mod outputs;
 #[cfg(test)]
 mod tests;
 
@@ -154,6 +156,8 @@ pub struct BondState {
     pub cauchy_stress: Tensor,
     /// `Bond_Equivalent_Plastic_Strain`.
     pub equivalent_plastic_strain: f64,
+    /// `Bond_Von_Mises_Stress` σ_vm of σ̂_b (the update's, for `Bond_Stress_Triaxiality`).
+    pub von_mises_stress: f64,
 }
 
 impl Default for BondState {
@@ -165,6 +169,7 @@ impl Default for BondState {
             unrotated_cauchy_stress: ZERO,
             cauchy_stress: ZERO,
             equivalent_plastic_strain: 0.0,
+            von_mises_stress: 0.0,
         }
     }
 }
@@ -257,6 +262,7 @@ pub fn initialize_hypoelastic(
     mats: Res<BlockMaterials>,
     mut corr: ResMut<CorrespondenceState>,
     mut state: ResMut<HypoelasticState>,
+    mut fields: ResMut<MaterialState>,
 ) {
     let n = points.len();
     let active = (0..n).any(|i| params_of(&mats, points.block[i]).is_some());
@@ -268,6 +274,7 @@ pub fn initialize_hypoelastic(
         return;
     }
     *state = HypoelasticState::initial(n, bonds.n_bonds());
+    outputs::register(&mut fields, &points, &mats, bonds.n_bonds());
     if corr.points.len() != n {
         corr.points = vec![CorrespondencePoint::default(); n];
         corr.deformation_gradient = vec![ZERO; n];
@@ -292,6 +299,7 @@ pub fn compute_force_hypoelastic(
     damage: Res<BondDamage>,
     mut corr: ResMut<CorrespondenceState>,
     mut state: ResMut<HypoelasticState>,
+    mut fields: ResMut<MaterialState>,
 ) {
     if !state.active {
         return;
@@ -299,6 +307,7 @@ pub fn compute_force_hypoelastic(
     evaluate(
         &points, &kin, &bonds, &mats, time.dt, &damage.n, &mut corr, &mut state,
     );
+    outputs::write(&mut fields, &points, &bonds, &mats, &corr, &state);
 }
 
 /// One evaluation on explicit data (the system above, and the unit tests).
@@ -414,6 +423,7 @@ pub fn evaluate(
                 unrotated_cauchy_stress: u.stress,
                 cauchy_stress: mul(r, &mul_transpose_right(&u.stress, r)),
                 equivalent_plastic_strain: u.equivalent_plastic_strain,
+                von_mises_stress: u.von_mises,
             };
         }
     });

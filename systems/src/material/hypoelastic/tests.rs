@@ -340,3 +340,77 @@ fn isotropic_hardening_yields_at_the_yield_stress_and_hardens() {
     }
     assert!(last > sigma_y * 1.01, "hardened to {last}");
 }
+
+/// The registered triaxiality fields of `b` after `outputs::write` (None when not registered).
+fn triaxiality_fields(b: &Block) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut fields = MaterialState::default();
+    outputs::register(&mut fields, &b.points, &b.mats, b.bonds.n_bonds());
+    fields.get(crate::damage::bond_level::BOND_STRESS_TRIAXIALITY)?;
+    outputs::write(&mut fields, &b.points, &b.bonds, &b.mats, &b.corr, &b.state);
+    let point = fields
+        .constant_mut(crate::material::bond_associated_outputs::STRESS_TRIAXIALITY)
+        .to_vec();
+    let bond = fields
+        .constant_mut(crate::damage::bond_level::BOND_STRESS_TRIAXIALITY)
+        .to_vec();
+    Some((point, bond))
+}
+
+#[test]
+fn plastic_models_write_the_stress_triaxiality_of_uniaxial_stress() {
+    // Uniaxial stress σ e_x⊗e_x has σ_m = σ/3 and σ_vm = |σ|: η = 1/3 at the centre and on
+    // every bond of it while elastic (the lateral stresses are < 1e-3 σ, so 1e-3); past yield
+    // the field is still tr σ̂ / (3 σ_vm) of the point and bond state (1e-12), as upstream's
+    // updates write it. The elastic model registers neither field.
+    let laws = [
+        HypoelasticLaw::ElasticPlastic {
+            yield_stress: 2.0e8,
+        },
+        HypoelasticLaw::IsotropicHardening {
+            yield_stress: 2.0e8,
+            hardening_modulus: 2.0e10,
+        },
+    ];
+    for law in laws {
+        let mut b = block(law);
+        let (rate, dt) = (0.05, 1.0e-3);
+        for step in 1..=30 {
+            b.step(&uniaxial(rate), dt);
+            let (point, bond) = triaxiality_fields(&b).expect("a plastic model registers η");
+            let p = b.point();
+            let s = &p.unrotated_cauchy_stress[N];
+            let expected = (s[0] + s[4] + s[8]) / (3.0 * p.von_mises_stress[N]);
+            assert!(
+                (point[CENTRE] - expected).abs() < 1e-12,
+                "{law:?} step {step}"
+            );
+            if step < 15 {
+                assert!(
+                    (point[CENTRE] - 1.0 / 3.0).abs() < 1e-3,
+                    "{law:?} step {step}"
+                );
+            }
+            for bnd in b.bonds.range(CENTRE) {
+                let st = &b.state.bonds[NP1][bnd];
+                let s = &st.unrotated_cauchy_stress;
+                let expected = (s[0] + s[4] + s[8]) / (3.0 * st.von_mises_stress);
+                assert!((bond[bnd] - expected).abs() < 1e-12 * expected.abs().max(1.0));
+                if step < 15 {
+                    assert!((bond[bnd] - 1.0 / 3.0).abs() < 1e-3, "{law:?} step {step}");
+                }
+            }
+        }
+        // Past yield the bonds carry their own plastic strain; η stays finite and positive.
+        assert!(b.point().equivalent_plastic_strain[N] > 0.0);
+    }
+    let mut elastic = block(HypoelasticLaw::Elastic);
+    elastic.step(&uniaxial(0.05), 1.0e-3);
+    assert!(triaxiality_fields(&elastic).is_none());
+    assert!(
+        outputs::point_fields(&match &elastic.mats.0[0] {
+            MaterialModel::Hypoelastic(p) => *p,
+            _ => unreachable!(),
+        })
+        .is_empty()
+    );
+}
