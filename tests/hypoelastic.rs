@@ -5,7 +5,7 @@
 //! ElasticHypoelasticCorrespondenceFullyPrescribedTension (`tests/acceptance.rs`).
 use std::path::Path;
 
-use peridigm::exodus::read_exodus;
+use peridigm::exodus::{ExodusFile, read_exodus};
 
 const K: f64 = 130.0e9;
 const G: f64 = 78.0e9;
@@ -109,13 +109,28 @@ const IMPLICIT: &str = r#"    Implicit:
       Absolute Tolerance: 1.0e-2
       Maximum Solver Iterations: 50"#;
 
-/// Runs the deck; returns the x displacements and the centre's σ̂_xx at the last frame.
-fn run(model: &str, solver: &str) -> (Vec<f64>, f64) {
+/// Runs a deck's text; returns its Exodus file.
+fn run_text(text: &str) -> ExodusFile {
     let dir = tempfile::tempdir().unwrap();
-    let d = peridigm::deck::parse_yaml(&deck(model, solver), Path::new("deck.yaml")).unwrap();
+    let d = peridigm::deck::parse_yaml(text, Path::new("deck.yaml")).unwrap();
     let mut s = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
     s.run(&mut |_| {}).unwrap();
-    let f = read_exodus(&dir.path().join("bar.e")).unwrap();
+    read_exodus(&dir.path().join("bar.e")).unwrap()
+}
+
+/// The last frame's element variable `name` (None on the points of blocks not holding it).
+fn last_element_var(f: &ExodusFile, name: &str) -> Vec<Option<f64>> {
+    let k = f
+        .element_var_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("{name} is written"));
+    f.element_var(f.times.len() - 1, k)
+}
+
+/// Runs the deck; returns the x displacements and the centre's σ̂_xx at the last frame.
+fn run(model: &str, solver: &str) -> (Vec<f64>, f64) {
+    let f = run_text(&deck(model, solver));
     let last = f.times.len() - 1;
     let k = f
         .nodal_var_names
@@ -123,13 +138,8 @@ fn run(model: &str, solver: &str) -> (Vec<f64>, f64) {
         .position(|n| n == "DisplacementX")
         .unwrap();
     let ux = f.nodal_var(last, k);
-    let k = f
-        .element_var_names
-        .iter()
-        .position(|n| n == "Unrotated_Cauchy_StressXX")
-        .unwrap();
     // Point 31 (id 32) is the centre of the 7×3×3 bar.
-    let sxx = f.element_var(last, k)[31].unwrap();
+    let sxx = last_element_var(&f, "Unrotated_Cauchy_StressXX")[31].unwrap();
     (ux, sxx)
 }
 
@@ -242,10 +252,9 @@ fn keys_peridigm_rejects_and_restart_are_errors() {
     assert!(message.contains("hypoelastic"), "{message}");
 }
 
-/// The last frame's element variable `name` of a QuasiStatic run of `model` with the
-/// triaxiality, von Mises and unrotated stress outputs.
+/// The last frame of a QuasiStatic run of `model` with the triaxiality, von Mises and
+/// unrotated stress outputs.
 fn triaxiality_run(model: &str) -> impl Fn(&str) -> Vec<Option<f64>> {
-    let dir = tempfile::tempdir().unwrap();
     // A yield stress the uniaxial strain state of the bar exceeds (σ_vm ≈ 2Gε = 1.56e7).
     let text = deck(model, QUASI_STATIC)
         .replace("Yield Stress: 1.0e12", "Yield Stress: 1.0e7")
@@ -254,19 +263,8 @@ fn triaxiality_run(model: &str) -> impl Fn(&str) -> Vec<Option<f64>> {
             "      Velocity_Gradient: true\n      Von_Mises_Stress: true\n      \
              Stress_Triaxiality: true\n",
         );
-    let d = peridigm::deck::parse_yaml(&text, Path::new("deck.yaml")).unwrap();
-    let mut s = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
-    s.run(&mut |_| {}).unwrap();
-    let f = read_exodus(&dir.path().join("bar.e")).unwrap();
-    move |name: &str| {
-        let last = f.times.len() - 1;
-        let k = f
-            .element_var_names
-            .iter()
-            .position(|n| n == name)
-            .unwrap_or_else(|| panic!("{name} is written"));
-        f.element_var(last, k)
-    }
+    let f = run_text(&text);
+    move |name: &str| last_element_var(&f, name)
 }
 
 #[test]
