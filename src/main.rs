@@ -442,13 +442,28 @@ fn run(
     let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  t = {msg}  ({eta} left)",
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps  {msg}  ({eta} left)",
         )
         .expect("invariant: the template is valid"),
     );
     let start = Instant::now();
     let interactive = root && std::io::stderr().is_terminal();
     let mut shown = false;
+    // Every Newton iteration as it goes (issue 27): on the bar's line on a terminal, and with
+    // `Verbose` as a line of its own; the phase clocks count from here.
+    let verbose = root && sim.verbose();
+    systems::timing::reset();
+    if interactive || verbose {
+        let bar = bar.clone();
+        systems::solver::iteration_observer::observe(move |it| {
+            if verbose {
+                bar.suspend(|| eprintln!("{}", peridigm::run::breakdown::iteration_line(it)));
+            }
+            if !bar.is_hidden() {
+                bar.set_message(peridigm::run::breakdown::iteration_message(it));
+            }
+        });
+    }
     let summary = sim.run(&mut |p| {
         // Only runs longer than a second get a bar, and only on a terminal.
         if !shown && interactive && start.elapsed() > Duration::from_secs(1) {
@@ -477,10 +492,10 @@ fn run(
             bar.set_position(p.step);
             match p.newton {
                 Some(n) => bar.set_message(format!(
-                    "{:.6e}, {} iterations, residual {:.3e}",
+                    "t = {:.6e}, {} iterations, residual {:.3e}",
                     p.time, n.iterations, n.residual
                 )),
-                None => bar.set_message(format!("{:.6e}", p.time)),
+                None => bar.set_message(format!("t = {:.6e}", p.time)),
             }
         }
     });
@@ -491,6 +506,12 @@ fn run(
     let summary = summary?;
     if !root {
         return Ok(ExitCode::SUCCESS);
+    }
+    if verbose {
+        let phases = systems::timing::snapshot();
+        for line in peridigm::run::breakdown::breakdown_lines(&phases, summary.wall, setup) {
+            eprintln!("{line}");
+        }
     }
     let files: Vec<String> = summary
         .outputs

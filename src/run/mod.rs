@@ -39,6 +39,7 @@ use crate::restart::{self, RestartSettings, RestartState};
 use crate::world::{Model, NodeSet, build_model};
 
 pub mod adaptive_verlet;
+pub mod breakdown;
 mod distributed;
 pub mod implicit;
 mod implicit_diffusion_deck;

@@ -73,6 +73,7 @@ impl Sinks {
     /// rerun stream logs the run's initial state once: a later solver's initial state is the
     /// previous one's last step, logged already.
     pub fn initial_frame(&mut self, world: &World, index: usize, time: f64) -> Result<(), Error> {
+        let _timed = systems::timing::Phase::Output.start();
         self.initial_frame_of(&FrameData::new(world), index, time)
     }
 
@@ -83,6 +84,7 @@ impl Sinks {
         index: usize,
         time: f64,
     ) -> Result<(), Error> {
+        let _timed = systems::timing::Phase::Output.start();
         for (o, first) in self.exodus.iter_mut().zip(&self.initial) {
             if index > 0 || *first {
                 o.write(frame, time)?;
@@ -107,6 +109,7 @@ impl Sinks {
     /// The frame after step `step` of the run (1-based, over the whole solver sequence), to
     /// every sink whose frequency asks for it; with `force` (the run ends here) to all of them.
     pub fn step(&mut self, world: &World, step: u64, time: f64, force: bool) -> Result<(), Error> {
+        let _timed = systems::timing::Phase::Output.start();
         self.step_of(&FrameData::new(world), step, time, force)
     }
 
@@ -118,6 +121,7 @@ impl Sinks {
         time: f64,
         force: bool,
     ) -> Result<(), Error> {
+        let _timed = systems::timing::Phase::Output.start();
         let last = self.write_last && self.offset + step == self.last_step;
         for o in self.exodus.iter_mut() {
             if !o.write(frame, time)? && (force || (last && o.in_step_range())) {
@@ -187,6 +191,7 @@ impl Sinks {
     /// Closes every sink; returns each Exodus output's and CSV's path with its frame count,
     /// and the recording's path with its frame count.
     pub fn finish(self) -> Result<Vec<(std::path::PathBuf, usize)>, Error> {
+        let _timed = systems::timing::Phase::Output.start();
         let mut written = Vec::new();
         for o in &self.exodus {
             written.push((o.path().to_path_buf(), o.frames()));

@@ -19,3 +19,4 @@ pub mod rkpm;
 pub mod schedule;
 pub mod solver;
 pub mod status;
+pub mod timing;

@@ -124,6 +124,7 @@ pub enum VerletSystems {
 
 /// Runs [`ModelEvaluation`] as one exclusive system.
 pub fn evaluate_model(world: &mut World) {
+    let _timed = crate::timing::Phase::ModelEvaluation.start();
     world.run_schedule(ModelEvaluation);
 }
 

@@ -101,6 +101,7 @@ pub fn search_contact_pairs(
     if !due && !pairs.offsets.is_empty() {
         return;
     }
+    let _timed = crate::timing::Phase::ContactSearch.start();
     let (offsets, neighbors, model) = search(&settings, &kin.current, &points.block, &bonds);
     pairs.mutual = mutual_pairs(&offsets, &neighbors);
     pairs.offsets = offsets;

@@ -97,6 +97,7 @@ pub fn compute_contact_force(
     if pairs.offsets.len() != points.len() + 1 {
         return;
     }
+    let _timed = crate::timing::Phase::ContactForce.start();
     let kin = &mut *kin;
     contact_force_density(
         &settings,

@@ -16,6 +16,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::{Kinematics, PointData};
 
+use super::iteration_observer::Stepping::Time;
 use super::newton::{self, TangentCache};
 use super::sparse;
 use crate::status::RunStatus;
@@ -135,6 +136,7 @@ pub fn run<E>(
         let mut norm = residual(world, &mut r);
         let mut iteration = 0;
         let mut detail = None;
+        super::iteration_observer::report(Time, step, 0, norm, params.tolerance);
         while norm > params.tolerance && iteration <= params.max_iterations {
             // The rate models (correspondence) see v = ṽ + γΔt a = ṽ + γ/(βΔt)(u − ũ): probe
             // velocities with γε/(βΔt), so the finite-difference tangent is that of the
@@ -155,6 +157,7 @@ pub fn run<E>(
             set_state(world, &u);
             norm = residual(world, &mut r);
             iteration += 1;
+            super::iteration_observer::report(Time, step, iteration, norm, params.tolerance);
             if !norm.is_finite() {
                 break;
             }

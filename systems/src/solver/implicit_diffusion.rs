@@ -35,6 +35,7 @@ use components::thermal::Temperatures;
 
 use super::SolveError;
 use super::diffusion_host::{DiffusionHost, Rows};
+use super::iteration_observer::Stepping::Time;
 use super::newton;
 use super::sparse::{dot, norm2};
 use crate::bc::{BcKind, BoundaryConditions};
@@ -157,6 +158,7 @@ impl<'a> FreeMatrix<'a> {
         index: &[usize],
         rows: Option<&'a Rows<'a>>,
     ) -> Self {
+        let _timed = crate::timing::Phase::TangentAssembly.start();
         let points = world.resource::<PointData>();
         let bonds = world.resource::<BondFamily>();
         let materials = world.resource::<BlockMaterials>();
@@ -258,6 +260,7 @@ fn conjugate_gradient(
     tol: f64,
     max_iterations: usize,
 ) -> Option<Vec<f64>> {
+    let _timed = crate::timing::Phase::LinearSolve.start();
     let n = b.len();
     let mut x = vec![0.0; n];
     let b_norm = norm2(b);
@@ -289,6 +292,7 @@ fn conjugate_gradient(
             x[k] += alpha * p[k];
             r[k] -= alpha * ap[k];
         }
+        crate::timing::add_linear_iterations(1);
         if norm2(&r) <= tol * b_norm {
             return Some(x);
         }
@@ -368,6 +372,7 @@ pub fn run_hosted<E>(
             params.tolerance * reaction_norm(world, &fixed)
         };
         let mut iteration = 1;
+        super::iteration_observer::report(Time, step, 0, measure, tolerance);
         while measure > tolerance && iteration <= params.max_iterations {
             let rows = host
                 .as_deref()
@@ -401,6 +406,7 @@ pub fn run_hosted<E>(
                 return Err(SolveError::NonFinite);
             }
             iteration += 1;
+            super::iteration_observer::report(Time, step, iteration - 1, measure, tolerance);
         }
         if measure > tolerance {
             if measure < 100.0 * tolerance {

@@ -7,6 +7,7 @@ pub mod critical_time_step;
 pub mod diffusion_host;
 pub mod implicit;
 pub mod implicit_diffusion;
+pub mod iteration_observer;
 pub mod model_host;
 pub mod multiphysics_quasi_static;
 pub mod multiphysics_tangent;

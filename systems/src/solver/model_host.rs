@@ -50,6 +50,7 @@ pub(crate) fn with_host<T>(
 
 /// One model evaluation: the world's own `ModelEvaluation` schedule, or its host's.
 pub fn evaluate_model(world: &mut World) {
+    let _timed = crate::timing::Phase::ModelEvaluation.start();
     if with_host(world, |host, world| host.evaluate(world)).is_none() {
         world.run_schedule(ModelEvaluation);
     }
@@ -57,6 +58,7 @@ pub fn evaluate_model(world: &mut World) {
 
 /// The multiphysics tangent at the state last evaluated: the world's own, or its host's.
 pub fn assemble_multiphysics(world: &mut World, pattern: &Arc<BlockPattern>) -> Matrix4 {
+    let _timed = crate::timing::Phase::TangentAssembly.start();
     with_host(world, |host, world| {
         host.assemble_multiphysics(world, pattern)
     })

@@ -28,6 +28,7 @@ use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::{Kinematics, PointData};
 
+use super::iteration_observer::Stepping::Load;
 use super::multiphysics_tangent::Matrix4;
 use super::newton;
 use super::quasi_static::{
@@ -179,6 +180,7 @@ impl Stepper<'_> {
             (step > 1 || self.params.initialize_predictor) && !self.params.disable_heuristics;
         let mut iteration = 1;
         let mut detail = None;
+        super::iteration_observer::report(Load, step, 0, norm, tolerance);
         while norm > tolerance && iteration <= self.params.max_iterations {
             let p: Vec<f64> = if iteration == 1 && use_predictor {
                 self.predictor
@@ -212,6 +214,7 @@ impl Stepper<'_> {
             inc.add(&p, alpha);
             norm = self.norm_at(world, &inc, dt);
             iteration += 1;
+            super::iteration_observer::report(Load, step, iteration - 1, norm, tolerance);
         }
         let iterations = iteration - 1;
         if let Some(failed) = verdict(

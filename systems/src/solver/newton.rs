@@ -72,6 +72,7 @@ impl TangentCache {
 
     /// K = ∂(fV)/∂y at the world's current (evaluated) state; `dt` scales velocity probes.
     pub fn assemble(&self, world: &mut World, dt: f64) -> BlockMatrix {
+        let _timed = crate::timing::Phase::TangentAssembly.start();
         if let Some(k) =
             super::model_host::with_host(world, |host, world| host.assemble(world, self, dt))
         {

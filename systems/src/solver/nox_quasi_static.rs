@@ -29,6 +29,7 @@ use components::DVec3;
 use components::point::Kinematics;
 
 use super::NonlinearSolverIterations;
+use super::iteration_observer::Stepping::Load;
 use super::newton::{self, TangentCache};
 use super::nonlinear_cg::{self, NonlinearCg, NonlinearCgParams};
 use super::quasi_static::Tolerance;
@@ -575,6 +576,7 @@ pub fn run<E>(
         let mut norm = pb.eval(world, &x);
         let mut iteration = 0;
         let mut detail = None;
+        super::iteration_observer::report(Load, step, 0, norm, tolerance);
         let modes = FreeRigidModes::new(
             &world.resource::<components::point::PointData>().reference,
             &prescribed,
@@ -603,6 +605,7 @@ pub fn run<E>(
                     }
                 }
                 iteration += 1;
+                super::iteration_observer::report(Load, step, iteration, norm, tolerance);
             }
             for (xi, c) in x.iter_mut().zip(xf.chunks_exact(3)) {
                 *xi = DVec3::new(c[0], c[1], c[2]);
@@ -789,6 +792,7 @@ pub fn run<E>(
             newton::add_scaled(&mut x, &d, alpha);
             norm = pb.eval(world, &x);
             iteration += 1;
+            super::iteration_observer::report(Load, step, iteration, norm, tolerance);
         }
         if world.resource::<RunStatus>().bad_condition.is_some() || !newton::forces_finite(world) {
             return Err(NoxError::NonFinite);

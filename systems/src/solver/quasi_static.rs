@@ -31,6 +31,7 @@ use components::point::Kinematics;
 
 pub use super::adaptive_load_stepping::{AdaptiveLoadStepping, SwitchToVerlet};
 use super::adaptive_load_stepping::{OnFailure, Schedule};
+use super::iteration_observer::Stepping::Load;
 use super::newton::{self, TangentCache};
 use super::rigid_modes::FreeRigidModes;
 use super::sparse::{self, BlockMatrix};
@@ -262,6 +263,7 @@ impl Stepper<'_> {
             (step > 1 || self.params.initialize_predictor) && !self.params.disable_heuristics;
         let mut iteration = 1;
         let mut detail = None;
+        super::iteration_observer::report(Load, step, 0, norm, tolerance);
         while norm > tolerance && iteration <= self.params.max_iterations {
             let p: Vec<f64> = if iteration == 1 && use_predictor {
                 let mut p = Vec::with_capacity(self.r.len());
@@ -304,6 +306,7 @@ impl Stepper<'_> {
             newton::add_scaled(&mut du, &p, alpha);
             norm = self.norm_at(world, &du, dt);
             iteration += 1;
+            super::iteration_observer::report(Load, step, iteration - 1, norm, tolerance);
         }
         let iterations = iteration - 1;
         if let Some(failed) = verdict(

@@ -344,6 +344,7 @@ pub enum LinearSolveError {
 /// block-Jacobi conjugate gradients to relative residual `cg_tolerance`, and, where CG fails
 /// (an indefinite tangent) on a system of at most [`DIRECT_LIMIT`] unknowns, the direct LU.
 pub fn solve(a: &BlockMatrix, b: &[f64], cg_tolerance: f64) -> Result<Vec<f64>, LinearSolveError> {
+    let _timed = crate::timing::Phase::LinearSolve.start();
     let pre = BlockJacobi::new(a);
     let mut x = vec![0.0; b.len()];
     match conjugate_gradient(
@@ -372,6 +373,7 @@ pub fn solve_projected(
     cg_tolerance: f64,
     project: &dyn Fn(&mut [f64]),
 ) -> Result<Vec<f64>, LinearSolveError> {
+    let _timed = crate::timing::Phase::LinearSolve.start();
     let pre = BlockJacobi::new(a);
     let mut rhs = b.to_vec();
     project(&mut rhs);
@@ -402,6 +404,7 @@ pub fn solve_projected(
 
 /// Sparse LU with partial pivoting and an AMD ordering of A + Aᵀ ([`LuFactors`]).
 pub fn solve_direct(a: &BlockMatrix, b: &[f64]) -> Result<Vec<f64>, LinearSolveError> {
+    let _timed = crate::timing::Phase::LinearSolve.start();
     let mut x = vec![0.0; b.len()];
     LuFactors::new(a)?.solve(b, &mut x);
     if x.iter().all(|v| v.is_finite()) {
@@ -433,6 +436,7 @@ impl LuFactors {
     /// # Errors
     /// A zero pivot.
     pub fn of_csc(csc: &rsparse::data::Sprs<f64>) -> Result<Self, LinearSolveError> {
+        let _timed = crate::timing::Phase::Preconditioner.start();
         let mut symbolic = rsparse::sqr(csc, 1, false);
         let numeric = rsparse::lu(csc, &mut symbolic, 1.0)
             .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
@@ -477,6 +481,7 @@ impl BlockJacobi {
     /// Inverts the diagonal blocks of `a` (with a split, the held rows' blocks, then
     /// all-gathered: 9 values per point once per preconditioner, none per application).
     pub fn new(a: &BlockMatrix) -> Self {
+        let _timed = crate::timing::Phase::Preconditioner.start();
         let p = &*a.pattern;
         let inv: Vec<[f64; 9]> = (0..p.n_points())
             .map(|i| {
@@ -553,6 +558,7 @@ pub fn conjugate_gradient(
     tolerance: f64,
     max_iterations: usize,
 ) -> Result<usize, LinearSolveError> {
+    let _timed = crate::timing::Phase::LinearSolve.start();
     let n = b.len();
     let b_norm = norm2(b);
     if b_norm == 0.0 {
@@ -590,6 +596,7 @@ pub fn conjugate_gradient(
             x[k] += alpha * p[k];
             r[k] -= alpha * q[k];
         }
+        crate::timing::add_linear_iterations(1);
         precondition(&r, &mut z);
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
@@ -626,6 +633,7 @@ pub fn gmres(
     max_iterations: usize,
     work: &mut Vec<f64>,
 ) -> Result<usize, LinearSolveError> {
+    let _timed = crate::timing::Phase::LinearSolve.start();
     let n = b.len();
     let b_norm = norm2(b);
     if b_norm == 0.0 {
@@ -691,6 +699,7 @@ pub fn gmres(
             g[k + 1] = -sn[k] * g[k];
             g[k] *= cs[k];
             total += 1;
+            crate::timing::add_linear_iterations(1);
             k_done = k + 1;
             let converged = g[k + 1].abs() <= tolerance * b_norm;
             if converged || hn == 0.0 || total >= max_iterations {
