@@ -15,7 +15,7 @@ fn deck(model: &str, solver: &str) -> String {
     let extra = match model {
         "Elastic Hypoelastic Correspondence" => "",
         "Elastic Plastic Hypoelastic Correspondence" => "      Yield Stress: 1.0e12\n",
-        _ => "      Yield Stress: 1.0e12\n      Hardening Modulus: 1.0e9\n",
+        _ => "      Yield Stress: 1.0e12\n      Hardening Characteristic Strain: 2.0e-3\n      Hardening Exponent: 0.3\n",
     };
     format!(
         r#"Peridigm:
@@ -299,4 +299,41 @@ fn plastic_models_output_the_stress_triaxiality_of_their_points() {
     }
     let var = triaxiality_run("Elastic Hypoelastic Correspondence");
     assert!(var("Stress_Triaxiality").iter().all(Option::is_none));
+}
+
+#[test]
+fn isotropic_hardening_reads_the_power_law_keys_peridigm_requires() {
+    // Peridigm's constructor `get`s `Yield Stress`, `Hardening Characteristic Strain` and
+    // `Hardening Exponent` (a missing one aborts it); `Hardening Modulus` is not among them.
+    let base = deck("Isotropic Hardening Hypoelastic Correspondence", QUASI_STATIC);
+    for key in ["Hardening Characteristic Strain", "Hardening Exponent"] {
+        let line = base
+            .lines()
+            .find(|l| l.trim_start().starts_with(key))
+            .expect("the deck has the key");
+        let message = prepare_error(&base.replace(&format!("{line}\n"), ""));
+        assert!(message.contains(key), "{key}: {message}");
+    }
+    let message = prepare_error(&base.replace(
+        "Hardening Characteristic Strain: 2.0e-3",
+        "Hardening Characteristic Strain: 0.0",
+    ));
+    assert!(message.contains("must be positive"), "{message}");
+    // A linear-hardening deck written for `Isotropic Hardening Correspondence` keeps running
+    // on the power law it states, with a warning that the modulus is not read.
+    peridigm::deck::take_ignored_entry_warnings();
+    let with_modulus = base.replace(
+        "      Hardening Exponent: 0.3\n",
+        "      Hardening Exponent: 0.3\n      Hardening Modulus: 1.0e9\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let d = peridigm::deck::parse_yaml(&with_modulus, Path::new("deck.yaml")).unwrap();
+    let s = peridigm::run::Simulation::prepare(&d, dir.path(), dir.path()).unwrap();
+    assert!(
+        s.warnings()
+            .iter()
+            .any(|w| w.contains("Hardening Modulus") && w.contains("Hardening Exponent")),
+        "{:?}",
+        s.warnings()
+    );
 }

@@ -625,7 +625,7 @@ fn bond_level_deck(model: &str, verlet: bool) -> (String, String) {
         "Elastic Plastic Bond Associated Correspondence" => "      Yield Stress: 1.0e8\n",
         "Elastic Hypoelastic Correspondence" => "      Actual Horizon: 1.51\n",
         "Isotropic Hardening Hypoelastic Correspondence" => {
-            "      Actual Horizon: 1.51\n      Yield Stress: 1.0e8\n      Hardening Modulus: 1.0e9\n"
+            "      Actual Horizon: 1.51\n      Yield Stress: 1.0e8\n      Hardening Characteristic Strain: 2.0e-3\n      Hardening Exponent: 0.3\n"
         }
         _ => "",
     };

@@ -6,8 +6,10 @@
 //! is required, `Gradient Order Of Accuracy` defaults to 1, and `Apply Automatic
 //! Differentiation Jacobian`, `Apply Shear Correction Factor` and `Thermal Expansion
 //! Coefficient` abort the run whatever their value. The plastic models add `Yield Stress`
-//! (`Peridigm_ElasticPlasticHypoelasticCorrespondenceMaterial.cpp`) and `Hardening Modulus`
-//! (`Peridigm_IsotropicHardeningPlasticHypoelasticCorrespondenceMaterial.cpp`).
+//! (`Peridigm_ElasticPlasticHypoelasticCorrespondenceMaterial.cpp`), and the power law's
+//! `Hardening Characteristic Strain` and `Hardening Exponent`
+//! (`Peridigm_IsotropicHardeningPlasticHypoelasticCorrespondenceMaterial.cpp`, whose
+//! constructor `get`s all three: a missing one aborts Peridigm).
 //!
 //! `Enable Bond-Associated Hypoelastic Model` (Peridigm `Peridigm.cpp`): when true, Peridigm
 //! allocates `Damage`, `Jacobian_Determinant`, `Weighted_Volume` and `Velocity_Gradient_X/Y/Z`
@@ -19,6 +21,7 @@
 use systems::influence::InfluenceFunction;
 use systems::material::MaterialModel;
 use systems::material::hypoelastic::kinematics::HypoInfluence;
+use systems::material::hardening_rules::HardeningRule;
 use systems::material::hypoelastic::{HypoelasticLaw, HypoelasticParams};
 
 use crate::deck::{DeckError, ParamList};
@@ -41,18 +44,38 @@ pub const KEYS: &[&str] = &[
     "Actual Horizon",
     "Gradient Order Of Accuracy",
     "Yield Stress",
+    "Hardening Characteristic Strain",
+    "Hardening Exponent",
     "Hardening Modulus",
     "Apply Automatic Differentiation Jacobian",
     "Apply Shear Correction Factor",
     "Thermal Expansion Coefficient",
 ];
 
-fn positive(list: &ParamList, key: &str) -> Result<f64, DeckError> {
-    let v = list.f64(key)?.ok_or_else(|| DeckError::MissingKey {
+fn required(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+    list.f64(key)?.ok_or_else(|| DeckError::MissingKey {
         span: list.span.clone(),
         key: key.into(),
         list_path: list.path.clone(),
-    })?;
+    })
+}
+
+/// A required finite value (ε₀ divides by nothing else; a NaN or infinite exponent would
+/// give a NaN stress at the first plastic step).
+fn finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+    let v = required(list, key)?;
+    if !v.is_finite() {
+        return Err(DeckError::invalid(
+            list.span_of(key),
+            key,
+            format!("must be a finite number, found {v}"),
+        ));
+    }
+    Ok(v)
+}
+
+fn positive(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+    let v = required(list, key)?;
     if !(v.is_finite() && v > 0.0) {
         return Err(DeckError::invalid(
             list.span_of(key),
@@ -69,7 +92,8 @@ fn positive(list: &ParamList, key: &str) -> Result<f64, DeckError> {
 /// # Errors
 /// A key the model does not take or Peridigm rejects, a missing or non-positive `Actual
 /// Horizon`, a `Gradient Order Of Accuracy` below 1 (Peridigm indexes an empty moment matrix
-/// and crashes), a missing `Yield Stress` or `Hardening Modulus`.
+/// and crashes), a missing `Yield Stress`, `Hardening Characteristic Strain` or `Hardening
+/// Exponent`.
 pub fn hypoelastic_model(
     list: &ParamList,
     model: &str,
@@ -97,16 +121,25 @@ pub fn hypoelastic_model(
             ));
         }
     }
+    const POWER_LAW: [&str; 2] = ["Hardening Characteristic Strain", "Hardening Exponent"];
+    let hardening = model == systems::material::hypoelastic::isotropic_hardening::NAME;
     let reads = |key: &str| match key {
         "Yield Stress" => model != systems::material::hypoelastic::elastic::NAME,
-        "Hardening Modulus" => model == systems::material::hypoelastic::isotropic_hardening::NAME,
+        k if POWER_LAW.contains(&k) => hardening,
+        // No hypoelastic model reads it (`Isotropic Hardening Correspondence` does).
+        "Hardening Modulus" => false,
         _ => true,
     };
-    for key in ["Yield Stress", "Hardening Modulus"] {
+    for key in ["Yield Stress", POWER_LAW[0], POWER_LAW[1], "Hardening Modulus"] {
         if list.contains(key) && !reads(key) {
+            let hint = if hardening {
+                "; its power law reads `Hardening Characteristic Strain` and `Hardening Exponent`"
+            } else {
+                ""
+            };
             crate::deck::note_deck_warning(format!(
                 "{}: `{key}` has no effect on {model} (it does not read it; Peridigm ignores it \
-                 too)",
+                 too){hint}",
                 list.span_of(key)
             ));
         }
@@ -126,26 +159,13 @@ pub fn hypoelastic_model(
         "Elastic Plastic Hypoelastic Correspondence" => HypoelasticLaw::ElasticPlastic {
             yield_stress: positive(list, "Yield Stress")?,
         },
-        "Isotropic Hardening Hypoelastic Correspondence" => {
-            let hardening_modulus =
-                list.f64("Hardening Modulus")?
-                    .ok_or_else(|| DeckError::MissingKey {
-                        span: list.span.clone(),
-                        key: "Hardening Modulus".into(),
-                        list_path: list.path.clone(),
-                    })?;
-            if !(hardening_modulus.is_finite() && hardening_modulus >= 0.0) {
-                return Err(DeckError::invalid(
-                    list.span_of("Hardening Modulus"),
-                    "Hardening Modulus",
-                    format!("must be zero or positive, found {hardening_modulus}"),
-                ));
-            }
-            HypoelasticLaw::IsotropicHardening {
+        "Isotropic Hardening Hypoelastic Correspondence" => HypoelasticLaw::IsotropicHardening {
+            rule: HardeningRule::PowerLaw {
                 yield_stress: positive(list, "Yield Stress")?,
-                hardening_modulus,
-            }
-        }
+                characteristic_strain: positive(list, POWER_LAW[0])?,
+                exponent: finite(list, POWER_LAW[1])?,
+            },
+        },
         _ => HypoelasticLaw::Elastic,
     };
     Ok(MaterialModel::Hypoelastic(HypoelasticParams {

@@ -134,6 +134,28 @@ pub(crate) fn hardening_return(
     sigma_y0: f64,
     flow: impl FnOnce(f64, f64) -> f64,
 ) -> StressUpdate {
+    hardening_return_onto(k, g, d, dt, stress_n, eqps_n, sigma_y0, true, flow)
+}
+
+/// [`hardening_return`], where `check_surface` false returns a plastic step onto the flow
+/// stress whether or not the trial lies above it (the bond loops of Peridigm's power-law
+/// hypoelastic update, `updateBondLevelElasticIsotropicPowerlawHardeningPlasticCauchyStress`,
+/// skip that test).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the update reads the point's state explicitly"
+)]
+pub(crate) fn hardening_return_onto(
+    k: f64,
+    g: f64,
+    d: &Tensor,
+    dt: f64,
+    stress_n: &Tensor,
+    eqps_n: f64,
+    sigma_y0: f64,
+    check_surface: bool,
+    flow: impl FnOnce(f64, f64) -> f64,
+) -> StressUpdate {
     let t = trial(k, g, d, dt, stress_n);
     let trial_norm = 1.0e-20f64.max(t.norm_sq.sqrt());
     let vm = (3.0 / 2.0 * t.norm_sq).sqrt();
@@ -149,7 +171,7 @@ pub(crate) fn hardening_return(
     let (dev_n, _) = deviator(stress_n);
     let norm_n = contract(&dev_n, &dev_n).sqrt();
     let sigma_y = flow(scalar_inc, norm_n);
-    if vm > sigma_y {
+    if !check_surface || vm > sigma_y {
         let (dev, stress, vm) = radial_return(&t, sigma_y, trial_norm);
         StressUpdate {
             stress,

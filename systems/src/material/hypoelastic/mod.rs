@@ -51,6 +51,8 @@ pub mod outputs;
 mod tests;
 
 use kinematics::{Current, HypoInfluence};
+pub use isotropic_hardening::Site;
+use crate::material::hardening_rules::HardeningRule;
 
 /// The constitutive update of a hypoelastic block.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,13 +64,11 @@ pub enum HypoelasticLaw {
         /// σ_Y.
         yield_stress: f64,
     },
-    /// `Isotropic Hardening Hypoelastic Correspondence` with `Yield Stress` and `Hardening
-    /// Modulus`.
+    /// `Isotropic Hardening Hypoelastic Correspondence`: the power law of `Yield Stress`,
+    /// `Hardening Characteristic Strain` and `Hardening Exponent`.
     IsotropicHardening {
-        /// σ_Y.
-        yield_stress: f64,
-        /// H.
-        hardening_modulus: f64,
+        /// A [`HardeningRule::PowerLaw`].
+        rule: HardeningRule,
     },
 }
 
@@ -104,9 +104,22 @@ impl HypoelasticParams {
         !matches!(self.law, HypoelasticLaw::Elastic)
     }
 
-    /// σ̂_{n+1} (and ε̄ᵖ) for unrotated rate of deformation `d` over `dt`.
+    /// σ̂_{n+1} (and ε̄ᵖ) of a point for unrotated rate of deformation `d` over `dt`.
     pub fn update_stress(
         &self,
+        d: &Tensor,
+        dt: f64,
+        stress_n: &Tensor,
+        eqps_n: f64,
+    ) -> StressUpdate {
+        self.update_stress_at(Site::Point, d, dt, stress_n, eqps_n)
+    }
+
+    /// σ̂_{n+1} (and ε̄ᵖ) at `site` (a point or a bond: Peridigm's power-law update differs
+    /// between the two, see [`isotropic_hardening`]).
+    pub fn update_stress_at(
+        &self,
+        site: Site,
         d: &Tensor,
         dt: f64,
         stress_n: &Tensor,
@@ -118,19 +131,9 @@ impl HypoelasticParams {
             HypoelasticLaw::ElasticPlastic { yield_stress } => {
                 elastic_plastic::update_stress(yield_stress, k, g, d, dt, stress_n, eqps_n)
             }
-            HypoelasticLaw::IsotropicHardening {
-                yield_stress,
-                hardening_modulus,
-            } => isotropic_hardening::update_stress(
-                yield_stress,
-                hardening_modulus,
-                k,
-                g,
-                d,
-                dt,
-                stress_n,
-                eqps_n,
-            ),
+            HypoelasticLaw::IsotropicHardening { rule } => {
+                isotropic_hardening::update_stress(&rule, site, k, g, d, dt, stress_n, eqps_n)
+            }
         }
     }
 }
@@ -410,7 +413,8 @@ pub fn evaluate(
                 kinematics::bond_velocity_gradient(&l_all[i], &l_all[j], y[j] - y[i], v[j] - v[i]);
             let old = &b_n[b];
             let inc = flanagan_taylor(&lb, &old.left_stretch, &old.rotation, dt);
-            let u = p.update_stress(
+            let u = p.update_stress_at(
+                Site::Bond,
                 &inc.unrotated_rate_of_deformation,
                 dt,
                 &old.unrotated_cauchy_stress,

@@ -185,10 +185,7 @@ fn uniaxial_stress_strain_below_yield_matches_youngs_modulus() {
     for law in [
         HypoelasticLaw::Elastic,
         HypoelasticLaw::ElasticPlastic { yield_stress: 1e9 },
-        HypoelasticLaw::IsotropicHardening {
-            yield_stress: 1e9,
-            hardening_modulus: 1e9,
-        },
+        power_law(1e9, 2.0e-3, 0.3),
     ] {
         let mut b = block(law);
         let (rate, dt, steps) = (0.05, 1.0e-3, 20);
@@ -303,14 +300,28 @@ fn elastic_plastic_yields_at_the_yield_stress() {
     assert!(b.point().equivalent_plastic_strain[N] > 0.0);
 }
 
+fn power_law(yield_stress: f64, characteristic_strain: f64, exponent: f64) -> HypoelasticLaw {
+    HypoelasticLaw::IsotropicHardening {
+        rule: HardeningRule::PowerLaw {
+            yield_stress,
+            characteristic_strain,
+            exponent,
+        },
+    }
+}
+
 #[test]
-fn isotropic_hardening_yields_at_the_yield_stress_and_hardens() {
-    // Linear hardening H: elastic up to σ_Y, then σ_vm between σ_Y and σ_Y + H ε̄ᵖ*, rising.
-    let (sigma_y, h) = (2.0e8, 2.0e10);
-    let mut b = block(HypoelasticLaw::IsotropicHardening {
+fn isotropic_hardening_yields_at_the_yield_stress_and_hardens_by_its_power_law() {
+    // σ_y = σ_Y (1 + ε̄ᵖ/ε₀)ⁿ: elastic up to σ_Y (E ε to 1e-6), then σ_vm rising and on the
+    // surface of the ε̄ᵖ it stores: Peridigm returns onto σ_y of the projected Δλ and stores
+    // the projection of the plastic strain increment, which agree to 1 % in these steps.
+    let (sigma_y, eps0, n) = (2.0e8, 2.0e-3, 0.3);
+    let rule = HardeningRule::PowerLaw {
         yield_stress: sigma_y,
-        hardening_modulus: h,
-    });
+        characteristic_strain: eps0,
+        exponent: n,
+    };
+    let mut b = block(power_law(sigma_y, eps0, n));
     let (rate, dt) = (0.05, 1.0e-3);
     let mut last = 0.0;
     for step in 1..=40 {
@@ -326,19 +337,39 @@ fn isotropic_hardening_yields_at_the_yield_stress_and_hardens() {
         } else {
             let eqps = p.equivalent_plastic_strain[N];
             assert!(eqps > 0.0, "step {step}");
+            let surface = rule.flow_stress(eqps);
             assert!(
-                vm >= sigma_y * (1.0 - 1e-9),
-                "step {step}: vm {vm} below σ_Y"
-            );
-            assert!(
-                vm < sigma_y + 2.0 * h * eqps + 1e-6 * sigma_y,
-                "step {step}: vm {vm}"
+                (vm / surface - 1.0).abs() < 1e-2,
+                "step {step}: vm {vm} against σ_y(ε̄ᵖ) {surface}"
             );
             assert!(vm >= last, "step {step}: vm fell");
         }
         last = vm;
     }
-    assert!(last > sigma_y * 1.01, "hardened to {last}");
+    assert!(last > sigma_y * 1.05, "hardened to {last}");
+}
+
+#[test]
+fn power_law_without_exponent_is_elastic_perfectly_plastic() {
+    // n = 0: σ_y ≡ σ_Y and H = 0, so every step of the power-law update is the perfectly
+    // plastic one of `Elastic Plastic Hypoelastic Correspondence`, bit for bit, at the point
+    // and on every bond (40 steps, 20 of them plastic).
+    let sigma_y = 2.0e8;
+    let mut hardening = block(power_law(sigma_y, 2.0e-3, 0.0));
+    let mut perfect = block(HypoelasticLaw::ElasticPlastic {
+        yield_stress: sigma_y,
+    });
+    let (rate, dt) = (0.05, 1.0e-3);
+    for step in 1..=40 {
+        hardening.step(&uniaxial(rate), dt);
+        perfect.step(&uniaxial(rate), dt);
+        assert_eq!(hardening.point(), perfect.point(), "step {step}: point state");
+        assert_eq!(
+            hardening.state.bonds[NP1], perfect.state.bonds[NP1],
+            "step {step}: bond states"
+        );
+    }
+    assert!(perfect.point().equivalent_plastic_strain[N] > 0.0);
 }
 
 /// The registered triaxiality fields of `b` after `outputs::write` (None when not registered).
@@ -366,10 +397,7 @@ fn plastic_models_write_the_stress_triaxiality_of_uniaxial_stress() {
         HypoelasticLaw::ElasticPlastic {
             yield_stress: 2.0e8,
         },
-        HypoelasticLaw::IsotropicHardening {
-            yield_stress: 2.0e8,
-            hardening_modulus: 2.0e10,
-        },
+        power_law(2.0e8, 2.0e-3, 0.3),
     ];
     for law in laws {
         let mut b = block(law);
