@@ -353,8 +353,10 @@ fn isotropic_hardening_yields_at_the_yield_stress_and_hardens_by_its_power_law()
 fn power_law_without_exponent_is_elastic_perfectly_plastic() {
     // n = 0: σ_y ≡ σ_Y and H = 0, so every step of the power-law update is the perfectly
     // plastic one of `Elastic Plastic Hypoelastic Correspondence`, bit for bit, at the point
-    // and on every bond (40 steps, 20 of them plastic).
-    let sigma_y = 2.0e8;
+    // and on every bond (40 steps, 19 of them plastic). Only a trial exactly on the surface
+    // differs (upstream's bond loop returns it, rounding its deviator by an ulp; the perfectly
+    // plastic update keeps it), so σ_Y is not a multiple of the step's E Δε here.
+    let sigma_y = 2.05e8;
     let mut hardening = block(power_law(sigma_y, 2.0e-3, 0.0));
     let mut perfect = block(HypoelasticLaw::ElasticPlastic {
         yield_stress: sigma_y,
