@@ -459,11 +459,21 @@ fn run(
             bar.suspend(|| {
                 let work = n
                     .work
-                    .map(|(a, s, e)| {
+                    .map(|w| {
+                        let l = w.linear;
                         format!(
-                            "; tangent {:.3} s, linear solves {:.3} s, {e} model evaluations",
-                            a.as_secs_f64(),
-                            s.as_secs_f64()
+                            "; tangent {:.3} s, linear solves {:.3} s ({} solves, {} CG \
+                             iterations, preconditioner {:.3} s, {} direct), {} model \
+                             evaluations {:.3} s, output {:.3} s",
+                            w.assembly.as_secs_f64(),
+                            w.solve.as_secs_f64(),
+                            l.solves,
+                            l.iterations,
+                            l.preconditioner_time.as_secs_f64(),
+                            l.direct_solves,
+                            w.evaluations.0,
+                            w.evaluations.1.as_secs_f64(),
+                            w.output.as_secs_f64()
                         )
                     })
                     .unwrap_or_default();

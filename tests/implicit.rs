@@ -636,3 +636,64 @@ fn a_later_solver_applies_body_force_and_temperature_at_its_own_initial_time() {
         }
     }
 }
+
+/// The per-owner tangent of the rate-form correspondence models (`tangent_correspondence`)
+/// against point-by-point finite differences of whole-model evaluations (Peridigm's
+/// `Material::computeJacobian`), at a deformed state reached over Δt = 1 with v = u/Δt, for an
+/// elastic and a plastic law (yield below the state's stress, so the return map is active).
+fn check_correspondence_tangent(material: &str) {
+    let (mut world, _dir) = deformed_world(material);
+    *world.resource_mut::<components::time::SimTime>() = components::time::SimTime {
+        t: 1.0,
+        t_prev: 0.0,
+        dt: 1.0,
+        step: 1,
+    };
+    {
+        let mut kin = world.resource_mut::<Kinematics>();
+        kin.velocity = kin.displacement.clone();
+    }
+    world.run_schedule(ModelEvaluation);
+    assert!(systems::solver::tangent_correspondence::available(&world));
+    let pattern = std::sync::Arc::new(tangent::pattern_of(&world));
+    let owners = systems::solver::tangent_correspondence::assemble(&world, &pattern, 1.0);
+    let n = world.resource::<PointData>().len();
+    let one_by_one: Vec<u32> = (0..n as u32).collect();
+    let pointwise =
+        tangent::assemble_finite_difference(&mut world, &pattern, &one_by_one, n, 1.0e-6, 1.0);
+    let scale = max_abs(&pointwise);
+    assert!(scale > 0.0);
+    let d = max_diff(&owners, &pointwise) / scale;
+    eprintln!("per-owner vs point-by-point FD {d:e} (relative to max |K| = {scale:e})");
+    // Both central differences (ε = 1e-6 in y, 1e-6 in F): truncation and rounding ~1e-9.
+    assert!(d < 1e-6, "per-owner vs FD: {d:e}");
+}
+
+#[test]
+fn elastic_correspondence_tangent_owner_by_owner_matches_finite_differences() {
+    check_correspondence_tangent(
+        r#"  Materials:
+    M:
+      Material Model: "Elastic Correspondence"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 0.6
+      Hourglass Coefficient: 0.05
+"#,
+    );
+}
+
+#[test]
+fn plastic_correspondence_tangent_owner_by_owner_matches_finite_differences() {
+    check_correspondence_tangent(
+        r#"  Materials:
+    M:
+      Material Model: "Elastic Plastic Correspondence"
+      Density: 1.0
+      Bulk Modulus: 1.0
+      Shear Modulus: 0.6
+      Hourglass Coefficient: 0.05
+      Yield Stress: 0.004
+"#,
+    );
+}

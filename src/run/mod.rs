@@ -135,8 +135,23 @@ pub struct NewtonProgress {
     pub residual: f64,
     /// The tolerance it was compared with.
     pub tolerance: f64,
-    /// QuasiStatic only: time in tangent assembly, in linear solves, and model evaluations.
-    pub work: Option<(Duration, Duration, u32)>,
+    /// QuasiStatic only: where the step's time went.
+    pub work: Option<StepWork>,
+}
+
+/// Where the time of one QuasiStatic load step went (printed with `Verbose`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepWork {
+    /// Tangent assembly.
+    pub assembly: Duration,
+    /// Linear solves (preconditioner set-up included).
+    pub solve: Duration,
+    /// Model evaluations (line-search trials included), and their time.
+    pub evaluations: (u32, Duration),
+    /// Linear solves, their CG iterations, and the preconditioner set-up time.
+    pub linear: systems::solver::block_sgs::LinearWork,
+    /// Writing the step's output.
+    pub output: Duration,
 }
 
 impl NewtonProgress {
@@ -145,7 +160,13 @@ impl NewtonProgress {
             iterations: r.iterations,
             residual: r.residual,
             tolerance: r.tolerance,
-            work: Some((r.assembly_time, r.solve_time, r.evaluations)),
+            work: Some(StepWork {
+                assembly: r.assembly_time,
+                solve: r.solve_time,
+                evaluations: (r.evaluations, r.evaluation_time),
+                linear: r.linear,
+                output: Duration::ZERO,
+            }),
         }
     }
 
@@ -310,11 +331,15 @@ impl SolverSteps<'_> {
         world: &World,
         step: u64,
         time: f64,
-        newton: NewtonProgress,
+        mut newton: NewtonProgress,
     ) -> Result<(), Error> {
         let step = self.done + step;
+        let start = std::time::Instant::now();
         self.sinks
             .solver_step(world, time, &self.stop, step, self.total)?;
+        if let Some(w) = &mut newton.work {
+            w.output = start.elapsed();
+        }
         (self.progress)(Progress {
             step,
             steps: self.total,

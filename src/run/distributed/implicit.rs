@@ -230,7 +230,7 @@ impl RanksModel {
     fn local_tangent(&self, cache: &TangentCache) -> LocalTangent {
         let pattern = Arc::new(tangent::pattern_of(&self.local));
         let colours = match cache.kind {
-            TangentKind::Analytic => Vec::new(),
+            TangentKind::Analytic | TangentKind::CorrespondenceOwners => Vec::new(),
             TangentKind::ColouredFiniteDifference => self
                 .global
                 .iter()

@@ -768,8 +768,26 @@ pub fn evaluate_point(
         return Some((f, mul(&piola, &k_inv)));
     }
     let f_dot = mul(&gradient_sum(bonds, omega, x, v, volume, i), &k_inv);
-    let (f_inv, jacobian) = invert(&f)?;
-    let l = mul(&f_dot, &f_inv);
+    evaluate_rate_form(params, &f, &f_dot, dt, x[i], delta_temperature, p).map(|a| (f, a))
+}
+
+/// Steps 4–8 of [`evaluate_point`] for a rate-form law (every law but `Linear Elastic
+/// Correspondence`) from F and Ḟ: L = Ḟ F⁻¹, Flanagan–Taylor, the stress update, σ and
+/// A = (J σ F⁻ᵀ) K⁻¹ (returned, `None` when F cannot be inverted), updating the NP1 state of
+/// `p` at reference position `x_i`. The per-owner tangent (`solver::tangent_correspondence`)
+/// differentiates this map.
+pub fn evaluate_rate_form(
+    params: &CorrespondenceParams,
+    f: &Tensor,
+    f_dot: &Tensor,
+    dt: f64,
+    x_i: DVec3,
+    delta_temperature: f64,
+    p: &mut CorrespondencePoint,
+) -> Option<Tensor> {
+    let k_inv = p.shape_tensor_inverse;
+    let (f_inv, jacobian) = invert(f)?;
+    let l = mul(f_dot, &f_inv);
     let inc = flanagan_taylor(&l, &p.left_stretch[N], &p.rotation[N], dt);
     p.left_stretch[NP1] = inc.left_stretch;
     p.rotation[NP1] = inc.rotation;
@@ -780,7 +798,7 @@ pub fn evaluate_point(
         dt,
         &p.unrotated_cauchy_stress[N],
         p.equivalent_plastic_strain[N],
-        x[i],
+        x_i,
         p.temperature_change,
     );
     p.unrotated_cauchy_stress[NP1] = update.stress;
@@ -793,7 +811,7 @@ pub fn evaluate_point(
     for c in &mut piola {
         *c *= jacobian;
     }
-    Some((f, mul(&piola, &k_inv)))
+    Some(mul(&piola, &k_inv))
 }
 
 /// Model evaluation, per point: F, Ḟ, L, the Flanagan–Taylor increment, the model's stress

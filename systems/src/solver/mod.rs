@@ -3,6 +3,7 @@
 //! `crate::schedule`.
 pub mod adaptive_load_stepping;
 pub mod adaptive_time_step;
+pub mod block_sgs;
 pub mod critical_time_step;
 pub mod diffusion_host;
 pub mod implicit;
@@ -17,6 +18,7 @@ pub mod quasi_static;
 pub mod rigid_modes;
 pub mod sparse;
 pub mod tangent;
+pub mod tangent_correspondence;
 pub mod tangent_reach;
 pub mod trust_region;
 pub mod verlet;

@@ -248,6 +248,8 @@ impl Stepper<'_> {
             assembly_time: self.assembly_time,
             solve_time: self.solve_time,
             evaluations: self.evaluations,
+            evaluation_time: Default::default(),
+            linear: Default::default(),
         })
     }
 }

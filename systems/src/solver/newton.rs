@@ -22,6 +22,8 @@ pub enum TangentKind {
     Analytic,
     /// `tangent::assemble_finite_difference` with a distance-2 colouring.
     ColouredFiniteDifference,
+    /// `tangent_correspondence::assemble`, owner by owner.
+    CorrespondenceOwners,
 }
 
 /// The tangent's pattern, colouring and probe length, computed once per run.
@@ -45,11 +47,18 @@ impl TangentCache {
         let pattern = Arc::new(tangent::pattern_of(world));
         let kind = if tangent::analytic_available(world) {
             TangentKind::Analytic
+        } else if super::tangent_correspondence::available(world)
+            && world
+                .get_non_send::<super::model_host::HostedModel>()
+                .is_none()
+        {
+            // A hosted (distributed) model keeps the coloured tangent its ranks assemble.
+            TangentKind::CorrespondenceOwners
         } else {
             TangentKind::ColouredFiniteDifference
         };
         let (colours, n_colours) = match kind {
-            TangentKind::Analytic => (Vec::new(), 0),
+            TangentKind::Analytic | TangentKind::CorrespondenceOwners => (Vec::new(), 0),
             TangentKind::ColouredFiniteDifference
                 if world
                     .get_resource::<crate::material::hypoelastic::HypoelasticState>()
@@ -87,6 +96,9 @@ impl TangentCache {
                 self.epsilon,
                 dt,
             ),
+            TangentKind::CorrespondenceOwners => {
+                super::tangent_correspondence::assemble(world, &self.pattern, dt)
+            }
         }
     }
 }

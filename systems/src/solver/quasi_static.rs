@@ -85,6 +85,10 @@ pub struct StepReport {
     pub solve_time: std::time::Duration,
     /// Model evaluations in this step (line-search trials included).
     pub evaluations: u32,
+    /// Time spent in those model evaluations.
+    pub evaluation_time: std::time::Duration,
+    /// The linear solves of this step (within `solve_time`).
+    pub linear: super::block_sgs::LinearWork,
 }
 
 /// How a quasi-static solver ended.
@@ -130,6 +134,8 @@ struct Stepper<'a> {
     assembly_time: std::time::Duration,
     solve_time: std::time::Duration,
     evaluations: u32,
+    evaluation_time: std::time::Duration,
+    linear: super::block_sgs::LinearWork,
 }
 
 /// The result of one attempted step.
@@ -177,7 +183,9 @@ impl LoadSteps for Stepper<'_> {
 impl Stepper<'_> {
     fn norm_at(&mut self, world: &mut World, du: &[DVec3], dt: f64) -> f64 {
         self.evaluations += 1;
+        let start = std::time::Instant::now();
         newton::evaluate_at(world, du, dt);
+        self.evaluation_time += start.elapsed();
         newton::constrained_mask(world, &self.bc_mask, &mut self.prescribed);
         newton::residual(world, &self.prescribed, &mut self.r);
         let m = measure(&self.r);
@@ -221,13 +229,17 @@ impl Stepper<'_> {
         // No rigid motion that the constraints leave free (see `rigid_modes`).
         let points = world.resource::<components::point::PointData>();
         let modes = FreeRigidModes::new(&points.reference, &self.prescribed);
-        let p = if modes.is_empty() {
-            sparse::solve(&k, &self.r, 1.0e-12)
-        } else {
-            sparse::solve_projected(&k, &self.r, 1.0e-12, &|v| modes.project_out(v))
-        };
+        let project = |v: &mut [f64]| modes.project_out(v);
+        let solved = super::block_sgs::solve(
+            &k,
+            &self.r,
+            1.0e-12,
+            (!modes.is_empty()).then_some(&project as &dyn Fn(&mut [f64])),
+        );
         self.solve_time += assembled.elapsed();
-        p
+        let (p, stats) = solved?;
+        self.linear.add(&stats);
+        Ok(p)
     }
 
     /// diag ← s₁ diag + s₂ ‖s₁ diag‖∞ (`quasiStaticsDampTangent`).
@@ -249,6 +261,8 @@ impl Stepper<'_> {
         self.assembly_time = std::time::Duration::ZERO;
         self.solve_time = std::time::Duration::ZERO;
         self.evaluations = 0;
+        self.evaluation_time = std::time::Duration::ZERO;
+        self.linear = Default::default();
         newton::set_time(world, t, t_prev, step);
         let mut du = newton::prescribed_increments(world, t, t_prev);
         newton::apply_body_force(world, t);
@@ -330,6 +344,8 @@ impl Stepper<'_> {
             assembly_time: self.assembly_time,
             solve_time: self.solve_time,
             evaluations: self.evaluations,
+            evaluation_time: self.evaluation_time,
+            linear: self.linear,
         })
     }
 }
@@ -489,6 +505,8 @@ pub fn run<E>(
         assembly_time: std::time::Duration::ZERO,
         solve_time: std::time::Duration::ZERO,
         evaluations: 0,
+        evaluation_time: std::time::Duration::ZERO,
+        linear: Default::default(),
     };
     drive(world, params, &mut s, on_step, on_reduction)
 }

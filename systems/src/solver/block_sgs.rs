@@ -1,0 +1,280 @@
+//! The linear solves of `QuasiStatic`: conjugate gradients preconditioned by symmetric block
+//! Gauss–Seidel (SSOR with ω = 1 on the 3×3 blocks), M = (D + L) D⁻¹ (D + U), which is
+//! symmetric positive definite wherever the block diagonal D of the symmetric positive definite
+//! −K is, and takes CG to its tolerance in a fraction of the block-Jacobi iterations
+//! (`sparse::solve`) for about one extra matrix product per iteration (the PERFORMANCE.md
+//! figures of tensile_test). The two sweeps run row point by row point in index order, so the
+//! solve does not depend on the thread count. Where CG fails, `sparse`'s direct LU, as before.
+//! A matrix that holds only some rows (a distributed run) keeps `sparse::solve`.
+use std::time::{Duration, Instant};
+
+use super::sparse::{self, BlockMatrix, LinearSolveError, invert3};
+
+/// An orthogonal projector applied in place (the free rigid modes' complement).
+pub type Projector<'a> = &'a dyn Fn(&mut [f64]);
+
+/// What one linear solve took.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinearStats {
+    /// CG iterations (0 for a direct solve).
+    pub iterations: usize,
+    /// Time to set the preconditioner up.
+    pub setup: Duration,
+    /// Whether the direct LU solved it (CG failed).
+    pub direct: bool,
+}
+
+/// The linear solves of one load step, summed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinearWork {
+    /// Linear solves.
+    pub solves: u32,
+    /// CG iterations of all of them.
+    pub iterations: usize,
+    /// Time spent setting preconditioners up (part of the solve time).
+    pub preconditioner_time: Duration,
+    /// Solves the direct LU finished after CG failed.
+    pub direct_solves: u32,
+}
+
+impl LinearWork {
+    /// Counts one solve.
+    pub fn add(&mut self, s: &LinearStats) {
+        self.solves += 1;
+        self.iterations += s.iterations;
+        self.preconditioner_time += s.setup;
+        self.direct_solves += u32::from(s.direct);
+    }
+}
+
+/// M⁻¹ of symmetric block Gauss–Seidel on a matrix of all rows.
+pub struct BlockSgs<'a> {
+    a: &'a BlockMatrix,
+    /// D_i⁻¹ (identity where the block is singular or absent).
+    inv: Vec<[f64; 9]>,
+}
+
+impl<'a> BlockSgs<'a> {
+    /// The preconditioner of `a`, or `None` for a split matrix.
+    pub fn new(a: &'a BlockMatrix) -> Option<Self> {
+        if a.split.is_some() {
+            return None;
+        }
+        let p = &*a.pattern;
+        let n = p.n_points();
+        let inv = (0..n)
+            .map(|i| {
+                p.find(i, i)
+                    .and_then(|k| invert3(&a.values[k]))
+                    .unwrap_or([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
+            })
+            .collect();
+        Some(BlockSgs { a, inv })
+    }
+
+    /// z = M⁻¹ r: forward sweep (D + L) w = r, then backward sweep (D + U) z = D w.
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let p = &*self.a.pattern;
+        let values = &self.a.values;
+        let n = p.n_points();
+        let mul = |m: &[f64; 9], v: [f64; 3]| {
+            [
+                m[0] * v[0] + m[1] * v[1] + m[2] * v[2],
+                m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+                m[6] * v[0] + m[7] * v[1] + m[8] * v[2],
+            ]
+        };
+        for i in 0..n {
+            let mut s = [r[3 * i], r[3 * i + 1], r[3 * i + 2]];
+            let row = p.offsets[i]..p.offsets[i + 1];
+            for k in row {
+                let c = p.cols[k] as usize;
+                if c >= i {
+                    break;
+                }
+                let b = &values[k];
+                let zc = [z[3 * c], z[3 * c + 1], z[3 * c + 2]];
+                let t = mul(b, zc);
+                for d in 0..3 {
+                    s[d] -= t[d];
+                }
+            }
+            z[3 * i..3 * i + 3].copy_from_slice(&mul(&self.inv[i], s));
+        }
+        for i in (0..n).rev() {
+            let mut s = [0.0; 3];
+            let row = p.offsets[i]..p.offsets[i + 1];
+            for k in row.rev() {
+                let c = p.cols[k] as usize;
+                if c <= i {
+                    break;
+                }
+                let t = mul(&values[k], [z[3 * c], z[3 * c + 1], z[3 * c + 2]]);
+                for d in 0..3 {
+                    s[d] += t[d];
+                }
+            }
+            let t = mul(&self.inv[i], s);
+            for d in 0..3 {
+                z[3 * i + d] -= t[d];
+            }
+        }
+    }
+}
+
+/// Solves A x = b for the symmetric positive definite −K of a load step, restricted to the
+/// range of `project` where rigid modes are free (as `sparse::solve_projected`): symmetric
+/// block Gauss–Seidel CG to relative residual `tolerance`, the direct LU where CG fails on a
+/// system of at most `sparse::DIRECT_LIMIT` unknowns.
+///
+/// # Errors
+/// CG failed and the system is too large for the LU, or the LU met a zero pivot.
+pub fn solve(
+    a: &BlockMatrix,
+    b: &[f64],
+    tolerance: f64,
+    project: Option<Projector<'_>>,
+) -> Result<(Vec<f64>, LinearStats), LinearSolveError> {
+    let start = Instant::now();
+    let Some(pre) = BlockSgs::new(a) else {
+        let x = match project {
+            Some(pr) => sparse::solve_projected(a, b, tolerance, pr)?,
+            None => sparse::solve(a, b, tolerance)?,
+        };
+        return Ok((x, LinearStats::default()));
+    };
+    let mut stats = LinearStats {
+        setup: start.elapsed(),
+        ..LinearStats::default()
+    };
+    let mut rhs = b.to_vec();
+    if let Some(pr) = project {
+        pr(&mut rhs);
+    }
+    let mut x = vec![0.0; b.len()];
+    let cg = sparse::conjugate_gradient(
+        |v, out| {
+            a.mul_vec(v, out);
+            if let Some(pr) = project {
+                pr(out);
+            }
+        },
+        |r, z| {
+            pre.apply(r, z);
+            if let Some(pr) = project {
+                pr(z);
+            }
+        },
+        &rhs,
+        &mut x,
+        tolerance,
+        10 * b.len().max(10),
+    );
+    match cg {
+        Ok(iterations) => {
+            stats.iterations = iterations;
+            Ok((x, stats))
+        }
+        Err(_) if a.dim() <= sparse::DIRECT_LIMIT => {
+            let mut x = sparse::solve_direct(a, b)?;
+            if let Some(pr) = project {
+                pr(&mut x);
+            }
+            stats.direct = true;
+            Ok((x, stats))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::sparse::BlockPattern;
+    use std::sync::Arc;
+
+    /// A 1-D chain of `n` points coupled to two neighbours each side, SPD.
+    fn chain(n: usize) -> BlockMatrix {
+        let mut offsets = vec![0];
+        let mut cols = Vec::new();
+        for i in 0..n {
+            for j in i.saturating_sub(2)..(i + 3).min(n) {
+                cols.push(j as u32);
+            }
+            offsets.push(cols.len());
+        }
+        let mut a = BlockMatrix::zeros(Arc::new(BlockPattern { offsets, cols }));
+        let p = Arc::clone(&a.pattern);
+        for i in 0..n {
+            for k in p.offsets[i]..p.offsets[i + 1] {
+                let j = p.cols[k] as usize;
+                let v = match i.abs_diff(j) {
+                    0 => 6.0,
+                    1 => -2.0,
+                    _ => -0.5,
+                };
+                // Anisotropic blocks with a symmetric off-diagonal coupling.
+                a.values[k] = [v, 0.1 * v, 0.0, 0.1 * v, 2.0 * v, 0.0, 0.0, 0.0, 0.5 * v];
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn sgs_cg_solves_what_block_jacobi_cg_solves_in_fewer_iterations() {
+        let a = chain(200);
+        let b: Vec<f64> = (0..a.dim()).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
+        let (x, stats) = solve(&a, &b, 1.0e-12, None).expect("SPD");
+        assert!(!stats.direct);
+        let mut ax = vec![0.0; b.len()];
+        a.mul_vec(&x, &mut ax);
+        let res: f64 = ax
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(res <= 1.0e-11 * sparse::norm2(&b), "residual {res}");
+        let pre = sparse::BlockJacobi::new(&a);
+        let mut xj = vec![0.0; b.len()];
+        let jacobi = sparse::conjugate_gradient(
+            |v, o| a.mul_vec(v, o),
+            |r, z| pre.apply(r, z),
+            &b,
+            &mut xj,
+            1.0e-12,
+            10_000,
+        )
+        .expect("SPD");
+        assert!(
+            2 * stats.iterations < jacobi,
+            "SGS {} vs Jacobi {jacobi} iterations",
+            stats.iterations
+        );
+    }
+
+    #[test]
+    fn the_preconditioner_is_symmetric() {
+        // M⁻¹ symmetric: e_kᵀ M⁻¹ e_m = e_mᵀ M⁻¹ e_k, which CG needs.
+        let a = chain(12);
+        let pre = BlockSgs::new(&a).expect("all rows");
+        let n = a.dim();
+        let column = |m: usize| {
+            let mut e = vec![0.0; n];
+            e[m] = 1.0;
+            let mut z = vec![0.0; n];
+            pre.apply(&e, &mut z);
+            z
+        };
+        let cols: Vec<Vec<f64>> = (0..n).map(column).collect();
+        for (m, col) in cols.iter().enumerate() {
+            for (k, row) in cols.iter().enumerate() {
+                let (u, v) = (col[k], row[m]);
+                assert!(
+                    (u - v).abs() <= 1.0e-12 * u.abs().max(1.0),
+                    "({k},{m}): {u} vs {v}"
+                );
+            }
+        }
+    }
+}
