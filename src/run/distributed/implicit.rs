@@ -12,13 +12,16 @@
 //!   rank's points (ghosts included, so no ghost exchange is needed but the hypoelastic J,
 //!   `super::bond_level`), evaluates damage and
 //!   materials there, and all-gathers the owned points' force densities into the solver world;
-//! * a tangent assembly assembles the owned points' rows on the rank (the analytic tangent, or
-//!   finite differences with the serial run's colouring) and keeps them: the tangent is a
+//! * a tangent assembly assembles the owned points' rows on the rank (the analytic tangent, the
+//!   per-owner correspondence tangent, whose rows read the layer-1 ghosts' families and the
+//!   layer-2 ghosts' positions, or finite differences with the serial run's colouring) with the
+//!   serial run's function (`TangentCache::assemble`) and keeps them: the tangent is a
 //!   row-distributed matrix (`sparse::RowSplit`), each rank holding its owned rows, whose
 //!   products, diagonal and block-Jacobi inverses each rank computes for its rows and
 //!   all-gathers ([`RankRows`]); only the direct LU (the `Full Tangent` preconditioner of a
-//!   small system, the fallback where CG fails) and the trust region's transposed product
-//!   gather the whole matrix;
+//!   small system, the fallback where CG fails), the trust region's transposed product and
+//!   QuasiStatic's Gauss–Seidel preconditioner (`systems::solver::block_sgs`, whose sweeps
+//!   every rank runs in the serial order) gather the whole matrix;
 //! * an accepted step accepts the model state (bond damage, material state) on the rank.
 //!
 //! `ImplicitDiffusion` (`super::implicit_diffusion`) and the fluid pressure of `Multiphysics: 1`
@@ -55,6 +58,9 @@ use super::{all_gather_owned, gather_fields};
 use crate::Error;
 use crate::output::fields::{Field, FrameData, Values};
 use crate::parallel::comm::{Communicator, agree};
+
+#[cfg(test)]
+mod tests;
 
 /// A rank's world as the model of the solver world.
 pub(super) struct RanksModel {

@@ -5,7 +5,15 @@
 //! (`sparse::solve`) for about one extra matrix product per iteration (the PERFORMANCE.md
 //! figures of tensile_test). The two sweeps run row point by row point in index order, so the
 //! solve does not depend on the thread count. Where CG fails, `sparse`'s direct LU, as before.
-//! A matrix that holds only some rows (a distributed run) keeps `sparse::solve`.
+//!
+//! A matrix that holds only some rows (a distributed run, `run::distributed::implicit`) is
+//! gathered whole onto every rank first, and every rank runs the very sweeps and CG of the
+//! serial run on it: the natural-order sweep is sequential, and a multicolour sweep that the
+//! ranks could share would change the serial run's iterations (docs/MPI.md). The vectors are
+//! already whole on every rank and the dot products summed in index order there, so every
+//! rank count gives the serial iterates bit for bit; the products keep the split matrix (each
+//! rank its rows, all-gathered: the same row sums).
+use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
 use super::sparse::{self, BlockMatrix, LinearSolveError, invert3};
@@ -49,17 +57,16 @@ impl LinearWork {
 
 /// M⁻¹ of symmetric block Gauss–Seidel on a matrix of all rows.
 pub struct BlockSgs<'a> {
-    a: &'a BlockMatrix,
+    /// The matrix of all rows (a split matrix's rows gathered).
+    a: Cow<'a, BlockMatrix>,
     /// D_i⁻¹ (identity where the block is singular or absent).
     inv: Vec<[f64; 9]>,
 }
 
 impl<'a> BlockSgs<'a> {
-    /// The preconditioner of `a`, or `None` for a split matrix.
-    pub fn new(a: &'a BlockMatrix) -> Option<Self> {
-        if a.split.is_some() {
-            return None;
-        }
+    /// The preconditioner of `a` (of all its processes' rows where it is split).
+    pub fn new(a: &'a BlockMatrix) -> Self {
+        let a = a.gathered();
         let p = &*a.pattern;
         let n = p.n_points();
         let inv = (0..n)
@@ -69,7 +76,12 @@ impl<'a> BlockSgs<'a> {
                     .unwrap_or([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
             })
             .collect();
-        Some(BlockSgs { a, inv })
+        BlockSgs { a, inv }
+    }
+
+    /// The matrix of all rows the sweeps run on.
+    pub fn matrix(&self) -> &BlockMatrix {
+        &self.a
     }
 
     /// z = M⁻¹ r: forward sweep (D + L) w = r, then backward sweep (D + U) z = D w.
@@ -136,13 +148,7 @@ pub fn solve(
     project: Option<Projector<'_>>,
 ) -> Result<(Vec<f64>, LinearStats), LinearSolveError> {
     let start = Instant::now();
-    let Some(pre) = BlockSgs::new(a) else {
-        let x = match project {
-            Some(pr) => sparse::solve_projected(a, b, tolerance, pr)?,
-            None => sparse::solve(a, b, tolerance)?,
-        };
-        return Ok((x, LinearStats::default()));
-    };
+    let pre = BlockSgs::new(a);
     let mut stats = LinearStats {
         setup: start.elapsed(),
         ..LinearStats::default()
@@ -176,7 +182,7 @@ pub fn solve(
             Ok((x, stats))
         }
         Err(_) if a.dim() <= sparse::DIRECT_LIMIT => {
-            let mut x = sparse::solve_direct(a, b)?;
+            let mut x = sparse::solve_direct(pre.matrix(), b)?;
             if let Some(pr) = project {
                 pr(&mut x);
             }
@@ -257,7 +263,7 @@ mod tests {
     fn the_preconditioner_is_symmetric() {
         // M⁻¹ symmetric: e_kᵀ M⁻¹ e_m = e_mᵀ M⁻¹ e_k, which CG needs.
         let a = chain(12);
-        let pre = BlockSgs::new(&a).expect("all rows");
+        let pre = BlockSgs::new(&a);
         let n = a.dim();
         let column = |m: usize| {
             let mut e = vec![0.0; n];

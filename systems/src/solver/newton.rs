@@ -47,12 +47,9 @@ impl TangentCache {
         let pattern = Arc::new(tangent::pattern_of(world));
         let kind = if tangent::analytic_available(world) {
             TangentKind::Analytic
-        } else if super::tangent_correspondence::available(world)
-            && world
-                .get_non_send::<super::model_host::HostedModel>()
-                .is_none()
-        {
-            // A hosted (distributed) model keeps the coloured tangent its ranks assemble.
+        } else if super::tangent_correspondence::available(world) {
+            // A hosted (distributed) model's ranks assemble their owned rows with it too, so
+            // every rank count gives the serial tangent (`run::distributed::implicit`).
             TangentKind::CorrespondenceOwners
         } else {
             TangentKind::ColouredFiniteDifference

@@ -949,6 +949,9 @@ mod tests {
         LuFactors::new(&split).unwrap().solve(&x, &mut z);
         assert_eq!(y, z);
         assert_eq!(solve(&a, &x, 1e-12), solve(&split, &x, 1e-12));
+        let sgs = |m: &BlockMatrix| super::super::block_sgs::solve(m, &x, 1e-12, None);
+        let (all, held) = (sgs(&a).unwrap(), sgs(&split).unwrap());
+        assert_eq!((all.0, all.1.iterations), (held.0, held.1.iterations));
     }
 
     #[test]
