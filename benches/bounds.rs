@@ -102,7 +102,7 @@ impl Data {
         let points = w.resource::<PointData>();
         let omega = w.resource::<systems::influence::BondInfluence>().0.clone();
         let t = w.resource::<BondForces>().t.clone();
-        let d = w.resource::<BondDamage>().np1.clone();
+        let d = w.resource::<BondDamage>().np1_values().into_owned();
         let (weighted_volume, dilatation) = w
             .get_resource::<LpsState>()
             .map(|s| (s.weighted_volume.clone(), s.dilatation.clone()))

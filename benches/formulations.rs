@@ -610,7 +610,7 @@ fn check(name: &str, lps: bool, sim: &mut Simulation, half: &HalfList, productio
     let w = sim.world();
     let bonds = w.resource::<BondFamily>();
     let f_a = w.resource::<Kinematics>().force_density.clone();
-    let d_a = w.resource::<BondDamage>().np1.clone();
+    let d_a = w.resource::<BondDamage>().np1_values().into_owned();
     let mut model = Model::of(sim, lps);
     let n = f_a.len();
 
@@ -657,6 +657,7 @@ fn check(name: &str, lps: bool, sim: &mut Simulation, half: &HalfList, productio
     let mut damage = w.resource_mut::<BondDamage>();
     assert!(damage.n.iter().all(|&d| d == 0.0), "no step was accepted");
     damage.np1.fill(0.0);
+    damage.binary.fill(0);
 }
 
 /// Per-bond state of each formulation, bytes per directed bond (`omega`: ω stored per bond).

@@ -537,7 +537,8 @@ fn per_bond_bytes(sim: &Simulation) -> f64 {
     let f = w.resource::<components::bonds::BondFamily>();
     let d = w.resource::<components::bonds::BondDamage>();
     let bytes = 4 * (f.neighbors.capacity() + f.reverse.capacity() + f.incoming_bonds.capacity())
-        + 8 * (f.length.capacity() + d.n.capacity() + d.np1.capacity())
+        + 8 * f.length.capacity()
+        + d.heap_bytes()
         + 8 * w.resource::<components::bonds::BondForces>().t.capacity()
         + 8 * w
             .resource::<systems::influence::BondInfluence>()
@@ -592,7 +593,9 @@ fn run_layouts(_: &mut Criterion) {
                 w.resource::<components::point::Kinematics>()
                     .current
                     .clone(),
-                w.resource::<components::bonds::BondDamage>().np1.clone(),
+                w.resource::<components::bonds::BondDamage>()
+                    .np1_values()
+                    .into_owned(),
             ));
         }
         let (order, pair, compact) = (&states[0], &states[1], &states[2]);

@@ -1,7 +1,7 @@
 //! Memory per bond (issue 11 target: at most 24 bytes per bond for an `Elastic` run with
 //! damage). A counting allocator tracks the bytes live on the heap; the figure is the growth
 //! from before `Simulation::prepare` to after 5 Verlet steps of a 40³ LPS cube with Critical
-//! Stretch, divided by the bonds, so it holds every per-point and per-bond array of the run
+//! Stretch (then the same for `Elastic Bond Based`), divided by the bonds, so it holds every per-point and per-bond array of the run
 //! (and nothing freed after the setup, such as the neighbour-search scratch). The peak during
 //! setup is printed too. Run: `cargo bench --bench memory`.
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -53,9 +53,19 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn main() {
+    for (material, deck) in [
+        ("Elastic", common::ELASTIC),
+        ("Elastic Bond Based", common::BOND_BASED),
+    ] {
+        measure(material, deck);
+    }
+}
+
+/// The bytes per bond of a 40³ cube of `material` with Critical Stretch after 5 steps.
+fn measure(material: &str, deck: &str) {
     let before = LIVE.load(Ordering::SeqCst);
     PEAK.store(before, Ordering::SeqCst);
-    let mut sim = common::cube_with_damage(40, common::ELASTIC);
+    let mut sim = common::cube_with_damage(40, deck);
     sim.world_mut()
         .resource_mut::<components::time::SimTime>()
         .dt = 1.0e-5;
@@ -68,8 +78,8 @@ fn main() {
     let bonds = world.resource::<components::bonds::BondFamily>().n_bonds();
     let points = world.resource::<components::point::PointData>().len();
     println!(
-        "memory: Elastic + Critical Stretch, {points} points, {bonds} bonds: {live} bytes live \
-         after 5 steps = {:.1} bytes/bond ({:.1} bytes/point); setup peak {:.1} bytes/bond",
+        "memory: {material} + Critical Stretch, {points} points, {bonds} bonds: {live} bytes \
+         live after 5 steps = {:.1} bytes/bond ({:.1} bytes/point); setup peak {:.1} bytes/bond",
         live as f64 / bonds as f64,
         live as f64 / points as f64,
         peak as f64 / bonds as f64
@@ -78,7 +88,7 @@ fn main() {
     let per_bond = |len: usize, size: usize| (len * size) as f64 / bonds as f64;
     println!(
         "  BondFamily: neighbors {:.1}, length {:.1}, reverse {:.1}, incoming {:.1}; \
-         BondDamage n+np1 {:.1}; BondForces {:.1}; BondInfluence {:.1} bytes/bond",
+         BondDamage {:.1}; BondForces {:.1}; BondInfluence {:.1} bytes/bond",
         per_bond(f.neighbors.capacity(), 4),
         per_bond(f.length.capacity(), 8),
         per_bond(f.reverse.capacity(), 4),
@@ -86,13 +96,8 @@ fn main() {
         per_bond(
             world
                 .resource::<components::bonds::BondDamage>()
-                .n
-                .capacity()
-                + world
-                    .resource::<components::bonds::BondDamage>()
-                    .np1
-                    .capacity(),
-            8
+                .heap_bytes(),
+            1
         ),
         per_bond(
             world

@@ -7,7 +7,8 @@
 //! - the summary line names the layout taken; a model the path does not cover takes
 //!   `peridigm-order` whatever is asked;
 //! - restart states round-trip between layouts (the compact layout writes d^N = d^NP1 as the
-//!   full layouts do, and reads either).
+//!   full layouts do, as f64 from its one byte per bond, and reads either);
+//! - the compact layout holds one byte of damage per bond.
 use std::path::Path;
 use std::process::Command;
 
@@ -127,34 +128,89 @@ fn stepped(deck: &str, layout: Layout) -> Simulation {
 }
 
 /// A restart state captured in one layout restores into every other: the same damage and
-/// kinematics, d^N = d^NP1, a zero force state where the layout keeps none.
+/// kinematics, d^N = d^NP1, a zero force state where the layout keeps none, and the compact
+/// layout's one byte of damage per bond (restored as bytes).
 #[test]
 fn restart_states_round_trip_between_layouts() {
-    use components::bonds::BondDamage;
+    use components::bonds::{BondDamage, BondForces};
     let deck = lps();
     for from in Layout::ALL {
         let sim = stepped(&deck, from);
         let arrays = peridigm::restart::capture(sim.world());
-        let damage = sim.world().resource::<BondDamage>().np1.clone();
+        let held = sim.world().resource::<BondDamage>();
+        assert_eq!(held.is_binary(), from == Layout::Compact, "{from:?}");
+        let damage = held.np1_values().into_owned();
         assert!(damage.contains(&1.0), "{from:?}: bonds break");
         let get = |name: &str| &arrays.iter().find(|(n, _)| n == name).unwrap().1;
+        assert_eq!(get("Bond_Damage_NP1"), &damage, "{from:?}: written as f64");
         assert_eq!(get("Bond_Damage_N"), &damage, "{from:?}: d^N = d^NP1");
         assert_eq!(get("Bond_Force_State").len(), damage.len());
         for to in Layout::ALL {
             let mut other = stepped(&deck, to);
+            let forces_before = other.world().resource::<BondForces>().t.len();
             peridigm::restart::restore(other.world_mut(), &arrays).expect("restores");
             let d = other.world().resource::<BondDamage>();
-            assert_eq!(d.np1, damage, "{from:?} → {to:?}");
+            assert_eq!(d.np1_values().as_ref(), &damage[..], "{from:?} → {to:?}");
+            assert_eq!(d.is_binary(), to == Layout::Compact, "{from:?} → {to:?}");
             let expected_n = if to == Layout::Compact {
                 Vec::new()
             } else {
                 damage.clone()
             };
             assert_eq!(d.n, expected_n, "{from:?} → {to:?}");
+            assert_eq!(
+                other.world().resource::<BondForces>().t.len(),
+                forces_before,
+                "{from:?} → {to:?}: the force state stays as the layout keeps it"
+            );
+            // The same state written again, but for the force state a pair-force layout
+            // keeps none of (it writes zeros; every evaluation recomputes it).
+            let zeros = vec![0.0; damage.len()];
+            let expected: Vec<_> = arrays
+                .iter()
+                .map(|(name, v)| match name.as_str() {
+                    "Bond_Force_State" if to != Layout::PeridigmOrder => {
+                        (name.clone(), zeros.clone())
+                    }
+                    _ => (name.clone(), v.clone()),
+                })
+                .collect();
             assert!(
-                peridigm::restart::capture(other.world()) == arrays,
+                peridigm::restart::capture(other.world()) == expected,
                 "{from:?} → {to:?}"
             );
+            // The restored run goes on in that layout: back in the pair-force layout, f64.
+            other.use_layout(Layout::PairForce);
+            let d = other.world().resource::<BondDamage>();
+            assert_eq!((&d.np1, &d.n), (&damage, &damage), "{from:?} → {to:?}");
         }
+    }
+}
+
+/// The compact layout holds d^NP1 as one byte per bond (capacities: what is allocated) and
+/// no other damage array; a restart state with damage a byte cannot hold restores as f64,
+/// every bit kept.
+#[test]
+fn compact_layout_holds_one_byte_of_damage_per_bond() {
+    use components::bonds::{BondDamage, BondFamily};
+    for deck in [lps(), pmb()] {
+        let sim = stepped(&deck, Layout::Compact);
+        let n_bonds = sim.world().resource::<BondFamily>().n_bonds();
+        let d = sim.world().resource::<BondDamage>();
+        assert!(d.binary.contains(&1), "bonds break");
+        assert_eq!((d.n.capacity(), d.np1.capacity()), (0, 0));
+        assert_eq!(d.binary.capacity(), n_bonds);
+        assert_eq!(d.heap_bytes(), n_bonds, "one byte a bond");
+        let mut arrays = peridigm::restart::capture(sim.world());
+        for (name, values) in &mut arrays {
+            if name.starts_with("Bond_Damage_") {
+                values[7] = 0.25;
+            }
+        }
+        let mut other = stepped(&deck, Layout::Compact);
+        peridigm::restart::restore(other.world_mut(), &arrays).expect("restores");
+        let d = other.world().resource::<BondDamage>();
+        assert!(!d.is_binary() && d.np1[7] == 0.25);
+        assert!(peridigm::restart::capture(other.world()) == arrays);
     }
 }

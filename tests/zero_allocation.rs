@@ -142,7 +142,7 @@ fn run(material: &str, final_time: &str, peridigm_order: bool) -> (usize, u64, u
     let broken = sim
         .world()
         .resource::<components::bonds::BondDamage>()
-        .np1
+        .np1_values()
         .iter()
         .filter(|&&d| d > 0.0)
         .count();

@@ -145,6 +145,10 @@ pub struct BondDamage {
     pub n: Vec<f64>,
     /// Damage being computed for the current step.
     pub np1: Vec<f64>,
+    /// Damage being computed for the current step as one byte per bond (0 or 1) where damage
+    /// is binary and updated in place (the compact layout); `n` and `np1` are then empty.
+    /// Read through the accessors of [`crate::binary_damage`].
+    pub binary: Vec<u8>,
 }
 
 impl BondDamage {
@@ -153,6 +157,7 @@ impl BondDamage {
         BondDamage {
             n: vec![0.0; n_bonds],
             np1: vec![0.0; n_bonds],
+            binary: Vec::new(),
         }
     }
 

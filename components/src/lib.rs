@@ -7,6 +7,7 @@
 //! Setup data (constant after the world is built) is typed apart from evolving state.
 #![warn(missing_docs)]
 
+pub mod binary_damage;
 pub mod blocks;
 pub mod bonds;
 pub mod orientation;

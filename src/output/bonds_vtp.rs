@@ -71,7 +71,7 @@ impl BondOutput {
         let kin = world.resource::<Kinematics>();
         let name = format!("{:06}.vtp", self.frames.len());
         let path = self.dir.join(&name);
-        let bytes = polydata(bonds, &damage.np1, &kin.current);
+        let bytes = polydata(bonds, &damage.np1_values(), &kin.current);
         std::fs::write(&path, bytes).map_err(io_err(&path))?;
         let dir_name = self
             .dir

@@ -94,6 +94,8 @@ pub fn local_model(model: &Model, local: &LocalPoints) -> Model {
         bond_damage: BondDamage {
             n: per_bond(&model.bond_damage.n),
             np1: per_bond(&model.bond_damage.np1),
+            // The model's damage is f64 (only a run's world compacts it to bytes).
+            binary: Vec::new(),
         },
         bonds,
         blocks,

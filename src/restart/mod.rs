@@ -280,24 +280,24 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
             "External_Force_Density".into(),
             flat(&kin.external_force_density),
         ),
-        // The compact layout updates damage in place (`pair_force::compact`): between steps
-        // d^N = d^NP1, written as a full-layout run writes it.
+        // The compact layout updates damage in place, as one byte per bond
+        // (`pair_force::compact`): between steps d^N = d^NP1, written as f64 as a full-layout
+        // run writes it (the file format does not depend on the layout).
         (
             "Bond_Damage_N".into(),
             if damage.n.is_empty() {
-                &damage.np1
+                damage.np1_values().into_owned()
             } else {
-                &damage.n
-            }
-            .clone(),
+                damage.n.clone()
+            },
         ),
-        ("Bond_Damage_NP1".into(), damage.np1.clone()),
+        ("Bond_Damage_NP1".into(), damage.np1_values().into_owned()),
         (
             // The pair-force path keeps no force state (`run::take_pair_force_path`): the
             // state it would hold is written as zeros, what a fresh run starts with.
             "Bond_Force_State".into(),
             match &world.resource::<BondForces>().t {
-                t if t.is_empty() => vec![0.0; damage.np1.len()],
+                t if t.is_empty() => vec![0.0; damage.len()],
                 t => t.clone(),
             },
         ),
@@ -394,16 +394,29 @@ pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), S
         "External_Force_Density",
         len("External_Force_Density"),
     )?);
-    let mut damage = BondDamage {
-        n: get("Bond_Damage_N", len("Bond_Damage_N"))?,
-        np1: get("Bond_Damage_NP1", len("Bond_Damage_NP1"))?,
+    // Restored in the storage the world's layout has: the compact layout keeps one damage
+    // array (see `capture`), as bytes where every value is 0 or 1 (`BondDamage::make_binary`).
+    let (keeps_n, binary) = {
+        let d = world.resource::<BondDamage>();
+        (!d.n.is_empty(), d.is_binary())
     };
-    if world.resource::<BondDamage>().n.is_empty() {
-        // The compact layout keeps one damage array (see `capture`).
-        damage.n = Vec::new();
+    let n = get("Bond_Damage_N", len("Bond_Damage_N"))?;
+    let mut damage = BondDamage {
+        n: if keeps_n { n } else { Vec::new() },
+        np1: get("Bond_Damage_NP1", len("Bond_Damage_NP1"))?,
+        binary: Vec::new(),
+    };
+    if binary {
+        damage.make_binary();
     }
+    // The pair-force path keeps no force state (see `capture`): it stays released.
+    let t = get("Bond_Force_State", len("Bond_Force_State"))?;
     let forces = BondForces {
-        t: get("Bond_Force_State", len("Bond_Force_State"))?,
+        t: if world.resource::<BondForces>().t.is_empty() {
+            Vec::new()
+        } else {
+            t
+        },
     };
     let lps = LpsState {
         weighted_volume: get("Weighted_Volume", len("Weighted_Volume"))?,

@@ -205,10 +205,10 @@ fn gather_bond_damage(
     global_offsets: &[usize],
 ) -> Option<Vec<f64>> {
     let bonds = world.resource::<BondFamily>();
-    let damage = &world.resource::<BondDamage>().np1;
+    let damage = world.resource::<BondDamage>();
     let send: Vec<f64> = owned
         .iter()
-        .flat_map(|&l| damage[bonds.range(l as usize)].iter().copied())
+        .flat_map(|&l| bonds.range(l as usize).map(|b| damage.value(b)))
         .collect();
     let parts = comm.gather(&send)?;
     let mut all = vec![0.0; global_offsets.last().copied().unwrap_or(0)];
@@ -745,13 +745,13 @@ impl Simulation {
             exchange_vectors(&*comm, &d.plan, &mut steps);
             let points = self.world.resource::<PointData>();
             let bonds = self.world.resource::<BondFamily>();
-            let damage = &self.world.resource::<BondDamage>().np1;
+            let damage = self.world.resource::<BondDamage>();
             let found = d.owned.iter().find_map(|&l| {
                 let i = l as usize;
                 let h = points.horizon[i];
                 bonds
                     .range(i)
-                    .filter(|&b| damage.get(b).is_none_or(|&x| x < 1.0))
+                    .filter(|&b| damage.get(b).is_none_or(|x| x < 1.0))
                     .map(|b| {
                         let j = bonds.neighbors[b] as usize;
                         (j, (steps[j] - steps[i]).length())

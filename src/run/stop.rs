@@ -189,7 +189,7 @@ impl StepMonitor {
         let points = world.resource::<PointData>();
         let kin = world.resource::<Kinematics>();
         let bonds = world.resource::<BondFamily>();
-        let damage = &world.resource::<BondDamage>().np1;
+        let damage = world.resource::<BondDamage>();
         // The drift of the step used v_{n+1/2} = v_{n+1} − Δt/2 a_{n+1} (the second half kick
         // is the only change of v after the drift), so the step moved point i by Δt v_{n+1/2}.
         // Only the motion relative to a bonded neighbour matters: a body may translate as far
@@ -199,7 +199,7 @@ impl StepMonitor {
             let h = points.horizon[i];
             let di = step(i);
             (bonds.offsets[i]..bonds.offsets[i + 1])
-                .filter(|&b| damage.get(b).is_none_or(|&d| d < 1.0))
+                .filter(|&b| damage.get(b).is_none_or(|d| d < 1.0))
                 .map(|b| {
                     let j = bonds.neighbors[b] as usize;
                     (j, (step(j) - di).length())

@@ -488,13 +488,13 @@ impl RerunFrame {
             None => Vec::new(),
             Some(i) => {
                 let family = world.resource::<BondFamily>();
-                let damage = &world.resource::<BondDamage>().np1;
+                let damage = world.resource::<BondDamage>();
                 family
                     .range(i)
                     .map(|b| DrawnBond {
                         from: positions[i],
                         to: positions[family.neighbors[b] as usize],
-                        broken: damage[b] >= 1.0,
+                        broken: damage.value(b) >= 1.0,
                     })
                     .collect()
             }

@@ -223,6 +223,7 @@ mod tests {
         world.insert_resource(BondDamage {
             n: vec![0.0; 2],
             np1: vec![0.0; 2],
+            binary: Vec::new(),
         });
         world.insert_resource(PointDamage(vec![0.0; 2]));
         world

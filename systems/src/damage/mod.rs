@@ -137,9 +137,9 @@ pub fn begin_damage(mut damage: ResMut<BondDamage>) {
 
 /// D_i of one point: broken bonds (weight 1 or V_j) plus the filtered bonds shown as broken,
 /// over all of them; 0 for a point without bonds.
-pub fn damage_of_point(
+pub fn damage_of_point<D: components::binary_damage::DamageValue>(
     bonds: &BondFamily,
-    d: &[f64],
+    d: &[D],
     volume: &[f64],
     weighting: DamageWeighting,
     precrack: [f64; 2],
@@ -147,12 +147,15 @@ pub fn damage_of_point(
 ) -> f64 {
     let r = bonds.range(i);
     let (broken, total) = match weighting {
-        DamageWeighting::Count => (d[r.clone()].iter().sum::<f64>(), r.len() as f64),
+        DamageWeighting::Count => (
+            d[r.clone()].iter().map(|x| x.value()).sum::<f64>(),
+            r.len() as f64,
+        ),
         DamageWeighting::Volume => {
             let (mut broken, mut total) = (0.0, 0.0);
             for b in r {
                 let v = volume[bonds.neighbors[b] as usize];
-                broken += d[b] * v;
+                broken += d[b].value() * v;
                 total += v;
             }
             (broken, total)
@@ -178,16 +181,19 @@ pub fn point_damage(
     mut point: ResMut<PointDamage>,
 ) {
     point.0.resize(points.len(), 0.0);
-    par::fill_per_point(&mut point.0, |i| {
-        let pre = display.precrack.get(i).copied().unwrap_or([0.0; 2]);
-        damage_of_point(
-            &bonds,
-            &damage.np1,
-            &points.volume,
-            display.weighting_of(points.block[i]),
-            pre,
-            i,
-        )
+    // The compact layout's one byte per bond reads as the same f64 (`binary_damage`).
+    components::with_storage!(damage.np1_storage(), |d| {
+        par::fill_per_point(&mut point.0, |i| {
+            let pre = display.precrack.get(i).copied().unwrap_or([0.0; 2]);
+            damage_of_point(
+                &bonds,
+                d,
+                &points.volume,
+                display.weighting_of(points.block[i]),
+                pre,
+                i,
+            )
+        })
     });
 }
 
@@ -206,6 +212,15 @@ mod tests {
         assert_eq!(count, 0.5);
         let vol = damage_of_point(&bonds, &d, &volume, DamageWeighting::Volume, [0.0; 2], 0);
         assert_eq!(vol, 0.25);
+        // One byte per bond (the compact layout) gives the same bits.
+        let bytes = [1u8, 0, 0, 0];
+        for w in [DamageWeighting::Count, DamageWeighting::Volume] {
+            let (a, b) = (
+                damage_of_point(&bonds, &bytes, &volume, w, [2.0, 2.0], 0),
+                damage_of_point(&bonds, &d, &volume, w, [2.0, 2.0], 0),
+            );
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
         // Two filtered bonds (neighbour volume 2 in all) shown as broken.
         let shown = damage_of_point(&bonds, &d, &volume, DamageWeighting::Count, [2.0, 2.0], 0);
         assert_eq!(shown, 0.75);
@@ -213,9 +228,10 @@ mod tests {
         assert_eq!(shown, 0.5);
         // A point whose every bond was filtered still shows full damage.
         let lone = BondFamily::from_lists(&[vec![], vec![], vec![]], &x);
-        let d = damage_of_point(&lone, &[], &volume, DamageWeighting::Count, [3.0, 5.0], 0);
+        let none: &[f64] = &[];
+        let d = damage_of_point(&lone, none, &volume, DamageWeighting::Count, [3.0, 5.0], 0);
         assert_eq!(d, 1.0);
-        let d = damage_of_point(&lone, &[], &volume, DamageWeighting::Count, [0.0; 2], 0);
+        let d = damage_of_point(&lone, none, &volume, DamageWeighting::Count, [0.0; 2], 0);
         assert_eq!(d, 0.0);
     }
 }

@@ -167,6 +167,7 @@ mod tests {
         world.insert_resource(BondDamage {
             n: vec![0.0; 4],
             np1: vec![0.0; 4],
+            binary: Vec::new(),
         });
         world
             .run_system_cached(initialize_bond_level_damage)

@@ -583,6 +583,7 @@ mod tests {
         let damage = BondDamage {
             n: vec![0.0, 1.0, 0.0, 0.5, 1.0, 0.0],
             np1: vec![1.0, 1.0, 0.5, 1.0, 1.0, 1.0],
+            binary: Vec::new(),
         };
         let counts: Vec<f64> = (0..3).map(|i| broken_in_step(&bonds, &damage, i)).collect();
         assert_eq!(counts, [1.0, 1.0, 1.0]);

@@ -6,7 +6,9 @@
 //! (t_ij + t_ji) M_ij V_j with t_ij = ½(1−d)c_i s and t_ji = ½(1−d)c_j s (spec §3.2), added as
 //! ½(1−d)(c_i + c_j)s. Bonds without force (broken) add nothing, as in the assembly.
 use components::DVec3;
+use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
+use components::with_storage;
 
 use crate::par;
 
@@ -43,7 +45,8 @@ fn point_force(
 
 /// Bond damage (with `critical_stretch`) and the force density of every point. Without d^N
 /// (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N just
-/// before it is written.
+/// before it is written, from `f64` or from one byte per bond (`components::binary_damage`;
+/// the same body for both, and a byte reads as exactly the `f64` it stands for).
 pub fn evaluate(
     bonds: &BondFamily,
     y: &[DVec3],
@@ -54,21 +57,15 @@ pub fn evaluate(
     f: &mut [DVec3],
 ) {
     match critical_stretch {
-        Some(s_c) if damage.n.is_empty() => {
-            par::for_each_point_and_family_mut(&bonds.offsets, f, &mut damage.np1, |i, f_i, d| {
-                *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
-                    d[k] = if s > s_c { 1.0 } else { d[k] };
-                    d[k]
-                });
-            });
-        }
-        None => {
-            let d = &damage.np1;
+        Some(s_c) if damage.n.is_empty() => with_storage!(damage.np1_storage_mut(), |d| {
+            in_place(bonds, y, volume, micromodulus, s_c, d, f)
+        }),
+        None => with_storage!(damage.np1_storage(), |d| {
             par::fill_per_point(f, |i| {
                 let d_i = &d[bonds.range(i)];
-                point_force(bonds, y, volume, micromodulus, i, |k, _| d_i[k])
-            });
-        }
+                point_force(bonds, y, volume, micromodulus, i, |k, _| d_i[k].value())
+            })
+        }),
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, f, d_np1, |i, f_i, d_i| {
@@ -81,6 +78,25 @@ pub fn evaluate(
             });
         }
     }
+}
+
+/// [`evaluate`] with damage `d` updated in place (d^NP1 = 1 if s > s_c else d^N, d^N read
+/// from the same slot just before).
+fn in_place<D: DamageValue>(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    micromodulus: &[f64],
+    s_c: f64,
+    d: &mut [D],
+    f: &mut [DVec3],
+) {
+    par::for_each_point_and_family_mut(&bonds.offsets, f, d, |i, f_i, d| {
+        *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
+            d[k] = if s > s_c { D::BROKEN } else { d[k] };
+            d[k].value()
+        });
+    });
 }
 
 #[cfg(test)]
@@ -117,6 +133,7 @@ mod tests {
             let mut damage = BondDamage {
                 n: before.clone(),
                 np1: vec![f64::NAN; n_bonds],
+                binary: Vec::new(),
             };
             let mut f = vec![DVec3::ZERO; x.len()];
             rayon::ThreadPoolBuilder::new()
@@ -138,16 +155,36 @@ mod tests {
         let mut damage = BondDamage {
             n: d_ref.clone(),
             np1: d_ref.clone(),
+            binary: Vec::new(),
         };
         let mut f = vec![DVec3::ZERO; x.len()];
         evaluate(&bonds, &y, &volume, &c, None, &mut damage, &mut f);
         assert_eq!(f, f1);
-        // The compact layout's damage in place (no d^N): the same bits.
-        let mut damage = BondDamage {
-            n: Vec::new(),
-            np1: before.clone(),
-        };
-        evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f);
-        assert_eq!((f, damage.np1), (f1, d1));
+        // The compact layout's damage in place (no d^N), as f64 and as one byte per bond, on
+        // 1 and 3 threads: the same bits.
+        for binary in [false, true] {
+            for threads in [1, 3] {
+                let mut damage = BondDamage {
+                    n: Vec::new(),
+                    np1: before.clone(),
+                    binary: Vec::new(),
+                };
+                assert!(damage.make_binary());
+                if !binary {
+                    damage.make_real();
+                }
+                let mut f = vec![DVec3::ZERO; x.len()];
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f));
+                assert_eq!(damage.is_binary(), binary);
+                assert_eq!((&f, damage.np1_values().as_ref()), (&f1, &d1[..]));
+                // Without a damage model the bytes are read as they are.
+                evaluate(&bonds, &y, &volume, &c, None, &mut damage, &mut f);
+                assert_eq!((&f, damage.np1_values().as_ref()), (&f1, &d1[..]));
+            }
+        }
     }
 }

@@ -16,8 +16,19 @@
 //!   [`crate::influence::BondInfluence::weights`].
 //! - **the reverse index**, which the path reads only in its setup check
 //!   ([`super::PairForcePlan::of_model`]: every bond has a reverse copy with equal damage and ω).
+//! - **seven of d^NP1's eight bytes**: with d^N gone, d^NP1 is held as one byte per bond
+//!   (`BondDamage::binary`, `components::binary_damage`). The path's damage is only ever 0 or
+//!   1: a run starts intact (`BondDamage::intact`, 0.0), `Initial Damage` marks pre-cracked
+//!   bonds 1.0 (`damage::initial_damage`), and the only damage model the path takes,
+//!   `Critical Stretch` (`PairForcePlan::of_model`), writes 1.0 or keeps d^N
+//!   (`bond_based::evaluate`, `lps::damage_and_dilatation`); nothing else on the path writes
+//!   bond damage. [`compact`] checks it anyway (every value exactly 0.0 or 1.0) and keeps
+//!   `f64` otherwise, as a restored restart state a byte cannot hold stays (`crate::restart`).
+//!   The kernels read a byte as `f64::from(u8)`, exactly 0.0 or 1.0, so (1 − d) is the same
+//!   `f64` and the bits do not change; outputs, restart files and the distributed gathers
+//!   convert to `f64` at their boundary (`BondDamage::np1_values`).
 //!
-//! Per bond that leaves neighbour 4 + ζ 8 + damage 8 = 20 B (`benches/memory.rs`,
+//! Per bond that leaves neighbour 4 + ζ 8 + damage 1 = 13 B (`benches/memory.rs`,
 //! `docs/PERFORMANCE.md` "Memory per bond"). [`expand`] restores every array, for
 //! `--layout pair-force` and `--layout peridigm-order`.
 use bevy_ecs::prelude::*;
@@ -67,6 +78,8 @@ pub struct CompactBonds {
     pub unit_omega: bool,
     /// The reverse index released.
     pub no_reverse: bool,
+    /// d^NP1 held as one byte per bond (`BondDamage::binary`).
+    pub binary_damage: bool,
 }
 
 /// The layout `world` runs in.
@@ -105,23 +118,30 @@ pub fn compact(world: &mut World) {
             plan.unit_omega = vec![1.0; longest];
         }
     }
-    world.resource_mut::<BondDamage>().n = Vec::new();
+    let binary_damage = {
+        let damage = &mut *world.resource_mut::<BondDamage>();
+        damage.n = Vec::new();
+        // Always binary here (see the module docs); anything else stays f64, still exact.
+        damage.make_binary()
+    };
     world.resource_mut::<BondFamily>().reverse = Vec::new();
     world.insert_resource(CompactBonds {
         damage_in_place: true,
         unit_omega,
         no_reverse: true,
+        binary_damage,
     });
 }
 
-/// Restores what [`compact`] released: d^N = d^NP1 (equal between steps), ω = 1, and the
-/// reverse index found again in the (symmetric, sorted) families.
+/// Restores what [`compact`] released: d^NP1 as `f64`, d^N = d^NP1 (equal between steps),
+/// ω = 1, and the reverse index found again in the (symmetric, sorted) families.
 pub fn expand(world: &mut World) {
     let Some(released) = world.remove_resource::<CompactBonds>() else {
         return;
     };
     if released.damage_in_place {
         let damage = &mut *world.resource_mut::<BondDamage>();
+        damage.make_real();
         damage.n = damage.np1.clone();
     }
     let n_bonds = world.resource::<BondFamily>().n_bonds();
@@ -137,13 +157,16 @@ pub fn expand(world: &mut World) {
     }
 }
 
-/// Keeps d^N as a second array (a copy of d^NP1) for a solver that may abandon a step and redo
-/// it from d^N (the DLR fork's `Adapt dt`, `run/adaptive_verlet.rs`).
+/// Keeps d^N as a second array (a copy of d^NP1, both `f64` again) for a solver that may
+/// abandon a step and redo it from d^N (the DLR fork's `Adapt dt`, `run/adaptive_verlet.rs`,
+/// whose count of the bonds broken in a step reads both).
 pub fn keep_previous_damage(world: &mut World) {
     if let Some(mut released) = world.get_resource_mut::<CompactBonds>()
         && std::mem::take(&mut released.damage_in_place)
     {
+        released.binary_damage = false;
         let damage = &mut *world.resource_mut::<BondDamage>();
+        damage.make_real();
         damage.n = damage.np1.clone();
     }
 }
@@ -177,6 +200,7 @@ mod tests {
         world.insert_resource(BondDamage {
             n: d.clone(),
             np1: d,
+            binary: Vec::new(),
         });
         world.insert_resource(BondInfluence(vec![omega; n]));
         world.insert_resource(bonds);
@@ -201,7 +225,12 @@ mod tests {
         assert_eq!(layout_of(&w), Layout::PairForce);
         compact(&mut w);
         assert_eq!(layout_of(&w), Layout::Compact);
-        assert!(w.resource::<BondDamage>().n.is_empty());
+        let held = w.resource::<BondDamage>();
+        assert!(
+            held.n.is_empty() && held.np1.is_empty() && w.resource::<CompactBonds>().binary_damage
+        );
+        assert_eq!(held.heap_bytes(), bonds.n_bonds(), "one byte a bond");
+        assert_eq!(held.np1_values().as_ref(), &damage.np1[..]);
         assert!(w.resource::<BondInfluence>().0.is_empty());
         assert!(w.resource::<BondFamily>().reverse.is_empty());
         let plan = w.resource::<PairForceEvaluation>().0.clone().unwrap();
@@ -214,16 +243,26 @@ mod tests {
         assert_eq!(layout_of(&w), Layout::PairForce);
         assert_eq!(w.resource::<BondFamily>().reverse, bonds.reverse);
         assert_eq!(w.resource::<BondDamage>().n, damage.n);
+        assert_eq!(w.resource::<BondDamage>().np1, damage.np1);
+        assert!(!w.resource::<BondDamage>().is_binary());
         assert_eq!(w.resource::<BondInfluence>().0, vec![1.0; bonds.n_bonds()]);
         // Weights other than 1 stay stored.
         let mut w = world(0.5);
         compact(&mut w);
         assert_eq!(w.resource::<BondInfluence>().0.len(), bonds.n_bonds());
         assert!(!w.resource::<CompactBonds>().unit_omega);
-        // An adaptive step keeps d^N.
+        // An adaptive step keeps d^N, both f64.
         keep_previous_damage(&mut w);
         assert_eq!(w.resource::<BondDamage>().n, damage.n);
-        assert!(!w.resource::<CompactBonds>().damage_in_place);
+        assert_eq!(w.resource::<BondDamage>().np1, damage.np1);
+        let released = w.resource::<CompactBonds>();
+        assert!(!released.damage_in_place && !released.binary_damage);
+        // Damage a byte cannot hold stays f64 (exact whatever the damage).
+        let mut w = world(1.0);
+        w.resource_mut::<BondDamage>().np1[0] = 0.5;
+        compact(&mut w);
+        assert!(!w.resource::<CompactBonds>().binary_damage);
+        assert_eq!(w.resource::<BondDamage>().np1[0], 0.5);
         // Peridigm's order (no plan) is left alone.
         let mut w = world(1.0);
         w.remove_resource::<PairForceEvaluation>();

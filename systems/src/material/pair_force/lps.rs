@@ -8,7 +8,9 @@
 //! same with α_j, c_j gathered from the neighbour (LAMMPS gathers θ_j and m_j and divides per
 //! bond instead).
 use components::DVec3;
+use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
+use components::with_storage;
 
 use crate::par;
 
@@ -80,7 +82,12 @@ fn dilatation(
 
 /// f_i from the pair force of every bond of i.
 #[inline(always)]
-fn point_force(input: &LpsInput, constants: &[[f64; 2]], d_i: &[f64], i: usize) -> DVec3 {
+fn point_force<D: DamageValue>(
+    input: &LpsInput,
+    constants: &[[f64; 2]],
+    d_i: &[D],
+    i: usize,
+) -> DVec3 {
     let LpsInput {
         bonds, y, volume, ..
     } = *input;
@@ -93,7 +100,7 @@ fn point_force(input: &LpsInput, constants: &[[f64; 2]], d_i: &[f64], i: usize) 
         .zip(d_i);
     let mut sum = DVec3::ZERO;
     for (((&j, &zeta), &w), &d) in bond_data {
-        let j = j as usize;
+        let (j, d) = (j as usize, d.value());
         let eta = y[j] - yi;
         let l = eta.length();
         let [alpha_j, c_j] = constants[j];
@@ -121,30 +128,20 @@ pub fn evaluate(
 
 /// Pass 1: bond damage (with a critical stretch) and θ of every point with a family. Without
 /// d^N (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N
-/// just before it is written.
+/// just before it is written, from `f64` or from one byte per bond
+/// (`components::binary_damage`; one body for both).
 pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &mut [f64]) {
     let bonds = input.bonds;
     match input.critical_stretch {
-        Some(s_c) if damage.n.is_empty() => {
-            par::for_each_point_and_family_mut(
-                &bonds.offsets,
-                theta,
-                &mut damage.np1,
-                |i, t, d| {
-                    *t = dilatation(input, i, |k, e, zeta| {
-                        d[k] = if e / zeta > s_c { 1.0 } else { d[k] };
-                        d[k]
-                    });
-                },
-            );
-        }
-        None => {
-            let d = &damage.np1;
+        Some(s_c) if damage.n.is_empty() => with_storage!(damage.np1_storage_mut(), |d| {
+            in_place(input, s_c, d, theta)
+        }),
+        None => with_storage!(damage.np1_storage(), |d| {
             par::fill_per_point(theta, |i| {
                 let d_i = &d[bonds.range(i)];
-                dilatation(input, i, |k, _, _| d_i[k])
-            });
-        }
+                dilatation(input, i, |k, _, _| d_i[k].value())
+            })
+        }),
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, theta, d_np1, |i, theta_i, d_i| {
@@ -157,6 +154,16 @@ pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &
             });
         }
     }
+}
+
+/// Pass 1 with damage `d` updated in place.
+fn in_place<D: DamageValue>(input: &LpsInput, s_c: f64, d: &mut [D], theta: &mut [f64]) {
+    par::for_each_point_and_family_mut(&input.bonds.offsets, theta, d, |i, t, d| {
+        *t = dilatation(input, i, |k, e, zeta| {
+            d[k] = if e / zeta > s_c { D::BROKEN } else { d[k] };
+            d[k].value()
+        });
+    });
 }
 
 /// Pass 2: the per-point constants from θ and m, and the force density of every point.
@@ -178,8 +185,10 @@ pub fn force(
         let alpha = 15.0 * g / m;
         [alpha, theta[i] * (3.0 * k / m - alpha / 3.0)]
     });
-    let (constants, d) = (&*constants, &damage.np1);
-    par::fill_per_point(f, |i| point_force(input, constants, &d[bonds.range(i)], i));
+    let constants = &*constants;
+    with_storage!(damage.np1_storage(), |d| {
+        par::fill_per_point(f, |i| point_force(input, constants, &d[bonds.range(i)], i))
+    });
 }
 
 #[cfg(test)]
@@ -253,6 +262,7 @@ mod tests {
             let mut damage = BondDamage {
                 n: before.clone(),
                 np1: vec![f64::NAN; n_bonds],
+                binary: Vec::new(),
             };
             let mut theta = vec![f64::NAN; x.len()];
             let mut constants = vec![[0.0; 2]; x.len()];
@@ -278,8 +288,8 @@ mod tests {
         );
     }
 
-    /// The compact layout's damage in place (no d^N) and unit ω from a slice of ones give the
-    /// bits of d^N, d^NP1 and a stored ω = 1.
+    /// The compact layout's damage in place (no d^N), as f64 or one byte per bond, and unit ω
+    /// from a slice of ones give the bits of d^N, d^NP1 and a stored ω = 1.
     #[test]
     fn in_place_damage_and_unit_omega_give_the_same_bits() {
         let (x, bonds, volume, _) = lattice(6, 2.015);
@@ -289,7 +299,7 @@ mod tests {
         let mut m = vec![0.0; x.len()];
         weighted_volume(&bonds, &omega, &volume, |_| true, &mut m);
         let before = broken_every(&bonds, 13);
-        let run = |omega: &[f64], unit_omega: &[f64], n: Vec<f64>| {
+        let run = |omega: &[f64], unit_omega: &[f64], n: Vec<f64>, binary: bool| {
             let input = LpsInput {
                 bonds: &bonds,
                 omega,
@@ -304,16 +314,41 @@ mod tests {
             let mut damage = BondDamage {
                 n,
                 np1: before.clone(),
+                binary: Vec::new(),
             };
+            assert_eq!(damage.make_binary(), binary);
             let mut theta = vec![0.0; x.len()];
             let mut constants = vec![[0.0; 2]; x.len()];
             let mut f = vec![DVec3::ZERO; x.len()];
             evaluate(&input, &mut damage, &mut theta, &mut constants, &mut f);
-            (f, damage.np1, theta)
+            assert_eq!(damage.is_binary(), binary);
+            (f, damage.np1_values().into_owned(), theta)
         };
-        let stored = run(&omega, &[], before.clone());
-        let compact = run(&[], &ones, Vec::new());
+        let stored = run(&omega, &[], before.clone(), false);
+        let compact = run(&[], &ones, Vec::new(), true);
         assert!(stored.1 != before, "bonds break");
         assert_eq!(stored, compact);
+        // Without a damage model the bytes are read as they are.
+        let input = LpsInput {
+            bonds: &bonds,
+            omega: &[],
+            unit_omega: &ones,
+            y: &y,
+            volume: &volume,
+            m: &m,
+            bulk_modulus: 1.0e3,
+            shear_modulus: 6.0e2,
+            critical_stretch: None,
+        };
+        let mut damage = BondDamage {
+            n: Vec::new(),
+            np1: compact.1.clone(),
+            binary: Vec::new(),
+        };
+        assert!(damage.make_binary());
+        let (mut theta, mut constants) = (vec![0.0; x.len()], vec![[0.0; 2]; x.len()]);
+        let mut f = vec![DVec3::ZERO; x.len()];
+        evaluate(&input, &mut damage, &mut theta, &mut constants, &mut f);
+        assert_eq!((f, theta), (stored.0, stored.2));
     }
 }
