@@ -129,22 +129,22 @@ mod tests {
         force_density(&bonds, &t, &y, &volume, &mut f_ref);
         // Pair forces, on 1 and 3 threads.
         let c: Vec<f64> = horizon.iter().map(|&h| p.micromodulus(h)).collect();
-        let run = |threads: usize| {
-            let mut damage = BondDamage {
-                n: before.clone(),
-                np1: vec![f64::NAN; n_bonds],
-                binary: Vec::new(),
-            };
+        let run = |threads: usize, mut damage: BondDamage| {
             let mut f = vec![DVec3::ZERO; x.len()];
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap()
                 .install(|| evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f));
-            (f, damage.np1)
+            (f, damage)
         };
-        let (f1, d1) = run(1);
-        let (f3, d3) = run(3);
+        let from_before = BondDamage {
+            n: before.clone(),
+            np1: vec![f64::NAN; n_bonds],
+            binary: Vec::new(),
+        };
+        let ((f1, d1), (f3, d3)) = (run(1, from_before.clone()), run(3, from_before));
+        let (d1, d3) = (d1.np1, d3.np1);
         let newly_broken = d_ref.iter().zip(&before).filter(|(a, b)| a != b).count();
         assert!(newly_broken > 50, "{newly_broken} bonds break");
         assert_eq!(d1, d_ref, "the same bonds break");
@@ -173,12 +173,7 @@ mod tests {
                 if !binary {
                     damage.make_real();
                 }
-                let mut f = vec![DVec3::ZERO; x.len()];
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .unwrap()
-                    .install(|| evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f));
+                let (mut f, mut damage) = run(threads, damage);
                 assert_eq!(damage.is_binary(), binary);
                 assert_eq!((&f, damage.np1_values().as_ref()), (&f1, &d1[..]));
                 // Without a damage model the bytes are read as they are.
