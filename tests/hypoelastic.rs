@@ -15,7 +15,9 @@ fn deck(model: &str, solver: &str) -> String {
     let extra = match model {
         "Elastic Hypoelastic Correspondence" => "",
         "Elastic Plastic Hypoelastic Correspondence" => "      Yield Stress: 1.0e12\n",
-        _ => "      Yield Stress: 1.0e12\n      Hardening Characteristic Strain: 2.0e-3\n      Hardening Exponent: 0.3\n",
+        _ => {
+            "      Yield Stress: 1.0e12\n      Hardening Characteristic Strain: 2.0e-3\n      Hardening Exponent: 0.3\n"
+        }
     };
     format!(
         r#"Peridigm:
@@ -305,7 +307,10 @@ fn plastic_models_output_the_stress_triaxiality_of_their_points() {
 fn isotropic_hardening_reads_the_power_law_keys_peridigm_requires() {
     // Peridigm's constructor `get`s `Yield Stress`, `Hardening Characteristic Strain` and
     // `Hardening Exponent` (a missing one aborts it); `Hardening Modulus` is not among them.
-    let base = deck("Isotropic Hardening Hypoelastic Correspondence", QUASI_STATIC);
+    let base = deck(
+        "Isotropic Hardening Hypoelastic Correspondence",
+        QUASI_STATIC,
+    );
     for key in ["Hardening Characteristic Strain", "Hardening Exponent"] {
         let line = base
             .lines()

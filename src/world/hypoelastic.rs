@@ -20,8 +20,8 @@
 //! date, so the run goes on with a warning saying that this build does not reproduce that.
 use systems::influence::InfluenceFunction;
 use systems::material::MaterialModel;
-use systems::material::hypoelastic::kinematics::HypoInfluence;
 use systems::material::hardening_rules::HardeningRule;
+use systems::material::hypoelastic::kinematics::HypoInfluence;
 use systems::material::hypoelastic::{HypoelasticLaw, HypoelasticParams};
 
 use crate::deck::{DeckError, ParamList};
@@ -130,7 +130,12 @@ pub fn hypoelastic_model(
         "Hardening Modulus" => false,
         _ => true,
     };
-    for key in ["Yield Stress", POWER_LAW[0], POWER_LAW[1], "Hardening Modulus"] {
+    for key in [
+        "Yield Stress",
+        POWER_LAW[0],
+        POWER_LAW[1],
+        "Hardening Modulus",
+    ] {
         if list.contains(key) && !reads(key) {
             let hint = if hardening {
                 "; its power law reads `Hardening Characteristic Strain` and `Hardening Exponent`"

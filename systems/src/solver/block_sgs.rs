@@ -66,6 +66,7 @@ pub struct BlockSgs<'a> {
 impl<'a> BlockSgs<'a> {
     /// The preconditioner of `a` (of all its processes' rows where it is split).
     pub fn new(a: &'a BlockMatrix) -> Self {
+        let _timed = crate::timing::Phase::Preconditioner.start();
         let a = a.gathered();
         let p = &*a.pattern;
         let n = p.n_points();

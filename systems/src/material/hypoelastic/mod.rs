@@ -50,9 +50,9 @@ pub mod outputs;
 #[cfg(test)]
 mod tests;
 
-use kinematics::{Current, HypoInfluence};
-pub use isotropic_hardening::Site;
 use crate::material::hardening_rules::HardeningRule;
+pub use isotropic_hardening::Site;
+use kinematics::{Current, HypoInfluence};
 
 /// The constitutive update of a hypoelastic block.
 #[derive(Debug, Clone, Copy, PartialEq)]

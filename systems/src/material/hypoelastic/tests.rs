@@ -365,7 +365,11 @@ fn power_law_without_exponent_is_elastic_perfectly_plastic() {
     for step in 1..=40 {
         hardening.step(&uniaxial(rate), dt);
         perfect.step(&uniaxial(rate), dt);
-        assert_eq!(hardening.point(), perfect.point(), "step {step}: point state");
+        assert_eq!(
+            hardening.point(),
+            perfect.point(),
+            "step {step}: point state"
+        );
         assert_eq!(
             hardening.state.bonds[NP1], perfect.state.bonds[NP1],
             "step {step}: bond states"
