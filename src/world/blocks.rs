@@ -473,7 +473,7 @@ fn flaw(list: &ParamList) -> Result<Option<Flaw>, DeckError> {
 }
 
 /// A required parameter that must be finite.
-fn required_finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
+pub(super) fn required_finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
     let v = required_f64(list, key)?;
     if !v.is_finite() {
         return Err(DeckError::invalid(
@@ -494,7 +494,11 @@ fn required_f64(list: &ParamList, key: &str) -> Result<f64, DeckError> {
 }
 
 /// A required parameter that must be finite and ≥ 0 (> 0 with `positive`).
-fn required_nonnegative(list: &ParamList, key: &str, positive: bool) -> Result<f64, DeckError> {
+pub(super) fn required_nonnegative(
+    list: &ParamList,
+    key: &str,
+    positive: bool,
+) -> Result<f64, DeckError> {
     let v = required_f64(list, key)?;
     if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
         return Err(DeckError::invalid(

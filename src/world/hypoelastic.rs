@@ -52,38 +52,10 @@ pub const KEYS: &[&str] = &[
     "Thermal Expansion Coefficient",
 ];
 
-fn required(list: &ParamList, key: &str) -> Result<f64, DeckError> {
-    list.f64(key)?.ok_or_else(|| DeckError::MissingKey {
-        span: list.span.clone(),
-        key: key.into(),
-        list_path: list.path.clone(),
-    })
-}
-
-/// A required finite value (ε₀ divides by nothing else; a NaN or infinite exponent would
-/// give a NaN stress at the first plastic step).
-fn finite(list: &ParamList, key: &str) -> Result<f64, DeckError> {
-    let v = required(list, key)?;
-    if !v.is_finite() {
-        return Err(DeckError::invalid(
-            list.span_of(key),
-            key,
-            format!("must be a finite number, found {v}"),
-        ));
-    }
-    Ok(v)
-}
-
+/// A required value that must be finite and > 0 (`Actual Horizon`, `Yield Stress`,
+/// `Hardening Characteristic Strain`, which divides ε̄ᵖ).
 fn positive(list: &ParamList, key: &str) -> Result<f64, DeckError> {
-    let v = required(list, key)?;
-    if !(v.is_finite() && v > 0.0) {
-        return Err(DeckError::invalid(
-            list.span_of(key),
-            key,
-            format!("must be positive, found {v}"),
-        ));
-    }
-    Ok(v)
+    super::blocks::required_nonnegative(list, key, true)
 }
 
 /// The material of a hypoelastic block with bulk and shear moduli `(k, g)`; the influence
@@ -168,7 +140,7 @@ pub fn hypoelastic_model(
             rule: HardeningRule::PowerLaw {
                 yield_stress: positive(list, "Yield Stress")?,
                 characteristic_strain: positive(list, POWER_LAW[0])?,
-                exponent: finite(list, POWER_LAW[1])?,
+                exponent: super::blocks::required_finite(list, POWER_LAW[1])?,
             },
         },
         _ => HypoelasticLaw::Elastic,

@@ -12,7 +12,6 @@
 //! neither.
 use components::bonds::BondFamily;
 use components::point::PointData;
-use rayon::prelude::*;
 
 use super::{HypoelasticParams, HypoelasticState, NP1, params_of};
 use crate::damage::bond_level::BOND_STRESS_TRIAXIALITY;
@@ -22,6 +21,7 @@ use crate::material::bond_associated_outputs::{
 };
 use crate::material::correspondence::CorrespondenceState;
 use crate::material::state::{MaterialState, Relation};
+use crate::par;
 
 /// The point fields a hypoelastic block writes besides the correspondence point state.
 pub fn point_fields(params: &HypoelasticParams) -> &'static [&'static str] {
@@ -60,15 +60,17 @@ pub fn write(
     }
     write_point_triaxiality(fields, &corr.points, |i| plastic(points, mats, i));
     let np1 = &state.bonds[NP1];
-    fields
-        .constant_mut(BOND_STRESS_TRIAXIALITY)
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(4096)
-        .for_each(|(b, o)| {
-            if plastic(points, mats, bonds.owner(b)) {
-                let s = &np1[b];
-                *o = triaxiality(&s.unrotated_cauchy_stress, s.von_mises_stress);
+    // Family by family, so each bond's owner is known without a search.
+    par::for_each_family_mut(
+        &bonds.offsets,
+        fields.constant_mut(BOND_STRESS_TRIAXIALITY),
+        |i, family| {
+            if plastic(points, mats, i) {
+                let states = &np1[bonds.range(i)];
+                for (o, s) in family.iter_mut().zip(states) {
+                    *o = triaxiality(&s.unrotated_cauchy_stress, s.von_mises_stress);
+                }
             }
-        });
+        },
+    );
 }
