@@ -461,10 +461,11 @@ fn run(
                     .work
                     .map(|w| {
                         let l = w.linear;
+                        let solver = systems::solver::sparse_direct::describe(&l);
                         format!(
                             "; tangent {:.3} s, linear solves {:.3} s ({} solves, {} CG \
                              iterations, preconditioner {:.3} s, {} direct), {} model \
-                             evaluations {:.3} s, output {:.3} s",
+                             evaluations {:.3} s, output {:.3} s{solver}",
                             w.assembly.as_secs_f64(),
                             w.solve.as_secs_f64(),
                             l.solves,

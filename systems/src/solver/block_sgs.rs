@@ -22,6 +22,8 @@ pub struct LinearStats {
     pub setup: Duration,
     /// Whether the direct LU solved it (CG failed).
     pub direct: bool,
+    /// The sparse Cholesky factorisation that solved it, if one did (`sparse_direct`).
+    pub factor: Option<super::sparse_direct::FactorInfo>,
 }
 
 /// The linear solves of one load step, summed.
@@ -35,6 +37,14 @@ pub struct LinearWork {
     pub preconditioner_time: Duration,
     /// Solves the direct LU finished after CG failed.
     pub direct_solves: u32,
+    /// Solves by the sparse Cholesky factorisation (`sparse_direct`).
+    pub cholesky_solves: u32,
+    /// The last of those factorisations.
+    pub factor: Option<super::sparse_direct::FactorInfo>,
+    /// Time of their numeric factorisations.
+    pub factor_time: Duration,
+    /// Why the last solve that the sparse Cholesky did not take was left to CG.
+    pub declined: Option<super::sparse_direct::Declined>,
 }
 
 impl LinearWork {
@@ -44,6 +54,11 @@ impl LinearWork {
         self.iterations += s.iterations;
         self.preconditioner_time += s.setup;
         self.direct_solves += u32::from(s.direct);
+        if let Some(f) = s.factor {
+            self.cholesky_solves += 1;
+            self.factor_time += f.factor_time;
+            self.factor = Some(f);
+        }
     }
 }
 

@@ -67,6 +67,7 @@ pub fn run<E>(
 ) -> Result<u64, ImplicitError<E>> {
     let prescribed = newton::prescribed_mask(world);
     let cache = TangentCache::new(world);
+    let mut direct = super::sparse_direct::DirectCache::new();
     let (dt, beta, gamma) = (params.dt, params.beta, params.gamma);
     let bdt2 = beta * dt * dt;
     let density = world.resource::<PointData>().density.clone();
@@ -145,7 +146,13 @@ pub fn run<E>(
             let rho: Vec<f64> = (0..3 * n).map(|k| density[k / 3]).collect();
             j.add_to_diagonal(&rho);
             let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
-            match sparse::solve(&j, &rhs, 1.0e-12) {
+            // The sparse Cholesky where it fits (ρ + βΔt²(−K) is positive definite even
+            // with free rigid modes), else block-Jacobi CG (`sparse_direct`).
+            let solved = direct
+                .solve(&j, &rhs, 1.0e-12, false)
+                .map(|(d, _)| d)
+                .or_else(|_| sparse::solve(&j, &rhs, 1.0e-12));
+            match solved {
                 Ok(d) => newton::add_scaled(&mut u, &d, 1.0),
                 Err(e) => {
                     detail = Some(e.to_string());

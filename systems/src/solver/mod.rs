@@ -17,6 +17,7 @@ pub mod nox_quasi_static;
 pub mod quasi_static;
 pub mod rigid_modes;
 pub mod sparse;
+pub mod sparse_direct;
 pub mod tangent;
 pub mod tangent_correspondence;
 pub mod tangent_reach;

@@ -136,6 +136,7 @@ struct Stepper<'a> {
     evaluations: u32,
     evaluation_time: std::time::Duration,
     linear: super::block_sgs::LinearWork,
+    direct: super::sparse_direct::DirectCache,
 }
 
 /// The result of one attempted step.
@@ -230,12 +231,19 @@ impl Stepper<'_> {
         let points = world.resource::<components::point::PointData>();
         let modes = FreeRigidModes::new(&points.reference, &self.prescribed);
         let project = |v: &mut [f64]| modes.project_out(v);
-        let solved = super::block_sgs::solve(
-            &k,
-            &self.r,
-            1.0e-12,
-            (!modes.is_empty()).then_some(&project as &dyn Fn(&mut [f64])),
-        );
+        // The sparse Cholesky where it fits (`sparse_direct`), else block Gauss–Seidel CG.
+        let solved = match self.direct.solve(&k, &self.r, 1.0e-12, !modes.is_empty()) {
+            Ok(solved) => Ok(solved),
+            Err(declined) => {
+                self.linear.declined = Some(declined);
+                super::block_sgs::solve(
+                    &k,
+                    &self.r,
+                    1.0e-12,
+                    (!modes.is_empty()).then_some(&project as &dyn Fn(&mut [f64])),
+                )
+            }
+        };
         self.solve_time += assembled.elapsed();
         let (p, stats) = solved?;
         self.linear.add(&stats);
@@ -507,6 +515,7 @@ pub fn run<E>(
         evaluations: 0,
         evaluation_time: std::time::Duration::ZERO,
         linear: Default::default(),
+        direct: Default::default(),
     };
     drive(world, params, &mut s, on_step, on_reduction)
 }

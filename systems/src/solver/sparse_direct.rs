@@ -1,0 +1,595 @@
+//! The sparse direct solver of `QuasiStatic` and `Implicit` (issue 27): a supernodal sparse
+//! Cholesky factorisation L Lᵀ = P S Pᵀ from the `faer` crate, with S = (A + Aᵀ)/2 the
+//! symmetric part of the tangent and P an approximate-minimum-degree ordering of the point
+//! graph (each point's three unknowns kept together, so the supernodes hold whole points).
+//!
+//! Peridigm solves these systems with Belos CG (QuasiStatic, `src/core/Peridigm.cpp`,
+//! `executeQuasiStatic`) or AztecOO (Implicit, `executeImplicit`) to a relative residual of
+//! 10⁻⁴…10⁻⁶; a direct solve gives the Newton step to rounding instead, so the iterates are
+//! exact Newton steps of the symmetrised tangent. The finite-difference tangents are symmetric
+//! to rounding of their probes (the verbose output reports ‖A − Aᵀ‖_max / ‖A‖_max), and the
+//! block Gauss–Seidel CG that this replaces also treats A as symmetric.
+//!
+//! The choice ([`choose`]): the direct solve wherever no rigid motion is left free (the matrix
+//! is then positive definite; with free rigid modes it is singular and the projected CG of
+//! `block_sgs` stays) and the factor L, whose size the symbolic factorisation gives before any
+//! number is computed, holds at most [`MAX_FACTOR_ENTRIES`] values; else the Krylov solver of
+//! the caller. A factorisation that meets a non-positive pivot (an unstable, softening tangent)
+//! also hands the system to the caller's Krylov solver, which then falls back as before.
+//!
+//! Reuse: the pattern of the tangent is fixed for a run (the bond families), so the ordering and
+//! the symbolic factorisation are computed once and kept in a [`DirectCache`] for every Newton
+//! iteration and load step. The numeric factorisation is redone for every solve: Peridigm forms
+//! the tangent anew at every Newton iteration of both solvers, with no option to keep it.
+//!
+//! Determinism: the factorisation and the triangular solves run sequentially (`Par::Seq`) on
+//! values gathered in a fixed order, so the bits do not depend on the thread count. A matrix
+//! split over ranks is all-gathered first and factored redundantly on every rank, so a
+//! distributed run takes the serial bits (every rank holds the whole right-hand side).
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::block_sgs::LinearStats;
+use super::sparse::{BlockMatrix, BlockPattern};
+
+/// Largest factor L (stored values, 8 bytes each) the direct solver takes: 1.5 × 10⁸ values,
+/// 1.2 GB. tensile_test's factor holds 3.9 × 10⁷ (PERFORMANCE.md, "Quasi-static solves").
+pub const MAX_FACTOR_ENTRIES: usize = 150_000_000;
+
+/// GMRES restart length and iteration limit of the refinement on A (the asymmetry of the
+/// finite-difference tangents, ~10⁻³ of its largest entry in tensile_test, takes 2–4).
+const REFINEMENT_RESTART: usize = 30;
+const REFINEMENT_MAX_ITERATIONS: usize = 100;
+
+/// Which linear solver a system gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Choice {
+    /// The sparse Cholesky factorisation.
+    Direct,
+    /// The caller's preconditioned Krylov solver: rigid modes are free.
+    KrylovFreeRigidModes,
+    /// The caller's preconditioned Krylov solver: the factor would hold this many values.
+    KrylovFactorTooLarge(usize),
+    /// The caller's preconditioned Krylov solver: the pattern is not structurally symmetric.
+    KrylovUnsymmetricPattern,
+}
+
+/// The selection rule: direct where no rigid mode is free and the factor of `factor_entries`
+/// values fits under [`MAX_FACTOR_ENTRIES`].
+pub fn choose(free_rigid_modes: bool, factor_entries: usize) -> Choice {
+    if free_rigid_modes {
+        Choice::KrylovFreeRigidModes
+    } else if factor_entries > MAX_FACTOR_ENTRIES {
+        Choice::KrylovFactorTooLarge(factor_entries)
+    } else {
+        Choice::Direct
+    }
+}
+
+/// What the last factorisation was (for the verbose report).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FactorInfo {
+    /// Scalar unknowns.
+    pub n: usize,
+    /// Values stored in L.
+    pub factor_entries: usize,
+    /// max |A_rc − A_cr| / max |A_rc| of the matrix factored.
+    pub asymmetry: f64,
+    /// Time of the numeric factorisation.
+    pub factor_time: Duration,
+}
+
+/// The ordering and symbolic factorisation of one pattern.
+struct Symbolic {
+    pattern: Arc<BlockPattern>,
+    /// Upper triangle of the scalar matrix in compressed columns: column 3i + d holds the
+    /// rows 3p + e ≤ 3i + d of the blocks (i, p), p ≤ i, in ascending order.
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// For each block (i, p) with p ≤ i, in row order, the index of block (p, i); row point
+    /// i's start at `transposed_start[i]`.
+    transposed: Vec<usize>,
+    transposed_start: Vec<usize>,
+    /// `None` where the factor is too large (then only its size is kept).
+    cholesky: Option<SymbolicCholesky<usize>>,
+    factor_entries: usize,
+}
+
+/// The symbolic factorisation kept across Newton iterations and load steps.
+#[derive(Default)]
+pub struct DirectCache {
+    symbolic: Option<Result<Symbolic, Choice>>,
+}
+
+/// Why a direct solve was not done (the caller's Krylov solver takes the system).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Declined {
+    /// The selection rule chose the Krylov solver.
+    Chosen(Choice),
+    /// The factorisation met a non-positive pivot.
+    NotPositiveDefinite,
+    /// GMRES preconditioned by the factorisation did not reach the tolerance.
+    RefinementFailed,
+}
+
+impl DirectCache {
+    /// A cache with nothing computed yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Solves A x = b to relative residual `tolerance` by the sparse Cholesky factorisation
+    /// of its symmetric part where [`choose`] picks it (`free_rigid_modes`: the constraints
+    /// leave a rigid motion free), refined by GMRES on A. A matrix split over ranks is
+    /// gathered first.
+    ///
+    /// # Errors
+    /// [`Declined`]: the caller solves with its Krylov solver.
+    pub fn solve(
+        &mut self,
+        a: &BlockMatrix,
+        b: &[f64],
+        tolerance: f64,
+        free_rigid_modes: bool,
+    ) -> Result<(Vec<f64>, LinearStats), Declined> {
+        if free_rigid_modes {
+            return Err(Declined::Chosen(Choice::KrylovFreeRigidModes));
+        }
+        let start = Instant::now();
+        let a = a.gathered();
+        let symbolic = self.symbolic_of(&a.pattern).map_err(Declined::Chosen)?;
+        let Some(cholesky) = &symbolic.cholesky else {
+            return Err(Declined::Chosen(Choice::KrylovFactorTooLarge(
+                symbolic.factor_entries,
+            )));
+        };
+        let (values, asymmetry) = symbolic.upper_values(&a);
+        let n = a.dim();
+        let upper = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(n, n, &symbolic.col_ptr, None, &symbolic.row_idx),
+            &values,
+        );
+        let mut l_values = vec![0.0; cholesky.len_val()];
+        let par = Par::Seq;
+        let mut mem = MemBuffer::new(
+            cholesky
+                .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+                .or(cholesky.solve_in_place_scratch::<f64>(1, par)),
+        );
+        let stack = MemStack::new(&mut mem);
+        let factor_start = Instant::now();
+        let llt: LltRef<'_, usize, f64> = cholesky
+            .factorize_numeric_llt(
+                &mut l_values,
+                upper,
+                Side::Upper,
+                Default::default(),
+                par,
+                stack,
+                Default::default(),
+            )
+            .map_err(|_| Declined::NotPositiveDefinite)?;
+        let factor_time = factor_start.elapsed();
+        let solve_scratch = cholesky.solve_in_place_scratch::<f64>(1, par);
+        let precondition = |r: &[f64], z: &mut [f64]| {
+            z.copy_from_slice(r);
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(z, n, 1),
+                par,
+                MemStack::new(&mut MemBuffer::new(solve_scratch)),
+            );
+        };
+        let mut x = vec![0.0; n];
+        precondition(b, &mut x);
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(Declined::NotPositiveDefinite);
+        }
+        // A itself, not S, is the tangent: GMRES on A preconditioned by S⁻¹ from x = S⁻¹ b
+        // takes the solution to the tolerance of the CG it replaces (a few iterations for the
+        // asymmetry of a finite-difference tangent; none where A is symmetric).
+        let iterations = super::sparse::gmres(
+            &mut |v, out| a.mul_vec(v, out),
+            &precondition,
+            b,
+            &mut x,
+            tolerance,
+            REFINEMENT_RESTART,
+            REFINEMENT_MAX_ITERATIONS,
+            &mut Vec::new(),
+        )
+        .map_err(|_| Declined::RefinementFailed)?;
+        let stats = LinearStats {
+            iterations,
+            setup: start.elapsed(),
+            factor: Some(FactorInfo {
+                n,
+                factor_entries: symbolic.factor_entries,
+                asymmetry,
+                factor_time,
+            }),
+            ..LinearStats::default()
+        };
+        Ok((x, stats))
+    }
+
+    /// The symbolic factorisation of `pattern`, computed on first use and whenever the
+    /// pattern changes (a gathered matrix brings an equal pattern in a new allocation).
+    fn symbolic_of(&mut self, pattern: &Arc<BlockPattern>) -> Result<&Symbolic, Choice> {
+        let stale = match &self.symbolic {
+            Some(Ok(s)) => !Arc::ptr_eq(&s.pattern, pattern) && *s.pattern != **pattern,
+            Some(Err(_)) | None => true,
+        };
+        if stale {
+            self.symbolic = Some(Symbolic::new(pattern));
+        }
+        match self.symbolic.as_ref() {
+            Some(Ok(s)) => Ok(s),
+            Some(Err(c)) => Err(*c),
+            None => unreachable!("invariant: set above"),
+        }
+    }
+}
+
+impl Symbolic {
+    /// Orders the point graph, builds the scalar upper pattern and factors it symbolically.
+    fn new(pattern: &Arc<BlockPattern>) -> Result<Self, Choice> {
+        let np = pattern.n_points();
+        let n = 3 * np;
+        // Structural symmetry: block (p, i) for every block (i, p).
+        let mut transposed = Vec::new();
+        let mut transposed_start = Vec::with_capacity(np + 1);
+        for i in 0..np {
+            transposed_start.push(transposed.len());
+            for k in pattern.offsets[i]..pattern.offsets[i + 1] {
+                let p = pattern.cols[k] as usize;
+                if p > i {
+                    break;
+                }
+                transposed.push(pattern.find(p, i).ok_or(Choice::KrylovUnsymmetricPattern)?);
+            }
+        }
+        transposed_start.push(transposed.len());
+        let point_perm = point_ordering(pattern).ok_or(Choice::KrylovUnsymmetricPattern)?;
+        let mut perm_fwd = Vec::with_capacity(n);
+        for &p in &point_perm {
+            perm_fwd.extend([3 * p, 3 * p + 1, 3 * p + 2]);
+        }
+        let mut perm_inv = vec![0usize; n];
+        for (k, &p) in perm_fwd.iter().enumerate() {
+            perm_inv[p] = k;
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for i in 0..np {
+            let row = pattern.offsets[i]..pattern.offsets[i + 1];
+            for d in 0..3 {
+                for k in row.clone() {
+                    let p = pattern.cols[k] as usize;
+                    if p > i {
+                        break;
+                    }
+                    let top = if p == i { d + 1 } else { 3 };
+                    row_idx.extend((0..top).map(|e| 3 * p + e));
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let upper = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let perm = faer::perm::PermRef::new_checked(&perm_fwd, &perm_inv, n);
+        let cholesky = factorize_symbolic_cholesky(
+            upper,
+            Side::Upper,
+            SymmetricOrdering::Custom(perm),
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|_| Choice::KrylovFactorTooLarge(usize::MAX))?;
+        let factor_entries = cholesky.len_val();
+        let cholesky = (choose(false, factor_entries) == Choice::Direct).then_some(cholesky);
+        Ok(Symbolic {
+            pattern: Arc::clone(pattern),
+            col_ptr,
+            row_idx,
+            transposed,
+            transposed_start,
+            cholesky,
+            factor_entries,
+        })
+    }
+
+    /// The values of the upper pattern from S = (A + Aᵀ)/2, and max |A − Aᵀ| / max |A|.
+    fn upper_values(&self, a: &BlockMatrix) -> (Vec<f64>, f64) {
+        let pattern = &*self.pattern;
+        let mut values = Vec::with_capacity(self.row_idx.len());
+        let (mut skew, mut largest) = (0.0_f64, 0.0_f64);
+        for i in 0..pattern.n_points() {
+            let row = pattern.offsets[i]..pattern.offsets[i + 1];
+            // Blocks p ≤ i of this row come first; their transposes are listed in row order.
+            let lower_before = self.transposed_start[i];
+            for d in 0..3 {
+                for (m, k) in row.clone().enumerate() {
+                    let p = pattern.cols[k] as usize;
+                    if p > i {
+                        break;
+                    }
+                    let kt = self.transposed[lower_before + m];
+                    let top = if p == i { d + 1 } else { 3 };
+                    for e in 0..top {
+                        // (3i + d, 3p + e) from block (i, p); (3p + e, 3i + d) from (p, i).
+                        let here = a.values[k][3 * d + e];
+                        let there = a.values[kt][3 * e + d];
+                        skew = skew.max((here - there).abs());
+                        largest = largest.max(here.abs());
+                        values.push(0.5 * (here + there));
+                    }
+                }
+            }
+        }
+        let asymmetry = if largest > 0.0 { skew / largest } else { 0.0 };
+        (values, asymmetry)
+    }
+}
+
+/// An approximate-minimum-degree ordering of the points (faer's AMD on the block pattern).
+fn point_ordering(pattern: &BlockPattern) -> Option<Vec<usize>> {
+    let np = pattern.n_points();
+    let col_ptr: Vec<usize> = pattern.offsets.clone();
+    let row_idx: Vec<usize> = pattern.cols.iter().map(|&c| c as usize).collect();
+    let graph = SymbolicSparseColMatRef::new_checked(np, np, &col_ptr, None, &row_idx);
+    let mut fwd = vec![0usize; np];
+    let mut inv = vec![0usize; np];
+    let mut mem = MemBuffer::new(amd::order_maybe_unsorted_scratch::<usize>(
+        np,
+        row_idx.len(),
+    ));
+    amd::order_maybe_unsorted(
+        &mut fwd,
+        &mut inv,
+        graph,
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .ok()?;
+    Some(fwd)
+}
+
+/// The verbose report of a load step's linear solver: "; linear solver: sparse Cholesky
+/// (faer), n = …, nnz(L) = …" or the preconditioned CG.
+pub fn describe(work: &super::block_sgs::LinearWork) -> String {
+    match work.factor {
+        Some(f) => format!(
+            "; linear solver: sparse Cholesky (faer), n = {}, nnz(L) = {}, {} factorisations \
+             {:.3} s, tangent asymmetry {:.1e} (the CG iterations are those of the GMRES \
+             refinement)",
+            f.n,
+            f.factor_entries,
+            work.cholesky_solves,
+            work.factor_time.as_secs_f64(),
+            f.asymmetry
+        ),
+        None if work.solves > 0 => match work.declined {
+            Some(Declined::Chosen(Choice::KrylovFactorTooLarge(m))) => format!(
+                "; linear solver: preconditioned CG (the sparse Cholesky factor would hold {m} \
+                 values, over {MAX_FACTOR_ENTRIES})"
+            ),
+            Some(Declined::Chosen(Choice::KrylovFreeRigidModes)) => {
+                "; linear solver: preconditioned CG (free rigid modes)".into()
+            }
+            Some(d) => format!("; linear solver: preconditioned CG (sparse Cholesky: {d:?})"),
+            None => "; linear solver: preconditioned CG".into(),
+        },
+        None => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 4×3×2 lattice of points, each coupled to the points within one cell (27-point
+    /// stencil), with anisotropic 3×3 blocks: diagonally dominant, so symmetric positive
+    /// definite; `skew` is added to one entry of the blocks above the diagonal only.
+    fn lattice(skew: f64) -> BlockMatrix {
+        let (nx, ny, nz) = (4usize, 3usize, 2usize);
+        let id = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
+        let coords: Vec<(usize, usize, usize)> = (0..nz)
+            .flat_map(|z| (0..ny).flat_map(move |y| (0..nx).map(move |x| (x, y, z))))
+            .collect();
+        let mut offsets = vec![0];
+        let mut cols = Vec::new();
+        for &(x, y, z) in &coords {
+            let mut row = Vec::new();
+            for (cx, cy, cz) in coords.iter().copied() {
+                if cx.abs_diff(x) <= 1 && cy.abs_diff(y) <= 1 && cz.abs_diff(z) <= 1 {
+                    row.push(id(cx, cy, cz) as u32);
+                }
+            }
+            row.sort_unstable();
+            cols.extend(row);
+            offsets.push(cols.len());
+        }
+        let mut a = BlockMatrix::zeros(Arc::new(BlockPattern { offsets, cols }));
+        let p = Arc::clone(&a.pattern);
+        for i in 0..p.n_points() {
+            for k in p.offsets[i]..p.offsets[i + 1] {
+                let j = p.cols[k] as usize;
+                let w = -0.3 - 0.01 * ((i + j) % 5) as f64;
+                let s = if i < j { skew } else { 0.0 };
+                a.values[k] = if i == j {
+                    [40.0, 1.0, 0.5, 1.0, 30.0, 0.2, 0.5, 0.2, 20.0]
+                } else {
+                    [w, 0.1 * w + s, 0.0, 0.1 * w, 2.0 * w, 0.05, 0.0, 0.05, w]
+                };
+            }
+        }
+        a
+    }
+
+    /// The dense scalar matrix of `a`.
+    fn dense(a: &BlockMatrix) -> Vec<Vec<f64>> {
+        let n = a.dim();
+        (0..n)
+            .map(|r| (0..n).map(|c| a.get(r, c)).collect())
+            .collect()
+    }
+
+    /// x = M⁻¹ b by Gaussian elimination with partial pivoting.
+    fn dense_solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
+        let n = b.len();
+        for col in 0..n {
+            let piv = (col..n)
+                .max_by(|&x, &y| m[x][col].abs().total_cmp(&m[y][col].abs()))
+                .expect("rows");
+            m.swap(col, piv);
+            b.swap(col, piv);
+            for r in col + 1..n {
+                let f = m[r][col] / m[col][col];
+                for c in col..n {
+                    m[r][c] -= f * m[col][c];
+                }
+                b[r] -= f * b[col];
+            }
+        }
+        let mut x = vec![0.0; n];
+        for r in (0..n).rev() {
+            let s: f64 = (r + 1..n).map(|c| m[r][c] * x[c]).sum();
+            x[r] = (b[r] - s) / m[r][r];
+        }
+        x
+    }
+
+    const TOL: f64 = 1.0e-13;
+
+    fn rhs(n: usize) -> Vec<f64> {
+        (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect()
+    }
+
+    fn max_rel_diff(x: &[f64], y: &[f64]) -> f64 {
+        let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        x.iter()
+            .zip(y)
+            .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
+            / scale
+    }
+
+    #[test]
+    fn the_cholesky_solve_matches_a_dense_solve() {
+        let a = lattice(0.0);
+        let b = rhs(a.dim());
+        let (x, stats) = DirectCache::new().solve(&a, &b, TOL, false).expect("SPD");
+        let reference = dense_solve(dense(&a), b);
+        let diff = max_rel_diff(&x, &reference);
+        assert!(diff <= 1.0e-12, "relative difference {diff:e}");
+        let f = stats.factor.expect("factored");
+        assert_eq!(f.n, 72);
+        assert_eq!(f.asymmetry, 0.0);
+        // The factor holds at least the lower triangle of A (every point couples to its own
+        // cell) and at most the dense lower triangle.
+        let lower = (a.pattern.n_blocks() * 9 + 72) / 2;
+        assert!(
+            f.factor_entries >= lower && f.factor_entries <= 72 * 73,
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn an_unsymmetric_tangent_is_solved_exactly() {
+        // Factored by its symmetric part, refined by GMRES on A itself.
+        let a = lattice(0.02);
+        let b = rhs(a.dim());
+        let (x, stats) = DirectCache::new()
+            .solve(&a, &b, TOL, false)
+            .expect("SPD part");
+        let diff = max_rel_diff(&x, &dense_solve(dense(&a), b));
+        assert!(diff <= 1.0e-12, "relative difference {diff:e}");
+        assert!(stats.iterations >= 1, "refined: {stats:?}");
+        // max |A − Aᵀ| = 0.02 against max |A| = 40.
+        let asym = stats.factor.expect("factored").asymmetry;
+        assert!((asym - 0.02 / 40.0).abs() < 1.0e-12, "{asym}");
+    }
+
+    #[test]
+    fn the_selection_rule() {
+        assert_eq!(choose(true, 10), Choice::KrylovFreeRigidModes);
+        assert_eq!(choose(false, 10), Choice::Direct);
+        assert_eq!(choose(false, MAX_FACTOR_ENTRIES), Choice::Direct);
+        assert_eq!(
+            choose(false, MAX_FACTOR_ENTRIES + 1),
+            Choice::KrylovFactorTooLarge(MAX_FACTOR_ENTRIES + 1)
+        );
+        let a = lattice(0.0);
+        let b = rhs(a.dim());
+        assert_eq!(
+            DirectCache::new().solve(&a, &b, TOL, true).map(|_| ()),
+            Err(Declined::Chosen(Choice::KrylovFreeRigidModes))
+        );
+    }
+
+    #[test]
+    fn an_indefinite_matrix_is_declined() {
+        let mut a = lattice(0.0);
+        a.scale(-1.0);
+        let b = rhs(a.dim());
+        assert_eq!(
+            DirectCache::new().solve(&a, &b, TOL, false).map(|_| ()),
+            Err(Declined::NotPositiveDefinite)
+        );
+    }
+
+    #[test]
+    fn the_symbolic_factorisation_is_kept_for_the_same_pattern() {
+        let a = lattice(0.0);
+        let b = rhs(a.dim());
+        let mut cache = DirectCache::new();
+        cache.solve(&a, &b, TOL, false).expect("SPD");
+        let first = match &cache.symbolic {
+            Some(Ok(s)) => s.row_idx.as_ptr(),
+            _ => panic!("symbolic kept"),
+        };
+        // Same pattern in a new allocation (as a gathered matrix brings it): kept.
+        let mut c = BlockMatrix::zeros(Arc::new((*a.pattern).clone()));
+        c.values.clone_from(&a.values);
+        let (x, _) = cache.solve(&c, &b, TOL, false).expect("SPD");
+        match &cache.symbolic {
+            Some(Ok(s)) => assert_eq!(s.row_idx.as_ptr(), first),
+            _ => panic!("symbolic kept"),
+        }
+        let (y, _) = DirectCache::new().solve(&a, &b, TOL, false).expect("SPD");
+        assert_eq!(x, y);
+    }
+
+    #[test]
+    fn the_bits_do_not_depend_on_the_thread_count() {
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| {
+                    let a = lattice(0.01);
+                    let b = rhs(a.dim());
+                    DirectCache::new().solve(&a, &b, TOL, false).expect("SPD").0
+                })
+        };
+        let one = run(1);
+        for threads in [2, 3] {
+            let other = run(threads);
+            assert!(
+                one.iter()
+                    .zip(&other)
+                    .all(|(p, q)| p.to_bits() == q.to_bits()),
+                "{threads} threads"
+            );
+        }
+    }
+}
