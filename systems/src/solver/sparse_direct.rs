@@ -453,9 +453,11 @@ mod tests {
             m.swap(col, piv);
             b.swap(col, piv);
             for r in col + 1..n {
-                let f = m[r][col] / m[col][col];
-                for c in col..n {
-                    m[r][c] -= f * m[col][c];
+                let (top, bottom) = m.split_at_mut(r);
+                let (pivot, row) = (&top[col], &mut bottom[0]);
+                let f = row[col] / pivot[col];
+                for (x, p) in row[col..].iter_mut().zip(&pivot[col..]) {
+                    *x -= f * p;
                 }
                 b[r] -= f * b[col];
             }
