@@ -142,15 +142,14 @@ fn check_iterations(stderr: &str, lines: &[Line], steps: u64) {
             }
         }
     }
-    let solves: Vec<u64> = lines
-        .iter()
-        .filter_map(|l| l.4)
-        .filter(|&n| n > 0)
-        .collect();
-    assert!(!solves.is_empty(), "no linear solve\n{stderr}");
+    // A solve is Krylov iterations or a factorisation (the sparse Cholesky solves a symmetric
+    // tangent with no refinement iteration).
+    let solves = lines.iter().filter_map(|l| l.4).filter(|&n| n > 0).count()
+        + stderr.matches(" direct solve").count();
+    assert!(solves > 0, "no linear solve\n{stderr}");
     for l in stderr
         .lines()
-        .filter(|l| l.contains(" 0 linear-solver iterations"))
+        .filter(|l| l.contains(" 0 linear-solver iterations") && !l.contains("direct solve"))
     {
         assert!(
             !l.contains("tangent reused"),
@@ -186,7 +185,9 @@ fn quasi_static_verbose_prints_every_newton_iteration_and_where_the_time_went() 
         ],
     );
     assert!(
-        times.iter().any(|t| t.contains("CG/GMRES iterations")),
+        times
+            .iter()
+            .any(|t| t.contains("CG/GMRES iterations") || t.contains("by a factorisation")),
         "{stderr}"
     );
 }

@@ -39,6 +39,13 @@ pub fn iteration_line(it: &Iteration) -> String {
             it.linear_iterations,
             if it.linear_iterations == 1 { "" } else { "s" }
         ));
+        if it.direct_solves > 0 {
+            line.push_str(&format!(
+                ", {} direct solve{}",
+                it.direct_solves,
+                if it.direct_solves == 1 { "" } else { "s" }
+            ));
+        }
     }
     if it.tangent_reused {
         line.push_str(", tangent reused");
@@ -53,12 +60,17 @@ pub fn iteration_message(it: &Iteration) -> String {
         Stepping::Time => "step",
     };
     format!(
-        "{step} {}, iteration {}: residual {:.3e} / tolerance {:.1e}, {} linear its{}",
+        "{step} {}, iteration {}: residual {:.3e} / tolerance {:.1e}, {} linear its{}{}",
         it.step,
         it.iteration,
         it.residual,
         it.tolerance,
         it.linear_iterations,
+        if it.direct_solves > 0 {
+            " + direct"
+        } else {
+            ""
+        },
         if it.tangent_reused {
             " (tangent reused)"
         } else {
@@ -131,6 +143,9 @@ pub fn breakdown_lines(t: &PhaseTimes, run: Duration, setup: Duration) -> Vec<St
                 t.linear_iterations as f64 / calls as f64
             ));
         }
+        if phase == Phase::LinearSolve && t.direct_solves > 0 {
+            line.push_str(&format!(", {} by a factorisation", t.direct_solves));
+        }
         lines.push(line);
     }
     let other = run.saturating_sub(counted);
@@ -156,6 +171,7 @@ mod tests {
             residual: 32.0,
             tolerance: 1.0,
             linear_iterations: 37,
+            direct_solves: 0,
             tangent_reused: false,
         };
         assert_eq!(
@@ -177,6 +193,14 @@ mod tests {
             ..it
         };
         assert!(iteration_line(&reused).ends_with("1 linear-solver iteration, tangent reused"));
+        let factored = Iteration {
+            linear_iterations: 0,
+            direct_solves: 1,
+            ..it
+        };
+        assert!(
+            iteration_line(&factored).ends_with(", 0 linear-solver iterations, 1 direct solve")
+        );
     }
 
     #[test]
@@ -191,11 +215,12 @@ mod tests {
         t.time[Phase::Preconditioner as usize] = Duration::from_secs(1);
         t.calls[Phase::Preconditioner as usize] = 2;
         t.linear_iterations = 50;
+        t.direct_solves = 1;
         let lines = breakdown_lines(&t, Duration::from_secs(10), Duration::from_secs(1));
         assert_eq!(lines.len(), 6, "{lines:#?}");
         assert!(lines[1].contains("model evaluation") && lines[1].contains("40.0 %"));
         assert!(lines[2].starts_with("time:     contact force"));
-        assert!(lines[3].contains("50 CG/GMRES iterations (25.0 per solve)"));
+        assert!(lines[3].contains("50 CG/GMRES iterations (25.0 per solve), 1 by a factorisation"));
         // 10 s − 4 s − 3 s: the nested phases are not subtracted again.
         assert!(
             lines[5].contains("other") && lines[5].contains("3.000 s"),

@@ -103,6 +103,9 @@ pub struct PhaseTimes {
     pub calls: [u64; PHASES],
     /// Iterations of every CG and GMRES solve.
     pub linear_iterations: u64,
+    /// Linear systems solved by a factorisation (the sparse Cholesky of `sparse_direct`, the
+    /// sparse LU fallback), whose refinement iterations, if any, are in `linear_iterations`.
+    pub direct_solves: u64,
 }
 
 impl PhaseTimes {
@@ -123,6 +126,7 @@ thread_local! {
             time: [Duration::ZERO; PHASES],
             calls: [0; PHASES],
             linear_iterations: 0,
+            direct_solves: 0,
         })
     };
     static DEPTH: Cell<[u32; PHASES]> = const { Cell::new([0; PHASES]) };
@@ -133,6 +137,15 @@ pub fn add_linear_iterations(n: usize) {
     TIMES.with(|t| {
         let mut times = t.get();
         times.linear_iterations += n as u64;
+        t.set(times);
+    });
+}
+
+/// Counts one linear system solved by a factorisation on this thread.
+pub fn add_direct_solve() {
+    TIMES.with(|t| {
+        let mut times = t.get();
+        times.direct_solves += 1;
         t.set(times);
     });
 }
@@ -164,6 +177,7 @@ mod tests {
             std::thread::sleep(Duration::from_millis(5));
         }
         add_linear_iterations(7);
+        add_direct_solve();
         let t = snapshot();
         assert_eq!(t.calls(Phase::LinearSolve), 1);
         assert_eq!(t.calls(Phase::Preconditioner), 1);
@@ -172,6 +186,7 @@ mod tests {
         assert!(t.time(Phase::Preconditioner) >= Duration::from_millis(5));
         assert!(t.time(Phase::LinearSolve) > t.time(Phase::Preconditioner));
         assert_eq!(t.linear_iterations, 7);
+        assert_eq!(t.direct_solves, 1);
         // Another thread has its own figures.
         std::thread::spawn(|| assert_eq!(snapshot(), PhaseTimes::default()))
             .join()

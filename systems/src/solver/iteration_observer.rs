@@ -41,6 +41,9 @@ pub struct Iteration {
     pub tolerance: f64,
     /// CG or GMRES iterations since the previous report (0 for a direct solve or none).
     pub linear_iterations: u64,
+    /// Linear systems solved by a factorisation since the previous report (whose GMRES
+    /// refinement iterations, if any, are in `linear_iterations`).
+    pub direct_solves: u64,
     /// Whether this iteration solved with a tangent assembled before it (a linear solve and no
     /// assembly since the previous report: NOX's reused Jacobian or preconditioner); `false`
     /// for iteration 0 and for a step that solved nothing (QuasiStatic's predictor).
@@ -83,6 +86,7 @@ pub fn report(stepping: Stepping, step: u64, iteration: u32, residual: f64, tole
             residual,
             tolerance,
             linear_iterations: now.linear_iterations - last.linear_iterations,
+            direct_solves: now.direct_solves - last.direct_solves,
             tangent_reused: iteration > 0 && solved && !assembled,
         };
         *last = now;
@@ -107,6 +111,7 @@ mod tests {
         timing::add_linear_iterations(12);
         report(Stepping::Load, 1, 1, 2.0, 1.0);
         timing::add_linear_iterations(3);
+        timing::add_direct_solve();
         drop(Phase::LinearSolve.start());
         report(Stepping::Load, 1, 2, 0.5, 1.0);
         report(Stepping::Load, 2, 1, 0.4, 1.0);
@@ -117,6 +122,10 @@ mod tests {
         assert_eq!(
             seen.iter().map(|i| i.linear_iterations).collect::<Vec<_>>(),
             [0, 12, 3, 0]
+        );
+        assert_eq!(
+            seen.iter().map(|i| i.direct_solves).collect::<Vec<_>>(),
+            [0, 0, 1, 0]
         );
         // The last one solved nothing (a predictor step): no tangent was reused.
         assert_eq!(

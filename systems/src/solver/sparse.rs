@@ -408,6 +408,7 @@ pub fn solve_direct(a: &BlockMatrix, b: &[f64]) -> Result<Vec<f64>, LinearSolveE
     let mut x = vec![0.0; b.len()];
     LuFactors::new(a)?.solve(b, &mut x);
     if x.iter().all(|v| v.is_finite()) {
+        crate::timing::add_direct_solve();
         Ok(x)
     } else {
         Err(LinearSolveError::Singular("a zero pivot".into()))
