@@ -214,9 +214,10 @@ pub fn quasi_static(
         if list.contains(key) {
             notes.push(format!(
                 "{}: \"{key}\" is accepted but has no effect: the linear solves are a sparse \
-                 direct LU (conjugate gradients above {} unknowns)",
+                 Cholesky factorisation where the factor holds at most {} values, else \
+                 conjugate gradients with a block Gauss-Seidel preconditioner to 1e-12",
                 list.span_of(key),
-                systems::solver::sparse::DIRECT_LIMIT
+                systems::solver::sparse_direct::MAX_FACTOR_ENTRIES
             ));
         }
     }

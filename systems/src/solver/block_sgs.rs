@@ -49,6 +49,8 @@ pub struct LinearWork {
     pub cholesky_solves: u32,
     /// The last of those factorisations.
     pub factor: Option<super::sparse_direct::FactorInfo>,
+    /// Numeric factorisations among them (the others reused an earlier tangent's factor).
+    pub factorisations: u32,
     /// Time of their numeric factorisations.
     pub factor_time: Duration,
     /// Why the last solve that the sparse Cholesky did not take was left to CG.
@@ -64,6 +66,7 @@ impl LinearWork {
         self.direct_solves += u32::from(s.direct);
         if let Some(f) = s.factor {
             self.cholesky_solves += 1;
+            self.factorisations += u32::from(!f.reused);
             self.factor_time += f.factor_time;
             self.factor = Some(f);
         }

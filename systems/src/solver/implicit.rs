@@ -68,7 +68,9 @@ pub fn run<E>(
 ) -> Result<u64, ImplicitError<E>> {
     let prescribed = newton::prescribed_mask(world);
     let cache = TangentCache::new(world);
-    let mut direct = super::sparse_direct::DirectCache::new();
+    let mut direct = super::sparse_direct::DirectCache::with_points(
+        world.resource::<PointData>().reference.clone(),
+    );
     let (dt, beta, gamma) = (params.dt, params.beta, params.gamma);
     let bdt2 = beta * dt * dt;
     let density = world.resource::<PointData>().density.clone();

@@ -12,6 +12,7 @@ pub mod iteration_observer;
 pub mod model_host;
 pub mod multiphysics_quasi_static;
 pub mod multiphysics_tangent;
+pub mod nested_dissection;
 pub mod newton;
 pub mod nonlinear_cg;
 pub mod nox_quasi_static;

@@ -1,7 +1,8 @@
 //! The sparse direct solver of `QuasiStatic` and `Implicit` (issue 27): a supernodal sparse
 //! Cholesky factorisation L Lᵀ = P S Pᵀ from the `faer` crate, with S = (A + Aᵀ)/2 the
-//! symmetric part of the tangent and P an approximate-minimum-degree ordering of the point
-//! graph (each point's three unknowns kept together, so the supernodes hold whole points).
+//! symmetric part of the tangent and P an ordering of the point graph (each point's three
+//! unknowns kept together, so the supernodes hold whole points): approximate minimum degree or
+//! geometric nested dissection (`nested_dissection`), whichever gives the smaller factor.
 //!
 //! Peridigm solves these systems with Belos CG (QuasiStatic, `src/core/Peridigm.cpp`,
 //! `executeQuasiStatic`) or AztecOO (Implicit, `executeImplicit`) to a relative residual of
@@ -37,6 +38,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
+use glam::DVec3;
 
 use super::block_sgs::LinearStats;
 use super::sparse::{BlockMatrix, BlockPattern};
@@ -49,6 +51,12 @@ pub const MAX_FACTOR_ENTRIES: usize = 150_000_000;
 /// finite-difference tangents, ~10⁻³ of its largest entry in tensile_test, takes 2–4).
 const REFINEMENT_RESTART: usize = 30;
 const REFINEMENT_MAX_ITERATIONS: usize = 100;
+
+/// GMRES iterations a solve preconditioned by an earlier tangent's factor may take before the
+/// tangent is factored anew (one restart cycle), and the count above which the next solve
+/// factors anew: a factorisation costs about as much as tens of iterations' triangular solves.
+const REUSE_MAX_ITERATIONS: usize = 30;
+const REFACTOR_AFTER: usize = 10;
 
 /// Which linear solver a system gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -86,10 +94,37 @@ pub struct FactorInfo {
     pub asymmetry: f64,
     /// Time of the numeric factorisation.
     pub factor_time: Duration,
+    /// The ordering of the points.
+    pub ordering: Ordering,
+    /// Whether the solve was preconditioned by the factor of an earlier tangent (then
+    /// `factor_time` is zero).
+    pub reused: bool,
+}
+
+/// The fill-reducing ordering of the points.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Ordering {
+    /// Approximate minimum degree (faer's AMD on the point graph).
+    #[default]
+    MinimumDegree,
+    /// Geometric nested dissection (`nested_dissection`).
+    NestedDissection,
+}
+
+impl Ordering {
+    /// Its name in the verbose report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ordering::MinimumDegree => "AMD",
+            Ordering::NestedDissection => "nested dissection",
+        }
+    }
 }
 
 /// The ordering and symbolic factorisation of one pattern.
 struct Symbolic {
+    /// The point ordering that gave the smaller factor.
+    ordering: Ordering,
     pattern: Arc<BlockPattern>,
     /// Upper triangle of the scalar matrix in compressed columns: column 3i + d holds the
     /// rows 3p + e ≤ 3i + d of the blocks (i, p), p ≤ i, in ascending order.
@@ -108,6 +143,19 @@ struct Symbolic {
 #[derive(Default)]
 pub struct DirectCache {
     symbolic: Option<Result<Symbolic, Choice>>,
+    /// The factor L of the last factorisation, kept to precondition the next solves.
+    factor: Option<KeptFactor>,
+    /// The reference positions of the points, for the nested-dissection ordering (without
+    /// them only minimum degree is tried).
+    points: Option<Vec<DVec3>>,
+}
+
+/// A numeric factorisation kept for later solves.
+struct KeptFactor {
+    /// The values of L, in the symbolic factorisation's layout.
+    values: Vec<f64>,
+    /// max |A − Aᵀ| / max |A| of the matrix it factored.
+    asymmetry: f64,
 }
 
 /// Why a direct solve was not done (the caller's Krylov solver takes the system).
@@ -125,6 +173,16 @@ impl DirectCache {
     /// A cache with nothing computed yet.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A cache whose orderings may also dissect the body by the points' reference positions
+    /// (one per point of the matrices it will solve, in their order).
+    pub fn with_points(points: Vec<DVec3>) -> Self {
+        DirectCache {
+            symbolic: None,
+            factor: None,
+            points: Some(points),
+        }
     }
 
     /// Solves A x = b to relative residual `tolerance` by the sparse Cholesky factorisation
@@ -147,12 +205,49 @@ impl DirectCache {
         let _timed = crate::timing::Phase::LinearSolve.start();
         let start = Instant::now();
         let a = a.gathered();
-        let symbolic = self.symbolic_of(&a.pattern).map_err(Declined::Chosen)?;
+        if self
+            .refresh_symbolic(&a.pattern)
+            .map_err(Declined::Chosen)?
+        {
+            self.factor = None;
+        }
+        let Some(Ok(symbolic)) = &self.symbolic else {
+            unreachable!("invariant: refresh_symbolic succeeded")
+        };
         let Some(cholesky) = &symbolic.cholesky else {
             return Err(Declined::Chosen(Choice::KrylovFactorTooLarge(
                 symbolic.factor_entries,
             )));
         };
+        let info = |kept: &KeptFactor, factor_time, reused| FactorInfo {
+            n: a.dim(),
+            factor_entries: symbolic.factor_entries,
+            asymmetry: kept.asymmetry,
+            factor_time,
+            ordering: symbolic.ordering,
+            reused,
+        };
+        // The factor of an earlier tangent first: the pattern is the run's, the values move
+        // little between Newton iterations and steps, so GMRES on A preconditioned by it
+        // reaches the tolerance in a few iterations where a new factorisation would take the
+        // time of hundreds. Only the iteration count decides (never a clock), so the choice
+        // and the bits are the same on every thread and rank count.
+        if let Some(kept) = &self.factor {
+            let llt = LltRef::new(cholesky, &kept.values);
+            if let Ok((x, iterations)) = refine(&a, llt, b, tolerance, REUSE_MAX_ITERATIONS) {
+                let stats = LinearStats {
+                    iterations,
+                    setup: start.elapsed(),
+                    factor: Some(info(kept, Duration::ZERO, true)),
+                    ..LinearStats::default()
+                };
+                if iterations > REFACTOR_AFTER {
+                    self.factor = None;
+                }
+                crate::timing::add_direct_solve();
+                return Ok((x, stats));
+            }
+        }
         let (values, asymmetry) = symbolic.upper_values(&a);
         let n = a.dim();
         let upper = SparseColMatRef::new(
@@ -161,84 +256,57 @@ impl DirectCache {
         );
         let mut l_values = vec![0.0; cholesky.len_val()];
         let par = Par::Seq;
-        let mut mem = MemBuffer::new(
-            cholesky
-                .factorize_numeric_llt_scratch::<f64>(par, Default::default())
-                .or(cholesky.solve_in_place_scratch::<f64>(1, par)),
-        );
-        let stack = MemStack::new(&mut mem);
+        let mut mem =
+            MemBuffer::new(cholesky.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
         let factor_start = Instant::now();
         let factorising = crate::timing::Phase::Preconditioner.start();
-        let llt: LltRef<'_, usize, f64> = cholesky
+        cholesky
             .factorize_numeric_llt(
                 &mut l_values,
                 upper,
                 Side::Upper,
                 Default::default(),
                 par,
-                stack,
+                MemStack::new(&mut mem),
                 Default::default(),
             )
             .map_err(|_| Declined::NotPositiveDefinite)?;
         drop(factorising);
         let factor_time = factor_start.elapsed();
-        let solve_scratch = cholesky.solve_in_place_scratch::<f64>(1, par);
-        let precondition = |r: &[f64], z: &mut [f64]| {
-            z.copy_from_slice(r);
-            llt.solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(z, n, 1),
-                par,
-                MemStack::new(&mut MemBuffer::new(solve_scratch)),
-            );
+        let kept = KeptFactor {
+            values: l_values,
+            asymmetry,
         };
-        let mut x = vec![0.0; n];
-        precondition(b, &mut x);
-        if !x.iter().all(|v| v.is_finite()) {
-            return Err(Declined::NotPositiveDefinite);
-        }
         // A itself, not S, is the tangent: GMRES on A preconditioned by S⁻¹ from x = S⁻¹ b
         // takes the solution to the tolerance of the CG it replaces (a few iterations for the
         // asymmetry of a finite-difference tangent; none where A is symmetric).
-        let iterations = super::sparse::gmres(
-            &mut |v, out| a.mul_vec(v, out),
-            &precondition,
-            b,
-            &mut x,
-            tolerance,
-            REFINEMENT_RESTART,
-            REFINEMENT_MAX_ITERATIONS,
-            &mut Vec::new(),
-        )
-        .map_err(|_| Declined::RefinementFailed)?;
+        let llt = LltRef::new(cholesky, &kept.values);
+        let (x, iterations) = refine(&a, llt, b, tolerance, REFINEMENT_MAX_ITERATIONS)?;
         crate::timing::add_direct_solve();
         let stats = LinearStats {
             iterations,
             setup: start.elapsed(),
-            factor: Some(FactorInfo {
-                n,
-                factor_entries: symbolic.factor_entries,
-                asymmetry,
-                factor_time,
-            }),
+            factor: Some(info(&kept, factor_time, false)),
             ..LinearStats::default()
         };
+        self.factor = Some(kept);
         Ok((x, stats))
     }
 
-    /// The symbolic factorisation of `pattern`, computed on first use and whenever the
-    /// pattern changes (a gathered matrix brings an equal pattern in a new allocation).
-    fn symbolic_of(&mut self, pattern: &Arc<BlockPattern>) -> Result<&Symbolic, Choice> {
+    /// Makes the symbolic factorisation that of `pattern`, computing it on first use and
+    /// whenever the pattern changes (a gathered matrix brings an equal pattern in a new
+    /// allocation); `true` where it was computed anew.
+    fn refresh_symbolic(&mut self, pattern: &Arc<BlockPattern>) -> Result<bool, Choice> {
         let stale = match &self.symbolic {
             Some(Ok(s)) => !Arc::ptr_eq(&s.pattern, pattern) && *s.pattern != **pattern,
             Some(Err(_)) | None => true,
         };
         if stale {
             let _timed = crate::timing::Phase::Preconditioner.start();
-            self.symbolic = Some(Symbolic::new(pattern));
+            self.symbolic = Some(Symbolic::new(pattern, self.points.as_deref()));
         }
-        match self.symbolic.as_ref() {
-            Some(Ok(s)) => Ok(s),
+        match &self.symbolic {
+            Some(Ok(_)) => Ok(stale),
             Some(Err(c)) => Err(*c),
             None => unreachable!("invariant: set above"),
         }
@@ -247,7 +315,7 @@ impl DirectCache {
 
 impl Symbolic {
     /// Orders the point graph, builds the scalar upper pattern and factors it symbolically.
-    fn new(pattern: &Arc<BlockPattern>) -> Result<Self, Choice> {
+    fn new(pattern: &Arc<BlockPattern>, points: Option<&[DVec3]>) -> Result<Self, Choice> {
         let np = pattern.n_points();
         let n = 3 * np;
         // Structural symmetry: block (p, i) for every block (i, p).
@@ -264,15 +332,6 @@ impl Symbolic {
             }
         }
         transposed_start.push(transposed.len());
-        let point_perm = point_ordering(pattern).ok_or(Choice::KrylovUnsymmetricPattern)?;
-        let mut perm_fwd = Vec::with_capacity(n);
-        for &p in &point_perm {
-            perm_fwd.extend([3 * p, 3 * p + 1, 3 * p + 2]);
-        }
-        let mut perm_inv = vec![0usize; n];
-        for (k, &p) in perm_fwd.iter().enumerate() {
-            perm_inv[p] = k;
-        }
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::new();
         col_ptr.push(0);
@@ -291,17 +350,22 @@ impl Symbolic {
             }
         }
         let upper = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-        let perm = faer::perm::PermRef::new_checked(&perm_fwd, &perm_inv, n);
-        let cholesky = factorize_symbolic_cholesky(
-            upper,
-            Side::Upper,
-            SymmetricOrdering::Custom(perm),
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|_| Choice::KrylovFactorTooLarge(usize::MAX))?;
+        // Both orderings are factored symbolically (cheap next to one numeric factorisation)
+        // and the one with the smaller factor is kept: dissection wins on bodies that are thick
+        // in every direction, minimum degree on thin ones.
+        let amd = point_ordering(pattern).ok_or(Choice::KrylovUnsymmetricPattern)?;
+        let mut best = (Ordering::MinimumDegree, symbolic_cholesky(upper, &amd)?);
+        if let Some(nd) = points.and_then(|x| super::nested_dissection::order(pattern, x)) {
+            let dissected = symbolic_cholesky(upper, &nd)?;
+            if dissected.len_val() < best.1.len_val() {
+                best = (Ordering::NestedDissection, dissected);
+            }
+        }
+        let (ordering, cholesky) = best;
         let factor_entries = cholesky.len_val();
         let cholesky = (choose(false, factor_entries) == Choice::Direct).then_some(cholesky);
         Ok(Symbolic {
+            ordering,
             pattern: Arc::clone(pattern),
             col_ptr,
             row_idx,
@@ -345,6 +409,71 @@ impl Symbolic {
     }
 }
 
+/// x with A x = b to relative residual `tolerance`: GMRES on A preconditioned by the
+/// factor `llt` of (an approximation of) its symmetric part, from x = (L Lᵀ)⁻¹ b, sequential.
+fn refine(
+    a: &BlockMatrix,
+    llt: LltRef<'_, usize, f64>,
+    b: &[f64],
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<(Vec<f64>, usize), Declined> {
+    let n = a.dim();
+    let par = Par::Seq;
+    let scratch = llt.symbolic().solve_in_place_scratch::<f64>(1, par);
+    let precondition = |r: &[f64], z: &mut [f64]| {
+        z.copy_from_slice(r);
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(z, n, 1),
+            par,
+            MemStack::new(&mut MemBuffer::new(scratch)),
+        );
+    };
+    let mut x = vec![0.0; n];
+    precondition(b, &mut x);
+    if !x.iter().all(|v| v.is_finite()) {
+        return Err(Declined::NotPositiveDefinite);
+    }
+    let iterations = super::sparse::gmres(
+        &mut |v, out| a.mul_vec(v, out),
+        &precondition,
+        b,
+        &mut x,
+        tolerance,
+        REFINEMENT_RESTART.min(max_iterations),
+        max_iterations,
+        &mut Vec::new(),
+    )
+    .map_err(|_| Declined::RefinementFailed)?;
+    Ok((x, iterations))
+}
+
+/// The symbolic Cholesky factorisation of the scalar upper pattern with the points eliminated
+/// in `point_order` (each point's three unknowns together).
+fn symbolic_cholesky(
+    upper: SymbolicSparseColMatRef<'_, usize>,
+    point_order: &[usize],
+) -> Result<SymbolicCholesky<usize>, Choice> {
+    let n = 3 * point_order.len();
+    let mut perm_fwd = Vec::with_capacity(n);
+    for &p in point_order {
+        perm_fwd.extend([3 * p, 3 * p + 1, 3 * p + 2]);
+    }
+    let mut perm_inv = vec![0usize; n];
+    for (k, &p) in perm_fwd.iter().enumerate() {
+        perm_inv[p] = k;
+    }
+    let perm = faer::perm::PermRef::new_checked(&perm_fwd, &perm_inv, n);
+    factorize_symbolic_cholesky(
+        upper,
+        Side::Upper,
+        SymmetricOrdering::Custom(perm),
+        CholeskySymbolicParams::default(),
+    )
+    .map_err(|_| Choice::KrylovFactorTooLarge(usize::MAX))
+}
+
 /// An approximate-minimum-degree ordering of the points (faer's AMD on the block pattern).
 fn point_ordering(pattern: &BlockPattern) -> Option<Vec<usize>> {
     let np = pattern.n_points();
@@ -373,12 +502,15 @@ fn point_ordering(pattern: &BlockPattern) -> Option<Vec<usize>> {
 pub fn describe(work: &super::block_sgs::LinearWork) -> String {
     match work.factor {
         Some(f) => format!(
-            "; linear solver: sparse Cholesky (faer), n = {}, nnz(L) = {}, {} factorisations \
-             {:.3} s, tangent asymmetry {:.1e} (the CG iterations are those of the GMRES \
+            "; linear solver: sparse Cholesky (faer), n = {}, nnz(L) = {} ({} ordering), {} \
+             solves with {} factorisations {:.3} s (the others preconditioned by an earlier \
+             factor), tangent asymmetry {:.1e} (the CG iterations are those of the GMRES \
              refinement)",
             f.n,
             f.factor_entries,
+            f.ordering.name(),
             work.cholesky_solves,
+            work.factorisations,
             work.factor_time.as_secs_f64(),
             f.asymmetry
         ),
@@ -477,6 +609,65 @@ mod tests {
 
     const TOL: f64 = 1.0e-13;
 
+    /// An n × n × n lattice of unit spacing coupled within one cell (27-point stencil), with
+    /// the blocks of [`lattice`] (positive definite), and its points.
+    fn cube(n: usize) -> (BlockMatrix, Vec<DVec3>) {
+        let id = |x: usize, y: usize, z: usize| x + n * (y + n * z);
+        let mut points = Vec::new();
+        let (mut offsets, mut cols) = (vec![0], Vec::new());
+        for z in 0..n {
+            for y in 0..n {
+                for x in 0..n {
+                    points.push(DVec3::new(x as f64, y as f64, z as f64));
+                    for cz in z.saturating_sub(1)..(z + 2).min(n) {
+                        for cy in y.saturating_sub(1)..(y + 2).min(n) {
+                            for cx in x.saturating_sub(1)..(x + 2).min(n) {
+                                cols.push(id(cx, cy, cz) as u32);
+                            }
+                        }
+                    }
+                    offsets.push(cols.len());
+                }
+            }
+        }
+        let mut a = BlockMatrix::zeros(Arc::new(BlockPattern { offsets, cols }));
+        let p = Arc::clone(&a.pattern);
+        for i in 0..p.n_points() {
+            for k in p.offsets[i]..p.offsets[i + 1] {
+                let w = -0.3 - 0.01 * ((i + p.cols[k] as usize) % 5) as f64;
+                a.values[k] = if p.cols[k] as usize == i {
+                    [40.0, 1.0, 0.5, 1.0, 30.0, 0.2, 0.5, 0.2, 20.0]
+                } else {
+                    [w, 0.1 * w, 0.0, 0.1 * w, 2.0 * w, 0.05, 0.0, 0.05, w]
+                };
+            }
+        }
+        (a, points)
+    }
+
+    #[test]
+    fn a_thick_body_is_dissected_with_less_fill_than_minimum_degree_and_the_same_solution() {
+        let (a, points) = cube(20);
+        let b: Vec<f64> = (0..a.dim()).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
+        let mut amd = DirectCache::new();
+        let mut nd = DirectCache::with_points(points);
+        let (x_amd, s_amd) = amd.solve(&a, &b, 1.0e-13, false).expect("direct");
+        let (x_nd, s_nd) = nd.solve(&a, &b, 1.0e-13, false).expect("direct");
+        let (f_amd, f_nd) = (s_amd.factor.unwrap(), s_nd.factor.unwrap());
+        assert_eq!(f_amd.ordering, Ordering::MinimumDegree);
+        assert_eq!(f_nd.ordering, Ordering::NestedDissection);
+        assert!(
+            (f_nd.factor_entries as f64) < 0.8 * f_amd.factor_entries as f64,
+            "nested dissection {} against AMD {}",
+            f_nd.factor_entries,
+            f_amd.factor_entries
+        );
+        let scale = x_amd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (p, q) in x_amd.iter().zip(&x_nd) {
+            assert!((p - q).abs() <= 1.0e-12 * scale, "{p} {q}");
+        }
+    }
+
     fn rhs(n: usize) -> Vec<f64> {
         (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect()
     }
@@ -573,6 +764,60 @@ mod tests {
         }
         let (y, _) = DirectCache::new().solve(&a, &b, TOL, false).expect("SPD");
         assert_eq!(x, y);
+    }
+
+    /// ‖A x − b‖ / ‖b‖.
+    fn relative_residual(a: &BlockMatrix, x: &[f64], b: &[f64]) -> f64 {
+        let mut ax = vec![0.0; b.len()];
+        a.mul_vec(x, &mut ax);
+        let r: f64 = ax.iter().zip(b).map(|(p, q)| (p - q).powi(2)).sum();
+        (r / b.iter().map(|v| v * v).sum::<f64>()).sqrt()
+    }
+
+    /// `a` with its diagonal blocks scaled by `s`.
+    fn scaled_diagonal(a: &BlockMatrix, s: f64) -> BlockMatrix {
+        let mut m = a.clone();
+        let p = Arc::clone(&m.pattern);
+        for i in 0..p.n_points() {
+            let k = p.find(i, i).expect("a diagonal block");
+            m.values[k].iter_mut().for_each(|v| *v *= s);
+        }
+        m
+    }
+
+    #[test]
+    fn a_later_tangent_is_solved_with_the_kept_factor_until_it_takes_too_many_iterations() {
+        let (a, _) = cube(8);
+        let b = rhs(a.dim());
+        let mut cache = DirectCache::new();
+        let (_, first) = cache.solve(&a, &b, TOL, false).expect("SPD");
+        assert!(!first.factor.unwrap().reused);
+        // A tangent 1 % from the factored one: the kept factor preconditions it.
+        let near = scaled_diagonal(&a, 1.01);
+        let (x, stats) = cache.solve(&near, &b, TOL, false).expect("SPD");
+        let info = stats.factor.unwrap();
+        assert!(info.reused && info.factor_time == Duration::ZERO);
+        assert!(stats.iterations <= REFACTOR_AFTER, "{}", stats.iterations);
+        assert!(relative_residual(&near, &x, &b) <= 10.0 * TOL);
+        // A tangent far from it: solved to the tolerance either way; after a reuse that took
+        // more than REFACTOR_AFTER iterations (or failed), the next solve factors anew.
+        let far = scaled_diagonal(&a, 0.7);
+        let (x, stats) = cache.solve(&far, &b, TOL, false).expect("SPD");
+        assert!(relative_residual(&far, &x, &b) <= 10.0 * TOL);
+        let info = stats.factor.unwrap();
+        let (_, next) = cache.solve(&far, &b, TOL, false).expect("SPD");
+        let next = next.factor.unwrap();
+        if info.reused {
+            assert!(stats.iterations > REFACTOR_AFTER, "{}", stats.iterations);
+            assert!(!next.reused);
+        } else {
+            // The reuse failed and the far tangent was factored: the next solve reuses that.
+            assert!(next.reused);
+        }
+        // A new pattern drops the kept factor with the symbolic factorisation.
+        let (c, _) = cube(5);
+        let (_, other) = cache.solve(&c, &rhs(c.dim()), TOL, false).expect("SPD");
+        assert!(!other.factor.unwrap().reused);
     }
 
     #[test]
