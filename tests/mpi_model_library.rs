@@ -292,3 +292,55 @@ fn upstream_multiphysics_deck_on_two_and_three_ranks_gives_the_serial_bits() {
     let one = serial_bits_on_two_and_three_ranks(deck, dir.path(), "Multiphysics_QS_3x2x2");
     assert_eq!(one.num_steps(), 21, "frames written");
 }
+
+/// [`multiphysics_bar_deck`] with its QuasiStatic solver replaced by `solver` (an XML
+/// `ParameterList`).
+fn multiphysics_bar_deck_with(solver: &str) -> String {
+    let deck = multiphysics_bar_deck();
+    let start = deck
+        .find("<ParameterList name=\"QuasiStatic\">")
+        .expect("QuasiStatic");
+    let end = start + deck[start..].find("</ParameterList>").expect("its end") + 16;
+    format!("{}{solver}{}", &deck[..start], &deck[end..])
+}
+
+/// [`multiphysics_bar_deck`] with NOXQuasiStatic (three load steps) and with Implicit (five
+/// steps of backward Euler for the pressure) before its Verlet solver, on 2 and 3 ranks: the
+/// serial bits in every frame, and the middle pressure solved for.
+#[test]
+fn multiphysics_nox_and_implicit_then_verlet_on_two_and_three_ranks_give_the_serial_bits() {
+    let nox = concat!(
+        "<ParameterList name=\"NOXQuasiStatic\">\n",
+        "      <Parameter name=\"Nonlinear Solver\" type=\"string\" value=\"Line Search Based\"/>\n",
+        "      <Parameter name=\"Number of Load Steps\" type=\"int\" value=\"3\"/>\n",
+        "      <Parameter name=\"Absolute Tolerance\" type=\"double\" value=\"1.0e-10\"/>\n",
+        "      <Parameter name=\"Max Solver Iterations\" type=\"int\" value=\"10\"/>\n",
+        "      <ParameterList name=\"Direction\">\n",
+        "        <Parameter name=\"Method\" type=\"string\" value=\"Newton\"/>\n",
+        "      </ParameterList>\n",
+        "    </ParameterList>",
+    );
+    let implicit = concat!(
+        "<ParameterList name=\"Implicit\">\n",
+        "      <Parameter name=\"Fixed dt\" type=\"double\" value=\"1.0e-5\"/>\n",
+        "      <Parameter name=\"Absolute Tolerance\" type=\"double\" value=\"1.0e-6\"/>\n",
+        "      <Parameter name=\"Maximum Solver Iterations\" type=\"int\" value=\"10\"/>\n",
+        "    </ParameterList>",
+    );
+    for (solver, steps) in [(nox, 3), (implicit, 5)] {
+        let dir = tempfile::tempdir().expect("temporary directory");
+        std::fs::write(
+            dir.path().join("rock.xml"),
+            multiphysics_bar_deck_with(solver),
+        )
+        .expect("deck");
+        let one =
+            serial_bits_on_two_and_three_ranks("rock.xml", dir.path(), "Multiphysics_QS_3x2x2");
+        assert_eq!(one.num_steps(), 1 + steps + 1 + 10, "{solver}: frames");
+        let middle = value_at(&one, steps, "Fluid_Pressure_U", 4);
+        assert!(
+            middle > 0.0 && middle < 0.1,
+            "{solver}: the middle pressure lies between the ends: {middle}"
+        );
+    }
+}

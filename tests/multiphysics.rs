@@ -6,7 +6,14 @@
 //! writes it (`nonlocal_diffusion.cxx`).
 use std::process::Command;
 
-use peridigm::exodus::{ExodusFile, read_exodus};
+use peridigm::exodus::read_exodus;
+
+#[path = "common/multiphysics_grid.rs"]
+mod grid;
+use grid::{
+    all_displacements_held, assert_drained, assert_linear_bar, drained_block_conditions,
+    ends_at_pressure, grid_deck, linear_bar_conditions, nodal, run_deck, run_grid,
+};
 
 /// Upstream's Multiphysics_QS_3x2x2 problem (`test/regression/Multiphysics_QS_3x2x2`) as YAML,
 /// with `{TOP}` added at the top level and `{NAME}` as the material entry's name.
@@ -110,14 +117,7 @@ fn deck_of(c: &Case) -> String {
 
 /// Runs a YAML deck with extra arguments; (exit code, stderr).
 fn run_text(deck: &str, args: &[&str]) -> (Option<i32>, String) {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("deck.yaml"), deck).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
-        .arg("deck.yaml")
-        .args(args)
-        .current_dir(dir.path())
-        .output()
-        .expect("the peridigm binary runs");
+    let (_dir, out) = run_deck(deck, args);
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -261,120 +261,6 @@ fn fluid_pressure_conditions_and_the_model_without_the_key_are_not_implemented()
     );
 }
 
-fn nodal(file: &ExodusFile, step: usize, name: &str) -> Vec<f64> {
-    let k = file
-        .nodal_var_names
-        .iter()
-        .position(|n| n == name)
-        .unwrap_or_else(|| panic!("no {name} in {:?}", file.nodal_var_names));
-    file.nodal_var(step, k)
-}
-
-/// Bulk and shear modulus of the blocks of [`grid_deck`].
-const K: f64 = 100.0;
-
-/// A `Multiphysics: 1` YAML deck on a PdQuickGrid box of n = (nx, ny, nz) unit cells from the
-/// origin (points at the cell centres, numbered x fastest from 1), with the node sets and
-/// conditions `bcs` and `steps` QuasiStatic load steps from t = 0 to 1.
-fn grid_deck(n: [usize; 3], horizon: f64, bcs: &str, steps: usize) -> String {
-    format!(
-        r#"Peridigm:
-  Multiphysics: 1
-  Discretization:
-    Type: "PdQuickGrid"
-    NeighborhoodType: "Spherical"
-    TensorProduct3DMeshGenerator:
-      X Origin: 0.0
-      Y Origin: 0.0
-      Z Origin: 0.0
-      X Length: {}.0
-      Y Length: {}.0
-      Z Length: {}.0
-      Number Points X: {}
-      Number Points Y: {}
-      Number Points Z: {}
-  Materials:
-    Multiphysics Rock:
-      Material Model: "Multiphysics Elastic"
-      Density: 1.0
-      Bulk Modulus: {K:?}
-      Shear Modulus: 60.0
-      Permeability: 0.02
-      Fluid density: 1.0
-      Fluid compressibility: 1.0
-      Fluid dynamic viscosity: 0.5
-      Fluid Reynolds viscosity temperature effect: 0.0
-      Fluid linear thermal expansion: 0.0
-      Permeability curve inflection damage: 0.1
-      Max permeability: 0.01
-      Permeability alpha: 0.25
-  Blocks:
-    All:
-      Block Names: "block_1"
-      Material: "Multiphysics Rock"
-      Horizon: {horizon}
-  Boundary Conditions:
-{bcs}  Solver:
-    Initial Time: 0.0
-    Final Time: 1.0
-    QuasiStatic:
-      Number of Load Steps: {steps}
-      Absolute Tolerance: 1.0e-11
-      Maximum Solver Iterations: 20
-  Output:
-    Output Filename: "run"
-    Output Frequency: 1
-    Output Variables:
-      Displacement: true
-      Force_Density: true
-      Fluid_Pressure_U: true
-      Fluid_Pressure_Y: true
-      Fluid_Pressure_V: true
-      Flux_Density: true
-"#,
-        n[0], n[1], n[2], n[0], n[1], n[2]
-    )
-}
-
-/// Runs a YAML deck in a temporary folder and reads its `run.e`.
-fn run_grid(text: &str) -> ExodusFile {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("deck.yaml"), text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_peridigm"))
-        .arg("deck.yaml")
-        .current_dir(dir.path())
-        .output()
-        .expect("the peridigm binary runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    read_exodus(&dir.path().join("run.e")).unwrap()
-}
-
-/// The 1-based numbers of the grid points (i, j, k) where `pick` holds, as a node-set string.
-fn grid_set(n: [usize; 3], pick: impl Fn(usize, usize, usize) -> bool) -> String {
-    let mut ids = Vec::new();
-    for k in 0..n[2] {
-        for j in 0..n[1] {
-            for i in 0..n[0] {
-                if pick(i, j, k) {
-                    ids.push((1 + i + n[0] * (j + n[1] * k)).to_string());
-                }
-            }
-        }
-    }
-    ids.join(" ")
-}
-
-/// A condition list entry.
-fn condition(name: &str, ty: &str, set: &str, coordinate: &str, value: &str) -> String {
-    format!(
-        "    {name}:\n      Type: \"{ty}\"\n      Node Set: \"{set}\"\n      Coordinate: \"{coordinate}\"\n      Value: \"{value}\"\n"
-    )
-}
-
 /// Drained limit. With the pressure p on every point and y = (1 + ε)X, θ = 3ε at every point
 /// (its own truncated family included) and the force state of `nonlocal_diffusion.cxx` is
 /// t = ωζ(9Kε − 3p)/m, zero for every bond at ε = p/(3K): a saturated block free to deform
@@ -384,70 +270,9 @@ fn condition(name: &str, ty: &str, set: &str, coordinate: &str, value: &str) -> 
 /// symmetry planes (u_x on i = 0, u_y on j = 0, u_z on k = 0), so the solve must find both.
 #[test]
 fn a_drained_saturated_block_expands_by_p_over_3k_with_uniform_pressure() {
-    let n = [4, 4, 4];
-    let outer = |i: usize, j: usize, k: usize| [i, j, k].contains(&0) || [i, j, k].contains(&3);
-    let mut bcs = format!(
-        "    Outer Node Set: \"{}\"\n    X0 Node Set: \"{}\"\n    Y0 Node Set: \"{}\"\n    Z0 Node Set: \"{}\"\n",
-        grid_set(n, outer),
-        grid_set(n, |i, _, _| i == 0),
-        grid_set(n, |_, j, _| j == 0),
-        grid_set(n, |_, _, k| k == 0),
-    );
-    bcs += &condition(
-        "Pressure",
-        "Prescribed Fluid Pressure U",
-        "Outer Node Set",
-        "x",
-        "t",
-    );
-    bcs += &condition(
-        "Fix X",
-        "Prescribed Displacement",
-        "X0 Node Set",
-        "x",
-        "0.0",
-    );
-    bcs += &condition(
-        "Fix Y",
-        "Prescribed Displacement",
-        "Y0 Node Set",
-        "y",
-        "0.0",
-    );
-    bcs += &condition(
-        "Fix Z",
-        "Prescribed Displacement",
-        "Z0 Node Set",
-        "z",
-        "0.0",
-    );
-    let file = run_grid(&grid_deck(n, 1.75, &bcs, 4));
+    let file = run_grid(&grid_deck([4, 4, 4], 1.75, &drained_block_conditions(), 4));
     assert_eq!(file.times, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
-    for (step, &t) in file.times.iter().enumerate().skip(1) {
-        let eps = t / (3.0 * K);
-        let p = nodal(&file, step, "Fluid_Pressure_U");
-        let u = [
-            nodal(&file, step, "DisplacementX"),
-            nodal(&file, step, "DisplacementY"),
-            nodal(&file, step, "DisplacementZ"),
-        ];
-        for i in 0..p.len() {
-            assert!(
-                (p[i] - t).abs() <= 1e-12 * t,
-                "step {step} point {i}: p = {}",
-                p[i]
-            );
-            for (c, u_c) in u.iter().enumerate() {
-                // Expansion about the fixed planes, the cell centres at 0.5.
-                let expected = eps * (file.coords[i][c] - 0.5);
-                assert!(
-                    (u_c[i] - expected).abs() <= 1e-9 * eps,
-                    "step {step} point {i} u{c} = {:e}, drained {expected:e}",
-                    u_c[i]
-                );
-            }
-        }
-    }
+    assert_drained(&file);
 }
 
 /// Undrained (confined) limit: with every displacement held, the block cannot change volume
@@ -460,26 +285,7 @@ fn a_drained_saturated_block_expands_by_p_over_3k_with_uniform_pressure() {
 #[test]
 fn a_confined_saturated_line_carries_the_pore_pressure_on_its_constraints() {
     let n = [6, 1, 1];
-    let mut bcs = format!(
-        "    Ends Node Set: \"{}\"\n",
-        grid_set(n, |i, _, _| i == 0 || i == 5)
-    );
-    bcs += &condition(
-        "Pressure",
-        "Prescribed Fluid Pressure U",
-        "Ends Node Set",
-        "x",
-        "2.0*t",
-    );
-    for c in ["x", "y", "z"] {
-        bcs += &condition(
-            &format!("Hold {c}"),
-            "Prescribed Displacement",
-            "Full Domain",
-            c,
-            "0.0",
-        );
-    }
+    let bcs = ends_at_pressure(n, "2.0*t") + &all_displacements_held();
     let file = run_grid(&grid_deck(n, 1.5, &bcs, 2));
     for (step, &t) in file.times.iter().enumerate().skip(1) {
         let p_end = 2.0 * t;
@@ -512,82 +318,52 @@ fn a_confined_saturated_line_carries_the_pore_pressure_on_its_constraints() {
 /// linear in x: the steady state is the linear profile between the two prescribed pressures.
 #[test]
 fn steady_fluid_pressure_between_two_prescribed_pressures_is_linear() {
-    let n = [12, 3, 3];
-    let mut bcs = format!(
-        "    Ends Node Set: \"{}\"\n",
-        grid_set(n, |i, _, _| i == 0 || i == 11)
-    );
-    bcs += &condition(
-        "Pressure",
-        "Prescribed Fluid Pressure U",
-        "Ends Node Set",
-        "x",
-        "1.0 + 0.5*x*t",
-    );
-    for c in ["x", "y", "z"] {
-        bcs += &condition(
-            &format!("Hold {c}"),
-            "Prescribed Displacement",
-            "Full Domain",
-            c,
-            "0.0",
-        );
-    }
-    let file = run_grid(&grid_deck(n, 1.75, &bcs, 2));
-    for (step, &t) in file.times.iter().enumerate().skip(1) {
-        let p = nodal(&file, step, "Fluid_Pressure_U");
-        let flux = nodal(&file, step, "Flux_Density");
-        let scale = flux.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        assert!(
-            scale > 1e-6,
-            "the end layers carry the flow: max |F| = {scale:e}"
-        );
-        for i in 0..p.len() {
-            // The increment rule: U(t) = g(t) − g(0) = x t/2 at the prescribed points.
-            let x = file.coords[i][0];
-            let linear = 0.5 * x * t;
-            assert!(
-                (p[i] - linear).abs() <= 1e-10,
-                "step {step} point {i} (x = {x}): p = {}, linear {linear}",
-                p[i]
-            );
-            let inner = x > 1.0 && x < 11.0;
-            if inner {
-                assert!(
-                    flux[i].abs() <= 1e-9 * scale,
-                    "point {i}: F = {:e}",
-                    flux[i]
-                );
-            }
-        }
-    }
+    let file = run_grid(&grid_deck([12, 3, 3], 1.75, &linear_bar_conditions(), 2));
+    assert_linear_bar(&file);
 }
 
-/// The solvers a multiphysics deck runs with: QuasiStatic and Verlet (which, as Peridigm's
-/// `executeExplicit`, leaves the fluid pressure alone); NOXQuasiStatic and Implicit have
-/// multiphysics branches this build lacks (exit 3, naming them).
+/// The solvers a multiphysics deck runs with: QuasiStatic, NOXQuasiStatic and Implicit (which
+/// solve for the pressure, `tests/multiphysics_solvers.rs`) and Verlet (which, as Peridigm's
+/// `executeExplicit`, leaves the fluid pressure alone); the NOX choices the multiphysics solve
+/// lacks are exit 3, naming them.
 #[test]
-fn multiphysics_runs_with_quasi_static_and_verlet_and_refuses_the_other_solvers() {
+fn multiphysics_runs_with_every_mechanical_solver_and_refuses_the_nox_options_it_lacks() {
     let deck = deck_of(&UPSTREAM);
     let qs = "    QuasiStatic:\n      Number of Load Steps: 20\n      Absolute Tolerance: 1.0e-2\n      Maximum Solver Iterations: 10\n";
     assert!(deck.contains(qs));
     let verlet = deck.replace(qs, "    Verlet:\n      Fixed dt: 1.0e-7\n");
     let (code, stderr) = run_text(&verlet, &[]);
     assert_eq!(code, Some(0), "{stderr}");
-    let nox = deck.replace(
+    let nox = |extra: &str| {
+        deck.replace(
+            qs,
+            &format!("    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: 2\n      Absolute Tolerance: 1.0e-2\n{extra}"),
+        )
+    };
+    let (code, stderr) = run_text(&nox("      Direction:\n        Method: \"Newton\"\n"), &[]);
+    assert_eq!(code, Some(0), "{stderr}");
+    // ρ_f c_f = 1e-18 here, so the pressure rows (U − Uₙ)/Δt − F/(ρ_f c_f) hold terms of
+    // ~1e15 Pa/s and Newton stalls at their rounding, ~1e-2: the default 1e-6 is out of reach.
+    let implicit = deck.replace(
         qs,
-        "    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: 2\n      Absolute Tolerance: 1.0e-2\n      Direction:\n        Method: \"Newton\"\n",
+        "    Implicit:\n      Fixed dt: 1.0e-5\n      Absolute Tolerance: 1.0\n",
     );
-    let (code, stderr) = run_text(&nox, &[]);
-    assert_eq!(code, Some(3), "{stderr}");
-    assert!(
-        stderr.contains("Multiphysics with NOXQuasiStatic"),
-        "{stderr}"
-    );
-    let implicit = deck.replace(qs, "    Implicit:\n      Fixed dt: 1.0e-6\n");
     let (code, stderr) = run_text(&implicit, &[]);
-    assert_eq!(code, Some(3), "{stderr}");
-    assert!(stderr.contains("Multiphysics with Implicit"), "{stderr}");
+    assert_eq!(code, Some(0), "{stderr}");
+    for (extra, named) in [
+        (
+            "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n",
+            "Multiphysics with NOXQuasiStatic Jacobian Operator \"Matrix-Free\"",
+        ),
+        (
+            "      Direction:\n        Method: \"Steepest Descent\"\n",
+            "Multiphysics with NOXQuasiStatic Direction \"Steepest Descent\"",
+        ),
+    ] {
+        let (code, stderr) = run_text(&nox(extra), &[]);
+        assert_eq!(code, Some(3), "{stderr}");
+        assert!(stderr.contains(named), "{stderr}");
+    }
 }
 
 /// What the model and the conditions refuse: Peridigm's own "supports only AD jacobian"

@@ -1,17 +1,20 @@
 //! Which solvers a `Multiphysics: 1` deck runs with (`crate::world::multiphysics`).
 //!
-//! Peridigm's `executeQuasiStatic` solves for the displacement and the fluid pressure
-//! (`systems::solver::multiphysics_quasi_static`); its `executeExplicit` never touches the
+//! Peridigm's `executeQuasiStatic`, `executeNOXQuasiStatic` and `executeImplicit` solve for the
+//! displacement and the fluid pressure (`systems::solver::multiphysics_quasi_static`,
+//! `…::multiphysics_nox`, `…::multiphysics_implicit`); its `executeExplicit` never touches the
 //! pressure, so Verlet runs the coupled force at the pressure the run holds (the initial one,
-//! or where a QuasiStatic solver left it). `NOXQuasiStatic` and `Implicit` have multiphysics
-//! branches of their own (NOX's residual callbacks, a backward-Euler fluid step in the Newmark
-//! loop) that this build does not implement: exit 3.
+//! or where another solver left it). `ImplicitDiffusion` has no multiphysics branch upstream
+//! (it solves the temperature): exit 3. Of NOX's choices the multiphysics solve takes the
+//! assembled Newton direction with the `Full Step`, `Backtrack` and `Polynomial` line searches,
+//! or the inexact trust region; the others are exit 3.
 use crate::deck::{DeckError, ParamList};
 use crate::world::Model;
+use systems::solver::nox_quasi_static::{Direction, JacobianOperator, LineSearch, NoxParams};
 
 use super::solvers::{SolverKind, SolverSpec};
 
-/// Exit 3 for a solver list of a multiphysics run that is neither QuasiStatic nor Verlet.
+/// Exit 3 for a solver (or a NOX option) a multiphysics run does not implement.
 ///
 /// # Errors
 /// See the module docs.
@@ -19,17 +22,42 @@ pub fn check_solver(model: &Model, list: &ParamList, spec: &SolverSpec) -> Resul
     if !model.multiphysics() {
         return Ok(());
     }
-    let name = match spec.kind {
-        SolverKind::QuasiStatic(_) | SolverKind::Verlet { .. } => return Ok(()),
-        SolverKind::NoxQuasiStatic(_) => "NOXQuasiStatic",
-        SolverKind::Implicit(_) => "Implicit",
+    let name = match &spec.kind {
+        SolverKind::QuasiStatic(_) | SolverKind::Verlet { .. } | SolverKind::Implicit(_) => {
+            return Ok(());
+        }
+        SolverKind::NoxQuasiStatic(p) => match nox_option(p) {
+            None => return Ok(()),
+            Some(option) => {
+                return Err(DeckError::unsupported(
+                    list.span_of("NOXQuasiStatic"),
+                    &format!("Multiphysics with NOXQuasiStatic {option}"),
+                    "not implemented: the multiphysics NOX solve takes Newton directions on \
+                     the assembled tangent (line search Full Step, Backtrack or Polynomial) or \
+                     the Inexact Trust Region",
+                ));
+            }
+        },
         SolverKind::ImplicitDiffusion(_) => "ImplicitDiffusion",
     };
     Err(DeckError::unsupported(
         list.span_of(name),
         &format!("Multiphysics with {name}"),
-        "not implemented: this build solves a multiphysics deck with QuasiStatic (displacement \
-         and fluid pressure) or runs it with Verlet (which, as in Peridigm, leaves the fluid \
-         pressure alone)",
+        "not implemented: this build solves a multiphysics deck with QuasiStatic, \
+         NOXQuasiStatic or Implicit (displacement and fluid pressure) or runs it with Verlet \
+         (which, as in Peridigm, leaves the fluid pressure alone)",
     ))
+}
+
+/// The NOX option of `p` that the multiphysics solve lacks, if any.
+fn nox_option(p: &NoxParams) -> Option<&'static str> {
+    if p.jacobian == JacobianOperator::MatrixFree {
+        return Some("Jacobian Operator \"Matrix-Free\"");
+    }
+    match p.direction {
+        Direction::Newton => {}
+        Direction::SteepestDescent(_) => return Some("Direction \"Steepest Descent\""),
+        Direction::NonlinearCg(_) => return Some("Direction \"NonlinearCG\""),
+    }
+    (p.line_search == LineSearch::NonlinearCg).then_some("Line Search \"NonlinearCG\"")
 }

@@ -66,6 +66,9 @@ pub fn run<E>(
     on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
     on_warning: &mut dyn FnMut(String),
 ) -> Result<u64, ImplicitError<E>> {
+    if super::multiphysics_quasi_static::active(world) {
+        return super::multiphysics_implicit::run(world, params, on_step, on_warning);
+    }
     let prescribed = newton::prescribed_mask(world);
     let cache = TangentCache::new(world);
     let (dt, beta, gamma) = (params.dt, params.beta, params.gamma);
@@ -94,20 +97,7 @@ pub fn run<E>(
         newton::apply_body_force(world, t_prev);
         newton::apply_prescribed_temperature(world, t, t_prev);
         let du_bc = newton::prescribed_increments(world, t, t_prev);
-        let (u_tilde, v_tilde) = {
-            let kin = world.resource::<Kinematics>();
-            let u: Vec<DVec3> = (0..n)
-                .map(|i| {
-                    kin.displacement[i]
-                        + dt * kin.velocity[i]
-                        + 0.5 * dt * dt * (1.0 - 2.0 * beta) * kin.acceleration[i]
-                })
-                .collect();
-            let v: Vec<DVec3> = (0..n)
-                .map(|i| kin.velocity[i] + dt * (1.0 - gamma) * kin.acceleration[i])
-                .collect();
-            (u, v)
-        };
+        let (u_tilde, v_tilde) = newmark_predictor(world, params);
         let mut u = u_tilde.clone();
         {
             let kin = world.resource::<Kinematics>();
@@ -120,16 +110,7 @@ pub fn run<E>(
             }
         }
         let set_state = |world: &mut World, u: &[DVec3]| {
-            world.resource_scope(|world, mut kin: Mut<Kinematics>| {
-                let points = world.resource::<PointData>();
-                for i in 0..n {
-                    let a = (u[i] - u_tilde[i]) / bdt2;
-                    kin.acceleration[i] = a;
-                    kin.velocity[i] = v_tilde[i] + gamma * dt * a;
-                    kin.displacement[i] = u[i];
-                    kin.current[i] = points.reference[i] + u[i];
-                }
-            });
+            set_newmark_kinematics(world, params, u, (&u_tilde, &v_tilde));
             super::model_host::evaluate_model(world);
         };
         set_state(world, &u);
@@ -162,38 +143,112 @@ pub fn run<E>(
                 break;
             }
         }
-        if !newton::forces_finite(world) || world.resource::<RunStatus>().bad_condition.is_some() {
-            return Err(ImplicitError::NonFinite);
-        }
-        if norm > params.tolerance {
-            if norm < 100.0 * params.tolerance && detail.is_none() {
-                on_warning(format!(
-                    "step {step} (t = {t:e}): residual {norm:e} above the tolerance {:e} after \
-                     {iteration} Newton solves, but within 100 × tolerance: accepted",
-                    params.tolerance
-                ));
-            } else {
-                return Err(ImplicitError::NotConverged {
-                    step,
-                    time: t,
-                    iteration,
-                    residual: norm,
-                    tolerance: params.tolerance,
-                    detail,
-                });
-            }
-        }
-        on_step(
-            world,
-            &StepReport {
-                step,
-                time: t,
-                iterations: iteration,
-                residual: norm,
-            },
-        )
-        .map_err(ImplicitError::Callback)?;
-        super::model_host::accept_step(world);
+        let report = StepReport {
+            step,
+            time: t,
+            iterations: iteration,
+            residual: norm,
+        };
+        check_converged(world, &report, params.tolerance, detail, on_warning)?;
+        finish_step(world, &report, on_step)?;
     }
     Ok(params.steps)
+}
+
+/// The Newmark predictor of every point: ũ = u + Δt v + ½Δt²(1 − 2β) a, ṽ = v + Δt(1 − γ) a.
+pub(super) fn newmark_predictor(
+    world: &World,
+    params: &ImplicitParams,
+) -> (Vec<DVec3>, Vec<DVec3>) {
+    let (dt, beta, gamma) = (params.dt, params.beta, params.gamma);
+    let kin = world.resource::<Kinematics>();
+    let n = kin.displacement.len();
+    let u: Vec<DVec3> = (0..n)
+        .map(|i| {
+            kin.displacement[i]
+                + dt * kin.velocity[i]
+                + 0.5 * dt * dt * (1.0 - 2.0 * beta) * kin.acceleration[i]
+        })
+        .collect();
+    let v: Vec<DVec3> = (0..n)
+        .map(|i| kin.velocity[i] + dt * (1.0 - gamma) * kin.acceleration[i])
+        .collect();
+    (u, v)
+}
+
+/// The kinematics of the trial displacement `u`: a = (u − ũ)/(βΔt²), v = ṽ + γΔt a, y = X + u.
+pub(super) fn set_newmark_kinematics(
+    world: &mut World,
+    params: &ImplicitParams,
+    u: &[DVec3],
+    (u_tilde, v_tilde): (&[DVec3], &[DVec3]),
+) {
+    let (dt, gamma) = (params.dt, params.gamma);
+    let bdt2 = params.beta * dt * dt;
+    world.resource_scope(|world, mut kin: Mut<Kinematics>| {
+        let points = world.resource::<PointData>();
+        for i in 0..u.len() {
+            let a = (u[i] - u_tilde[i]) / bdt2;
+            kin.acceleration[i] = a;
+            kin.velocity[i] = v_tilde[i] + gamma * dt * a;
+            kin.displacement[i] = u[i];
+            kin.current[i] = points.reference[i] + u[i];
+        }
+    });
+}
+
+/// After a converged step: `on_step` (output), then the model's state N ← NP1.
+///
+/// # Errors
+/// The callback's.
+pub(super) fn finish_step<E>(
+    world: &mut World,
+    report: &StepReport,
+    on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
+) -> Result<(), ImplicitError<E>> {
+    on_step(world, report).map_err(ImplicitError::Callback)?;
+    super::model_host::accept_step(world);
+    Ok(())
+}
+
+/// The end of a step's Newton loop: a force or condition that is not finite, converged, within
+/// 100 × `tolerance` after its solves (accepted with a warning), or not converged.
+///
+/// # Errors
+/// `NonFinite`, or `NotConverged` with the step's numbers.
+pub(super) fn check_converged<E>(
+    world: &World,
+    report: &StepReport,
+    tolerance: f64,
+    detail: Option<String>,
+    on_warning: &mut dyn FnMut(String),
+) -> Result<(), ImplicitError<E>> {
+    if !newton::forces_finite(world) || world.resource::<RunStatus>().bad_condition.is_some() {
+        return Err(ImplicitError::NonFinite);
+    }
+    let StepReport {
+        step,
+        time: t,
+        iterations: iteration,
+        residual: norm,
+    } = *report;
+    if norm <= tolerance {
+        return Ok(());
+    }
+    if norm < 100.0 * tolerance && detail.is_none() {
+        on_warning(format!(
+            "step {step} (t = {t:e}): residual {norm:e} above the tolerance {tolerance:e} after \
+             {iteration} Newton solves, but within 100 × tolerance: accepted"
+        ));
+        Ok(())
+    } else {
+        Err(ImplicitError::NotConverged {
+            step,
+            time: t,
+            iteration,
+            residual: norm,
+            tolerance,
+            detail,
+        })
+    }
 }

@@ -10,6 +10,8 @@ pub mod implicit;
 pub mod implicit_diffusion;
 pub mod iteration_observer;
 pub mod model_host;
+pub mod multiphysics_implicit;
+pub mod multiphysics_nox;
 pub mod multiphysics_quasi_static;
 pub mod multiphysics_tangent;
 pub mod newton;

@@ -155,19 +155,7 @@ impl Stepper<'_> {
         self.evaluations = 0;
         newton::set_time(world, t, t_prev, step);
         let du = newton::prescribed_increments(world, t, t_prev);
-        let (dp, bad) = fluid_pressure::prescribed_increments(
-            world.resource::<BoundaryConditions>(),
-            world.resource::<PointData>(),
-            &world.resource::<FluidPressure>().u,
-            t,
-            t_prev,
-        );
-        {
-            let mut status = world.resource_mut::<RunStatus>();
-            if status.bad_condition.is_none() {
-                status.bad_condition = bad;
-            }
-        }
+        let dp = pressure_increments(world, t, t_prev);
         newton::apply_body_force(world, t);
         newton::apply_prescribed_temperature(world, t, t_prev);
         let mut inc = Increment { du, dp };
@@ -271,8 +259,25 @@ impl LoadSteps for Stepper<'_> {
     }
 }
 
+/// The `Prescribed Fluid Pressure U` increments ΔU from `t_prev` to `t`; a value that is not
+/// finite is recorded in `RunStatus` (the run then stops as for a displacement condition).
+pub(super) fn pressure_increments(world: &mut World, t: f64, t_prev: f64) -> Vec<f64> {
+    let (dp, bad) = fluid_pressure::prescribed_increments(
+        world.resource::<BoundaryConditions>(),
+        world.resource::<PointData>(),
+        &world.resource::<FluidPressure>().u,
+        t,
+        t_prev,
+    );
+    let mut status = world.resource_mut::<RunStatus>();
+    if status.bad_condition.is_none() {
+        status.bad_condition = bad;
+    }
+    dp
+}
+
 /// R = ((f + b) V, F V) per point, zero on the `prescribed` rows.
-fn residual(world: &World, prescribed: &[bool], r: &mut Vec<f64>) {
+pub(super) fn residual(world: &World, prescribed: &[bool], r: &mut Vec<f64>) {
     let points = world.resource::<PointData>();
     let kin = world.resource::<Kinematics>();
     let fluid = world.resource::<FluidPressure>();
@@ -290,7 +295,7 @@ fn residual(world: &World, prescribed: &[bool], r: &mut Vec<f64>) {
 }
 
 /// ‖(f V, F V)‖₂ over the prescribed rows: the reaction a relative tolerance scales.
-fn reaction_norm(world: &World, prescribed: &[bool]) -> f64 {
+pub(super) fn reaction_norm(world: &World, prescribed: &[bool]) -> f64 {
     let points = world.resource::<PointData>();
     let kin = world.resource::<Kinematics>();
     let fluid = world.resource::<FluidPressure>();

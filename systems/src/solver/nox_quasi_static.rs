@@ -505,6 +505,69 @@ fn newton_direction(
     }
 }
 
+/// The step length of a `FullStep`, `Backtrack` or `Polynomial` search from an iterate with
+/// ‖F‖₂ = `f0_norm` along a direction d, `norm_at(α)` evaluating ‖F(x + αd)‖₂ (the world is
+/// left at the last trial). Shared by the plain and the multiphysics NOX solve
+/// (`super::multiphysics_nox`); the `NonlinearCg` search needs J d and stays with its caller.
+pub(super) fn step_length(
+    search: &LineSearch,
+    f0_norm: f64,
+    norm_at: &mut dyn FnMut(f64) -> f64,
+) -> f64 {
+    match *search {
+        LineSearch::FullStep(step) => step,
+        LineSearch::Backtrack(b) => {
+            // NOX_LineSearch_Backtrack.C: reduce while ‖F‖ does not decrease or is
+            // not finite; on failure take the recovery step.
+            let mut alpha = b.default_step;
+            let mut nn = norm_at(alpha);
+            let mut tries = 1;
+            let mut failed = false;
+            while nn >= f0_norm || !nn.is_finite() {
+                if tries > b.max_iters {
+                    failed = true;
+                    break;
+                }
+                alpha *= b.reduction_factor;
+                if alpha < b.minimum_step {
+                    failed = true;
+                    break;
+                }
+                nn = norm_at(alpha);
+                tries += 1;
+            }
+            if failed { b.recovery_step } else { alpha }
+        }
+        LineSearch::Polynomial(pp) => {
+            // φ(α) = ½‖F(x + αd)‖², φ'(0) ≈ −‖F‖² (the Newton slope).
+            let phi0 = 0.5 * f0_norm * f0_norm;
+            let slope = -f0_norm * f0_norm;
+            let mut alpha = pp.default_step;
+            let mut tries = 0;
+            loop {
+                let nn = norm_at(alpha);
+                let phi = 0.5 * nn * nn;
+                tries += 1;
+                if phi <= phi0 + pp.alpha_factor * alpha * slope
+                    || tries >= pp.max_iters
+                    || alpha < pp.minimum_step
+                {
+                    break alpha;
+                }
+                let q = -slope * alpha * alpha / (2.0 * (phi - phi0 - slope * alpha));
+                alpha = if q.is_finite() {
+                    q.clamp(pp.min_bounds_factor * alpha, pp.max_bounds_factor * alpha)
+                } else {
+                    0.5 * alpha
+                };
+            }
+        }
+        LineSearch::NonlinearCg => {
+            unreachable!("invariant: the NonlinearCG search is its caller's")
+        }
+    }
+}
+
 fn flat(v: &[DVec3]) -> Vec<f64> {
     v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
 }
@@ -521,6 +584,9 @@ pub fn run<E>(
     previous_velocity: &[DVec3],
     on_step: &mut dyn FnMut(&mut World, &StepReport) -> Result<(), E>,
 ) -> Result<u64, NoxError<E>> {
+    if super::multiphysics_quasi_static::active(world) {
+        return super::multiphysics_nox::run(world, params, previous_velocity, on_step);
+    }
     let n = world.resource::<components::point::PointData>().len();
     let prescribed = newton::prescribed_mask(world);
     let cache = TangentCache::new(world);
@@ -726,58 +792,12 @@ pub fn run<E>(
             modes.project_out(&mut d);
             let f0_norm = sparse::norm2(&f0);
             let alpha = match params.line_search {
-                LineSearch::FullStep(step) => step,
-                LineSearch::Backtrack(b) => {
-                    // NOX_LineSearch_Backtrack.C: reduce while ‖F‖ does not decrease or is
-                    // not finite; on failure take the recovery step.
-                    let mut alpha = b.default_step;
-                    let mut xn = x.clone();
-                    newton::add_scaled(&mut xn, &d, alpha);
-                    let mut nn = pb.eval(world, &xn);
-                    let mut tries = 1;
-                    let mut failed = false;
-                    while nn >= f0_norm || !nn.is_finite() {
-                        if tries > b.max_iters {
-                            failed = true;
-                            break;
-                        }
-                        alpha *= b.reduction_factor;
-                        if alpha < b.minimum_step {
-                            failed = true;
-                            break;
-                        }
+                LineSearch::FullStep(_) | LineSearch::Backtrack(_) | LineSearch::Polynomial(_) => {
+                    step_length(&params.line_search, f0_norm, &mut |alpha| {
                         let mut xn = x.clone();
                         newton::add_scaled(&mut xn, &d, alpha);
-                        nn = pb.eval(world, &xn);
-                        tries += 1;
-                    }
-                    if failed { b.recovery_step } else { alpha }
-                }
-                LineSearch::Polynomial(pp) => {
-                    // φ(α) = ½‖F(x + αd)‖², φ'(0) ≈ −‖F‖² (the Newton slope).
-                    let phi0 = 0.5 * f0_norm * f0_norm;
-                    let slope = -f0_norm * f0_norm;
-                    let mut alpha = pp.default_step;
-                    let mut tries = 0;
-                    loop {
-                        let mut xn = x.clone();
-                        newton::add_scaled(&mut xn, &d, alpha);
-                        let nn = pb.eval(world, &xn);
-                        let phi = 0.5 * nn * nn;
-                        tries += 1;
-                        if phi <= phi0 + pp.alpha_factor * alpha * slope
-                            || tries >= pp.max_iters
-                            || alpha < pp.minimum_step
-                        {
-                            break alpha;
-                        }
-                        let q = -slope * alpha * alpha / (2.0 * (phi - phi0 - slope * alpha));
-                        alpha = if q.is_finite() {
-                            q.clamp(pp.min_bounds_factor * alpha, pp.max_bounds_factor * alpha)
-                        } else {
-                            0.5 * alpha
-                        };
-                    }
+                        pb.eval(world, &xn)
+                    })
                 }
                 LineSearch::NonlinearCg => {
                     // J d by NOX's forward difference at the current iterate.
@@ -794,20 +814,14 @@ pub fn run<E>(
             iteration += 1;
             super::iteration_observer::report(Load, step, iteration, norm, tolerance);
         }
-        if world.resource::<RunStatus>().bad_condition.is_some() || !newton::forces_finite(world) {
-            return Err(NoxError::NonFinite);
-        }
-        world.resource_mut::<NonlinearSolverIterations>().0 = iteration;
-        if norm > tolerance {
-            return Err(NoxError::NotConverged {
-                step,
-                time: t,
-                iteration,
-                residual: norm,
-                tolerance,
-                detail,
-            });
-        }
+        let report = StepReport {
+            step,
+            time: t,
+            iterations: iteration,
+            residual: norm,
+            tolerance,
+        };
+        check_converged(world, &report, detail)?;
         {
             let mut kin = world.resource_mut::<Kinematics>();
             for i in 0..n {
@@ -816,18 +830,36 @@ pub fn run<E>(
                 kin.velocity[i] = predictor[i];
             }
         }
-        on_step(
-            world,
-            &StepReport {
-                step,
-                time: t,
-                iterations: iteration,
-                residual: norm,
-                tolerance,
-            },
-        )
-        .map_err(NoxError::Callback)?;
+        on_step(world, &report).map_err(NoxError::Callback)?;
         super::model_host::accept_step(world);
     }
     Ok(params.times.len().saturating_sub(1) as u64)
+}
+
+/// The end of a load step's nonlinear iterations: a force or condition that is not finite,
+/// or ‖F‖₂ above the tolerance, ends the run (as in Peridigm); the iterations are the
+/// `Nonlinear_Solver_Iterations` output.
+///
+/// # Errors
+/// `NonFinite` or `NotConverged`.
+pub(super) fn check_converged<E>(
+    world: &mut World,
+    report: &StepReport,
+    detail: Option<String>,
+) -> Result<(), NoxError<E>> {
+    if world.resource::<RunStatus>().bad_condition.is_some() || !newton::forces_finite(world) {
+        return Err(NoxError::NonFinite);
+    }
+    world.resource_mut::<NonlinearSolverIterations>().0 = report.iterations;
+    if report.residual > report.tolerance {
+        return Err(NoxError::NotConverged {
+            step: report.step,
+            time: report.time,
+            iteration: report.iterations,
+            residual: report.residual,
+            tolerance: report.tolerance,
+            detail,
+        });
+    }
+    Ok(())
 }
