@@ -350,6 +350,12 @@ fn multiphysics_runs_with_every_mechanical_solver_and_refuses_the_nox_options_it
     );
     let (code, stderr) = run_text(&implicit, &[]);
     assert_eq!(code, Some(0), "{stderr}");
+    // Implicit divides the flux by ρ_f c_f: zero is refused (exit 2), QuasiStatic never reads it.
+    let incompressible =
+        implicit.replace("Fluid compressibility: 1.e-9", "Fluid compressibility: 0.0");
+    let (code, stderr) = run_text(&incompressible, &[]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("must be positive"), "{stderr}");
     for (extra, named) in [
         (
             "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n",

@@ -23,9 +23,8 @@ pub fn check_solver(model: &Model, list: &ParamList, spec: &SolverSpec) -> Resul
         return Ok(());
     }
     let name = match &spec.kind {
-        SolverKind::QuasiStatic(_) | SolverKind::Verlet { .. } | SolverKind::Implicit(_) => {
-            return Ok(());
-        }
+        SolverKind::QuasiStatic(_) | SolverKind::Verlet { .. } => return Ok(()),
+        SolverKind::Implicit(_) => return storage_is_positive(model, list),
         SolverKind::NoxQuasiStatic(p) => match nox_option(p) {
             None => return Ok(()),
             Some(option) => {
@@ -47,6 +46,32 @@ pub fn check_solver(model: &Model, list: &ParamList, spec: &SolverSpec) -> Resul
          NOXQuasiStatic or Implicit (displacement and fluid pressure) or runs it with Verlet \
          (which, as in Peridigm, leaves the fluid pressure alone)",
     ))
+}
+
+/// Exit 2 unless every block's ρ_f c_f (`Fluid density` × `Fluid compressibility`) is
+/// positive: the Implicit pressure row divides the flux by it (`multiphysics_implicit`; so does
+/// upstream's first residual), and a zero or negative one gives infinite pressures or a
+/// diffusion that runs backwards in time.
+fn storage_is_positive(model: &Model, list: &ParamList) -> Result<(), DeckError> {
+    for m in &model.materials.0 {
+        if let systems::material::MaterialModel::MultiphysicsElastic(p) = m {
+            let storage = p.fluid_density * p.fluid_compressibility;
+            // Both are finite (`multiphysics_params`), so the product is never NaN.
+            if storage <= 0.0 {
+                return Err(DeckError::invalid(
+                    list.span_of("Implicit"),
+                    "Implicit",
+                    format!(
+                        "with Multiphysics the fluid pressure's time derivative is the flux over \
+                         Fluid density × Fluid compressibility, which must be positive; found \
+                         {} × {} = {storage}",
+                        p.fluid_density, p.fluid_compressibility
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The NOX option of `p` that the multiphysics solve lacks, if any.
