@@ -559,9 +559,14 @@ fn run_layouts(_: &mut Criterion) {
         ("Elastic Bond Based", common::BOND_BASED),
     ] {
         let mut states = Vec::new();
-        for layout in Layout::ALL {
+        // The compact layout once more on the scalar kernels (`--scalar-kernels`).
+        let runs = Layout::ALL.into_iter().map(|l| (l, false));
+        for (layout, scalar) in runs.chain([(Layout::Compact, true)]) {
             let mut sim = common::cube_with_damage(n, deck);
             sim.use_layout(layout);
+            if scalar {
+                sim.use_scalar_kernels();
+            }
             assert_eq!(sim.layout(), layout, "{material} takes {layout:?}");
             sim.world_mut()
                 .resource_mut::<components::time::SimTime>()
@@ -582,7 +587,11 @@ fn run_layouts(_: &mut Criterion) {
             println!(
                 "layouts/run {material}, {n}³, {bonds} bonds, {:>14}: {:5.1} B/bond, {:6.2} ns/bond \
                  ({}, load {})",
-                layout.name(),
+                if scalar {
+                    "compact-scalar"
+                } else {
+                    layout.name()
+                },
                 per_bond_bytes(&sim),
                 times[times.len() / 2] * 1e9 / bonds as f64,
                 common::now(),
@@ -598,14 +607,18 @@ fn run_layouts(_: &mut Criterion) {
                     .into_owned(),
             ));
         }
-        let (order, pair, compact) = (&states[0], &states[1], &states[2]);
+        let (order, pair, compact, scalar) = (&states[0], &states[1], &states[2], &states[3]);
         assert!(
             pair == compact,
             "{material}: compact gives the pair-force bits"
         );
         assert_eq!(order.1, pair.1, "{material}: the same bonds break");
+        assert_eq!(
+            scalar.1, pair.1,
+            "{material}: the scalar kernels break the same bonds"
+        );
         let scale = order.0.iter().map(|y| y.length()).fold(0.0, f64::max);
-        for (a, b) in order.0.iter().zip(&pair.0) {
+        for (a, b) in order.0.iter().chain(&scalar.0).zip(pair.0.iter().cycle()) {
             assert!(
                 (*a - *b).length() <= 1e-12 * scale,
                 "{material}: {a} vs {b}"

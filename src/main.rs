@@ -145,6 +145,11 @@ struct RunArgs {
     /// Peridigm's order whatever is asked. The run summary names the layout taken.
     #[arg(long, value_name = "LAYOUT", value_parser = ["peridigm-order", "pair-force", "compact"])]
     layout: Option<String>,
+    /// Run the pair-force path's scalar kernels (each point's sum in family order) instead of
+    /// the default lane kernels (four bonds at a time, AVX2 where the CPU has it; the same
+    /// bits on every machine, rounding apart from the scalar ones). Not in Peridigm.
+    #[arg(long)]
+    scalar_kernels: bool,
     /// End the run (exit code 1, the offending step's frame written) when a point moves more
     /// than its horizon relative to a bonded neighbour in one step, or the kinetic energy of a
     /// run without loads grows past twice its starting energy. By default these heuristics give
@@ -420,6 +425,9 @@ fn run(
         None => peridigm::prepare(&deck, &out_dir)?,
     };
     sim.use_layout(layout);
+    if args.scalar_kernels {
+        sim.use_scalar_kernels();
+    }
     let setup = setup.elapsed();
     sim.enable_rerun(peridigm::output::rerun::RerunSinks {
         viewer: args.rerun,

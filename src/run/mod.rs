@@ -487,6 +487,17 @@ impl Simulation {
         }
     }
 
+    /// Runs the pair-force path's scalar kernels instead of the lane kernels
+    /// (`--scalar-kernels`; `systems::material::pair_force::simd`): each point's sum in family
+    /// order, as before the lanes. Nothing off the path.
+    pub fn use_scalar_kernels(&mut self) {
+        if let Some(mut plan) = self.world.get_resource_mut::<PairForceEvaluation>()
+            && let Some(plan) = plan.0.as_mut()
+        {
+            plan.lanes = None;
+        }
+    }
+
     /// The per-bond layout the run takes.
     pub fn layout(&self) -> Layout {
         compact::layout_of(&self.world)

@@ -10,6 +10,7 @@ use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
 use components::with_storage;
 
+use super::simd::{self, Isa};
 use crate::par;
 
 /// f_i of point i; `damage_of(k, s)` gives (and records) the NP1 damage of the family's k-th
@@ -43,34 +44,53 @@ fn point_force(
     sum
 }
 
-/// Bond damage (with `critical_stretch`) and the force density of every point. Without d^N
+/// f_i on the kernels `lanes` names ([`point_force`], or `simd::pmb_point_force` on an
+/// instruction set).
+#[inline(always)]
+fn point_force_of(
+    lanes: Option<Isa>,
+    (bonds, y, volume, micromodulus): (&BondFamily, &[DVec3], &[f64], &[f64]),
+    i: usize,
+    damage_of: impl FnMut(usize, f64) -> f64,
+) -> DVec3 {
+    match lanes {
+        None => point_force(bonds, y, volume, micromodulus, i, damage_of),
+        Some(isa) => simd::pmb_point_force(isa, bonds, y, volume, micromodulus, i, damage_of),
+    }
+}
+
+/// Bond damage (with `critical_stretch`) and the force density of every point, on the
+/// kernels `lanes` names (`None`: the scalar [`point_force`]). Without d^N
 /// (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N just
 /// before it is written, from `f64` or from one byte per bond (`components::binary_damage`;
 /// the same body for both, and a byte reads as exactly the `f64` it stands for).
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     bonds: &BondFamily,
     y: &[DVec3],
     volume: &[f64],
     micromodulus: &[f64],
     critical_stretch: Option<f64>,
+    lanes: Option<Isa>,
     damage: &mut BondDamage,
     f: &mut [DVec3],
 ) {
+    let model = (bonds, y, volume, micromodulus);
     match critical_stretch {
         Some(s_c) if damage.n.is_empty() => with_storage!(damage.np1_storage_mut(), |d| {
-            in_place(bonds, y, volume, micromodulus, s_c, d, f)
+            in_place(model, s_c, lanes, d, f)
         }),
         None => with_storage!(damage.np1_storage(), |d| {
             par::fill_per_point(f, |i| {
                 let d_i = &d[bonds.range(i)];
-                point_force(bonds, y, volume, micromodulus, i, |k, _| d_i[k].value())
+                point_force_of(lanes, model, i, |k, _| d_i[k].value())
             })
         }),
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, f, d_np1, |i, f_i, d_i| {
                 let before = &d_n[bonds.range(i)];
-                *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
+                *f_i = point_force_of(lanes, model, i, |k, s| {
                     let d = if s > s_c { 1.0 } else { before[k] };
                     d_i[k] = d;
                     d
@@ -83,16 +103,14 @@ pub fn evaluate(
 /// [`evaluate`] with damage `d` updated in place (d^NP1 = 1 if s > s_c else d^N, d^N read
 /// from the same slot just before).
 fn in_place<D: DamageValue>(
-    bonds: &BondFamily,
-    y: &[DVec3],
-    volume: &[f64],
-    micromodulus: &[f64],
+    model: (&BondFamily, &[DVec3], &[f64], &[f64]),
     s_c: f64,
+    lanes: Option<Isa>,
     d: &mut [D],
     f: &mut [DVec3],
 ) {
-    par::for_each_point_and_family_mut(&bonds.offsets, f, d, |i, f_i, d| {
-        *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
+    par::for_each_point_and_family_mut(&model.0.offsets, f, d, |i, f_i, d| {
+        *f_i = point_force_of(lanes, model, i, |k, s| {
             d[k] = if s > s_c { D::BROKEN } else { d[k] };
             d[k].value()
         });
@@ -135,7 +153,18 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f));
+                .install(|| {
+                    evaluate(
+                        &bonds,
+                        &y,
+                        &volume,
+                        &c,
+                        Some(s_c),
+                        None,
+                        &mut damage,
+                        &mut f,
+                    )
+                });
             (f, damage)
         };
         let from_before = BondDamage {
@@ -158,7 +187,7 @@ mod tests {
             binary: Vec::new(),
         };
         let mut f = vec![DVec3::ZERO; x.len()];
-        evaluate(&bonds, &y, &volume, &c, None, &mut damage, &mut f);
+        evaluate(&bonds, &y, &volume, &c, None, None, &mut damage, &mut f);
         assert_eq!(f, f1);
         // The compact layout's damage in place (no d^N), as f64 and as one byte per bond, on
         // 1 and 3 threads: the same bits.
@@ -177,7 +206,7 @@ mod tests {
                 assert_eq!(damage.is_binary(), binary);
                 assert_eq!((&f, damage.np1_values().as_ref()), (&f1, &d1[..]));
                 // Without a damage model the bytes are read as they are.
-                evaluate(&bonds, &y, &volume, &c, None, &mut damage, &mut f);
+                evaluate(&bonds, &y, &volume, &c, None, None, &mut damage, &mut f);
                 assert_eq!((&f, damage.np1_values().as_ref()), (&f1, &d1[..]));
             }
         }

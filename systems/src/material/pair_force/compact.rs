@@ -210,6 +210,7 @@ mod tests {
             },
             critical_stretch: Some(0.01),
             unit_omega: Vec::new(),
+            lanes: None,
         })));
         world
     }

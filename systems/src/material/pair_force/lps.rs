@@ -12,6 +12,7 @@ use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
 use components::with_storage;
 
+use super::simd::{self, Isa};
 use crate::par;
 
 /// What both passes read.
@@ -35,18 +36,34 @@ pub struct LpsInput<'a> {
     pub shear_modulus: f64,
     /// s_c, `None` without damage.
     pub critical_stretch: Option<f64>,
+    /// The lane kernels' instruction set (`simd`), `None` for the scalar kernels.
+    pub lanes: Option<Isa>,
 }
 
 impl LpsInput<'_> {
     /// ω of the bonds `family`: stored, or ones (×1 is exact, so the bits are those of a
     /// stored ω = 1).
     #[inline(always)]
-    fn omega_of(&self, family: std::ops::Range<usize>) -> &[f64] {
+    pub(super) fn omega_of(&self, family: std::ops::Range<usize>) -> &[f64] {
         if self.omega.is_empty() {
             &self.unit_omega[..family.len()]
         } else {
             &self.omega[family]
         }
+    }
+}
+
+/// f_i on the input's kernels ([`point_force`] or `simd::lps_point_force`).
+#[inline(always)]
+fn point_force_of<D: DamageValue>(
+    input: &LpsInput,
+    constants: &[[f64; 2]],
+    d_i: &[D],
+    i: usize,
+) -> DVec3 {
+    match input.lanes {
+        None => point_force(input, constants, d_i, i),
+        Some(isa) => simd::lps_point_force(isa, input, constants, d_i, i),
     }
 }
 
@@ -187,7 +204,9 @@ pub fn force(
     });
     let constants = &*constants;
     with_storage!(damage.np1_storage(), |d| {
-        par::fill_per_point(f, |i| point_force(input, constants, &d[bonds.range(i)], i))
+        par::fill_per_point(f, |i| {
+            point_force_of(input, constants, &d[bonds.range(i)], i)
+        })
     });
 }
 
@@ -257,6 +276,7 @@ mod tests {
             bulk_modulus: p.bulk_modulus,
             shear_modulus: p.shear_modulus,
             critical_stretch: Some(s_c),
+            lanes: None,
         };
         let run = |threads: usize| {
             let mut damage = BondDamage {
@@ -310,6 +330,7 @@ mod tests {
                 bulk_modulus: 1.0e3,
                 shear_modulus: 6.0e2,
                 critical_stretch: Some(0.01),
+                lanes: None,
             };
             let mut damage = BondDamage {
                 n,
@@ -339,6 +360,7 @@ mod tests {
             bulk_modulus: 1.0e3,
             shear_modulus: 6.0e2,
             critical_stretch: None,
+            lanes: None,
         };
         let mut damage = BondDamage {
             n: Vec::new(),

@@ -43,6 +43,7 @@ use crate::influence::BondInfluence;
 pub mod bond_based;
 pub mod compact;
 pub mod lps;
+pub mod simd;
 
 /// The material law of a pair-force run.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,6 +75,9 @@ pub struct PairForcePlan {
     /// Ones as long as the longest family, where the compact layout released ω (every weight
     /// 1, [`compact`]); empty otherwise.
     pub unit_omega: Vec<f64>,
+    /// The instruction set of the lane kernels ([`simd`], the default: `Isa::detect`), or
+    /// `None` for the scalar kernels (`--scalar-kernels`).
+    pub lanes: Option<simd::Isa>,
 }
 
 /// What [`PairForcePlan::of_model`] decides from.
@@ -129,6 +133,7 @@ impl PairForcePlan {
             law,
             critical_stretch: self.critical_stretch,
             unit_omega: self.unit_omega.clone(),
+            lanes: self.lanes,
         }
     }
 
@@ -241,11 +246,13 @@ impl PairForcePlan {
             law,
             critical_stretch,
             unit_omega: Vec::new(),
+            lanes: Some(simd::Isa::detect()),
         })
     }
 }
 
 /// The `Elastic` inputs of both passes; `law` is (K, G, s_c).
+#[allow(clippy::too_many_arguments)]
 fn lps_input<'a>(
     bonds: &'a BondFamily,
     omega: &'a BondInfluence,
@@ -254,6 +261,7 @@ fn lps_input<'a>(
     y: &'a [DVec3],
     m: &'a [f64],
     law: (f64, f64, Option<f64>),
+    lanes: Option<simd::Isa>,
 ) -> lps::LpsInput<'a> {
     lps::LpsInput {
         bonds,
@@ -265,6 +273,7 @@ fn lps_input<'a>(
         bulk_modulus: law.0,
         shear_modulus: law.1,
         critical_stretch: law.2,
+        lanes,
     }
 }
 
@@ -298,6 +307,7 @@ pub fn pair_force_dilatation(
             &kin.current,
             &lps.weighted_volume,
             law,
+            plan.lanes,
         );
         lps::damage_and_dilatation(&input, &mut damage, &mut lps.dilatation);
     }
@@ -320,7 +330,7 @@ pub fn evaluate_pair_forces(
     let Some(plan) = plan.0.as_mut() else { return };
     let critical_stretch = plan.critical_stretch;
     let kin = &mut *kin;
-    let unit_omega = &plan.unit_omega;
+    let (unit_omega, lanes) = (&plan.unit_omega, plan.lanes);
     match &mut plan.law {
         PairLaw::BondBased { micromodulus } => {
             bond_based::evaluate(
@@ -329,6 +339,7 @@ pub fn evaluate_pair_forces(
                 &points.volume,
                 micromodulus,
                 critical_stretch,
+                lanes,
                 &mut damage,
                 &mut kin.force_density,
             );
@@ -347,6 +358,7 @@ pub fn evaluate_pair_forces(
                 &kin.current,
                 &lps.weighted_volume,
                 law,
+                lanes,
             );
             lps::force(
                 &input,
