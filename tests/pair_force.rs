@@ -138,13 +138,7 @@ fn lps_with_critical_stretch_agrees_with_peridigm_order() {
 
 #[test]
 fn pmb_with_critical_stretch_agrees_with_peridigm_order() {
-    let deck = std::fs::read_to_string(DECK)
-        .expect("deck reads")
-        .replace(
-            "Material Model: \"Elastic\"",
-            "Material Model: \"Elastic Bond Based\"",
-        )
-        .replace("      Shear Modulus: 78.0e9\n", "");
+    let deck = pmb_deck();
     assert!(deck.contains("Elastic Bond Based") && !deck.contains("Shear Modulus"));
     compare_paths(&deck, "PMB");
 }
@@ -159,4 +153,53 @@ fn other_models_take_peridigm_order() {
     let dir = tempfile::tempdir().expect("temporary directory");
     let (said, _) = run(&deck, dir.path(), &[]);
     assert!(said.contains("(Peridigm's force order)"), "{said}");
+}
+
+/// The lane kernels (the default, `systems::material::pair_force::simd`) against
+/// `--scalar-kernels` on the same deck: the summation order of each point differs, so the
+/// files differ, but frame 2 agrees to rounding (≤ 1e-12, as above) and the last frame's
+/// `Damage` (bonds breaking) is asserted the same at every point.
+fn compare_kernels(deck: &str, label: &str) {
+    let (dir_lanes, dir_scalar) = (
+        tempfile::tempdir().expect("temporary directory"),
+        tempfile::tempdir().expect("temporary directory"),
+    );
+    let (_, lanes) = run(deck, dir_lanes.path(), &[]);
+    let (said, scalar) = run(deck, dir_scalar.path(), &["--scalar-kernels"]);
+    assert!(said.contains("(pair-force evaluation)"), "{said}");
+    let early = relative_difference(&lanes, &scalar, 2);
+    let whole = (0..lanes.num_steps())
+        .map(|s| relative_difference(&lanes, &scalar, s))
+        .fold(0.0, f64::max);
+    let (mismatch, damaged) = damage_mismatch(&lanes, &scalar);
+    eprintln!("{label} lanes vs scalar: frame 2 {early:.3e}, whole run {whole:.3e}");
+    assert!(damaged > 0.2, "the run breaks bonds: {damaged}");
+    assert!(early > 0.0, "{label}: the lanes reorder the sums");
+    assert!(
+        early <= 1e-12,
+        "{label}: frame 2 agrees to rounding: {early:e}"
+    );
+    assert_eq!(mismatch, 0.0, "{label}: the same damage");
+}
+
+#[test]
+fn lps_lane_kernels_agree_with_the_scalar_kernels() {
+    let deck = std::fs::read_to_string(DECK).expect("deck reads");
+    compare_kernels(&deck, "LPS");
+}
+
+#[test]
+fn pmb_lane_kernels_agree_with_the_scalar_kernels() {
+    compare_kernels(&pmb_deck(), "PMB");
+}
+
+/// The deck as `Elastic Bond Based` (no shear modulus).
+fn pmb_deck() -> String {
+    std::fs::read_to_string(DECK)
+        .expect("deck reads")
+        .replace(
+            "Material Model: \"Elastic\"",
+            "Material Model: \"Elastic Bond Based\"",
+        )
+        .replace("      Shear Modulus: 78.0e9\n", "")
 }
