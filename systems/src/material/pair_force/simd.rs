@@ -2,8 +2,8 @@
 //! pass of `Elastic`, across the bonds of one point.
 //!
 //! A point's bonds are taken in chunks of [`LANES`] = 4 in family order: the neighbours'
-//! positions and per-point constants are gathered with scalar loads (a gather instruction is
-//! no faster for 24-byte `DVec3`s), then |η|, the stretch, the force magnitude and the
+//! positions and per-point constants are gathered with scalar loads into the lanes (y_j is a
+//! 24-byte `DVec3`; no gather instruction is used), then |η|, the stretch, the force magnitude and the
 //! contribution of each bond are computed lane by lane with the scalar kernels' expressions and
 //! operation order (`bond_based::point_force`, `lps::point_force`): vector
 //! square roots and divisions are correctly rounded per lane and nothing is fused, so every
@@ -13,20 +13,21 @@
 //! without force adds an exact zero (a branch-free select) where the scalar loop skips it.
 //!
 //! `Elastic`'s first pass (damage and θ, `lps::dilatation`) stays scalar: in lanes it measured
-//! within 4 % of the scalar pass (its one square root and one division per bond are not what
-//! bounds it; the in-place damage byte of every bond is), and scalar θ keeps the bits of
-//! Peridigm's order.
+//! within 4 % of the scalar pass (one square root and one division per bond; what bounds it
+//! was not taken apart further), and scalar θ keeps the bits of Peridigm's order.
 //!
 //! **What changes is the order of each point's sum:** lane l accumulates bonds l, l + 4,
 //! l + 8, …; the last partial chunk fills lanes 0, 1, … (its empty lanes add zero), and after
 //! the loop the lanes are added as ((lane 0 + lane 1) + lane 2) + lane 3. That order is fixed
 //! by the family alone, so results stay independent of the thread count and are the same bits
-//! on every machine: the AVX2 build of the loop and the portable one (the same source compiled
-//! for baseline x86-64 / any target, `Isa::portable`) run the same operations in the same
-//! order, which `tests::avx2_and_portable_give_the_same_bits` checks. Against the scalar kernels
-//! (family order, `--scalar-kernels`) the sums differ by rounding, ≈ 1e-16 relative per point
-//! and evaluation (`docs/PERFORMANCE.md` "SIMD across a point's bonds"). AVX-512 is not used:
-//! eight lanes would change the sum order again and measured no faster here (see there).
+//! on every machine: the kernel bodies are written once over `Lanes4`, whose AVX2
+//! implementation (`__m256d` intrinsics, in functions compiled with AVX2 and chosen at run
+//! time) and portable one (arrays, any target, `Isa::portable`) do the same IEEE operations
+//! lane by lane, which `tests::avx2_and_portable_give_the_same_bits` checks. Against the scalar
+//! kernels (family order, `--scalar-kernels`) the sums differ by rounding, below 1e-14 of the
+//! largest force on the test lattice (`docs/PERFORMANCE.md` "SIMD across a point's bonds").
+//! AVX-512 is not used (not tried): eight lanes would change the sum order again unless they
+//! fed the same four accumulators.
 use components::DVec3;
 use components::binary_damage::DamageValue;
 use components::bonds::BondFamily;
