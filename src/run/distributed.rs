@@ -452,6 +452,12 @@ impl Simulation {
                 omega: &model.influence.0,
             })
             .ok()
+            // A mixed bond's d_ji lives in the far end's family, which a ghost lacks.
+            .filter(|p| {
+                p.critical_stretch
+                    .as_ref()
+                    .is_none_or(|c| c.mixed.is_empty())
+            })
         } else {
             None
         };

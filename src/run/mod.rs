@@ -45,6 +45,7 @@ mod implicit_diffusion_deck;
 mod multiphysics_deck;
 pub mod nox_deck;
 mod sinks;
+mod solver_path;
 mod solvers;
 pub mod stop;
 pub mod verlet;
@@ -396,6 +397,9 @@ impl Simulation {
         {
             take_pair_force_path(&mut world, plan);
         }
+        if model.rkpm.is_none() {
+            solver_path::allow(&mut world, &solvers);
+        }
         warnings.extend(crate::deck::take_ignored_entry_warnings());
         let sim = Simulation {
             world,
@@ -438,6 +442,8 @@ impl Simulation {
             return;
         }
         compact::expand(&mut self.world);
+        self.world
+            .remove_resource::<solver_path::PairForcesPerSolver>();
         if self
             .world
             .remove_resource::<PairForceEvaluation>()
@@ -676,6 +682,7 @@ impl Simulation {
                     self.world.insert_resource(VerletParams {
                         numerical_damping: *numerical_damping,
                     });
+                    solver_path::enter_verlet(&mut self.world);
                     if resume.is_none() || index > 0 {
                         self.initialize_verlet(spec.initial_time, *dt);
                         self.check_status()?;
@@ -708,6 +715,7 @@ impl Simulation {
                         progress,
                     )
                     .map(|n| taken = n)
+                    .inspect(|_| solver_path::leave_verlet(&mut self.world, &solvers[index + 1..]))
                 }
                 SolverKind::QuasiStatic(params) => {
                     let previous = newton::take_velocity(&mut self.world);

@@ -8,6 +8,7 @@
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
 
+use super::per_point::{CriticalStretches, mixed_bond_based};
 use crate::par;
 
 /// f_i of point i; `damage_of(k, s)` gives (and records) the NP1 damage of the family's k-th
@@ -43,19 +44,26 @@ fn point_force(
 
 /// Bond damage (with `critical_stretch`) and the force density of every point. Without d^N
 /// (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N just
-/// before it is written.
+/// before it is written. Mixed bonds (`per_point`) take two passes.
 pub fn evaluate(
     bonds: &BondFamily,
     y: &[DVec3],
     volume: &[f64],
     micromodulus: &[f64],
-    critical_stretch: Option<f64>,
+    critical_stretch: Option<&CriticalStretches>,
     damage: &mut BondDamage,
     f: &mut [DVec3],
 ) {
-    match critical_stretch {
+    if let Some(c) = critical_stretch.filter(|c| !c.mixed.is_empty()) {
+        let plain =
+            |i: usize, d_i: &[f64]| point_force(bonds, y, volume, micromodulus, i, |k, _| d_i[k]);
+        mixed_bond_based(bonds, y, volume, micromodulus, c, damage, f, plain);
+        return;
+    }
+    match critical_stretch.map(|c| &c.per_point[..]) {
         Some(s_c) if damage.n.is_empty() => {
             par::for_each_point_and_family_mut(&bonds.offsets, f, &mut damage.np1, |i, f_i, d| {
+                let s_c = s_c[i];
                 *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
                     d[k] = if s > s_c { 1.0 } else { d[k] };
                     d[k]
@@ -72,7 +80,7 @@ pub fn evaluate(
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, f, d_np1, |i, f_i, d_i| {
-                let before = &d_n[bonds.range(i)];
+                let (before, s_c) = (&d_n[bonds.range(i)], s_c[i]);
                 *f_i = point_force(bonds, y, volume, micromodulus, i, |k, s| {
                     let d = if s > s_c { 1.0 } else { before[k] };
                     d_i[k] = d;
@@ -113,6 +121,7 @@ mod tests {
         force_density(&bonds, &t, &y, &volume, &mut f_ref);
         // Pair forces, on 1 and 3 threads.
         let c: Vec<f64> = horizon.iter().map(|&h| p.micromodulus(h)).collect();
+        let rule = CriticalStretches::uniform(s_c, x.len());
         let run = |threads: usize| {
             let mut damage = BondDamage {
                 n: before.clone(),
@@ -123,7 +132,7 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f));
+                .install(|| evaluate(&bonds, &y, &volume, &c, Some(&rule), &mut damage, &mut f));
             (f, damage.np1)
         };
         let (f1, d1) = run(1);
@@ -147,7 +156,7 @@ mod tests {
             n: Vec::new(),
             np1: before.clone(),
         };
-        evaluate(&bonds, &y, &volume, &c, Some(s_c), &mut damage, &mut f);
+        evaluate(&bonds, &y, &volume, &c, Some(&rule), &mut damage, &mut f);
         assert_eq!((f, damage.np1), (f1, d1));
     }
 }

@@ -184,7 +184,7 @@ mod tests {
             law: PairLaw::BondBased {
                 micromodulus: Vec::new(),
             },
-            critical_stretch: Some(0.01),
+            critical_stretch: Some(super::super::CriticalStretches::uniform(0.01, 64)),
             unit_omega: Vec::new(),
         })));
         world

@@ -10,6 +10,7 @@
 use components::DVec3;
 use components::bonds::{BondDamage, BondFamily};
 
+use super::per_point::{CriticalStretches, mixed_lps_force};
 use crate::par;
 
 /// What both passes read.
@@ -27,19 +28,17 @@ pub struct LpsInput<'a> {
     pub volume: &'a [f64],
     /// Weighted volumes m_i.
     pub m: &'a [f64],
-    /// K.
-    pub bulk_modulus: f64,
-    /// G.
-    pub shear_modulus: f64,
-    /// s_c, `None` without damage.
-    pub critical_stretch: Option<f64>,
+    /// [K_i, G_i] of every point (`per_point`).
+    pub moduli: &'a [[f64; 2]],
+    /// s_c of every point, `None` without damage (`per_point`).
+    pub critical_stretch: Option<&'a CriticalStretches>,
 }
 
 impl LpsInput<'_> {
     /// ω of the bonds `family`: stored, or ones (×1 is exact, so the bits are those of a
     /// stored ω = 1).
     #[inline(always)]
-    fn omega_of(&self, family: std::ops::Range<usize>) -> &[f64] {
+    pub(super) fn omega_of(&self, family: std::ops::Range<usize>) -> &[f64] {
         if self.omega.is_empty() {
             &self.unit_omega[..family.len()]
         } else {
@@ -124,13 +123,14 @@ pub fn evaluate(
 /// just before it is written.
 pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &mut [f64]) {
     let bonds = input.bonds;
-    match input.critical_stretch {
+    match input.critical_stretch.map(|c| &c.per_point[..]) {
         Some(s_c) if damage.n.is_empty() => {
             par::for_each_point_and_family_mut(
                 &bonds.offsets,
                 theta,
                 &mut damage.np1,
                 |i, t, d| {
+                    let s_c = s_c[i];
                     *t = dilatation(input, i, |k, e, zeta| {
                         d[k] = if e / zeta > s_c { 1.0 } else { d[k] };
                         d[k]
@@ -148,7 +148,7 @@ pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, theta, d_np1, |i, theta_i, d_i| {
-                let before = &d_n[bonds.range(i)];
+                let (before, s_c) = (&d_n[bonds.range(i)], s_c[i]);
                 *theta_i = dilatation(input, i, |k, e, zeta| {
                     let d = if e / zeta > s_c { 1.0 } else { before[k] };
                     d_i[k] = d;
@@ -168,9 +168,8 @@ pub fn force(
     f: &mut [DVec3],
 ) {
     let bonds = input.bonds;
-    let (k, g) = (input.bulk_modulus, input.shear_modulus);
     par::fill_per_point(constants, |i| {
-        let m = input.m[i];
+        let ([k, g], m) = (input.moduli[i], input.m[i]);
         if m == 0.0 {
             // Peridigm gives such a point no force state; its bonds get only the far end's.
             return [0.0; 2];
@@ -179,7 +178,11 @@ pub fn force(
         [alpha, theta[i] * (3.0 * k / m - alpha / 3.0)]
     });
     let (constants, d) = (&*constants, &damage.np1);
-    par::fill_per_point(f, |i| point_force(input, constants, &d[bonds.range(i)], i));
+    let mixed = input.critical_stretch.filter(|c| !c.mixed.is_empty());
+    par::fill_per_point(f, |i| match mixed {
+        Some(c) if c.is_mixed(i) => mixed_lps_force(input, constants, d, i),
+        _ => point_force(input, constants, &d[bonds.range(i)], i),
+    });
 }
 
 #[cfg(test)]
@@ -245,9 +248,8 @@ mod tests {
             y: &y,
             volume: &volume,
             m: &m,
-            bulk_modulus: p.bulk_modulus,
-            shear_modulus: p.shear_modulus,
-            critical_stretch: Some(s_c),
+            moduli: &vec![[p.bulk_modulus, p.shear_modulus]; x.len()],
+            critical_stretch: Some(&CriticalStretches::uniform(s_c, x.len())),
         };
         let run = |threads: usize| {
             let mut damage = BondDamage {
@@ -297,9 +299,8 @@ mod tests {
                 y: &y,
                 volume: &volume,
                 m: &m,
-                bulk_modulus: 1.0e3,
-                shear_modulus: 6.0e2,
-                critical_stretch: Some(0.01),
+                moduli: &vec![[1.0e3, 6.0e2]; x.len()],
+                critical_stretch: Some(&CriticalStretches::uniform(0.01, x.len())),
             };
             let mut damage = BondDamage {
                 n,

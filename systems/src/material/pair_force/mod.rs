@@ -19,14 +19,21 @@
 //!
 //! **When it applies** ([`PairForcePlan::of`]): the pair force from one end needs the other
 //! end's copy of the bond to be known without reading it, which holds when
-//! - every block is `Elastic Bond Based`, or every block is `Elastic` without thermal strain;
-//! - no block breaks bonds (no damage model, or `Initial Damage`), or every block has the same
-//!   `Critical Stretch` without
-//!   thermal strain (both copies of a bond then see the same stretch |η| − ζ and the same s_c,
-//!   so they break in the same step and d_ij = d_ji stays true);
+//! - every block is `Elastic Bond Based`, or every block is `Elastic` without thermal strain,
+//!   each with its own constants (t_ji is computed with j's block's, as Peridigm's order does:
+//!   [`per_point`]);
+//! - every block's damage model is `Critical Stretch` without thermal strain, none, or
+//!   `Initial Damage` (these never break a bond), each block its own s_c. Both copies of a
+//!   bond see the same stretch |η| − ζ, so where the two ends' s_c agree they break in the same
+//!   step and d_ij = d_ji stays true; where they differ (a no-fail edge block), the points of
+//!   such mixed bonds read d_ji from the far end's copy after the damage pass ([`per_point`]);
 //! - every bond has its reverse copy (symmetric families, no partial volumes), with equal
-//!   damage and, for `Elastic`, equal ω at both copies;
-//! - every solver is `Verlet` (the implicit solvers' tangents read the stored force states).
+//!   damage (mixed bonds excepted) and, for `Elastic`, equal ω at both copies;
+//! - the solver is `Verlet`: a run of `Verlet` solvers only takes the path throughout; in a
+//!   sequence with `QuasiStatic`, `Implicit` or NOX solvers (whose tangents read the stored
+//!   force states) each `Verlet` solver takes it and the others run in Peridigm's order
+//!   (`run/solver_path.rs`). A distributed run takes it where all its solvers are `Verlet`
+//!   and no bond is mixed (a ghost has no family to read d_ji from).
 //!
 //! Otherwise the run takes Peridigm's order, as it does with `--peridigm-order`.
 use bevy_ecs::prelude::*;
@@ -43,6 +50,9 @@ use crate::influence::BondInfluence;
 pub mod bond_based;
 pub mod compact;
 pub mod lps;
+pub mod per_point;
+
+pub use per_point::CriticalStretches;
 
 /// The material law of a pair-force run.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,12 +62,10 @@ pub enum PairLaw {
         /// c_i = 18K/(πδ_i⁴) (planar: 12K/(πhδ_i³)).
         micromodulus: Vec<f64>,
     },
-    /// `Elastic` (LPS) with one (K, G) for all points, and its per-point scratch.
+    /// `Elastic` (LPS) with the (K, G) of every point's block, and its per-point scratch.
     Lps {
-        /// Bulk modulus K.
-        bulk_modulus: f64,
-        /// Shear modulus G.
-        shear_modulus: f64,
+        /// [K_i, G_i] of every point (its block's).
+        moduli: Vec<[f64; 2]>,
         /// Per point [α_i, c_i] with α_i = 15G/m_i and c_i = θ_i(3K/m_i − α_i/3), refilled
         /// every evaluation (kept between evaluations: no allocation per step).
         constants: Vec<[f64; 2]>,
@@ -69,8 +77,8 @@ pub enum PairLaw {
 pub struct PairForcePlan {
     /// The material law.
     pub law: PairLaw,
-    /// The critical stretch s_c of every block, `None` without damage.
-    pub critical_stretch: Option<f64>,
+    /// The critical stretch of every point, `None` where no block breaks bonds.
+    pub critical_stretch: Option<CriticalStretches>,
     /// Ones as long as the longest family, where the compact layout released ω (every weight
     /// 1, [`compact`]); empty otherwise.
     pub unit_omega: Vec<f64>,
@@ -115,19 +123,14 @@ impl PairForcePlan {
             PairLaw::BondBased { micromodulus } => PairLaw::BondBased {
                 micromodulus: points.iter().map(|&g| micromodulus[g as usize]).collect(),
             },
-            PairLaw::Lps {
-                bulk_modulus,
-                shear_modulus,
-                ..
-            } => PairLaw::Lps {
-                bulk_modulus: *bulk_modulus,
-                shear_modulus: *shear_modulus,
+            PairLaw::Lps { moduli, .. } => PairLaw::Lps {
+                moduli: points.iter().map(|&g| moduli[g as usize]).collect(),
                 constants: vec![[0.0; 2]; points.len()],
             },
         };
         PairForcePlan {
             law,
-            critical_stretch: self.critical_stretch,
+            critical_stretch: self.critical_stretch.as_ref().map(|c| c.restricted(points)),
             unit_omega: self.unit_omega.clone(),
         }
     }
@@ -178,13 +181,10 @@ impl PairForcePlan {
                 }
                 PairLaw::BondBased { micromodulus }
             }
-            MaterialModel::Elastic(p) => {
-                if mats.iter().any(|m| m != &mats[0]) {
-                    return Err("the Elastic blocks have different constants");
-                }
-                if p.thermal_expansion != 0.0 {
-                    return Err("the material has thermal strain");
-                }
+            MaterialModel::Elastic(_) => {
+                // Each end's force state with its own block's (K, G): t_ji is what Peridigm's
+                // order computes at j (`elastic.cxx` per block), so blocks may differ.
+                let moduli = per_point::elastic_moduli(points, mats)?;
                 // The checks over every bond run in parallel: serially they took about a
                 // tenth of the setup (issue 24); a yes/no answer does not depend on the split.
                 if omega.len() != bonds.n_bonds()
@@ -196,42 +196,29 @@ impl PairForcePlan {
                     return Err("the two copies of a bond have different influence weights");
                 }
                 PairLaw::Lps {
-                    bulk_modulus: p.bulk_modulus,
-                    shear_modulus: p.shear_modulus,
+                    moduli,
                     constants: vec![[0.0; 2]; points.len()],
                 }
             }
             _ => return Err("the material is neither Elastic Bond Based nor Elastic"),
         };
-        let critical_stretch = match damage_models.first() {
-            None | Some(DamageModel::None | DamageModel::InitialDamage) => None,
-            Some(DamageModel::CriticalStretch(p)) if p.thermal_expansion == 0.0 => {
-                Some(p.critical_stretch)
-            }
-            Some(_) => {
-                return Err("the damage model is not Critical Stretch without thermal strain");
-            }
-        };
-        let same_damage = |m: &DamageModel| match (m, critical_stretch) {
-            (DamageModel::None | DamageModel::InitialDamage, None) => true,
-            (DamageModel::CriticalStretch(p), Some(s)) => {
-                p.critical_stretch == s && p.thermal_expansion == 0.0
-            }
-            _ => false,
-        };
-        if !damage_models.iter().all(same_damage) {
-            return Err("the blocks have different damage models");
-        }
+        let critical_stretch = CriticalStretches::of(points, bonds, damage_models)?;
         if bonds.partial.is_some() {
             return Err("the bonds have partial volumes");
         }
         if !bonds.incoming_bonds.is_empty() {
             return Err("the families are not symmetric");
         }
+        // A bond whose ends break at different stretches may differ (`per_point`).
+        let mixed = |b: usize| {
+            critical_stretch
+                .as_ref()
+                .is_some_and(|c| c.mixed_bond(bonds, b))
+        };
         let symmetric = |d: &[f64]| {
             (0..bonds.n_bonds()).into_par_iter().all(|b| {
                 let r = bonds.reverse[b];
-                r != NO_REVERSE && d[b] == d[r as usize]
+                r != NO_REVERSE && (d[b] == d[r as usize] || mixed(b))
             })
         };
         if !symmetric(&damage.n) || !symmetric(&damage.np1) {
@@ -245,7 +232,7 @@ impl PairForcePlan {
     }
 }
 
-/// The `Elastic` inputs of both passes; `law` is (K, G, s_c).
+/// The `Elastic` inputs of both passes; `law` is the per-point (K, G) and s_c.
 fn lps_input<'a>(
     bonds: &'a BondFamily,
     omega: &'a BondInfluence,
@@ -253,7 +240,7 @@ fn lps_input<'a>(
     points: &'a PointData,
     y: &'a [DVec3],
     m: &'a [f64],
-    law: (f64, f64, Option<f64>),
+    law: (&'a [[f64; 2]], Option<&'a CriticalStretches>),
 ) -> lps::LpsInput<'a> {
     lps::LpsInput {
         bonds,
@@ -262,9 +249,8 @@ fn lps_input<'a>(
         y,
         volume: &points.volume,
         m,
-        bulk_modulus: law.0,
-        shear_modulus: law.1,
-        critical_stretch: law.2,
+        moduli: law.0,
+        critical_stretch: law.1,
     }
 }
 
@@ -282,14 +268,9 @@ pub fn pair_force_dilatation(
     kin: Res<Kinematics>,
 ) {
     let Some(plan) = plan.0.as_ref() else { return };
-    if let PairLaw::Lps {
-        bulk_modulus,
-        shear_modulus,
-        ..
-    } = &plan.law
-    {
+    if let PairLaw::Lps { moduli, .. } = &plan.law {
         let lps = &mut *lps;
-        let law = (*bulk_modulus, *shear_modulus, plan.critical_stretch);
+        let law = (&moduli[..], plan.critical_stretch.as_ref());
         let input = lps_input(
             &bonds,
             &omega,
@@ -318,7 +299,7 @@ pub fn evaluate_pair_forces(
     mut kin: ResMut<Kinematics>,
 ) {
     let Some(plan) = plan.0.as_mut() else { return };
-    let critical_stretch = plan.critical_stretch;
+    let critical_stretch = plan.critical_stretch.as_ref();
     let kin = &mut *kin;
     let unit_omega = &plan.unit_omega;
     match &mut plan.law {
@@ -333,12 +314,8 @@ pub fn evaluate_pair_forces(
                 &mut kin.force_density,
             );
         }
-        PairLaw::Lps {
-            bulk_modulus,
-            shear_modulus,
-            constants,
-        } => {
-            let law = (*bulk_modulus, *shear_modulus, critical_stretch);
+        PairLaw::Lps { moduli, constants } => {
+            let law = (&moduli[..], critical_stretch);
             let input = lps_input(
                 &bonds,
                 &omega,
