@@ -38,6 +38,7 @@ use super::correspondence::{
     CorrespondencePoint, CorrespondenceState, IDENTITY, StressUpdate, Tensor, ZERO,
     flanagan_taylor, mul, mul_transpose_right,
 };
+use super::state::MaterialState;
 use super::{BlockMaterials, MaterialModel};
 use crate::par;
 
@@ -45,9 +46,12 @@ pub mod elastic;
 pub mod elastic_plastic;
 pub mod isotropic_hardening;
 pub mod kinematics;
+pub mod outputs;
 #[cfg(test)]
 mod tests;
 
+use crate::material::hardening_rules::HardeningRule;
+pub use isotropic_hardening::Site;
 use kinematics::{Current, HypoInfluence};
 
 /// The constitutive update of a hypoelastic block.
@@ -60,13 +64,11 @@ pub enum HypoelasticLaw {
         /// σ_Y.
         yield_stress: f64,
     },
-    /// `Isotropic Hardening Hypoelastic Correspondence` with `Yield Stress` and `Hardening
-    /// Modulus`.
+    /// `Isotropic Hardening Hypoelastic Correspondence`: the power law of `Yield Stress`,
+    /// `Hardening Characteristic Strain` and `Hardening Exponent`.
     IsotropicHardening {
-        /// σ_Y.
-        yield_stress: f64,
-        /// H.
-        hardening_modulus: f64,
+        /// A [`HardeningRule::PowerLaw`].
+        rule: HardeningRule,
     },
 }
 
@@ -102,9 +104,22 @@ impl HypoelasticParams {
         !matches!(self.law, HypoelasticLaw::Elastic)
     }
 
-    /// σ̂_{n+1} (and ε̄ᵖ) for unrotated rate of deformation `d` over `dt`.
+    /// σ̂_{n+1} (and ε̄ᵖ) of a point for unrotated rate of deformation `d` over `dt`.
     pub fn update_stress(
         &self,
+        d: &Tensor,
+        dt: f64,
+        stress_n: &Tensor,
+        eqps_n: f64,
+    ) -> StressUpdate {
+        self.update_stress_at(Site::Point, d, dt, stress_n, eqps_n)
+    }
+
+    /// σ̂_{n+1} (and ε̄ᵖ) at `site` (a point or a bond: Peridigm's power-law update differs
+    /// between the two, see [`isotropic_hardening`]).
+    pub fn update_stress_at(
+        &self,
+        site: Site,
         d: &Tensor,
         dt: f64,
         stress_n: &Tensor,
@@ -116,19 +131,9 @@ impl HypoelasticParams {
             HypoelasticLaw::ElasticPlastic { yield_stress } => {
                 elastic_plastic::update_stress(yield_stress, k, g, d, dt, stress_n, eqps_n)
             }
-            HypoelasticLaw::IsotropicHardening {
-                yield_stress,
-                hardening_modulus,
-            } => isotropic_hardening::update_stress(
-                yield_stress,
-                hardening_modulus,
-                k,
-                g,
-                d,
-                dt,
-                stress_n,
-                eqps_n,
-            ),
+            HypoelasticLaw::IsotropicHardening { rule } => {
+                isotropic_hardening::update_stress(&rule, site, k, g, d, dt, stress_n, eqps_n)
+            }
         }
     }
 }
@@ -154,6 +159,8 @@ pub struct BondState {
     pub cauchy_stress: Tensor,
     /// `Bond_Equivalent_Plastic_Strain`.
     pub equivalent_plastic_strain: f64,
+    /// `Bond_Von_Mises_Stress` σ_vm of σ̂_b (the update's, for `Bond_Stress_Triaxiality`).
+    pub von_mises_stress: f64,
 }
 
 impl Default for BondState {
@@ -165,6 +172,7 @@ impl Default for BondState {
             unrotated_cauchy_stress: ZERO,
             cauchy_stress: ZERO,
             equivalent_plastic_strain: 0.0,
+            von_mises_stress: 0.0,
         }
     }
 }
@@ -257,6 +265,7 @@ pub fn initialize_hypoelastic(
     mats: Res<BlockMaterials>,
     mut corr: ResMut<CorrespondenceState>,
     mut state: ResMut<HypoelasticState>,
+    mut fields: ResMut<MaterialState>,
 ) {
     let n = points.len();
     let active = (0..n).any(|i| params_of(&mats, points.block[i]).is_some());
@@ -268,6 +277,7 @@ pub fn initialize_hypoelastic(
         return;
     }
     *state = HypoelasticState::initial(n, bonds.n_bonds());
+    outputs::register(&mut fields, &points, &mats, bonds.n_bonds());
     if corr.points.len() != n {
         corr.points = vec![CorrespondencePoint::default(); n];
         corr.deformation_gradient = vec![ZERO; n];
@@ -292,6 +302,7 @@ pub fn compute_force_hypoelastic(
     damage: Res<BondDamage>,
     mut corr: ResMut<CorrespondenceState>,
     mut state: ResMut<HypoelasticState>,
+    mut fields: ResMut<MaterialState>,
 ) {
     if !state.active {
         return;
@@ -299,6 +310,7 @@ pub fn compute_force_hypoelastic(
     evaluate(
         &points, &kin, &bonds, &mats, time.dt, &damage.n, &mut corr, &mut state,
     );
+    outputs::write(&mut fields, &points, &bonds, &mats, &corr, &state);
 }
 
 /// One evaluation on explicit data (the system above, and the unit tests).
@@ -401,7 +413,8 @@ pub fn evaluate(
                 kinematics::bond_velocity_gradient(&l_all[i], &l_all[j], y[j] - y[i], v[j] - v[i]);
             let old = &b_n[b];
             let inc = flanagan_taylor(&lb, &old.left_stretch, &old.rotation, dt);
-            let u = p.update_stress(
+            let u = p.update_stress_at(
+                Site::Bond,
                 &inc.unrotated_rate_of_deformation,
                 dt,
                 &old.unrotated_cauchy_stress,
@@ -414,6 +427,7 @@ pub fn evaluate(
                 unrotated_cauchy_stress: u.stress,
                 cauchy_stress: mul(r, &mul_transpose_right(&u.stress, r)),
                 equivalent_plastic_strain: u.equivalent_plastic_strain,
+                von_mises_stress: u.von_mises,
             };
         }
     });

@@ -17,9 +17,12 @@
 //! the damage pass has written every copy of the step: exactly the damage Peridigm's order
 //! gives t_ji. Only the points with a mixed bond take that slower kernel.
 use components::DVec3;
+use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
 use components::point::PointData;
+use components::with_storage;
 
+use super::bond_based;
 use super::lps::LpsInput;
 use crate::damage::DamageModel;
 use crate::material::MaterialModel;
@@ -145,10 +148,10 @@ pub fn elastic_moduli(
 /// d_ji: the damage of the far end's copy of bond i → j, found in j's (ascending) family as
 /// `compact::reverse_bonds` finds it (the compact layout releases the reverse index).
 #[inline]
-fn reverse_damage(bonds: &BondFamily, d: &[f64], i: usize, j: usize) -> f64 {
+fn reverse_damage<D: DamageValue>(bonds: &BondFamily, d: &[D], i: usize, j: usize) -> f64 {
     let theirs = bonds.range(j);
     match bonds.neighbors[theirs.clone()].binary_search(&(i as u32)) {
-        Ok(k) => d[theirs.start + k],
+        Ok(k) => d[theirs.start + k].value(),
         // The plan holds only for symmetric families: not reached.
         Err(_) => 0.0,
     }
@@ -156,10 +159,10 @@ fn reverse_damage(bonds: &BondFamily, d: &[f64], i: usize, j: usize) -> f64 {
 
 /// `Elastic` f_i of a point with a mixed bond: t_ij with d_ij, t_ji with d_ji (read from the
 /// far end's copy, written by this step's damage pass); `d` is the damage of every bond.
-pub(super) fn mixed_lps_force(
+pub(super) fn mixed_lps_force<D: DamageValue>(
     input: &LpsInput,
     constants: &[[f64; 2]],
-    d: &[f64],
+    d: &[D],
     i: usize,
 ) -> DVec3 {
     let LpsInput {
@@ -174,7 +177,7 @@ pub(super) fn mixed_lps_force(
         .zip(&d[family]);
     let mut sum = DVec3::ZERO;
     for (((&j, &zeta), &w), &d_ij) in bond_data {
-        let j = j as usize;
+        let (j, d_ij) = (j as usize, d_ij.value());
         let d_ji = reverse_damage(bonds, d, i, j);
         let eta = y[j] - yi;
         let l = eta.length();
@@ -193,11 +196,7 @@ pub(super) fn mixed_lps_force(
 /// `Elastic Bond Based` with mixed bonds, in two passes (the one-pass kernel cannot read d_ji
 /// before j's pass writes it): every point's damage by its own rule on the stretch the force
 /// kernel computes (the same expression), then the force with t_ij = ½(1−d_ij)c_i s and
-/// t_ji = ½(1−d_ji)c_j s (spec §3.2) at the mixed points and `f_plain` elsewhere.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "a kernel takes its slices explicitly"
-)]
+/// t_ji = ½(1−d_ji)c_j s (spec §3.2) at the mixed points and the one-end kernel elsewhere.
 pub(super) fn mixed_bond_based(
     bonds: &BondFamily,
     y: &[DVec3],
@@ -206,49 +205,76 @@ pub(super) fn mixed_bond_based(
     critical_stretch: &CriticalStretches,
     damage: &mut BondDamage,
     f: &mut [DVec3],
-    f_plain: impl Fn(usize, &[f64]) -> DVec3 + Sync,
 ) {
     let s_c = &critical_stretch.per_point;
-    let stretch = |i: usize, j: usize, zeta: f64| {
-        let l = (y[j] - y[i]).length();
-        (l - zeta) / zeta
-    };
-    {
+    // d^NP1 = 1 if s > s_c,i else d^N, with d^N from `n` or (the compact layout, in place)
+    // from the slot itself, as `f64` or one byte per bond (`components::binary_damage`).
+    fn break_family<D: DamageValue>(
+        bonds: &BondFamily,
+        y: &[DVec3],
+        s_c: f64,
+        i: usize,
+        d_i: &mut [D],
+        before: impl Fn(usize, D) -> D,
+    ) {
+        let family = bonds.range(i);
+        for (k, (&j, &zeta)) in bonds.neighbors[family.clone()]
+            .iter()
+            .zip(&bonds.length[family])
+            .enumerate()
+        {
+            let l = (y[j as usize] - y[i]).length();
+            d_i[k] = if (l - zeta) / zeta > s_c {
+                D::BROKEN
+            } else {
+                before(k, d_i[k])
+            };
+        }
+    }
+    if damage.n.is_empty() {
+        with_storage!(damage.np1_storage_mut(), |d| {
+            par::for_each_family_mut(&bonds.offsets, d, |i, d_i| {
+                break_family(bonds, y, s_c[i], i, d_i, |_, d| d);
+            })
+        });
+    } else {
         let (d_n, d_np1) = (&damage.n, &mut damage.np1);
         par::for_each_family_mut(&bonds.offsets, d_np1, |i, d_i| {
-            let family = bonds.range(i);
-            for (k, (&j, &zeta)) in bonds.neighbors[family.clone()]
-                .iter()
-                .zip(&bonds.length[family.clone()])
-                .enumerate()
-            {
-                let before = if d_n.is_empty() {
-                    d_i[k]
-                } else {
-                    d_n[family.start + k]
-                };
-                d_i[k] = if stretch(i, j as usize, zeta) > s_c[i] {
-                    1.0
-                } else {
-                    before
-                };
-            }
+            let before = &d_n[bonds.range(i)];
+            break_family(bonds, y, s_c[i], i, d_i, |k, _| before[k]);
         });
     }
-    let d = &damage.np1;
+    with_storage!(damage.np1_storage(), |d| {
+        mixed_bond_based_force(bonds, y, volume, micromodulus, critical_stretch, d, f)
+    });
+}
+
+/// The force pass of [`mixed_bond_based`] over the damage `d` of every bond.
+fn mixed_bond_based_force<D: DamageValue>(
+    bonds: &BondFamily,
+    y: &[DVec3],
+    volume: &[f64],
+    micromodulus: &[f64],
+    critical_stretch: &CriticalStretches,
+    d: &[D],
+    f: &mut [DVec3],
+) {
     par::fill_per_point(f, |i| {
+        let family = bonds.range(i);
         if !critical_stretch.is_mixed(i) {
-            return f_plain(i, &d[bonds.range(i)]);
+            let d_i = &d[family];
+            return bond_based::point_force(bonds, y, volume, micromodulus, i, |k, _| {
+                d_i[k].value()
+            });
         }
         let (yi, c_i) = (y[i], micromodulus[i]);
-        let family = bonds.range(i);
         let mut sum = DVec3::ZERO;
         for ((&j, &zeta), &d_ij) in bonds.neighbors[family.clone()]
             .iter()
             .zip(&bonds.length[family.clone()])
             .zip(&d[family])
         {
-            let j = j as usize;
+            let (j, d_ij) = (j as usize, d_ij.value());
             let d_ji = reverse_damage(bonds, d, i, j);
             let eta = y[j] - yi;
             let l = eta.length();
@@ -297,7 +323,8 @@ mod tests {
     /// `Elastic`, four steps of growing deformation: the path (two blocks of different K, G,
     /// a no-fail block bonded to a `Critical Stretch` block) gives Peridigm's order's damage
     /// exactly at every step (d_ij ≠ d_ji on mixed bonds included), θ bit for bit, force
-    /// densities within 1e-12 relative, and the same bits on 1 and 3 threads.
+    /// densities within 1e-12 relative, and the same bits on 1 and 3 threads and with the
+    /// compact layout's damage in place as one byte per bond.
     #[test]
     fn lps_blocks_of_different_constants_and_damage_match_peridigm_order() {
         let (x, bonds, volume, _) = lattice(7, 2.015);
@@ -325,16 +352,23 @@ mod tests {
                 thermal_expansion: 0.0,
             })
         };
-        let run = |threads: usize| {
+        // `bytes`: the compact layout's in-place damage, one byte per bond.
+        let run = |threads: usize, bytes: bool| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap();
             let mut d_ref = vec![0.0; n_bonds];
             let mut damage = BondDamage {
-                n: vec![0.0; n_bonds],
+                n: if bytes {
+                    Vec::new()
+                } else {
+                    vec![0.0; n_bonds]
+                },
                 np1: vec![0.0; n_bonds],
+                binary: Vec::new(),
             };
+            assert_eq!(damage.make_binary(), bytes);
             let mut out = Vec::new();
             for a in AMPLITUDES {
                 let y = perturbed(&x, a);
@@ -374,32 +408,36 @@ mod tests {
                 let mut theta = vec![f64::NAN; n];
                 let mut constants = vec![[0.0; 2]; n];
                 let mut f = vec![DVec3::ZERO; n];
-                damage.n.clone_from(&damage.np1);
+                if !bytes {
+                    damage.n.clone_from(&damage.np1);
+                }
                 pool.install(|| {
                     lps::evaluate(&input, &mut damage, &mut theta, &mut constants, &mut f)
                 });
-                assert_eq!(damage.np1, d_ref, "amplitude {a}: the same bonds break");
+                let d = damage.np1_values().into_owned();
+                assert_eq!(d, d_ref, "amplitude {a}: the same bonds break");
                 assert_eq!(theta, theta_ref, "amplitude {a}: θ bit for bit");
                 let (diff, scale) = max_difference(&f, &f_ref);
                 assert!(
                     diff <= 1e-12 * scale,
                     "amplitude {a}: |Δf| {diff:e} of {scale:e}"
                 );
-                out.push((f, damage.np1.clone()));
+                out.push((f, d));
             }
             out
         };
-        let one = run(1);
+        let one = run(1, false);
         let (n_broken, n_differ) = broken(&bonds, &one.last().unwrap().1);
         assert!(
             n_broken > 100 && n_differ > 20,
             "{n_broken} broken, {n_differ} one-sided"
         );
-        assert!(one == run(3), "independent of the thread count");
+        assert!(one == run(3, false), "independent of the thread count");
+        assert!(one == run(2, true), "bytes in place give the same bits");
     }
 
     /// `Elastic Bond Based` likewise (two micromoduli, the two-pass kernel of mixed bonds),
-    /// also with the compact layout's in-place damage.
+    /// also with the compact layout's in-place damage, as `f64` and as bytes.
     #[test]
     fn bond_based_blocks_of_different_constants_and_damage_match_peridigm_order() {
         let (x, bonds, volume, horizon) = lattice(7, 2.015);
@@ -419,7 +457,8 @@ mod tests {
                 thermal_expansion: 0.0,
             })
         };
-        let run = |threads: usize, in_place: bool| {
+        // `bytes`: in place, one byte per bond (the compact layout's storage).
+        let run = |threads: usize, in_place: bool, bytes: bool| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -432,7 +471,11 @@ mod tests {
                     vec![0.0; n_bonds]
                 },
                 np1: vec![0.0; n_bonds],
+                binary: Vec::new(),
             };
+            if bytes {
+                assert!(damage.make_binary());
+            }
             let mut out = Vec::new();
             for a in AMPLITUDES {
                 let y = perturbed(&x, a);
@@ -449,24 +492,36 @@ mod tests {
                 pool.install(|| {
                     bond_based::evaluate(&bonds, &y, &volume, &c, Some(&rule), &mut damage, &mut f)
                 });
-                assert_eq!(damage.np1, d_ref, "amplitude {a}: the same bonds break");
+                assert_eq!(damage.is_binary(), bytes);
+                let d = damage.np1_values().into_owned();
+                assert_eq!(d, d_ref, "amplitude {a}: the same bonds break");
                 let (diff, scale) = max_difference(&f, &f_ref);
                 assert!(
                     diff <= 1e-12 * scale,
                     "amplitude {a}: |Δf| {diff:e} of {scale:e}"
                 );
-                out.push((f, damage.np1.clone()));
+                out.push((f, d));
             }
             out
         };
-        let one = run(1, false);
+        let one = run(1, false, false);
         let (n_broken, n_differ) = broken(&bonds, &one.last().unwrap().1);
         assert!(
             n_broken > 100 && n_differ > 20,
             "{n_broken} broken, {n_differ} one-sided"
         );
-        assert!(one == run(3, false), "independent of the thread count");
-        assert!(one == run(2, true), "in-place damage gives the same bits");
+        assert!(
+            one == run(3, false, false),
+            "independent of the thread count"
+        );
+        assert!(
+            one == run(2, true, false),
+            "in-place damage gives the same bits"
+        );
+        assert!(
+            one == run(3, true, true),
+            "bytes in place give the same bits"
+        );
     }
 
     /// Blocks of one rule have no mixed bond; ∞ everywhere is no damage at all.
