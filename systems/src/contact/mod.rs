@@ -11,6 +11,7 @@ use bevy_ecs::prelude::*;
 
 use crate::function::Function;
 
+pub mod active;
 pub mod search;
 pub mod short_range_force;
 

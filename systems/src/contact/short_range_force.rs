@@ -16,6 +16,7 @@ use components::DVec3;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
+use super::active::ActivePairs;
 use super::{ContactPairs, ContactSettings};
 use crate::par;
 
@@ -86,12 +87,15 @@ pub fn contact_force_density(
 }
 
 /// Model evaluation, contact phase: f^c from the current pairs, added to the force density.
+/// The loop visits only the pairs that can touch (`super::active`: the same bits as all the
+/// search's pairs), taken again after each search (`pairs` changed) and as points move.
 pub fn compute_contact_force(
     settings: Option<Res<ContactSettings>>,
     pairs: Res<ContactPairs>,
     time: Res<SimTime>,
     points: Res<PointData>,
     mut kin: ResMut<Kinematics>,
+    mut active: Local<ActivePairs>,
 ) {
     let Some(settings) = settings else { return };
     if pairs.offsets.len() != points.len() + 1 {
@@ -99,9 +103,10 @@ pub fn compute_contact_force(
     }
     let _timed = crate::timing::Phase::ContactForce.start();
     let kin = &mut *kin;
+    let near = active.refresh(&settings, &pairs, &kin.current, pairs.is_changed());
     contact_force_density(
         &settings,
-        &pairs,
+        near,
         time.t,
         &points.horizon,
         &points.volume,
