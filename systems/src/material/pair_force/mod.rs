@@ -29,11 +29,11 @@
 //!   such mixed bonds read d_ji from the far end's copy after the damage pass ([`per_point`]);
 //! - every bond has its reverse copy (symmetric families, no partial volumes), with equal
 //!   damage (mixed bonds excepted) and, for `Elastic`, equal ω at both copies;
-//! - the solver is `Verlet`: a run of `Verlet` solvers only takes the path throughout; in a
-//!   sequence with `QuasiStatic`, `Implicit` or NOX solvers (whose tangents read the stored
-//!   force states) each `Verlet` solver takes it and the others run in Peridigm's order
-//!   (`run/solver_path.rs`). A distributed run takes it where all its solvers are `Verlet`
-//!   and no bond is mixed (a ghost has no family to read d_ji from).
+//! - every solver is `Verlet` (the implicit solvers' tangents read the stored force states; a
+//!   sequence's Verlet solvers alone would need the distributed run to switch paths between
+//!   solvers as the serial one does, or `mpirun` would stop giving the serial bits). A
+//!   distributed run takes it where, in addition, no bond is mixed (a ghost has no family to
+//!   read d_ji from).
 //!
 //! Otherwise the run takes Peridigm's order, as it does with `--peridigm-order`.
 use bevy_ecs::prelude::*;

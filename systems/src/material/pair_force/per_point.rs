@@ -309,6 +309,40 @@ mod tests {
         (block, s_c)
     }
 
+    /// Peridigm's damage model of point i of [`two_blocks`]: `Critical Stretch` 0.01 in block 0.
+    fn block_rule(block: &[usize], i: usize) -> Option<CriticalStretchParams> {
+        (block[i] == 0).then_some(CriticalStretchParams {
+            critical_stretch: 0.01,
+            thermal_expansion: 0.0,
+        })
+    }
+
+    /// A pool of `threads` threads.
+    fn pool(threads: usize) -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    }
+
+    /// Intact damage of `n_bonds` bonds: with d^N, or in place (`in_place`), as `f64` or as one
+    /// byte per bond (`bytes`, in place only).
+    fn intact(n_bonds: usize, in_place: bool, bytes: bool) -> BondDamage {
+        let mut damage = BondDamage {
+            n: if in_place {
+                Vec::new()
+            } else {
+                vec![0.0; n_bonds]
+            },
+            np1: vec![0.0; n_bonds],
+            binary: Vec::new(),
+        };
+        if bytes {
+            assert!(damage.make_binary());
+        }
+        damage
+    }
+
     /// The growing deformations of the steps.
     const AMPLITUDES: [f64; 4] = [0.005, 0.012, 0.02, 0.03];
 
@@ -346,29 +380,12 @@ mod tests {
         let mut m = vec![0.0; x.len()];
         weighted_volume(&bonds, &omega, &volume, |_| true, &mut m);
         let (n, n_bonds) = (x.len(), bonds.n_bonds());
-        let cs = |i: usize| {
-            (block[i] == 0).then_some(CriticalStretchParams {
-                critical_stretch: 0.01,
-                thermal_expansion: 0.0,
-            })
-        };
+        let cs = |i: usize| block_rule(&block, i);
         // `bytes`: the compact layout's in-place damage, one byte per bond.
         let run = |threads: usize, bytes: bool| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let pool = pool(threads);
             let mut d_ref = vec![0.0; n_bonds];
-            let mut damage = BondDamage {
-                n: if bytes {
-                    Vec::new()
-                } else {
-                    vec![0.0; n_bonds]
-                },
-                np1: vec![0.0; n_bonds],
-                binary: Vec::new(),
-            };
-            assert_eq!(damage.make_binary(), bytes);
+            let mut damage = intact(n_bonds, bytes, bytes);
             let mut out = Vec::new();
             for a in AMPLITUDES {
                 let y = perturbed(&x, a);
@@ -451,31 +468,12 @@ mod tests {
             .collect();
         let rule = CriticalStretches::with_mixed(s_c, &bonds);
         let (n, n_bonds) = (x.len(), bonds.n_bonds());
-        let cs = |i: usize| {
-            (block[i] == 0).then_some(CriticalStretchParams {
-                critical_stretch: 0.01,
-                thermal_expansion: 0.0,
-            })
-        };
+        let cs = |i: usize| block_rule(&block, i);
         // `bytes`: in place, one byte per bond (the compact layout's storage).
         let run = |threads: usize, in_place: bool, bytes: bool| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let pool = pool(threads);
             let mut d_ref = vec![0.0; n_bonds];
-            let mut damage = BondDamage {
-                n: if in_place {
-                    Vec::new()
-                } else {
-                    vec![0.0; n_bonds]
-                },
-                np1: vec![0.0; n_bonds],
-                binary: Vec::new(),
-            };
-            if bytes {
-                assert!(damage.make_binary());
-            }
+            let mut damage = intact(n_bonds, in_place, bytes);
             let mut out = Vec::new();
             for a in AMPLITUDES {
                 let y = perturbed(&x, a);
