@@ -52,8 +52,10 @@ fn kernels(c: &mut Criterion<common::CpuTime>) {
         match &plan.law {
             PairLaw::BondBased { micromodulus } => {
                 for (name, isa) in lanes {
-                    for (what, s_c) in [("damage + force", plan.critical_stretch), ("force", None)]
-                    {
+                    for (what, s_c) in [
+                        ("damage + force", plan.critical_stretch.as_ref()),
+                        ("force", None),
+                    ] {
                         group.bench_function(format!("PMB {what}, {name}"), |b| {
                             b.iter(|| {
                                 bond_based::evaluate(
@@ -83,11 +85,7 @@ fn kernels(c: &mut Criterion<common::CpuTime>) {
                     });
                 });
             }
-            PairLaw::Lps {
-                bulk_modulus,
-                shear_modulus,
-                ..
-            } => {
+            PairLaw::Lps { moduli, .. } => {
                 let lps_state = w.resource::<systems::material::elastic::LpsState>().clone();
                 let omega = w.resource::<systems::influence::BondInfluence>().0.clone();
                 let mut constants = vec![[0.0; 2]; y.len()];
@@ -99,9 +97,8 @@ fn kernels(c: &mut Criterion<common::CpuTime>) {
                         y: &y,
                         volume: &volume,
                         m: &lps_state.weighted_volume,
-                        bulk_modulus: *bulk_modulus,
-                        shear_modulus: *shear_modulus,
-                        critical_stretch: plan.critical_stretch,
+                        moduli,
+                        critical_stretch: plan.critical_stretch.as_ref(),
                         lanes: isa,
                     };
                     group.bench_function(format!("LPS force pass, {name}"), |b| {

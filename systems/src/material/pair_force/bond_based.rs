@@ -10,13 +10,14 @@ use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
 use components::with_storage;
 
+use super::per_point::{CriticalStretches, mixed_bond_based};
 use super::simd::{self, Isa};
 use crate::par;
 
 /// f_i of point i; `damage_of(k, s)` gives (and records) the NP1 damage of the family's k-th
 /// bond from its stretch.
 #[inline(always)]
-fn point_force(
+pub(super) fn point_force(
     bonds: &BondFamily,
     y: &[DVec3],
     volume: &[f64],
@@ -63,20 +64,25 @@ fn point_force_of(
 /// kernels `lanes` names (`None`: the scalar [`point_force`]). Without d^N
 /// (the compact layout) the damage is updated in place: each bond's d^NP1 is read as d^N just
 /// before it is written, from `f64` or from one byte per bond (`components::binary_damage`;
-/// the same body for both, and a byte reads as exactly the `f64` it stands for).
+/// the same body for both, and a byte reads as exactly the `f64` it stands for). Mixed bonds
+/// (`per_point`) take two passes.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     bonds: &BondFamily,
     y: &[DVec3],
     volume: &[f64],
     micromodulus: &[f64],
-    critical_stretch: Option<f64>,
+    critical_stretch: Option<&CriticalStretches>,
     lanes: Option<Isa>,
     damage: &mut BondDamage,
     f: &mut [DVec3],
 ) {
+    if let Some(c) = critical_stretch.filter(|c| !c.mixed.is_empty()) {
+        mixed_bond_based(bonds, y, volume, micromodulus, c, damage, f);
+        return;
+    }
     let model = (bonds, y, volume, micromodulus);
-    match critical_stretch {
+    match critical_stretch.map(|c| &c.per_point[..]) {
         Some(s_c) if damage.n.is_empty() => with_storage!(damage.np1_storage_mut(), |d| {
             in_place(model, s_c, lanes, d, f)
         }),
@@ -89,7 +95,7 @@ pub fn evaluate(
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, f, d_np1, |i, f_i, d_i| {
-                let before = &d_n[bonds.range(i)];
+                let (before, s_c) = (&d_n[bonds.range(i)], s_c[i]);
                 *f_i = point_force_of(lanes, model, i, |k, s| {
                     let d = if s > s_c { 1.0 } else { before[k] };
                     d_i[k] = d;
@@ -104,12 +110,13 @@ pub fn evaluate(
 /// from the same slot just before).
 fn in_place<D: DamageValue>(
     model: (&BondFamily, &[DVec3], &[f64], &[f64]),
-    s_c: f64,
+    s_c: &[f64],
     lanes: Option<Isa>,
     d: &mut [D],
     f: &mut [DVec3],
 ) {
     par::for_each_point_and_family_mut(&model.0.offsets, f, d, |i, f_i, d| {
+        let s_c = s_c[i];
         *f_i = point_force_of(lanes, model, i, |k, s| {
             d[k] = if s > s_c { D::BROKEN } else { d[k] };
             d[k].value()
@@ -147,6 +154,7 @@ mod tests {
         force_density(&bonds, &t, &y, &volume, &mut f_ref);
         // Pair forces, on 1 and 3 threads.
         let c: Vec<f64> = horizon.iter().map(|&h| p.micromodulus(h)).collect();
+        let rule = CriticalStretches::uniform(s_c, x.len());
         let run = |threads: usize, mut damage: BondDamage| {
             let mut f = vec![DVec3::ZERO; x.len()];
             rayon::ThreadPoolBuilder::new()
@@ -159,7 +167,7 @@ mod tests {
                         &y,
                         &volume,
                         &c,
-                        Some(s_c),
+                        Some(&rule),
                         None,
                         &mut damage,
                         &mut f,

@@ -12,6 +12,7 @@ use components::binary_damage::DamageValue;
 use components::bonds::{BondDamage, BondFamily};
 use components::with_storage;
 
+use super::per_point::{CriticalStretches, mixed_lps_force};
 use super::simd::{self, Isa};
 use crate::par;
 
@@ -30,12 +31,10 @@ pub struct LpsInput<'a> {
     pub volume: &'a [f64],
     /// Weighted volumes m_i.
     pub m: &'a [f64],
-    /// K.
-    pub bulk_modulus: f64,
-    /// G.
-    pub shear_modulus: f64,
-    /// s_c, `None` without damage.
-    pub critical_stretch: Option<f64>,
+    /// [K_i, G_i] of every point (`per_point`).
+    pub moduli: &'a [[f64; 2]],
+    /// s_c of every point, `None` without damage (`per_point`).
+    pub critical_stretch: Option<&'a CriticalStretches>,
     /// The lane kernels' instruction set (`simd`), `None` for the scalar kernels.
     pub lanes: Option<Isa>,
 }
@@ -149,7 +148,7 @@ pub fn evaluate(
 /// (`components::binary_damage`; one body for both).
 pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &mut [f64]) {
     let bonds = input.bonds;
-    match input.critical_stretch {
+    match input.critical_stretch.map(|c| &c.per_point[..]) {
         Some(s_c) if damage.n.is_empty() => with_storage!(damage.np1_storage_mut(), |d| {
             in_place(input, s_c, d, theta)
         }),
@@ -162,7 +161,7 @@ pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &
         Some(s_c) => {
             let (d_n, d_np1) = (&damage.n, &mut damage.np1);
             par::for_each_point_and_family_mut(&bonds.offsets, theta, d_np1, |i, theta_i, d_i| {
-                let before = &d_n[bonds.range(i)];
+                let (before, s_c) = (&d_n[bonds.range(i)], s_c[i]);
                 *theta_i = dilatation(input, i, |k, e, zeta| {
                     let d = if e / zeta > s_c { 1.0 } else { before[k] };
                     d_i[k] = d;
@@ -174,8 +173,9 @@ pub fn damage_and_dilatation(input: &LpsInput, damage: &mut BondDamage, theta: &
 }
 
 /// Pass 1 with damage `d` updated in place.
-fn in_place<D: DamageValue>(input: &LpsInput, s_c: f64, d: &mut [D], theta: &mut [f64]) {
+fn in_place<D: DamageValue>(input: &LpsInput, s_c: &[f64], d: &mut [D], theta: &mut [f64]) {
     par::for_each_point_and_family_mut(&input.bonds.offsets, theta, d, |i, t, d| {
+        let s_c = s_c[i];
         *t = dilatation(input, i, |k, e, zeta| {
             d[k] = if e / zeta > s_c { D::BROKEN } else { d[k] };
             d[k].value()
@@ -192,9 +192,8 @@ pub fn force(
     f: &mut [DVec3],
 ) {
     let bonds = input.bonds;
-    let (k, g) = (input.bulk_modulus, input.shear_modulus);
     par::fill_per_point(constants, |i| {
-        let m = input.m[i];
+        let ([k, g], m) = (input.moduli[i], input.m[i]);
         if m == 0.0 {
             // Peridigm gives such a point no force state; its bonds get only the far end's.
             return [0.0; 2];
@@ -203,9 +202,11 @@ pub fn force(
         [alpha, theta[i] * (3.0 * k / m - alpha / 3.0)]
     });
     let constants = &*constants;
+    let mixed = input.critical_stretch.filter(|c| !c.mixed.is_empty());
     with_storage!(damage.np1_storage(), |d| {
-        par::fill_per_point(f, |i| {
-            point_force_of(input, constants, &d[bonds.range(i)], i)
+        par::fill_per_point(f, |i| match mixed {
+            Some(c) if c.is_mixed(i) => mixed_lps_force(input, constants, d, i),
+            _ => point_force_of(input, constants, &d[bonds.range(i)], i),
         })
     });
 }
@@ -273,9 +274,8 @@ mod tests {
             y: &y,
             volume: &volume,
             m: &m,
-            bulk_modulus: p.bulk_modulus,
-            shear_modulus: p.shear_modulus,
-            critical_stretch: Some(s_c),
+            moduli: &vec![[p.bulk_modulus, p.shear_modulus]; x.len()],
+            critical_stretch: Some(&CriticalStretches::uniform(s_c, x.len())),
             lanes: None,
         };
         let run = |threads: usize| {
@@ -327,9 +327,8 @@ mod tests {
                 y: &y,
                 volume: &volume,
                 m: &m,
-                bulk_modulus: 1.0e3,
-                shear_modulus: 6.0e2,
-                critical_stretch: Some(0.01),
+                moduli: &vec![[1.0e3, 6.0e2]; x.len()],
+                critical_stretch: Some(&CriticalStretches::uniform(0.01, x.len())),
                 lanes: None,
             };
             let mut damage = BondDamage {
@@ -357,8 +356,7 @@ mod tests {
             y: &y,
             volume: &volume,
             m: &m,
-            bulk_modulus: 1.0e3,
-            shear_modulus: 6.0e2,
+            moduli: &vec![[1.0e3, 6.0e2]; x.len()],
             critical_stretch: None,
             lanes: None,
         };

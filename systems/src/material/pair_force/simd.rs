@@ -416,8 +416,18 @@ mod tests {
                     assert!(damage.make_binary());
                 }
                 let mut f = vec![DVec3::ZERO; y.len()];
+                let rule = s_c.map(|s| super::super::CriticalStretches::uniform(s, y.len()));
                 pool.install(|| {
-                    bond_based::evaluate(&bonds, &y, &volume, &c, s_c, lanes, &mut damage, &mut f);
+                    bond_based::evaluate(
+                        &bonds,
+                        &y,
+                        &volume,
+                        &c,
+                        rule.as_ref(),
+                        lanes,
+                        &mut damage,
+                        &mut f,
+                    );
                 });
                 (f, damage.np1_values().into_owned())
             })
@@ -431,6 +441,8 @@ mod tests {
         let omega: Vec<f64> = bonds.length.iter().map(|z| 1.0 / z).collect();
         let mut m = vec![0.0; y.len()];
         weighted_volume(&bonds, &omega, &volume, |_| true, &mut m);
+        let moduli = vec![[1.0e3, 6.0e2]; y.len()];
+        let stretches = super::super::CriticalStretches::uniform(0.01, y.len());
         let input = LpsInput {
             bonds: &bonds,
             omega: &omega,
@@ -438,9 +450,8 @@ mod tests {
             y: &y,
             volume: &volume,
             m: &m,
-            bulk_modulus: 1.0e3,
-            shear_modulus: 6.0e2,
-            critical_stretch: Some(0.01),
+            moduli: &moduli,
+            critical_stretch: Some(&stretches),
             lanes,
         };
         let pool = rayon::ThreadPoolBuilder::new()
