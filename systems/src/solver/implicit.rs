@@ -71,9 +71,7 @@ pub fn run<E>(
     }
     let prescribed = newton::prescribed_mask(world);
     let cache = TangentCache::new(world);
-    let mut direct = super::sparse_direct::DirectCache::with_points(
-        world.resource::<PointData>().reference.clone(),
-    );
+    let mut direct = super::sparse_direct::DirectCache::of_world(world);
     let (dt, beta, gamma) = (params.dt, params.beta, params.gamma);
     let bdt2 = beta * dt * dt;
     let density = world.resource::<PointData>().density.clone();

@@ -518,12 +518,7 @@ pub fn run<E>(
         evaluations: 0,
         evaluation_time: std::time::Duration::ZERO,
         linear: Default::default(),
-        direct: super::sparse_direct::DirectCache::with_points(
-            world
-                .resource::<components::point::PointData>()
-                .reference
-                .clone(),
-        ),
+        direct: super::sparse_direct::DirectCache::of_world(world),
     };
     drive(world, params, &mut s, on_step, on_reduction)
 }

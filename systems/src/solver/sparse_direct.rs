@@ -95,7 +95,7 @@ pub struct FactorInfo {
     /// Time of the numeric factorisation.
     pub factor_time: Duration,
     /// The ordering of the points.
-    pub ordering: Ordering,
+    pub ordering: PointOrdering,
     /// Whether the solve was preconditioned by the factor of an earlier tangent (then
     /// `factor_time` is zero).
     pub reused: bool,
@@ -103,7 +103,7 @@ pub struct FactorInfo {
 
 /// The fill-reducing ordering of the points.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum Ordering {
+pub enum PointOrdering {
     /// Approximate minimum degree (faer's AMD on the point graph).
     #[default]
     MinimumDegree,
@@ -111,12 +111,12 @@ pub enum Ordering {
     NestedDissection,
 }
 
-impl Ordering {
+impl PointOrdering {
     /// Its name in the verbose report.
     pub fn name(self) -> &'static str {
         match self {
-            Ordering::MinimumDegree => "AMD",
-            Ordering::NestedDissection => "nested dissection",
+            PointOrdering::MinimumDegree => "AMD",
+            PointOrdering::NestedDissection => "nested dissection",
         }
     }
 }
@@ -124,7 +124,7 @@ impl Ordering {
 /// The ordering and symbolic factorisation of one pattern.
 struct Symbolic {
     /// The point ordering that gave the smaller factor.
-    ordering: Ordering,
+    ordering: PointOrdering,
     pattern: Arc<BlockPattern>,
     /// Upper triangle of the scalar matrix in compressed columns: column 3i + d holds the
     /// rows 3p + e ≤ 3i + d of the blocks (i, p), p ≤ i, in ascending order.
@@ -175,13 +175,14 @@ impl DirectCache {
         Self::default()
     }
 
-    /// A cache whose orderings may also dissect the body by the points' reference positions
-    /// (one per point of the matrices it will solve, in their order).
-    pub fn with_points(points: Vec<DVec3>) -> Self {
+    /// A cache for the tangents of `world`'s points, whose orderings may also dissect the
+    /// body by the points' reference positions.
+    pub fn of_world(world: &bevy_ecs::world::World) -> Self {
+        let points = &world.resource::<components::point::PointData>().reference;
         DirectCache {
             symbolic: None,
             factor: None,
-            points: Some(points),
+            points: Some(points.clone()),
         }
     }
 
@@ -354,11 +355,14 @@ impl Symbolic {
         // and the one with the smaller factor is kept: dissection wins on bodies that are thick
         // in every direction, minimum degree on thin ones.
         let amd = point_ordering(pattern).ok_or(Choice::KrylovUnsymmetricPattern)?;
-        let mut best = (Ordering::MinimumDegree, symbolic_cholesky(upper, &amd)?);
+        let mut best = (
+            PointOrdering::MinimumDegree,
+            symbolic_cholesky(upper, &amd)?,
+        );
         if let Some(nd) = points.and_then(|x| super::nested_dissection::order(pattern, x)) {
             let dissected = symbolic_cholesky(upper, &nd)?;
             if dissected.len_val() < best.1.len_val() {
-                best = (Ordering::NestedDissection, dissected);
+                best = (PointOrdering::NestedDissection, dissected);
             }
         }
         let (ordering, cholesky) = best;
@@ -650,12 +654,15 @@ mod tests {
         let (a, points) = cube(20);
         let b: Vec<f64> = (0..a.dim()).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
         let mut amd = DirectCache::new();
-        let mut nd = DirectCache::with_points(points);
+        let mut nd = DirectCache {
+            points: Some(points),
+            ..DirectCache::new()
+        };
         let (x_amd, s_amd) = amd.solve(&a, &b, 1.0e-13, false).expect("direct");
         let (x_nd, s_nd) = nd.solve(&a, &b, 1.0e-13, false).expect("direct");
         let (f_amd, f_nd) = (s_amd.factor.unwrap(), s_nd.factor.unwrap());
-        assert_eq!(f_amd.ordering, Ordering::MinimumDegree);
-        assert_eq!(f_nd.ordering, Ordering::NestedDissection);
+        assert_eq!(f_amd.ordering, PointOrdering::MinimumDegree);
+        assert_eq!(f_nd.ordering, PointOrdering::NestedDissection);
         assert!(
             (f_nd.factor_entries as f64) < 0.8 * f_amd.factor_entries as f64,
             "nested dissection {} against AMD {}",
