@@ -64,12 +64,19 @@ fn contact(c: &mut Criterion) {
     group.throughput(Throughput::Elements(points));
     group.sample_size(10);
     let mut on = lattice_deck(n, true);
-    let pairs = on
-        .world()
-        .resource::<systems::contact::ContactPairs>()
-        .neighbors
-        .len();
-    eprintln!("contact: {points} points, {pairs} candidate pairs");
+    let whole = {
+        let w = on.world();
+        let kin = w.resource::<components::point::Kinematics>();
+        let p = w.resource::<components::point::PointData>();
+        let bonds = w.resource::<components::bonds::BondFamily>();
+        let s = w.resource::<systems::contact::ContactSettings>();
+        systems::contact::search::search(s, &kin.current, &p.block, bonds)
+    };
+    eprintln!(
+        "contact: {points} points, {} pairs in the search's list",
+        whole.neighbors.len()
+    );
+    // Peridigm's search: the whole list (what a distributed rank builds).
     group.bench_function("search_1e5", |b| {
         b.iter(|| {
             let w = on.world();
@@ -80,6 +87,23 @@ fn contact(c: &mut Criterion) {
             systems::contact::search::search(s, &kin.current, &p.block, bonds)
         })
     });
+    // A serial run's take of the pairs that can touch, from the search's record.
+    group.bench_function("near_pairs_1e5", |b| {
+        let w = on.world();
+        let kin = w.resource::<components::point::Kinematics>();
+        let p = w.resource::<components::point::PointData>();
+        let bonds = w.resource::<components::bonds::BondFamily>();
+        let s = w.resource::<systems::contact::ContactSettings>();
+        let last = w.resource::<systems::contact::search::LastSearch>();
+        b.iter(|| {
+            let mut active = systems::contact::active::ActivePairs::default();
+            active
+                .refresh_from_search(s, last, &kin.current, &p.block, bonds, true)
+                .neighbors
+                .len()
+        })
+    });
+    // The force over the whole list (Peridigm's loop).
     group.bench_function("force_1e5", |b| {
         b.iter(|| {
             on.world_mut().resource_scope(
@@ -87,7 +111,7 @@ fn contact(c: &mut Criterion) {
                     let kin = &mut *kin;
                     systems::contact::short_range_force::contact_force_density(
                         w.resource::<systems::contact::ContactSettings>(),
-                        w.resource::<systems::contact::ContactPairs>(),
+                        &whole,
                         0.0,
                         &w.resource::<components::point::PointData>().horizon,
                         &w.resource::<components::point::PointData>().volume,

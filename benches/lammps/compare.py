@@ -239,7 +239,7 @@ def run_ours(binary, model, n, steps, threads, output_every, work):
     )
     if out.returncode != 0:
         sys.exit(f"peridigm failed ({tag}): {out.stderr}")
-    m = re.search(r"(\d+) points, (\d+) bonds, (\d+) steps in ([0-9.]+) s", out.stdout)
+    m = re.search(r"(\d+) points, (\d+) bonds, (\d+) steps(?: \([^)]*\))? in ([0-9.]+) s", out.stdout)
     bonds, nsteps, loop = int(m.group(2)), int(m.group(3)), float(m.group(4))
     assert nsteps == steps, f"deck gave {nsteps} steps, wanted {steps}"
     ke = {}

@@ -1530,7 +1530,7 @@ fn world_with(model: &Model, bonds: BondArrays, plan: &SolverPlan) -> World {
         bad_condition,
         ..RunStatus::default()
     });
-    world.insert_resource(systems::contact::ContactPairs::default());
+    world.insert_resource(systems::contact::search::LastSearch::default());
     world.insert_resource(NonlinearSolverIterations::default());
     if let Some(c) = &model.contact {
         world.insert_resource(c.clone());

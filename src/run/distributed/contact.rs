@@ -22,6 +22,8 @@ use components::bonds::BondFamily;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use systems::contact::active::ActivePairs;
+use systems::contact::search::LastSearch;
 use systems::contact::short_range_force::contact_force_density;
 use systems::contact::{ContactPairs, ContactSettings};
 use systems::schedule::{ModelEvaluation, ModelEvaluationSystems, VerletStep, VerletSystems};
@@ -49,6 +51,13 @@ pub(super) struct DistributedContact {
     /// end is its local index if this rank owns it, else `local points + k` for contact ghost
     /// k.
     pairs: ContactPairs,
+    /// The owned points' positions at the last search (the margin check's reference), its
+    /// step and whether the margin warning was given.
+    last: LastSearch,
+    /// The pairs that can touch (`systems::contact::active`), and whether a search came since
+    /// they were last refreshed.
+    active: ActivePairs,
+    fresh: bool,
     /// Global index of every contact ghost, ascending.
     ghosts: Vec<u32>,
     /// Their current positions and velocities.
@@ -85,6 +94,9 @@ impl DistributedContact {
             horizon: points.horizon.clone(),
             volume: points.volume.clone(),
             pairs: ContactPairs::default(),
+            last: LastSearch::default(),
+            active: ActivePairs::default(),
+            fresh: false,
             ghosts: Vec::new(),
             ghost_y: Vec::new(),
             ghost_v: Vec::new(),
@@ -238,10 +250,9 @@ impl DistributedContact {
             neighbors,
             model,
             mutual,
-            positions_at_search: self.owned.iter().map(|&l| y[l as usize]).collect(),
-            searched_at: 0,
-            warned: self.pairs.warned,
         };
+        self.last.positions = self.owned.iter().map(|&l| y[l as usize]).collect();
+        self.fresh = true;
         self.plan = self.exchange_plan(&ghosts);
         self.horizon_ext = (self.global.iter().chain(&ghosts))
             .map(|&g| self.horizon[g as usize])
@@ -389,7 +400,7 @@ pub(super) fn search_contact_on_ranks(world: &mut World) {
     if due || !contact.searched {
         let kin = world.resource::<Kinematics>();
         contact.search(world.resource::<BondFamily>(), &kin.current, &kin.velocity);
-        contact.pairs.searched_at = step;
+        contact.last.step = step;
     }
     world.insert_non_send(contact);
 }
@@ -406,20 +417,20 @@ pub(super) fn exchange_contact_ghosts(world: &mut World) {
         let moved = contact
             .owned
             .iter()
-            .zip(&contact.pairs.positions_at_search)
+            .zip(&contact.last.positions)
             .map(|(&l, p)| (kin.current[l as usize] - *p).length())
             .fold(0.0, f64::max);
         let moved = contact.comm.all_max(moved);
         let margin = contact.settings.search_radius - contact.settings.max_contact_radius();
-        if !contact.pairs.warned && 2.0 * moved > margin {
-            contact.pairs.warned = true;
+        if !contact.last.warned && 2.0 * moved > margin {
+            contact.last.warned = true;
             let step = world.resource::<SimTime>().step;
             world.resource_mut::<RunStatus>().warnings.push(format!(
                 "contact: at step {step} a point has moved {moved:e} since the search at step \
                  {}, more than half the search margin (Search Radius − Contact Radius = \
                  {margin:e}); contacts may be missed: raise \"Search Radius\" or lower \"Search \
                  Frequency\"",
-                contact.pairs.searched_at
+                contact.last.step
             ));
         }
     }
@@ -443,9 +454,13 @@ pub(super) fn contact_force_on_ranks(world: &mut World) {
         c.v_ext.clear();
         c.v_ext.extend_from_slice(&kin.velocity);
         c.v_ext.extend_from_slice(&c.ghost_v);
+        let near = c
+            .active
+            .refresh_from_list(&c.settings, &c.pairs, &c.y_ext, c.fresh);
+        c.fresh = false;
         contact_force_density(
             &c.settings,
-            &c.pairs,
+            near,
             t,
             &c.horizon_ext,
             &c.volume_ext,

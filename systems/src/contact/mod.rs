@@ -82,9 +82,10 @@ impl ContactSettings {
     }
 }
 
-/// Candidate contact pairs from the last search, CSR by point (ascending), each with the model
-/// that applies to it.
-#[derive(Resource, Debug, Default, Clone)]
+/// Contact pairs, CSR by point (ascending), each with the model that applies to it: the pairs
+/// of a search (`search::search`, a distributed run's rank search) or the sub-list of those that
+/// can touch (`active`).
+#[derive(Debug, Default, Clone)]
 pub struct ContactPairs {
     /// `offsets[i]..offsets[i+1]` index the pairs of point i.
     pub offsets: Vec<usize>,
@@ -95,10 +96,4 @@ pub struct ContactPairs {
     /// Per pair (i, j): whether (j, i) is a pair too, so both sides' τ act (they differ where
     /// the families are not symmetric: j bonded to i without i bonded to j).
     pub mutual: Vec<bool>,
-    /// Current positions at the last search (to detect points that moved past the margin).
-    pub positions_at_search: Vec<components::DVec3>,
-    /// Step of the last search.
-    pub searched_at: u64,
-    /// Whether the margin warning was already given.
-    pub warned: bool,
 }

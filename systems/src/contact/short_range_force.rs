@@ -17,8 +17,10 @@ use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
 use super::active::ActivePairs;
+use super::search::LastSearch;
 use super::{ContactPairs, ContactSettings};
 use crate::par;
+use components::bonds::BondFamily;
 
 /// The most contact models a deck may define (checked when the deck is read).
 pub const MAX_MODELS: usize = 64;
@@ -86,24 +88,32 @@ pub fn contact_force_density(
     });
 }
 
-/// Model evaluation, contact phase: f^c from the current pairs, added to the force density.
-/// The loop visits only the pairs that can touch (`super::active`: the same bits as all the
-/// search's pairs), taken again after each search (`pairs` changed) and as points move.
+/// Model evaluation, contact phase: f^c from the pairs of the last search, added to the force
+/// density. The loop visits only the pairs that can touch (`super::active`: the same bits as
+/// all the search's pairs), taken again after each search (`last` changed) and as points move.
 pub fn compute_contact_force(
     settings: Option<Res<ContactSettings>>,
-    pairs: Res<ContactPairs>,
+    last: Res<LastSearch>,
     time: Res<SimTime>,
     points: Res<PointData>,
+    bonds: Res<BondFamily>,
     mut kin: ResMut<Kinematics>,
     mut active: Local<ActivePairs>,
 ) {
     let Some(settings) = settings else { return };
-    if pairs.offsets.len() != points.len() + 1 {
+    if last.positions.len() != points.len() {
         return;
     }
     let _timed = crate::timing::Phase::ContactForce.start();
     let kin = &mut *kin;
-    let near = active.refresh(&settings, &pairs, &kin.current, pairs.is_changed());
+    let near = active.refresh_from_search(
+        &settings,
+        &last,
+        &kin.current,
+        &points.block,
+        &bonds,
+        last.is_changed(),
+    );
     contact_force_density(
         &settings,
         near,
