@@ -203,3 +203,136 @@ fn pmb_deck() -> String {
         )
         .replace("      Shear Modulus: 78.0e9\n", "")
 }
+
+/// The sequence deck with its solvers.
+fn sequence_deck(solvers: &str) -> String {
+    let deck = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/decks/sequence_pair_force.yaml"
+    ))
+    .expect("deck reads");
+    deck.replace("SOLVERS\n", solvers)
+}
+
+/// QuasiStatic to t = 1 (2 load steps), then 40 Verlet steps.
+const QS_THEN_VERLET: &str = "  Solver1:
+    Initial Time: 0.0
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 2
+      Absolute Tolerance: 1.0
+      Maximum Solver Iterations: 100
+  Solver2:
+    Initial Time: 1.0
+    Final Time: 1.004
+    Verlet:
+      Safety Factor: 0.5
+";
+
+/// Runs the sequence deck both ways; the results and the summary lines.
+fn sequence_runs(solvers: &str) -> (ExodusFile, ExodusFile, String, String) {
+    let deck = sequence_deck(solvers);
+    let (dir_pair, dir_order) = (
+        tempfile::tempdir().expect("temporary directory"),
+        tempfile::tempdir().expect("temporary directory"),
+    );
+    let read = |dir: &Path| read_exodus(&dir.join("sequence.e")).expect("the output reads back");
+    let said_pair = run_named(&deck, dir_pair.path(), &[]);
+    let said_order = run_named(&deck, dir_order.path(), &["--peridigm-order"]);
+    (
+        read(dir_pair.path()),
+        read(dir_order.path()),
+        said_pair,
+        said_order,
+    )
+}
+
+/// Writes `deck` into `dir` and runs it there (with `flags`); the summary line.
+fn run_named(deck: &str, dir: &Path, flags: &[&str]) -> String {
+    let path = dir.join("deck.yaml");
+    std::fs::write(&path, deck).expect("deck written");
+    let out = Command::new(BIN)
+        .arg(&path)
+        .args(flags)
+        .arg("-o")
+        .arg(dir)
+        .current_dir(dir)
+        .output()
+        .expect("the binary starts");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "peridigm {flags:?} failed ({}): {stdout}{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+/// The frames of `a` and `b` that differ in any bit, and the largest max |Δu| / max |u| of
+/// any frame.
+fn frame_differences(a: &ExodusFile, b: &ExodusFile) -> (Vec<usize>, f64) {
+    assert_eq!(a.num_steps(), b.num_steps());
+    let differ = (0..a.num_steps())
+        .filter(|&s| displacements(a, s) != displacements(b, s))
+        .collect();
+    let whole = (0..a.num_steps())
+        .map(|s| relative_difference(a, b, s))
+        .fold(0.0, f64::max);
+    (differ, whole)
+}
+
+/// QuasiStatic then Verlet (as `twist_and_pull`): the initial frame is Peridigm's order's bit
+/// for bit, the Verlet solver takes the pair-force path (the summary names it; its frames
+/// differ from Peridigm's order in their last bits) and agrees to rounding: measured max
+/// |Δu| / max |u| = 4.1e-13, asserted ≤ 1e-12.
+#[test]
+fn verlet_after_quasi_static_takes_the_path() {
+    let (pair, order, said_pair, said_order) = sequence_runs(QS_THEN_VERLET);
+    assert!(said_pair.contains("(pair-force evaluation)"), "{said_pair}");
+    assert!(
+        said_order.contains("(Peridigm's force order)"),
+        "{said_order}"
+    );
+    let (differ, whole) = frame_differences(&pair, &order);
+    eprintln!("QuasiStatic then Verlet: frames {differ:?} differ, max {whole:.3e}");
+    // Frame 0 is the initial state (Output Frequency 5: the 2 load steps write no frame).
+    assert!(differ.first().is_some_and(|&s| s >= 1), "{differ:?}");
+    assert!(
+        !differ.is_empty(),
+        "the Verlet part took another evaluation"
+    );
+    assert!(whole <= 1e-12, "the runs agree to rounding: {whole:e}");
+}
+
+/// Verlet then QuasiStatic: the path during Verlet, Peridigm's order again for the
+/// QuasiStatic solver (its tangent reads the restored force states): the runs agree to
+/// rounding, asserted ≤ 1e-10.
+#[test]
+fn quasi_static_after_verlet_returns_to_peridigm_order() {
+    let solvers = "  Solver1:
+    Initial Time: 0.0
+    Final Time: 0.004
+    Verlet:
+      Safety Factor: 0.5
+  Solver2:
+    Initial Time: 0.004
+    Final Time: 1.0
+    QuasiStatic:
+      Number of Load Steps: 2
+      Absolute Tolerance: 1.0
+      Maximum Solver Iterations: 100
+";
+    let (pair, order, said_pair, _) = sequence_runs(solvers);
+    assert!(
+        said_pair.contains("(Peridigm's force order)"),
+        "{said_pair}"
+    );
+    let (differ, whole) = frame_differences(&pair, &order);
+    eprintln!("Verlet then QuasiStatic: frames {differ:?} differ, max {whole:.3e}");
+    assert!(
+        !differ.is_empty(),
+        "the Verlet part took another evaluation"
+    );
+    assert!(whole <= 1e-10, "the runs agree: {whole:e}");
+}

@@ -24,7 +24,8 @@ use systems::damage::DamageModel;
 use systems::material::MaterialModel;
 use systems::material::elastic::LpsState;
 use systems::material::pair_force::{
-    PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces, pair_force_dilatation,
+    PairForceEvaluation, PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces,
+    pair_force_dilatation,
 };
 use systems::schedule::{ModelEvaluation, VerletStep, VerletSystems};
 use systems::solver::verlet::VerletParams;
@@ -129,6 +130,11 @@ fn exchange_ghost_positions_and_velocities(world: &mut World) {
 /// Between the two passes of `Elastic` on the pair-force path: the ghosts' dilatation θ and
 /// weighted volume m from their owners (a ghost without its family has neither; the force
 /// pass reads both at the far end of every bond).
+/// Whether the rank's world evaluates on the pair-force path now.
+fn on_pair_force_path(path: Option<Res<PairForceEvaluation>>) -> bool {
+    path.is_some_and(|p| p.0.is_some())
+}
+
 fn exchange_ghost_dilatation(world: &mut World) {
     timed_exchange(world, |comm, plan, world| {
         let mut lps = world.resource_mut::<LpsState>();
@@ -442,7 +448,11 @@ impl Simulation {
         // of a neighbour only its position (and for `Elastic` its θ and m), so the rank then
         // holds one ghost layer without families instead of two: no family is evaluated
         // twice.
-        let pair = if !peridigm_order && super::all_explicit(&solvers) {
+        // A sequence of Verlet and implicit solvers takes the path during its Verlet solvers
+        // (`super::solver_path`), decided here as for an all-Verlet run; the rank keeps
+        // Peridigm's ghost layers, which the implicit solvers read.
+        let sequence = super::solver_path::is_mixed_sequence(&solvers);
+        let global_plan = if !peridigm_order && (super::all_explicit(&solvers) || sequence) {
             PairForcePlan::of_model(&PlanInputs {
                 points: &model.points,
                 bonds: &model.bonds,
@@ -460,6 +470,11 @@ impl Simulation {
             })
         } else {
             None
+        };
+        let (pair, sequence_plan) = if sequence {
+            (None, global_plan)
+        } else {
+            (global_plan, None)
         };
         let all = if pair.is_some() {
             neighbour_ghosts(&model.bonds, &owner, ranks)
@@ -525,9 +540,13 @@ impl Simulation {
             timeline.offset,
             &plan,
         ));
-        let lps_exchange = matches!(&pair, Some(p) if matches!(p.law, PairLaw::Lps { .. }));
+        let lps_exchange = matches!(pair.as_ref().or(sequence_plan.as_ref()),
+            Some(p) if matches!(p.law, PairLaw::Lps { .. }));
         if let Some(pair) = pair {
             super::take_pair_force_path(&mut world, pair.restricted(&local.global));
+        }
+        if let Some(plan) = sequence_plan {
+            super::solver_path::allow(&mut world, &solvers, Some(plan.restricted(&local.global)));
         }
         let exchange = Rc::new(exchange);
         world.insert_non_send(GhostPositions {
@@ -577,7 +596,9 @@ impl Simulation {
                 schedule.add_systems(
                     exchange_ghost_dilatation
                         .after(pair_force_dilatation)
-                        .before(evaluate_pair_forces),
+                        .before(evaluate_pair_forces)
+                        // A sequence's implicit solvers run in Peridigm's order, without it.
+                        .run_if(on_pair_force_path),
                 );
             });
         }
@@ -973,6 +994,7 @@ impl Simulation {
             };
             self.world
                 .insert_resource(VerletParams { numerical_damping });
+            super::solver_path::enter_verlet(&mut self.world);
             if !resumed || index > 0 {
                 self.initialize_verlet(spec.initial_time, dt);
                 agree(&*comm, self.check_status())?;
@@ -1097,6 +1119,7 @@ impl Simulation {
                 n += 1;
             }
             clock.finish(&mut self.world);
+            super::solver_path::leave_verlet(&mut self.world, &self.solvers[index + 1..]);
             done += n;
             *taken = (*taken + n).saturating_sub(steps);
         }

@@ -46,6 +46,7 @@ mod implicit_diffusion_deck;
 mod multiphysics_deck;
 pub mod nox_deck;
 mod sinks;
+mod solver_path;
 mod solvers;
 pub mod stop;
 pub mod verlet;
@@ -422,6 +423,9 @@ impl Simulation {
         {
             take_pair_force_path(&mut world, plan);
         }
+        if model.rkpm.is_none() {
+            solver_path::allow(&mut world, &solvers, None);
+        }
         warnings.extend(crate::deck::take_ignored_entry_warnings());
         let sim = Simulation {
             world,
@@ -464,6 +468,8 @@ impl Simulation {
             return;
         }
         compact::expand(&mut self.world);
+        self.world
+            .remove_resource::<solver_path::PairForcesPerSolver>();
         if self
             .world
             .remove_resource::<PairForceEvaluation>()
@@ -713,6 +719,7 @@ impl Simulation {
                     self.world.insert_resource(VerletParams {
                         numerical_damping: *numerical_damping,
                     });
+                    solver_path::enter_verlet(&mut self.world);
                     if resume.is_none() || index > 0 {
                         self.initialize_verlet(spec.initial_time, *dt);
                         self.check_status()?;
@@ -745,6 +752,7 @@ impl Simulation {
                         progress,
                     )
                     .map(|n| taken = n)
+                    .inspect(|_| solver_path::leave_verlet(&mut self.world, &solvers[index + 1..]))
                 }
                 SolverKind::QuasiStatic(params) => {
                     let previous = newton::take_velocity(&mut self.world);
