@@ -12,7 +12,7 @@ use components::bonds::{BondDamage, BondFamily};
 use components::point::{Kinematics, PointData};
 use components::thermal::Temperatures;
 use systems::compute::energy;
-use systems::damage::PointDamage;
+use systems::damage::point_damage_values;
 use systems::influence::BondInfluence;
 use systems::material::correspondence::{
     self, CorrespondencePoint, CorrespondenceState, NP1, Tensor,
@@ -479,12 +479,8 @@ impl Field {
             Field::Dilatation => lps(world).dilatation.clone(),
             Field::WeightedVolume => lps(world).weighted_volume.clone(),
             Field::Damage => {
-                let d = &world.resource::<PointDamage>().0;
-                if d.len() == n {
-                    d.clone()
-                } else {
-                    vec![0.0; n]
-                }
+                let d = point_damage_values(world);
+                if d.len() == n { d } else { vec![0.0; n] }
             }
             Field::NumberOfNeighbors => (0..n).map(|i| bonds.count(i) as f64).collect(),
             Field::Horizon => points.horizon.clone(),

@@ -303,7 +303,7 @@ pub fn capture(world: &World) -> Vec<(String, Vec<f64>)> {
         ),
         ("Weighted_Volume".into(), lps.weighted_volume.clone()),
         ("Dilatation".into(), lps.dilatation.clone()),
-        ("Damage".into(), world.resource::<PointDamage>().0.clone()),
+        ("Damage".into(), systems::damage::point_damage_values(world)),
     ];
     let temps = world.resource::<components::thermal::Temperatures>();
     arrays.push(("Temperature".into(), temps.temperature.clone()));
@@ -422,7 +422,7 @@ pub fn restore(world: &mut World, arrays: &[(String, Vec<f64>)]) -> Result<(), S
         weighted_volume: get("Weighted_Volume", len("Weighted_Volume"))?,
         dilatation: get("Dilatation", len("Dilatation"))?,
     };
-    let point_damage = PointDamage(get("Damage", len("Damage"))?);
+    let point_damage = PointDamage::stored(get("Damage", len("Damage"))?);
     let temps = components::thermal::Temperatures {
         temperature: get("Temperature", len("Temperature"))?,
         change: get("Temperature_Change", len("Temperature_Change"))?,

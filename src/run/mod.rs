@@ -1525,7 +1525,7 @@ fn world_with(model: &Model, bonds: BondArrays, plan: &SolverPlan) -> World {
     world.insert_resource(model.blocks.clone());
     world.insert_resource(model.materials.clone());
     world.insert_resource(model.damage.clone());
-    world.insert_resource(PointDamage(vec![0.0; p.len()]));
+    world.insert_resource(PointDamage::stored(vec![0.0; p.len()]));
     world.insert_resource(LpsState::default());
     world.insert_resource(systems::material::state::MaterialState::default());
     world.insert_resource(temperatures);

@@ -66,7 +66,7 @@ fn params_of(models: &BlockDamageModels, block: u32) -> Option<&JohnsonCookParam
     }
 }
 
-fn any_johnson_cook(models: &BlockDamageModels) -> bool {
+pub(super) fn any_johnson_cook(models: &BlockDamageModels) -> bool {
     models
         .0
         .iter()
@@ -143,7 +143,7 @@ pub fn johnson_cook_point_damage(
     let Some(f) = fields(&mut state) else { return };
     let dp = &*f.damage_parameter.1;
     let y = &kin.current;
-    par::for_each_point_mut(&mut point.0, |i, out| {
+    par::for_each_point_mut(&mut point.values, |i, out| {
         let Some(p) = params_of(&models, points.block[i]) else {
             return;
         };
@@ -225,7 +225,7 @@ mod tests {
             np1: vec![0.0; 2],
             binary: Vec::new(),
         });
-        world.insert_resource(PointDamage(vec![0.0; 2]));
+        world.insert_resource(PointDamage::stored(vec![0.0; 2]));
         world
             .run_system_cached(initialize_bond_level_damage)
             .unwrap();
@@ -260,7 +260,7 @@ mod tests {
             };
             assert!((d[0] - expect_bond).abs() < 1e-10, "step {step}: {d:?}");
             // Damage = D ω J V / m₀ = D · 1 · 1 · 2 / 2.
-            let pd = world.resource::<PointDamage>().0[0];
+            let pd = world.resource::<PointDamage>().values[0];
             assert!((pd - expect_param).abs() < 1e-10, "step {step}: {pd}");
             if d[0] == 1.0 && broken_at.is_none() {
                 broken_at = Some(step);

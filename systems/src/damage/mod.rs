@@ -93,8 +93,79 @@ impl DamageModel {
 pub struct BlockDamageModels(pub Vec<DamageModel>);
 
 /// Point damage D_i (the `Damage` output), NP1.
+///
+/// Only outputs and restart files read D_i, so an evaluation leaves it to them
+/// ([`point_damage_values`] forms it from the bond damage when asked) instead of summing every
+/// bond of every point at every step (6 % of disk_impact's steps). Where a `Johnson Cook`
+/// model writes its own points' D_i after the sum, the sum is formed at every evaluation as
+/// before. The values are the same either way: the bond damage does not change between an
+/// evaluation and the next reader (accepting a step copies d^NP1 into d^N).
 #[derive(Resource, Debug, Default, Clone)]
-pub struct PointDamage(pub Vec<f64>);
+pub struct PointDamage {
+    /// D_i of every point, unless `deferred`.
+    pub values: Vec<f64>,
+    /// The last evaluation left D_i to its readers.
+    pub deferred: bool,
+}
+
+impl PointDamage {
+    /// The stored values (a restart state's, the initial zeros, or an eager evaluation's).
+    pub fn stored(values: Vec<f64>) -> Self {
+        PointDamage {
+            values,
+            deferred: false,
+        }
+    }
+}
+
+/// D_i of every point of `world` (see [`PointDamage`]): the stored values, or the sum over
+/// the bond damage now where the last evaluation deferred it.
+pub fn point_damage_values(world: &World) -> Vec<f64> {
+    let Some(point) = world.get_resource::<PointDamage>() else {
+        return Vec::new();
+    };
+    if !point.deferred {
+        return point.values.clone();
+    }
+    let points = world.resource::<PointData>();
+    let mut values = vec![0.0; points.len()];
+    let default_display = DamageDisplay::default();
+    let display = world
+        .get_resource::<DamageDisplay>()
+        .unwrap_or(&default_display);
+    fill_point_damage(
+        points,
+        world.resource::<BondFamily>(),
+        world.resource::<BondDamage>(),
+        display,
+        &mut values,
+    );
+    values
+}
+
+/// D_i of every point into `out`.
+fn fill_point_damage(
+    points: &PointData,
+    bonds: &BondFamily,
+    damage: &BondDamage,
+    display: &DamageDisplay,
+    out: &mut [f64],
+) {
+    // The compact layout's one byte per bond reads as the same f64 (`binary_damage`).
+    components::with_storage!(damage.np1_storage(), |d| {
+        par::fill_per_point(out, |i| {
+            let pre = display.precrack.get(i).copied().unwrap_or([0.0; 2]);
+            damage_of_point(
+                bonds,
+                d,
+                &points.volume,
+                display.weighting_of(points.block[i]),
+                pre,
+                i,
+            )
+        })
+    });
+}
 
 /// How the bonds of a point are weighted in its `Damage`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -172,29 +243,27 @@ pub fn damage_of_point<D: components::binary_damage::DamageValue>(
     }
 }
 
-/// Damage phase, last system: D_i of every point.
+/// Damage phase, last system: D_i of every point, or (no `Johnson Cook` model) a note that its
+/// readers form it (see [`PointDamage`]).
 pub fn point_damage(
     points: Res<PointData>,
     bonds: Res<BondFamily>,
     damage: Res<BondDamage>,
     display: Res<DamageDisplay>,
+    models: Option<Res<BlockDamageModels>>,
     mut point: ResMut<PointDamage>,
 ) {
-    point.0.resize(points.len(), 0.0);
-    // The compact layout's one byte per bond reads as the same f64 (`binary_damage`).
-    components::with_storage!(damage.np1_storage(), |d| {
-        par::fill_per_point(&mut point.0, |i| {
-            let pre = display.precrack.get(i).copied().unwrap_or([0.0; 2]);
-            damage_of_point(
-                &bonds,
-                d,
-                &points.volume,
-                display.weighting_of(points.block[i]),
-                pre,
-                i,
-            )
-        })
-    });
+    let johnson_cook = models.is_some_and(|m| johnson_cook::any_johnson_cook(&m));
+    if !johnson_cook {
+        if !point.deferred {
+            point.deferred = true;
+        }
+        return;
+    }
+    let point = &mut *point;
+    point.deferred = false;
+    point.values.resize(points.len(), 0.0);
+    fill_point_damage(&points, &bonds, &damage, &display, &mut point.values);
 }
 
 #[cfg(test)]
@@ -233,5 +302,63 @@ mod tests {
         assert_eq!(d, 1.0);
         let d = damage_of_point(&lone, none, &volume, DamageWeighting::Count, [0.0; 2], 0);
         assert_eq!(d, 0.0);
+    }
+
+    /// Without a Johnson Cook model the evaluation defers D_i and its readers get the sum the
+    /// evaluation would have formed (the same bits, count and volume weighting, a precrack
+    /// shown as broken); with one it is formed at the evaluation as before.
+    #[test]
+    fn deferred_point_damage_reads_as_the_evaluations_sum() {
+        let x = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        let bonds = BondFamily::from_lists(&[vec![1, 2, 3], vec![0], vec![0], vec![0]], &x);
+        let points = PointData {
+            reference: x.clone(),
+            volume: vec![1.0, 2.0, 3.0, 0.5],
+            block: vec![0, 0, 1, 1],
+            global_id: (0..4).collect(),
+            horizon: vec![1.5; 4],
+            density: vec![1.0; 4],
+        };
+        let display = DamageDisplay {
+            weighting: vec![DamageWeighting::Count, DamageWeighting::Volume],
+            precrack: vec![[1.0, 2.0], [0.0; 2], [0.0; 2], [0.0; 2]],
+        };
+        let np1 = vec![1.0, 0.0, 1.0, 0.0, 1.0, 0.0];
+        let expected: Vec<f64> = (0..4)
+            .map(|i| {
+                damage_of_point(
+                    &bonds,
+                    &np1,
+                    &points.volume,
+                    display.weighting_of(points.block[i]),
+                    display.precrack[i],
+                    i,
+                )
+            })
+            .collect();
+        let mut world = World::new();
+        world.insert_resource(points);
+        world.insert_resource(bonds);
+        world.insert_resource(BondDamage {
+            n: np1.clone(),
+            np1,
+            binary: Vec::new(),
+        });
+        world.insert_resource(display);
+        world.insert_resource(BlockDamageModels(vec![DamageModel::None; 2]));
+        world.insert_resource(PointDamage::stored(vec![0.0; 4]));
+        assert_eq!(
+            point_damage_values(&world),
+            vec![0.0; 4],
+            "before an evaluation"
+        );
+        world.run_system_cached(point_damage).unwrap();
+        let point = world.resource::<PointDamage>();
+        assert!(point.deferred);
+        assert_eq!(point_damage_values(&world), expected);
+        assert_eq!(
+            expected[0], 0.75,
+            "2 of 3 bonds and the precrack: {expected:?}"
+        );
     }
 }
