@@ -57,6 +57,15 @@ fn lattice_deck(n: usize, contact: bool) -> Simulation {
     sim
 }
 
+/// The whole pair list of a search at the world's current positions (Peridigm's search).
+fn whole_list(w: &bevy_ecs::world::World) -> systems::contact::ContactPairs {
+    let kin = w.resource::<components::point::Kinematics>();
+    let p = w.resource::<components::point::PointData>();
+    let bonds = w.resource::<components::bonds::BondFamily>();
+    let s = w.resource::<systems::contact::ContactSettings>();
+    systems::contact::search::search(s, &kin.current, &p.block, bonds)
+}
+
 fn contact(c: &mut Criterion) {
     let n = 47;
     let points = (n * n * n) as u64;
@@ -64,29 +73,13 @@ fn contact(c: &mut Criterion) {
     group.throughput(Throughput::Elements(points));
     group.sample_size(10);
     let mut on = lattice_deck(n, true);
-    let whole = {
-        let w = on.world();
-        let kin = w.resource::<components::point::Kinematics>();
-        let p = w.resource::<components::point::PointData>();
-        let bonds = w.resource::<components::bonds::BondFamily>();
-        let s = w.resource::<systems::contact::ContactSettings>();
-        systems::contact::search::search(s, &kin.current, &p.block, bonds)
-    };
+    let whole = whole_list(on.world());
     eprintln!(
         "contact: {points} points, {} pairs in the search's list",
         whole.neighbors.len()
     );
     // Peridigm's search: the whole list (what a distributed rank builds).
-    group.bench_function("search_1e5", |b| {
-        b.iter(|| {
-            let w = on.world();
-            let kin = w.resource::<components::point::Kinematics>();
-            let p = w.resource::<components::point::PointData>();
-            let bonds = w.resource::<components::bonds::BondFamily>();
-            let s = w.resource::<systems::contact::ContactSettings>();
-            systems::contact::search::search(s, &kin.current, &p.block, bonds)
-        })
-    });
+    group.bench_function("search_1e5", |b| b.iter(|| whole_list(on.world())));
     // A serial run's take of the pairs that can touch, from the search's record.
     group.bench_function("near_pairs_1e5", |b| {
         let w = on.world();
