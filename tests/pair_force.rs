@@ -27,23 +27,7 @@ const DECK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/decks/determinism
 /// Writes `deck` into `dir`, runs it there (with `flags`), and returns the summary line and
 /// the result.
 fn run(deck: &str, dir: &Path, flags: &[&str]) -> (String, ExodusFile) {
-    let path = dir.join("deck.yaml");
-    std::fs::write(&path, deck).expect("deck written");
-    let out = Command::new(BIN)
-        .arg(&path)
-        .args(flags)
-        .arg("-o")
-        .arg(dir)
-        .current_dir(dir)
-        .output()
-        .expect("the binary starts");
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "peridigm {flags:?} failed ({}): {stdout}{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = run_named(deck, dir, flags);
     let file = read_exodus(&dir.join("determinism.e")).expect("the output reads back");
     (stdout, file)
 }

@@ -24,8 +24,7 @@ use systems::damage::DamageModel;
 use systems::material::MaterialModel;
 use systems::material::elastic::LpsState;
 use systems::material::pair_force::{
-    PairForceEvaluation, PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces,
-    pair_force_dilatation,
+    PairForcePlan, PairLaw, PlanInputs, evaluate_pair_forces, pair_force_dilatation, pair_forces_on,
 };
 use systems::schedule::{ModelEvaluation, VerletStep, VerletSystems};
 use systems::solver::verlet::VerletParams;
@@ -130,11 +129,6 @@ fn exchange_ghost_positions_and_velocities(world: &mut World) {
 /// Between the two passes of `Elastic` on the pair-force path: the ghosts' dilatation θ and
 /// weighted volume m from their owners (a ghost without its family has neither; the force
 /// pass reads both at the far end of every bond).
-/// Whether the rank's world evaluates on the pair-force path now.
-fn on_pair_force_path(path: Option<Res<PairForceEvaluation>>) -> bool {
-    path.is_some_and(|p| p.0.is_some())
-}
-
 fn exchange_ghost_dilatation(world: &mut World) {
     timed_exchange(world, |comm, plan, world| {
         let mut lps = world.resource_mut::<LpsState>();
@@ -598,7 +592,7 @@ impl Simulation {
                         .after(pair_force_dilatation)
                         .before(evaluate_pair_forces)
                         // A sequence's implicit solvers run in Peridigm's order, without it.
-                        .run_if(on_pair_force_path),
+                        .run_if(pair_forces_on),
                 );
             });
         }

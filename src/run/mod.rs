@@ -18,7 +18,7 @@ use systems::bc::initial_conditions::apply_initial_conditions;
 use systems::damage::PointDamage;
 use systems::material::elastic::LpsState;
 pub use systems::material::pair_force::compact::{self, Layout};
-use systems::material::pair_force::{PairForceEvaluation, PairForcePlan};
+use systems::material::pair_force::{PairForceEvaluation, PairForcePlan, takes_pair_forces};
 use systems::schedule::{self, Initialize, ModelEvaluation, VerletStep};
 use systems::solver::NonlinearSolverIterations;
 use systems::solver::implicit::{self as implicit_solver, ImplicitParams};
@@ -467,17 +467,9 @@ impl Simulation {
         if self.dist.is_some() {
             return;
         }
-        compact::expand(&mut self.world);
         self.world
             .remove_resource::<solver_path::PairForcesPerSolver>();
-        if self
-            .world
-            .remove_resource::<PairForceEvaluation>()
-            .is_some()
-        {
-            let n_bonds = self.world.resource::<BondFamily>().n_bonds();
-            self.world.resource_mut::<BondForces>().t = vec![0.0; n_bonds];
-        }
+        leave_pair_force_path(&mut self.world);
     }
 
     /// Runs in `layout` where the model allows it (`--layout`): `PeridigmOrder` as
@@ -511,9 +503,7 @@ impl Simulation {
 
     /// Whether force evaluations take the pair-force path.
     pub fn uses_pair_forces(&self) -> bool {
-        self.world
-            .get_resource::<PairForceEvaluation>()
-            .is_some_and(|p| p.0.is_some())
+        takes_pair_forces(&self.world)
     }
 
     /// Notes for the user: a resumed restart state, or saved states that were not used.
@@ -1564,10 +1554,21 @@ pub(crate) fn all_explicit(solvers: &[SolverSpec]) -> bool {
 }
 
 /// Puts the pair-force plan in the world. The path stores no force state, so the per-bond
-/// `BondForces` array (8 B a bond) is released; `Simulation::use_peridigm_order` restores it.
+/// `BondForces` array (8 B a bond) is released; [`leave_pair_force_path`] restores it.
 pub(crate) fn take_pair_force_path(world: &mut World, plan: PairForcePlan) {
     world.insert_resource(PairForceEvaluation(Some(plan)));
     world.resource_mut::<BondForces>().t = Vec::new();
     // The compact per-bond layout is the default (`--layout`, `Simulation::use_layout`).
     compact::compact(world);
+}
+
+/// Back to Peridigm's order: every per-bond array the path released restored, the force
+/// states zeroed (what a fresh run starts with; an implicit solver evaluates them afresh at
+/// its first residual). Nothing where the world is in Peridigm's order already.
+pub(crate) fn leave_pair_force_path(world: &mut World) {
+    compact::expand(world);
+    if world.remove_resource::<PairForceEvaluation>().is_some() {
+        let n_bonds = world.resource::<BondFamily>().n_bonds();
+        world.resource_mut::<BondForces>().t = vec![0.0; n_bonds];
+    }
 }

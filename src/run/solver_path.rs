@@ -11,7 +11,7 @@
 //! density) or the bond damage, which both evaluations keep in `BondDamage` (the compact
 //! layout's in-place damage is expanded back into d^N = d^NP1, equal between steps). The
 //! implicit solvers evaluate the force states afresh at their first residual, so the released
-//! `BondForces` array comes back zeroed, as `Simulation::use_peridigm_order` restores it.
+//! `BondForces` array comes back zeroed (`super::leave_pair_force_path`).
 //!
 //! Under `mpirun` each rank's world switches the same way, at the same solvers (docs/MPI.md
 //! "Solver sequences"), with the plan decided on the global model at the setup and restricted
@@ -24,8 +24,7 @@
 //! serial path reads d_ji from the far end's family) is left in Peridigm's order on the ranks,
 //! as in an all-Verlet run.
 use bevy_ecs::prelude::*;
-use components::bonds::{BondFamily, BondForces};
-use systems::material::pair_force::{PairForceEvaluation, PairForcePlan, compact};
+use systems::material::pair_force::{PairForcePlan, takes_pair_forces};
 
 use super::{SolverKind, SolverSpec, all_explicit};
 
@@ -59,10 +58,7 @@ pub(crate) fn enter_verlet(world: &mut World) {
     let Some(PairForcesPerSolver(rank_plan)) = world.get_resource::<PairForcesPerSolver>() else {
         return;
     };
-    if world
-        .get_resource::<PairForceEvaluation>()
-        .is_some_and(|p| p.0.is_some())
-    {
+    if takes_pair_forces(world) {
         return;
     }
     let plan = match rank_plan {
@@ -80,9 +76,5 @@ pub(crate) fn leave_verlet(world: &mut World, later: &[SolverSpec]) {
     if !world.contains_resource::<PairForcesPerSolver>() || all_explicit(later) {
         return;
     }
-    compact::expand(world);
-    if world.remove_resource::<PairForceEvaluation>().is_some() {
-        let n_bonds = world.resource::<BondFamily>().n_bonds();
-        world.resource_mut::<BondForces>().t = vec![0.0; n_bonds];
-    }
+    super::leave_pair_force_path(world);
 }

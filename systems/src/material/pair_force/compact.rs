@@ -84,9 +84,7 @@ pub struct CompactBonds {
 
 /// The layout `world` runs in.
 pub fn layout_of(world: &World) -> Layout {
-    let pair = world
-        .get_resource::<PairForceEvaluation>()
-        .is_some_and(|p| p.0.is_some());
+    let pair = super::takes_pair_forces(world);
     match (pair, world.contains_resource::<CompactBonds>()) {
         (false, _) => Layout::PeridigmOrder,
         (true, false) => Layout::PairForce,

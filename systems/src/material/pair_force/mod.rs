@@ -114,6 +114,14 @@ pub fn pair_forces_on(plan: Option<Res<PairForceEvaluation>>) -> bool {
     plan.is_some_and(|p| p.0.is_some())
 }
 
+/// Whether `world` evaluates on the pair-force path now ([`pair_forces_on`] outside a
+/// schedule).
+pub fn takes_pair_forces(world: &World) -> bool {
+    world
+        .get_resource::<PairForceEvaluation>()
+        .is_some_and(|p| p.0.is_some())
+}
+
 /// Run condition: whether this evaluation takes Peridigm's order.
 pub fn peridigm_order(plan: Option<Res<PairForceEvaluation>>) -> bool {
     !pair_forces_on(plan)
