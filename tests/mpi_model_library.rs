@@ -304,9 +304,11 @@ fn multiphysics_bar_deck_with(solver: &str) -> String {
     format!("{}{solver}{}", &deck[..start], &deck[end..])
 }
 
-/// [`multiphysics_bar_deck`] with NOXQuasiStatic (three load steps) and with Implicit (five
-/// steps of backward Euler for the pressure) before its Verlet solver, on 2 and 3 ranks: the
-/// serial bits in every frame, and the middle pressure solved for.
+/// [`multiphysics_bar_deck`] with NOXQuasiStatic (three load steps: Newton on the assembled
+/// tangent, Jacobian-free Newton preconditioned by the tangent's LU, NonlinearCG with the
+/// AztecOO-style preconditioner of 48 GMRES steps, the unknowns' count) and with Implicit (five steps of backward Euler for the
+/// pressure) before its Verlet solver, on 2 and 3 ranks: the serial bits in every frame, and
+/// the middle pressure solved for.
 #[test]
 fn multiphysics_nox_and_implicit_then_verlet_on_two_and_three_ranks_give_the_serial_bits() {
     let nox = concat!(
@@ -327,7 +329,46 @@ fn multiphysics_nox_and_implicit_then_verlet_on_two_and_three_ranks_give_the_ser
         "      <Parameter name=\"Maximum Solver Iterations\" type=\"int\" value=\"10\"/>\n",
         "    </ParameterList>",
     );
-    for (solver, steps) in [(nox, 3), (implicit, 5)] {
+    let matrix_free = nox.replace(
+        "        <Parameter name=\"Method\" type=\"string\" value=\"Newton\"/>\n",
+        concat!(
+            "        <Parameter name=\"Method\" type=\"string\" value=\"Newton\"/>\n",
+            "        <ParameterList name=\"Newton\">\n",
+            "          <ParameterList name=\"Linear Solver\">\n",
+            "            <Parameter name=\"Jacobian Operator\" type=\"string\" value=\"Matrix-Free\"/>\n",
+            "            <Parameter name=\"Preconditioner\" type=\"string\" value=\"AztecOO\"/>\n",
+            "            <Parameter name=\"Tolerance\" type=\"double\" value=\"1.0e-10\"/>\n",
+            "          </ParameterList>\n",
+            "        </ParameterList>\n",
+        ),
+    );
+    let matrix_free = format!(
+        "<Parameter name=\"Peridigm Preconditioner\" type=\"string\" value=\"Full Tangent\"/>\n    {matrix_free}"
+    );
+    let nonlinear_cg = nox
+        .replace(
+            "        <Parameter name=\"Method\" type=\"string\" value=\"Newton\"/>\n",
+            concat!(
+                "        <Parameter name=\"Method\" type=\"string\" value=\"NonlinearCG\"/>\n",
+                "        <ParameterList name=\"Nonlinear CG\">\n",
+                "          <Parameter name=\"Precondition\" type=\"string\" value=\"On\"/>\n",
+                "          <ParameterList name=\"Linear Solver\">\n",
+                "            <Parameter name=\"Preconditioner\" type=\"string\" value=\"AztecOO\"/>\n",
+                "            <Parameter name=\"AztecOO Preconditioner Iterations\" type=\"int\" value=\"48\"/>\n",
+                "          </ParameterList>\n",
+                "        </ParameterList>\n",
+            ),
+        )
+        .replace(
+            "value=\"10\"/>\n      <ParameterList name=\"Direction\">",
+            "value=\"200\"/>\n      <ParameterList name=\"Line Search\">\n        <Parameter name=\"Method\" type=\"string\" value=\"NonlinearCG\"/>\n      </ParameterList>\n      <ParameterList name=\"Direction\">",
+        );
+    for (solver, steps) in [
+        (nox, 3),
+        (matrix_free.as_str(), 3),
+        (nonlinear_cg.as_str(), 3),
+        (implicit, 5),
+    ] {
         let dir = tempfile::tempdir().expect("temporary directory");
         std::fs::write(
             dir.path().join("rock.xml"),

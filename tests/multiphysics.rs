@@ -324,10 +324,9 @@ fn steady_fluid_pressure_between_two_prescribed_pressures_is_linear() {
 
 /// The solvers a multiphysics deck runs with: QuasiStatic, NOXQuasiStatic and Implicit (which
 /// solve for the pressure, `tests/multiphysics_solvers.rs`) and Verlet (which, as Peridigm's
-/// `executeExplicit`, leaves the fluid pressure alone); the NOX choices the multiphysics solve
-/// lacks are exit 3, naming them.
+/// `executeExplicit`, leaves the fluid pressure alone); ImplicitDiffusion is exit 3.
 #[test]
-fn multiphysics_runs_with_every_mechanical_solver_and_refuses_the_nox_options_it_lacks() {
+fn multiphysics_runs_with_every_mechanical_solver_and_refuses_implicit_diffusion() {
     let deck = deck_of(&UPSTREAM);
     let qs = "    QuasiStatic:\n      Number of Load Steps: 20\n      Absolute Tolerance: 1.0e-2\n      Maximum Solver Iterations: 10\n";
     assert!(deck.contains(qs));
@@ -356,20 +355,15 @@ fn multiphysics_runs_with_every_mechanical_solver_and_refuses_the_nox_options_it
     let (code, stderr) = run_text(&incompressible, &[]);
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("must be positive"), "{stderr}");
-    for (extra, named) in [
-        (
-            "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n",
-            "Multiphysics with NOXQuasiStatic Jacobian Operator \"Matrix-Free\"",
-        ),
-        (
-            "      Direction:\n        Method: \"Steepest Descent\"\n",
-            "Multiphysics with NOXQuasiStatic Direction \"Steepest Descent\"",
-        ),
-    ] {
-        let (code, stderr) = run_text(&nox(extra), &[]);
-        assert_eq!(code, Some(3), "{stderr}");
-        assert!(stderr.contains(named), "{stderr}");
-    }
+    // Every NOX choice runs (`tests/multiphysics_solvers.rs` checks their answers); upstream's
+    // ImplicitDiffusion solves the temperature only, with no multiphysics branch: exit 3.
+    let diffusion = deck.replace(
+        qs,
+        "    ImplicitDiffusion:\n      Number of Load Steps: 2\n      Absolute Tolerance: 1.0e-2\n",
+    );
+    let (code, stderr) = run_text(&diffusion, &[]);
+    assert_eq!(code, Some(3), "{stderr}");
+    assert!(stderr.contains("ImplicitDiffusion"), "{stderr}");
 }
 
 /// What the model and the conditions refuse: Peridigm's own "supports only AD jacobian"

@@ -120,6 +120,156 @@ fn nox_quasi_static_agrees_with_quasi_static_on_a_coupled_problem() {
     }
 }
 
+/// A `NOXQuasiStatic` list of `steps` load steps to ‖F‖₂ ≤ `tolerance` within `max_iterations`,
+/// `solver_level` the `Solver` list's lines before it (`Peridigm Preconditioner`) and `lines`
+/// its `Direction` and `Line Search` lists.
+fn nox_list(
+    steps: usize,
+    max_iterations: u32,
+    tolerance: f64,
+    solver_level: &str,
+    lines: &str,
+) -> String {
+    format!(
+        "{solver_level}    NOXQuasiStatic:\n      Nonlinear Solver: \"Line Search Based\"\n      Number of Load Steps: {steps}\n      Absolute Tolerance: {tolerance:e}\n      Max Solver Iterations: {max_iterations}\n      Max Age Of Prec: 3\n{lines}"
+    )
+}
+
+/// The NOX choices that use the tangent in their directions: Jacobian-free Newton with each
+/// `Peridigm Preconditioner` (the tangent's LU, the inverses of the points' 4×4 diagonal
+/// blocks, none; the first also under the `NonlinearCG` line search) and `NonlinearCG`
+/// preconditioned by AztecOO-style GMRES steps on the tangent (20 of them with
+/// Fletcher–Reeves, 15 with Polak–Ribière), each with its iteration cap.
+const TANGENT_DIRECTIONS: [(&str, &str, u32); 6] = [
+    (
+        "    Peridigm Preconditioner: \"Full Tangent\"\n",
+        "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n            Preconditioner: \"AztecOO\"\n            Tolerance: 1.0e-10\n      Line Search:\n        Method: \"Polynomial\"\n",
+        20,
+    ),
+    (
+        "    Peridigm Preconditioner: \"Block 3x3\"\n",
+        "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n            Preconditioner: \"User Defined\"\n            Tolerance: 1.0e-10\n",
+        20,
+    ),
+    (
+        "    Peridigm Preconditioner: \"None\"\n",
+        "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n            Preconditioner: \"None\"\n            Tolerance: 1.0e-10\n",
+        20,
+    ),
+    (
+        "    Peridigm Preconditioner: \"Full Tangent\"\n",
+        "      Direction:\n        Method: \"Newton\"\n        Newton:\n          Linear Solver:\n            Jacobian Operator: \"Matrix-Free\"\n            Preconditioner: \"AztecOO\"\n            Tolerance: 1.0e-10\n      Line Search:\n        Method: \"NonlinearCG\"\n",
+        20,
+    ),
+    (
+        "    Peridigm Preconditioner: \"Full Tangent\"\n",
+        "      Direction:\n        Method: \"NonlinearCG\"\n        Nonlinear CG:\n          Restart Frequency: 10\n          Precondition: \"On\"\n          Orthogonalize: \"Fletcher-Reeves\"\n          Update Jacobian: 1\n          Linear Solver:\n            Preconditioner: \"AztecOO\"\n            AztecOO Preconditioner Iterations: 20\n      Line Search:\n        Method: \"NonlinearCG\"\n",
+        3000,
+    ),
+    (
+        "    Peridigm Preconditioner: \"Block 3x3\"\n",
+        "      Direction:\n        Method: \"NonlinearCG\"\n        Nonlinear CG:\n          Precondition: \"On\"\n          Orthogonalize: \"Polak-Ribiere\"\n          Update Jacobian: 2\n          Linear Solver:\n            Preconditioner: \"AztecOO\"\n            AztecOO Preconditioner Iterations: 15\n      Line Search:\n        Method: \"NonlinearCG\"\n",
+        3000,
+    ),
+];
+
+/// `Steepest Descent` with three `Scaling Type`s and three line searches: slow (thousands of
+/// iterations a step here), as NOX's is. Unpreconditioned `NonlinearCG`, whose line search
+/// assumes a symmetric Jacobian, is not among them: on this coupled (unsymmetric) problem it
+/// ends on a folded equilibrium of the line (u = 2, also a root of F); the plain solve's tests
+/// take it on a symmetric one (`tests/nox_options.rs`).
+const GRADIENT_DIRECTIONS: [(&str, &str, u32); 3] = [
+    (
+        "",
+        "      Direction:\n        Method: \"Steepest Descent\"\n      Line Search:\n        Method: \"Backtrack\"\n        Backtrack:\n          Minimum Step: 1.0e-30\n",
+        20000,
+    ),
+    (
+        "",
+        "      Direction:\n        Method: \"Steepest Descent\"\n        Steepest Descent:\n          Scaling Type: \"Quadratic Model Min\"\n      Line Search:\n        Method: \"Full Step\"\n",
+        20000,
+    ),
+    (
+        "",
+        "      Direction:\n        Method: \"Steepest Descent\"\n        Steepest Descent:\n          Scaling Type: \"F 2-Norm\"\n      Line Search:\n        Method: \"Polynomial\"\n",
+        20000,
+    ),
+];
+
+/// `directions` on `deck`, each converged to ‖F‖₂ ≤ `tolerance`, reach `reference`: u and U
+/// within `agreement` of their largest.
+fn assert_nox_directions_reach(
+    deck: &str,
+    reference: &ExodusFile,
+    directions: &[(&str, &str, u32)],
+    (tolerance, agreement): (f64, f64),
+) {
+    for (solver_level, lines, max_iterations) in directions {
+        let deck = with_solver(
+            deck,
+            &nox_list(3, *max_iterations, tolerance, solver_level, lines),
+            "1.0",
+        );
+        let file = run_grid(&deck);
+        for names in [
+            &["DisplacementX", "DisplacementY", "DisplacementZ"][..],
+            &["Fluid_Pressure_U"][..],
+        ] {
+            let (diff, scale) = difference(&file, reference, names);
+            assert!(scale > 1e-3, "{names:?}: the problem responds ({scale:e})");
+            assert!(
+                diff <= agreement * scale,
+                "{solver_level}{lines}{names:?}: NOX and QuasiStatic differ by {diff:e} (scale {scale:e})"
+            );
+        }
+    }
+}
+
+/// A swelling line of three points (nearest-neighbour bonds), held at its first point and in
+/// y and z, the pressure 1 + xt/2 on its two ends: three unknowns, permeable enough that the
+/// flux rows are about as large as the force rows, so that the gradient directions, which
+/// converge at a rate set by J's condition number squared, get there.
+fn swelling_line() -> String {
+    let n = [3, 1, 1];
+    let mut bcs = "    Ends Node Set: \"1 3\"\n    First Node Set: \"1\"\n".to_string();
+    bcs += &condition(
+        "Pressure",
+        "Prescribed Fluid Pressure U",
+        "Ends Node Set",
+        "x",
+        "1.0 + 0.5*x*t",
+    );
+    bcs += &condition(
+        "Hold x",
+        "Prescribed Displacement",
+        "First Node Set",
+        "x",
+        "0.0",
+    );
+    for c in ["y", "z"] {
+        bcs += &condition(
+            &format!("Hold {c}"),
+            "Prescribed Displacement",
+            "Full Domain",
+            c,
+            "0.0",
+        );
+    }
+    grid_deck(n, 1.75, &bcs, 3).replace("Permeability: 0.02", "Permeability: 1000.0")
+}
+
+/// Every NOX direction, Jacobian operator and line search reaches the QuasiStatic answer:
+/// those that use the tangent on the swelling bar (‖F‖₂ ≤ 1e-11, u and U within 1e-8 of their
+/// largest; measured ≤ 2.3e-12), steepest descent on the swelling line (‖F‖₂ ≤ 1e-6, within
+/// 1e-6; measured ≤ 1.1e-7).
+#[test]
+fn every_nox_direction_and_matrix_free_newton_reach_the_quasi_static_answer() {
+    let bar = swelling_bar();
+    assert_nox_directions_reach(&bar, &run_grid(&bar), &TANGENT_DIRECTIONS, (1e-11, 1e-8));
+    let line = swelling_line();
+    assert_nox_directions_reach(&line, &run_grid(&line), &GRADIENT_DIRECTIONS, (1e-6, 1e-6));
+}
+
 /// Every point's sums run in a fixed order: NOXQuasiStatic and Implicit give the same bits on
 /// one thread and on three.
 #[test]

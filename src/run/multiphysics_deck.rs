@@ -5,12 +5,10 @@
 //! `…::multiphysics_nox`, `…::multiphysics_implicit`); its `executeExplicit` never touches the
 //! pressure, so Verlet runs the coupled force at the pressure the run holds (the initial one,
 //! or where another solver left it). `ImplicitDiffusion` has no multiphysics branch upstream
-//! (it solves the temperature): exit 3. Of NOX's choices the multiphysics solve takes the
-//! assembled Newton direction with the `Full Step`, `Backtrack` and `Polynomial` line searches,
-//! or the inexact trust region; the others are exit 3.
+//! (it solves the temperature): exit 3. Every NOX choice the plain solve takes, the multiphysics
+//! solve takes too.
 use crate::deck::{DeckError, ParamList};
 use crate::world::Model;
-use systems::solver::nox_quasi_static::{Direction, JacobianOperator, LineSearch, NoxParams};
 
 use super::solvers::{SolverKind, SolverSpec};
 
@@ -23,20 +21,10 @@ pub fn check_solver(model: &Model, list: &ParamList, spec: &SolverSpec) -> Resul
         return Ok(());
     }
     let name = match &spec.kind {
-        SolverKind::QuasiStatic(_) | SolverKind::Verlet { .. } => return Ok(()),
         SolverKind::Implicit(_) => return storage_is_positive(model, list),
-        SolverKind::NoxQuasiStatic(p) => match nox_option(p) {
-            None => return Ok(()),
-            Some(option) => {
-                return Err(DeckError::unsupported(
-                    list.span_of("NOXQuasiStatic"),
-                    &format!("Multiphysics with NOXQuasiStatic {option}"),
-                    "not implemented: the multiphysics NOX solve takes Newton directions on \
-                     the assembled tangent (line search Full Step, Backtrack or Polynomial) or \
-                     the Inexact Trust Region",
-                ));
-            }
-        },
+        SolverKind::QuasiStatic(_) | SolverKind::Verlet { .. } | SolverKind::NoxQuasiStatic(_) => {
+            return Ok(());
+        }
         SolverKind::ImplicitDiffusion(_) => "ImplicitDiffusion",
     };
     Err(DeckError::unsupported(
@@ -72,17 +60,4 @@ fn storage_is_positive(model: &Model, list: &ParamList) -> Result<(), DeckError>
         }
     }
     Ok(())
-}
-
-/// The NOX option of `p` that the multiphysics solve lacks, if any.
-fn nox_option(p: &NoxParams) -> Option<&'static str> {
-    if p.jacobian == JacobianOperator::MatrixFree {
-        return Some("Jacobian Operator \"Matrix-Free\"");
-    }
-    match p.direction {
-        Direction::Newton => {}
-        Direction::SteepestDescent(_) => return Some("Direction \"Steepest Descent\""),
-        Direction::NonlinearCg(_) => return Some("Direction \"NonlinearCG\""),
-    }
-    (p.line_search == LineSearch::NonlinearCg).then_some("Line Search \"NonlinearCG\"")
 }

@@ -17,6 +17,7 @@ pub mod multiphysics_tangent;
 pub mod nested_dissection;
 pub mod newton;
 pub mod nonlinear_cg;
+pub mod nox_directions;
 pub mod nox_quasi_static;
 pub mod quasi_static;
 pub mod rigid_modes;

@@ -19,25 +19,37 @@
 //!
 //! The Jacobian is the analytic 4×4-block tangent (`super::multiphysics_tangent`; Peridigm's
 //! is Sacado's AD of the same residual) with the prescribed rows and columns replaced by the
-//! identity. Newton directions J d = −F are solved by sparse LU (NOX: GMRES to `Tolerance`,
-//! preconditioned by that tangent), so `Peridigm Preconditioner` does not change them; the
-//! step length is `Full Step`, `Backtrack` or `Polynomial` (`nox_quasi_static::step_length`),
-//! or `Nonlinear Solver: "Inexact Trust Region Based"` takes NOX's dogleg
-//! (`super::trust_region`) on the same tangent. Converged when ‖F‖₂ ≤ tolerance, a relative
-//! tolerance scaled by the reaction ‖(fV, FV)‖₂ over the prescribed rows at x = 0; otherwise
-//! the run fails, as in Peridigm. The other NOX choices (`Matrix-Free`, the `Steepest Descent`
-//! and `NonlinearCG` directions, the `NonlinearCG` line search) are refused before the run
-//! (`src/run/multiphysics_deck.rs`).
+//! identity. The directions and line searches are NOX's, as for the plain solve
+//! (`super::nox_quasi_static`, sharing `super::nox_directions`):
+//! - `Newton` on the assembled tangent: J d = −F by sparse LU (NOX: GMRES to `Tolerance`,
+//!   preconditioned by that tangent, so `Peridigm Preconditioner` does not change it);
+//! - `Newton` with `Jacobian Operator: Matrix-Free`: GMRES to `Tolerance` on directional
+//!   differences of F, preconditioned by the tangent's LU (`Full Tangent`), by the inverses of
+//!   every point's 4×4 diagonal block (`Block 3x3`: the point's block of the 4-unknown layout,
+//!   u and U together) or not at all (`None`), rebuilt after `Max Age Of Prec` directions;
+//! - `Steepest Descent`: −s JᵀF, every `Scaling Type`;
+//! - `NonlinearCG`: Fletcher–Reeves or Polak–Ribière on M⁻¹F, M the tangent (its LU, or
+//!   `AztecOO Preconditioner Iterations` GMRES steps with the 4×4 block Jacobi inside, as
+//!   `Preconditioner: AztecOO`), reassembled every `Update Jacobian` iterations of a step;
+//! - step lengths `Full Step`, `Backtrack`, `Polynomial` (`nox_quasi_static::step_length`) or
+//!   the one-step `NonlinearCG` search; or `Nonlinear Solver: "Inexact Trust Region Based"`,
+//!   NOX's dogleg (`super::trust_region`) on the assembled tangent.
+//!
+//! Converged when ‖F‖₂ ≤ tolerance, a relative tolerance scaled by the reaction ‖(fV, FV)‖₂
+//! over the prescribed rows at x = 0; otherwise the run fails, as in Peridigm.
 use bevy_ecs::prelude::*;
 use components::DVec3;
 use components::point::{Kinematics, PointData};
 
 use super::iteration_observer::Stepping::Load;
 use super::multiphysics_quasi_static::{pressure_increments, reaction_norm, residual};
-use super::multiphysics_tangent::Matrix4;
+use super::multiphysics_tangent::{Block4, Matrix4, NegatedFactors};
 use super::newton;
+use super::nonlinear_cg::NonlinearCg;
+use super::nox_directions;
 use super::nox_quasi_static::{
-    NonlinearSolver, NoxError, NoxParams, StepReport, check_converged, step_length,
+    Direction, JacobianOperator, LineSearch, NonlinearSolver, NoxError, NoxParams, Preconditioner,
+    StepReport, check_converged, step_length,
 };
 use super::quasi_static::Tolerance;
 use super::sparse::{self, BlockPattern};
@@ -83,36 +95,6 @@ impl Problem<'_> {
     }
 }
 
-/// out = J v (or Jᵀ v) with the prescribed rows and columns of J the identity.
-fn multiply(j: &Matrix4, prescribed: &[bool], v: &[f64], out: &mut [f64], transposed: bool) {
-    let pat = &*j.pattern;
-    out.fill(0.0);
-    for i in 0..pat.n_points() {
-        for k in pat.offsets[i]..pat.offsets[i + 1] {
-            let p = pat.cols[k] as usize;
-            for r in 0..4 {
-                for c in 0..4 {
-                    let (row, col) = (4 * i + r, 4 * p + c);
-                    if prescribed[row] || prescribed[col] {
-                        continue;
-                    }
-                    let a = j.values[k][r][c];
-                    if transposed {
-                        out[col] += a * v[row];
-                    } else {
-                        out[row] += a * v[col];
-                    }
-                }
-            }
-        }
-    }
-    for (k, &fixed) in prescribed.iter().enumerate() {
-        if fixed {
-            out[k] = v[k];
-        }
-    }
-}
-
 /// J d = −F by sparse LU at the state last evaluated.
 fn newton_direction(
     world: &mut World,
@@ -125,6 +107,166 @@ fn newton_direction(
     // (−J) d = F.
     j.solve_negated(prescribed, &vec![0.0; f.len()], f)
         .map_err(|e| e.to_string())
+}
+
+/// A preconditioner built from the assembled tangent, z ≈ J⁻¹ r.
+enum Prec4 {
+    /// `Block 3x3`: the inverses of every point's 4×4 diagonal block.
+    Block(Vec<Block4>),
+    /// `Full Tangent`: the tangent's sparse LU (of −J).
+    Lu(Box<NegatedFactors>),
+}
+
+impl Prec4 {
+    /// `None` for `Preconditioner::None`.
+    fn new(j: &Matrix4, prescribed: &[bool], kind: Preconditioner) -> Result<Option<Self>, String> {
+        Ok(match kind {
+            Preconditioner::None => None,
+            Preconditioner::Block3x3 => Some(Prec4::Block(j.diagonal_block_inverses(prescribed))),
+            Preconditioner::FullTangent => Some(Prec4::Lu(Box::new(
+                j.factor_negated(prescribed, &vec![0.0; prescribed.len()])
+                    .map_err(|e| format!("the preconditioner's factorisation failed: {e}"))?,
+            ))),
+        })
+    }
+
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match self {
+            Prec4::Block(inverses) => {
+                for (i, m) in inverses.iter().enumerate() {
+                    let ri = &r[4 * i..4 * i + 4];
+                    for (row, zr) in z[4 * i..4 * i + 4].iter_mut().enumerate() {
+                        *zr = (0..4).map(|c| m[row][c] * ri[c]).sum();
+                    }
+                }
+            }
+            // J z = r as (−J) z = −r; a failed solve leaves NaN for GMRES to report.
+            Prec4::Lu(lu) => {
+                let neg: Vec<f64> = r.iter().map(|v| -v).collect();
+                match lu.solve(&neg) {
+                    Ok(sol) => z.copy_from_slice(&sol),
+                    Err(_) => z.fill(f64::NAN),
+                }
+            }
+        }
+    }
+}
+
+/// z ≈ J⁻¹ r with `prec`, the identity without one.
+fn precondition(prec: Option<&Prec4>, r: &[f64], z: &mut [f64]) {
+    match prec {
+        Some(p) => p.apply(r, z),
+        None => z.copy_from_slice(r),
+    }
+}
+
+/// What a load step's line-search iterations keep from one iteration to the next.
+struct Directions {
+    /// The matrix-free Newton direction's preconditioner and its age (over the whole run,
+    /// as NOX's `Max Age Of Prec` reuse).
+    prec: Option<Prec4>,
+    prec_age: u32,
+    /// The NonlinearCG direction's previous directions (this load step's).
+    nlcg: Option<NonlinearCg>,
+    /// The NonlinearCG direction's tangent and preconditioner, kept for `Update Jacobian`
+    /// iterations.
+    nlcg_tangent: Option<(Matrix4, Option<Prec4>)>,
+    work: Vec<f64>,
+}
+
+/// The direction of `params.direction` at x (the world evaluated there, F(x) = `f0`).
+fn direction(
+    world: &mut World,
+    pb: &mut Problem<'_>,
+    pattern: &std::sync::Arc<BlockPattern>,
+    params: &NoxParams,
+    state: &mut Directions,
+    (iteration, x, f0): (u32, &[f64], &[f64]),
+) -> Result<Vec<f64>, String> {
+    let prescribed = pb.prescribed;
+    match params.direction {
+        Direction::Newton if params.jacobian == JacobianOperator::Assembled => {
+            newton_direction(world, pattern, prescribed, f0)
+        }
+        Direction::Newton => {
+            if params.preconditioner != Preconditioner::None
+                && (state.prec.is_none() || state.prec_age >= params.max_age_of_prec)
+            {
+                let j = super::model_host::assemble_multiphysics(world, pattern);
+                state.prec = Prec4::new(&j, prescribed, params.preconditioner)?;
+                state.prec_age = 0;
+            }
+            state.prec_age += 1;
+            let x_norm = sparse::norm2(x);
+            let rhs: Vec<f64> = f0.iter().map(|v| -v).collect();
+            let mut d = vec![0.0; f0.len()];
+            let prec = state.prec.as_ref();
+            let solved = sparse::gmres(
+                &mut |v, o| {
+                    nox_directions::matrix_free_product(v, x_norm, f0, o, &mut |delta, out| {
+                        let xp: Vec<f64> = x.iter().zip(v).map(|(a, b)| a + delta * b).collect();
+                        pb.eval(world, &xp);
+                        out.copy_from_slice(&pb.r);
+                    });
+                },
+                &|r, z| precondition(prec, r, z),
+                &rhs,
+                &mut d,
+                params.linear_tolerance,
+                params.krylov_size,
+                params.linear_max_iterations,
+                &mut state.work,
+            );
+            nox_directions::newton_solve_outcome(solved, params.rescue_bad_newton_solve)?;
+            Ok(d)
+        }
+        Direction::SteepestDescent(scaling) => {
+            let j = super::model_host::assemble_multiphysics(world, pattern);
+            Ok(nox_directions::steepest_descent(
+                scaling,
+                f0,
+                &|v, o| j.multiply(prescribed, v, o, false),
+                &|v, o| j.multiply(prescribed, v, o, true),
+            ))
+        }
+        Direction::NonlinearCg(p) => {
+            let mut z = f0.to_vec();
+            if p.precondition {
+                // Reassembled on every `Update Jacobian`-th iteration of the load step, as
+                // Peridigm's `m_noxTriggerJacobianUpdate`.
+                if state.nlcg_tangent.is_none()
+                    || iteration.is_multiple_of(p.update_jacobian.max(1))
+                {
+                    let j = super::model_host::assemble_multiphysics(world, pattern);
+                    let prec = Prec4::new(&j, prescribed, params.preconditioner)?;
+                    state.nlcg_tangent = Some((j, prec));
+                }
+                let (j, prec) = state
+                    .nlcg_tangent
+                    .as_ref()
+                    .expect("invariant: assembled just above when absent");
+                match params.preconditioner {
+                    Preconditioner::None => {}
+                    // `AztecOO`: GMRES steps on J z = F with the block Jacobi inside.
+                    Preconditioner::Block3x3 => {
+                        z = nox_directions::aztec_operator(
+                            &mut |v, o| j.multiply(prescribed, v, o, false),
+                            &|r, o| precondition(prec.as_ref(), r, o),
+                            f0,
+                            params.krylov_size,
+                            p.preconditioner_iterations,
+                            &mut state.work,
+                        )?;
+                    }
+                    Preconditioner::FullTangent => precondition(prec.as_ref(), f0, &mut z),
+                }
+            }
+            Ok(state
+                .nlcg
+                .get_or_insert_with(|| NonlinearCg::new(p))
+                .direction(iteration, f0, &z))
+        }
+    }
 }
 
 /// The load step as [`NonlinearProblem`] for the trust-region method.
@@ -160,11 +302,11 @@ impl NonlinearProblem for WorldProblem<'_, '_> {
     }
 
     fn apply_jacobian(&mut self, v: &[f64], out: &mut [f64]) {
-        multiply(self.tangent(), self.pb.prescribed, v, out, false);
+        self.tangent().multiply(self.pb.prescribed, v, out, false);
     }
 
     fn apply_jacobian_transpose(&mut self, v: &[f64], out: &mut [f64]) {
-        multiply(self.tangent(), self.pb.prescribed, v, out, true);
+        self.tangent().multiply(self.pb.prescribed, v, out, true);
     }
 
     fn solve(
@@ -217,6 +359,13 @@ pub fn run<E>(
             predictor[4 * i..4 * i + 3].copy_from_slice(&v.to_array());
         }
     }
+    let mut directions = Directions {
+        prec: None,
+        prec_age: 0,
+        nlcg: None,
+        nlcg_tangent: None,
+        work: Vec::new(),
+    };
     for (k, w) in params.times.windows(2).enumerate() {
         let step = k as u64 + 1;
         let (t_prev, t) = (w[0], w[1]);
@@ -287,19 +436,39 @@ pub fn run<E>(
                 }
             }
             NonlinearSolver::LineSearchBased => {
+                // NonlinearCG's history is this load step's (NOX builds a solver per step).
+                directions.nlcg = None;
+                directions.nlcg_tangent = None;
                 while norm > tolerance && iteration < params.max_iterations {
                     let f0 = pb.r.clone();
-                    let d = match newton_direction(world, &pattern, &prescribed, &f0) {
+                    let d = match direction(
+                        world,
+                        &mut pb,
+                        &pattern,
+                        params,
+                        &mut directions,
+                        (iteration, &x, &f0),
+                    ) {
                         Ok(d) => d,
                         Err(why) => {
                             detail = Some(why);
                             break;
                         }
                     };
-                    let alpha = step_length(&params.line_search, norm, &mut |alpha| {
-                        let xn: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + alpha * b).collect();
-                        pb.eval(world, &xn)
-                    });
+                    let alpha = if params.line_search == LineSearch::NonlinearCg {
+                        let x_norm = sparse::norm2(&x);
+                        nox_directions::nonlinear_cg_step(x_norm, &f0, &d, &mut |eta, out| {
+                            let xp: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + eta * b).collect();
+                            pb.eval(world, &xp);
+                            out.copy_from_slice(&pb.r);
+                        })
+                    } else {
+                        step_length(&params.line_search, norm, &mut |alpha| {
+                            let xn: Vec<f64> =
+                                x.iter().zip(&d).map(|(a, b)| a + alpha * b).collect();
+                            pb.eval(world, &xn)
+                        })
+                    };
                     for (a, b) in x.iter_mut().zip(&d) {
                         *a += alpha * b;
                     }

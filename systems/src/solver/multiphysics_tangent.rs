@@ -242,9 +242,7 @@ impl Matrix4 {
     /// Solves (−J) x = rhs with the rows and columns of the `prescribed` unknowns replaced by
     /// the identity (their right-hand side is zero, so x is 0 there, as Peridigm's
     /// `applyKinematicBC_InsertZerosAndSetDiagonal` gives); `shift` is added to the diagonal of
-    /// −J first (the damped Newton's, zero otherwise). Each row is scaled by its largest
-    /// entry before the sparse LU (the force rows are ~K, the flux rows ~k/μ: many decades
-    /// apart), which leaves the solution unchanged.
+    /// −J first (the damped Newton's, zero otherwise). See [`Self::factor_negated`].
     ///
     /// # Errors
     /// A singular matrix or a non-finite solution.
@@ -254,6 +252,21 @@ impl Matrix4 {
         shift: &[f64],
         rhs: &[f64],
     ) -> Result<Vec<f64>, LinearSolveError> {
+        self.factor_negated(prescribed, shift)?.solve(rhs)
+    }
+
+    /// The sparse LU of −J + diag(`shift`) with the `prescribed` rows and columns the
+    /// identity, for repeated solves. Each row is scaled by its largest entry first (the force
+    /// rows are ~K, the flux rows ~k/μ: many decades apart), which leaves the solutions
+    /// unchanged.
+    ///
+    /// # Errors
+    /// A zero pivot.
+    pub fn factor_negated(
+        &self,
+        prescribed: &[bool],
+        shift: &[f64],
+    ) -> Result<NegatedFactors, LinearSolveError> {
         let pat = &*self.pattern;
         let n = 4 * pat.n_points();
         // Scaled rows, as (column, value) lists per row.
@@ -321,17 +334,138 @@ impl Matrix4 {
             i: ri,
             x,
         };
-        let b: Vec<f64> = (0..n)
+        Ok(NegatedFactors {
+            lu: LuFactors::of_csc(&csc)?,
+            scale,
+            prescribed: prescribed.to_vec(),
+        })
+    }
+
+    /// out = J v (or Jᵀ v) with the `prescribed` rows and columns of J the identity.
+    pub fn multiply(&self, prescribed: &[bool], v: &[f64], out: &mut [f64], transposed: bool) {
+        let pat = &*self.pattern;
+        out.fill(0.0);
+        for i in 0..pat.n_points() {
+            for k in pat.offsets[i]..pat.offsets[i + 1] {
+                let p = pat.cols[k] as usize;
+                for r in 0..4 {
+                    for c in 0..4 {
+                        let (row, col) = (4 * i + r, 4 * p + c);
+                        if prescribed[row] || prescribed[col] {
+                            continue;
+                        }
+                        let a = self.values[k][r][c];
+                        if transposed {
+                            out[col] += a * v[row];
+                        } else {
+                            out[row] += a * v[col];
+                        }
+                    }
+                }
+            }
+        }
+        for (k, &fixed) in prescribed.iter().enumerate() {
+            if fixed {
+                out[k] = v[k];
+            }
+        }
+    }
+
+    /// The inverse of every point's 4×4 diagonal block (its u and U rows and columns), with
+    /// the `prescribed` rows and columns the identity; the identity where a block is singular.
+    pub fn diagonal_block_inverses(&self, prescribed: &[bool]) -> Vec<Block4> {
+        let pat = &*self.pattern;
+        (0..pat.n_points())
+            .map(|i| {
+                let mut block = [[0.0; 4]; 4];
+                if let Some(k) = pat.find(i, i) {
+                    block = self.values[k];
+                }
+                for r in 0..4 {
+                    for c in 0..4 {
+                        if prescribed[4 * i + r] || prescribed[4 * i + c] {
+                            block[r][c] = if r == c { 1.0 } else { 0.0 };
+                        }
+                    }
+                }
+                invert4(&block).unwrap_or(IDENTITY4)
+            })
+            .collect()
+    }
+}
+
+const IDENTITY4: Block4 = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
+/// The inverse of a 4×4 block by Gauss–Jordan elimination with partial pivoting, `None` if it
+/// is singular. Each row is scaled by its largest entry first (a point's force rows ~K, its
+/// flux row ~k/μ).
+pub fn invert4(m: &Block4) -> Option<Block4> {
+    let mut a = *m;
+    let mut inv = IDENTITY4;
+    for r in 0..4 {
+        let max = a[r].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if max == 0.0 || !max.is_finite() {
+            return None;
+        }
+        for c in 0..4 {
+            a[r][c] /= max;
+            inv[r][c] /= max;
+        }
+    }
+    for col in 0..4 {
+        let pivot = (col..4).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if a[pivot][col] == 0.0 {
+            return None;
+        }
+        a.swap(col, pivot);
+        inv.swap(col, pivot);
+        let d = 1.0 / a[col][col];
+        for c in 0..4 {
+            a[col][c] *= d;
+            inv[col][c] *= d;
+        }
+        for r in 0..4 {
+            if r != col && a[r][col] != 0.0 {
+                let f = a[r][col];
+                for c in 0..4 {
+                    a[r][c] -= f * a[col][c];
+                    inv[r][c] -= f * inv[col][c];
+                }
+            }
+        }
+    }
+    inv.iter().flatten().all(|v| v.is_finite()).then_some(inv)
+}
+
+/// [`Matrix4::factor_negated`]'s factorisation.
+pub struct NegatedFactors {
+    lu: LuFactors,
+    scale: Vec<f64>,
+    prescribed: Vec<bool>,
+}
+
+impl NegatedFactors {
+    /// x with (−J + diag(shift)) x = rhs, 0 on the prescribed unknowns.
+    ///
+    /// # Errors
+    /// A non-finite solution (a zero pivot the factorisation passed).
+    pub fn solve(&self, rhs: &[f64]) -> Result<Vec<f64>, LinearSolveError> {
+        let b: Vec<f64> = (0..rhs.len())
             .map(|k| {
-                if prescribed[k] {
+                if self.prescribed[k] {
                     0.0
                 } else {
-                    rhs[k] * scale[k]
+                    rhs[k] * self.scale[k]
                 }
             })
             .collect();
-        let mut sol = vec![0.0; n];
-        LuFactors::of_csc(&csc)?.solve(&b, &mut sol);
+        let mut sol = vec![0.0; rhs.len()];
+        self.lu.solve(&b, &mut sol);
         if sol.iter().all(|v| v.is_finite()) {
             Ok(sol)
         } else {

@@ -31,7 +31,8 @@ use components::point::Kinematics;
 use super::NonlinearSolverIterations;
 use super::iteration_observer::Stepping::Load;
 use super::newton::{self, TangentCache};
-use super::nonlinear_cg::{self, NonlinearCg, NonlinearCgParams};
+use super::nonlinear_cg::{NonlinearCg, NonlinearCgParams};
+use super::nox_directions;
 use super::quasi_static::Tolerance;
 use super::rigid_modes::FreeRigidModes;
 use super::sparse::{self, BlockJacobi, BlockMatrix, LuFactors};
@@ -462,22 +463,12 @@ fn newton_direction(
         ),
         _ => {
             let mut jv = |v: &[f64], o: &mut [f64]| {
-                let vn = sparse::norm2(v);
-                if vn == 0.0 {
-                    o.fill(0.0);
-                    return;
-                }
-                // NOX's δ, but never a perturbation ‖δv‖ below λ² (NOX's own size for
-                // x = 0 and a unit v): a preconditioned v can be tiny, and then
-                // NOX's δv vanishes in rounding.
-                let lambda = 1.0e-6;
-                let delta = (lambda * (lambda + x_norm / vn)).max(lambda * lambda / vn);
-                let mut xp = x.to_vec();
-                newton::add_scaled(&mut xp, v, delta);
-                pb.eval(world, &xp);
-                for (k, ok) in o.iter_mut().enumerate() {
-                    *ok = (pb.r[k] - f0[k]) / delta;
-                }
+                nox_directions::matrix_free_product(v, x_norm, &f0, o, &mut |delta, out| {
+                    let mut xp = x.to_vec();
+                    newton::add_scaled(&mut xp, v, delta);
+                    pb.eval(world, &xp);
+                    out.copy_from_slice(&pb.r);
+                });
             };
             sparse::gmres(
                 &mut jv,
@@ -491,18 +482,7 @@ fn newton_direction(
             )
         }
     };
-    match solved {
-        Err(sparse::LinearSolveError::NonFinite) => {
-            Err("the linear solve produced a non-finite value".to_string())
-        }
-        // `Rescue Bad Newton Solve: false` (NOX_Direction_Newton.C): a linear solve that
-        // stopped short fails the direction; by default NOX goes on with the iterate GMRES
-        // reached.
-        Err(e) if !params.rescue_bad_newton_solve => Err(format!(
-            "the Newton linear solve did not converge and \"Rescue Bad Newton Solve\" is false: {e}"
-        )),
-        _ => Ok(()),
-    }
+    nox_directions::newton_solve_outcome(solved, params.rescue_bad_newton_solve)
 }
 
 /// The step length of a `FullStep`, `Backtrack` or `Polynomial` search from an iterate with
@@ -712,23 +692,14 @@ pub fn run<E>(
                     }
                 }
                 Direction::SteepestDescent(scaling) => {
-                    // g = JᵀF, the gradient of ½‖F‖² (NOX `computeGradient`).
                     let mut kt = cache.assemble(world, dt);
                     kt.apply_kinematic_bcs(&prescribed);
-                    kt.mul_vec_transposed(&f0, &mut d);
-                    let scale = match scaling {
-                        SteepestDescentScaling::TwoNorm => 1.0 / sparse::norm2(&d),
-                        SteepestDescentScaling::FTwoNorm => 1.0 / sparse::norm2(&f0),
-                        SteepestDescentScaling::QuadraticModelMin => {
-                            let mut jg = vec![0.0; 3 * n];
-                            kt.mul_vec(&d, &mut jg);
-                            sparse::dot(&d, &d) / sparse::dot(&jg, &jg)
-                        }
-                        SteepestDescentScaling::None => 1.0,
-                    };
-                    for v in &mut d {
-                        *v *= -scale;
-                    }
+                    d = nox_directions::steepest_descent(
+                        scaling,
+                        &f0,
+                        &|v, o| kt.mul_vec(v, o),
+                        &|v, o| kt.mul_vec_transposed(v, o),
+                    );
                 }
                 Direction::NonlinearCg(p) => {
                     let mut z = f0.clone();
@@ -757,22 +728,19 @@ pub fn run<E>(
                             // J z = F from zero, tolerance 0 (NOX's `AztecOO_Operator`), with
                             // block Jacobi inside.
                             Preconditioner::Block3x3 => {
-                                z.fill(0.0);
-                                let inner = |r: &[f64], o: &mut [f64]| bj.apply(r, o);
-                                if let Err(sparse::LinearSolveError::NonFinite) = sparse::gmres(
+                                match nox_directions::aztec_operator(
                                     &mut |v, o| kt.mul_vec(v, o),
-                                    &inner,
+                                    &|r, o| bj.apply(r, o),
                                     &f0,
-                                    &mut z,
-                                    0.0,
                                     params.krylov_size,
                                     p.preconditioner_iterations,
                                     &mut work,
                                 ) {
-                                    detail = Some(
-                                        "the preconditioner produced a non-finite value".into(),
-                                    );
-                                    break;
+                                    Ok(v) => z = v,
+                                    Err(why) => {
+                                        detail = Some(why);
+                                        break;
+                                    }
                                 }
                             }
                             Preconditioner::FullTangent => {
@@ -800,13 +768,12 @@ pub fn run<E>(
                     })
                 }
                 LineSearch::NonlinearCg => {
-                    // J d by NOX's forward difference at the current iterate.
-                    let eta = nonlinear_cg::perturbation(x_norm, sparse::norm2(&d));
-                    let mut xp = x.clone();
-                    newton::add_scaled(&mut xp, &d, eta);
-                    pb.eval(world, &xp);
-                    let jd: Vec<f64> = pb.r.iter().zip(&f0).map(|(a, b)| (a - b) / eta).collect();
-                    nonlinear_cg::step_length(&f0, &d, &jd)
+                    nox_directions::nonlinear_cg_step(x_norm, &f0, &d, &mut |eta, out| {
+                        let mut xp = x.clone();
+                        newton::add_scaled(&mut xp, &d, eta);
+                        pb.eval(world, &xp);
+                        out.copy_from_slice(&pb.r);
+                    })
                 }
             };
             newton::add_scaled(&mut x, &d, alpha);
