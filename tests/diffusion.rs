@@ -154,6 +154,78 @@ fn steady_conduction_between_two_prescribed_temperatures_is_linear() {
     }
 }
 
+/// `Thermal Flux` is Peridigm's `NeumannBC` on the temperature, which never evaluates its
+/// `Value` and writes nodal values that start at 0 and stay there, and whose rows
+/// ImplicitDiffusion holds like a prescribed temperature's. So the bar of
+/// `steady_conduction_between_two_prescribed_temperatures_is_linear` with its right layer a
+/// `Thermal Flux` of Value 123 t gives the bits of the same bar with that layer a `Prescribed
+/// Temperature` of 0: T = 0 there at every frame, falling towards it from the left layer
+/// inside, and a `warning:` naming the condition.
+#[test]
+fn thermal_flux_holds_its_node_set_at_zero_as_peridigms_neumann_bc_does() {
+    let h = 0.1;
+    let (mesh, xs) = lattice(20, 3, 3, h, 0.0);
+    let conditions = |right: &str| {
+        format!(
+            r#"  Boundary Conditions:
+    Left Node Set: "{}"
+    Right Node Set: "{}"
+    Left:
+      Type: "Prescribed Temperature"
+      Node Set: "Left Node Set"
+      Value: "10.0 + 50.0*x*t"
+    Right:
+{right}      Node Set: "Right Node Set"
+"#,
+            node_set(&xs, 0.0, 2.0 * h),
+            node_set(&xs, 17.0 * h, 19.0 * h),
+        )
+    };
+    let run = |right: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let text = deck(2.5, 3.05 * h, &conditions(right), IMPLICIT_DIFFUSION, "");
+        let mut sim = prepare(&text, &mesh, dir.path()).unwrap();
+        let warnings = sim.warnings().to_vec();
+        sim.run(&mut |_| {}).unwrap();
+        (read_exodus(&dir.path().join("run.e")).unwrap(), warnings)
+    };
+    let (flux, warnings) = run("      Type: \"Thermal Flux\"\n      Value: \"123.0*t\"\n");
+    let (zero, none) = run("      Type: \"Prescribed Temperature\"\n      Value: \"0.0\"\n");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("Thermal Flux") && w.contains("\"Right\"")),
+        "{warnings:?}"
+    );
+    assert!(!none.iter().any(|w| w.contains("Thermal Flux")), "{none:?}");
+    assert_eq!(flux.times, vec![0.0, 0.5, 1.0]);
+    for step in 0..flux.times.len() {
+        assert_eq!(
+            nodal(&flux, step, "Temperature"),
+            nodal(&zero, step, "Temperature"),
+            "step {step}"
+        );
+    }
+    // The right layer at 0 (not at 123t), the inside falling from the left layer towards it.
+    for step in 1..flux.times.len() {
+        let temperature = nodal(&flux, step, "Temperature");
+        let left = 10.0 + 50.0 * 2.0 * h * flux.times[step];
+        for j in 0..xs.len() {
+            if xs[j] > 16.5 * h {
+                assert_eq!(temperature[j], 0.0, "step {step} point {j}");
+            } else if xs[j] > 2.5 * h {
+                assert!(
+                    temperature[j] > 0.0 && temperature[j] < left,
+                    "step {step} point {j}"
+                );
+                if j > 0 && xs[j - 1] > 2.5 * h {
+                    assert!(temperature[j] < temperature[j - 1], "step {step} point {j}");
+                }
+            }
+        }
+    }
+}
+
 /// ½ erfc: Abramowitz & Stegun 7.1.26 (|error| ≤ 1.5e-7), enough for a 1 % comparison.
 fn half_erfc(z: f64) -> f64 {
     let s = z.signum();

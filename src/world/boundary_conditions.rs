@@ -38,6 +38,7 @@ pub fn read(
     n_points: usize,
     point_of: &dyn Fn(i64) -> Option<u32>,
     mesh_sets: Vec<NodeSet>,
+    warnings: &mut Vec<String>,
 ) -> Result<BoundaryConditionDeck, DeckError> {
     let mut out = BoundaryConditionDeck {
         node_sets: mesh_sets,
@@ -83,8 +84,17 @@ pub fn read(
         out.node_sets.push(NodeSet { name, points });
     }
     for bc in list.sublists() {
-        out.conditions
-            .push(condition(bc, &out.node_sets, n_points)?);
+        let c = condition(bc, &out.node_sets, n_points)?;
+        if c.kind == BcKind::ThermalFlux {
+            warnings.push(format!(
+                "{}: `Thermal Flux` \"{}\" holds its node set's temperature at 0, as Peridigm's \
+                 NeumannBC does: that class never evaluates `Value` and writes nodal values \
+                 that start at 0 and are never updated (no heat flux is applied)",
+                bc.span_of("Type"),
+                c.name
+            ));
+        }
+        out.conditions.push(c);
     }
     Ok(out)
 }
@@ -116,7 +126,7 @@ fn condition(
         return Err(DeckError::unsupported(
             bc.span_of("Type"),
             &format!("Type: {canonical}"),
-            "not implemented in this build (Peridigm applies a heat flux through its NeumannBC class, whose source is not available)",
+            "not implemented in this build",
         ));
     }
     let kind = match canonical {
@@ -125,6 +135,7 @@ fn condition(
         "Prescribed Displacement" => BcKind::PrescribedDisplacement,
         "Initial Temperature" => BcKind::InitialTemperature,
         "Prescribed Temperature" => BcKind::PrescribedTemperature,
+        "Thermal Flux" => BcKind::ThermalFlux,
         "Prescribed Fluid Pressure U" => BcKind::PrescribedFluidPressure,
         "Initial Fluid Pressure U" => BcKind::InitialFluidPressure,
         _ => BcKind::BodyForce,
@@ -174,7 +185,7 @@ fn condition(
     if coordinate != 0
         && matches!(
             kind,
-            BcKind::InitialTemperature | BcKind::PrescribedTemperature
+            BcKind::InitialTemperature | BcKind::PrescribedTemperature | BcKind::ThermalFlux
         )
     {
         return Err(DeckError::invalid(
@@ -229,6 +240,13 @@ fn condition(
                 list_path: bc.path.clone(),
             });
         }
+    };
+    // Peridigm's NeumannBC reads `Value` (it must be there) but never compiles or evaluates
+    // it: what a `Thermal Flux` writes is 0.
+    let source = if kind == BcKind::ThermalFlux {
+        "0.0".to_string()
+    } else {
+        source
     };
     let value = Function::compile(&source, BC_VARIABLES).map_err(|e| {
         DeckError::invalid(

@@ -433,7 +433,9 @@ pub fn build_model(deck: &ParamList, base: &Path) -> Result<Model, DeckError> {
         })
         .collect();
     let bc = match deck.sublist("Boundary Conditions")? {
-        Some(list) => boundary_conditions::read(list, base, n, &point_of, mesh_sets)?,
+        Some(list) => {
+            boundary_conditions::read(list, base, n, &point_of, mesh_sets, &mut warnings)?
+        }
         None => boundary_conditions::BoundaryConditionDeck {
             node_sets: mesh_sets,
             conditions: Vec::new(),

@@ -23,6 +23,7 @@ pub const SUPPORTED_TYPES: &[&str] = &[
     "Body Force",
     "Initial Temperature",
     "Prescribed Temperature",
+    "Thermal Flux",
     "Prescribed Fluid Pressure U",
     "Initial Fluid Pressure U",
 ];
@@ -55,6 +56,11 @@ pub enum BcKind {
     InitialTemperature,
     /// T = g(X, t), ΔT = g(X, t) − g(X, 0) (spec §8.2).
     PrescribedTemperature,
+    /// T = 0 whenever the conditions apply, ΔT left alone, and a fixed temperature row of
+    /// ImplicitDiffusion: Peridigm's `NeumannBC` (`Peridigm_BoundaryCondition.cpp`) writes its
+    /// `nodalValues`, which start at 0 and are never updated, and never evaluates `Value`
+    /// (`bc::temperature`).
+    ThermalFlux,
     /// The fluid pressure U of a `Multiphysics: 1` run follows g(X, t) through increments, as
     /// a prescribed displacement (`material::multiphysics_elastic`).
     PrescribedFluidPressure,

@@ -1,11 +1,20 @@
-//! `Initial Temperature` and `Prescribed Temperature` (Peridigm
-//! `src/core/Peridigm_BoundaryAndInitialConditionManager.cpp`; spec §8.2).
+//! `Initial Temperature`, `Prescribed Temperature` and `Thermal Flux` (Peridigm
+//! `src/core/Peridigm_BoundaryAndInitialConditionManager.cpp`, `Peridigm_BoundaryCondition.cpp`;
+//! spec §8.2).
 //!
 //! `Initial Temperature` sets T = g(X, 0) once, before material initialisation.
 //! `Prescribed Temperature` sets T = g(X, t) (absolute) and ΔT = g(X, t) − g(X, 0): the change
 //! is relative to the function at time 0.0, not to the initial temperature, and is left alone
 //! when t = t_prev (the Verlet initialisation), while T is always set. Thermal strain reads ΔT
 //! only (spec §3.1, §4.1).
+//!
+//! `Thermal Flux` is Peridigm's `NeumannBC` on the temperature: its `apply` copies the
+//! condition's `nodalValues` into T on its node set, and those values are created as zeros and
+//! never updated (the class's constructor ends in a plan to fill them, not code), while its
+//! `Value` is read but never evaluated. So T = 0 there whenever the conditions apply, in deck
+//! order with the prescribed temperatures, ΔT is left alone, and ImplicitDiffusion holds the
+//! points' rows as it holds a prescribed temperature's (`applyKinematicBC_InsertZeros` treats
+//! `THERMAL_FLUX` rows like `PRESCRIBED_TEMPERATURE` ones).
 use bevy_ecs::prelude::*;
 use components::point::PointData;
 use components::thermal::Temperatures;
@@ -33,8 +42,8 @@ pub fn apply_initial_temperatures(
     bad
 }
 
-/// Sets T and ΔT of every `Prescribed Temperature` at (t, t_prev), in deck order. Returns the
-/// first value that is NaN or infinite, if any.
+/// Sets T and ΔT of every `Prescribed Temperature`, and T = 0 of every `Thermal Flux`, at
+/// (t, t_prev), in deck order. Returns the first value that is NaN or infinite, if any.
 pub fn set_prescribed_temperatures(
     bcs: &BoundaryConditions,
     points: &PointData,
@@ -43,7 +52,17 @@ pub fn set_prescribed_temperatures(
     temps: &mut Temperatures,
 ) -> Option<BadConditionValue> {
     let mut bad = None;
-    for bc in bcs.of_kind(BcKind::PrescribedTemperature) {
+    for bc in &bcs.0 {
+        match bc.kind {
+            BcKind::PrescribedTemperature => {}
+            BcKind::ThermalFlux => {
+                for &i in &bc.points {
+                    temps.temperature[i as usize] = 0.0;
+                }
+                continue;
+            }
+            _ => continue,
+        }
         for &i in &bc.points {
             let i = i as usize;
             let x = points.reference[i];
@@ -71,5 +90,45 @@ pub fn apply_prescribed_temperature(
     let bad = set_prescribed_temperatures(&bcs, &points, time.t, time.t_prev, &mut temps);
     if status.bad_condition.is_none() {
         status.bad_condition = bad;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bc::BoundaryCondition;
+    use crate::function::Function;
+    use components::DVec3;
+
+    fn condition(name: &str, kind: BcKind, points: &[u32], value: &str) -> BoundaryCondition {
+        BoundaryCondition {
+            name: name.into(),
+            kind,
+            points: points.to_vec(),
+            coordinate: 0,
+            value: Function::compile(value, &["x", "y", "z", "t"]).unwrap(),
+        }
+    }
+
+    /// In deck order: a `Thermal Flux` after a `Prescribed Temperature` zeroes the shared
+    /// point's T, one before it is overwritten; neither touches ΔT but the prescribed one.
+    #[test]
+    fn thermal_flux_zeroes_the_temperature_in_deck_order_and_leaves_the_change_alone() {
+        let points = PointData {
+            reference: vec![DVec3::ZERO, DVec3::X, 2.0 * DVec3::X],
+            ..Default::default()
+        };
+        let mut temps = Temperatures::zero(3);
+        temps.change = vec![7.0; 3];
+        temps.temperature = vec![5.0; 3];
+        let bcs = BoundaryConditions(vec![
+            condition("Flux first", BcKind::ThermalFlux, &[0], "99.0"),
+            condition("Hot", BcKind::PrescribedTemperature, &[0, 1], "1.0 + t"),
+            condition("Flux last", BcKind::ThermalFlux, &[1, 2], "99.0"),
+        ]);
+        assert!(set_prescribed_temperatures(&bcs, &points, 2.0, 1.0, &mut temps).is_none());
+        assert_eq!(temps.temperature, vec![3.0, 0.0, 0.0]);
+        // ΔT = g(t) − g(0) = 2 on the prescribed points; the flux's point 2 keeps its 7.
+        assert_eq!(temps.change, vec![2.0, 2.0, 7.0]);
     }
 }

@@ -75,11 +75,15 @@ pub struct StepReport {
     pub tolerance: f64,
 }
 
-/// The points whose temperature a `Prescribed Temperature` sets: the kinematic rows of the
-/// temperature unknowns (`applyKinematicBC_InsertZeros`).
+/// The points whose temperature a `Prescribed Temperature` or a `Thermal Flux` sets: the
+/// kinematic rows of the temperature unknowns (`applyKinematicBC_InsertZeros`).
 pub fn prescribed_points(bcs: &BoundaryConditions, n: usize) -> Vec<bool> {
     let mut fixed = vec![false; n];
-    for bc in bcs.of_kind(BcKind::PrescribedTemperature) {
+    for bc in bcs
+        .0
+        .iter()
+        .filter(|bc| matches!(bc.kind, BcKind::PrescribedTemperature | BcKind::ThermalFlux))
+    {
         for &i in &bc.points {
             fixed[i as usize] = true;
         }
