@@ -74,9 +74,20 @@ impl LinearWork {
 }
 
 /// M⁻¹ of symmetric block Gauss–Seidel on a matrix of all rows.
+///
+/// The sweeps read the off-diagonal blocks rounded to `f32` (`sweep`), accumulating in `f64`:
+/// they are sequential and stream the whole matrix once per application, so half the bytes
+/// is most of half their time, and a preconditioner needs no more digits. M stays symmetric
+/// (the rounding of a symmetric matrix is symmetric; the diagonal solves keep `f64` D⁻¹), so
+/// CG keeps its guarantees, and the products of CG keep the `f64` matrix.
 pub struct BlockSgs<'a> {
     /// The matrix of all rows (a split matrix's rows gathered).
     a: Cow<'a, BlockMatrix>,
+    /// Its blocks rounded to `f32`, read by the sweeps.
+    sweep: Vec<[f32; 9]>,
+    /// Per row point, where its strictly lower blocks end and its strictly upper ones start
+    /// (the columns of a row are ascending).
+    split: Vec<(usize, usize)>,
     /// D_i⁻¹ (identity where the block is singular or absent).
     inv: Vec<[f64; 9]>,
 }
@@ -95,7 +106,25 @@ impl<'a> BlockSgs<'a> {
                     .unwrap_or([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
             })
             .collect();
-        BlockSgs { a, inv }
+        let mut sweep = vec![[0.0_f32; 9]; a.values.len()];
+        let values = &a.values;
+        crate::par::fill_per_point(&mut sweep, |k| values[k].map(|v| v as f32));
+        let split = (0..n)
+            .map(|i| {
+                let (start, end) = (p.offsets[i], p.offsets[i + 1]);
+                let cols = &p.cols[start..end];
+                (
+                    start + cols.partition_point(|&c| (c as usize) < i),
+                    start + cols.partition_point(|&c| (c as usize) <= i),
+                )
+            })
+            .collect();
+        BlockSgs {
+            a,
+            sweep,
+            split,
+            inv,
+        }
     }
 
     /// The matrix of all rows the sweeps run on.
@@ -106,7 +135,7 @@ impl<'a> BlockSgs<'a> {
     /// z = M⁻¹ r: forward sweep (D + L) w = r, then backward sweep (D + U) z = D w.
     pub fn apply(&self, r: &[f64], z: &mut [f64]) {
         let p = &*self.a.pattern;
-        let values = &self.a.values;
+        let values = &self.sweep;
         let n = p.n_points();
         let mul = |m: &[f64; 9], v: [f64; 3]| {
             [
@@ -115,17 +144,19 @@ impl<'a> BlockSgs<'a> {
                 m[6] * v[0] + m[7] * v[1] + m[8] * v[2],
             ]
         };
+        let mul32 = |m: &[f32; 9], v: [f64; 3]| {
+            let m = m.map(f64::from);
+            mul(&m, v)
+        };
+        let at = |z: &[f64], c: u32| -> [f64; 3] {
+            let c = 3 * c as usize;
+            [z[c], z[c + 1], z[c + 2]]
+        };
         for i in 0..n {
             let mut s = [r[3 * i], r[3 * i + 1], r[3 * i + 2]];
-            let row = p.offsets[i]..p.offsets[i + 1];
-            for k in row {
-                let c = p.cols[k] as usize;
-                if c >= i {
-                    break;
-                }
-                let b = &values[k];
-                let zc = [z[3 * c], z[3 * c + 1], z[3 * c + 2]];
-                let t = mul(b, zc);
+            let lower = p.offsets[i]..self.split[i].0;
+            for (&c, b) in p.cols[lower.clone()].iter().zip(&values[lower]) {
+                let t = mul32(b, at(z, c));
                 for d in 0..3 {
                     s[d] -= t[d];
                 }
@@ -134,13 +165,9 @@ impl<'a> BlockSgs<'a> {
         }
         for i in (0..n).rev() {
             let mut s = [0.0; 3];
-            let row = p.offsets[i]..p.offsets[i + 1];
-            for k in row.rev() {
-                let c = p.cols[k] as usize;
-                if c <= i {
-                    break;
-                }
-                let t = mul(&values[k], [z[3 * c], z[3 * c + 1], z[3 * c + 2]]);
+            let upper = self.split[i].1..p.offsets[i + 1];
+            for (&c, b) in p.cols[upper.clone()].iter().zip(&values[upper]).rev() {
+                let t = mul32(b, at(z, c));
                 for d in 0..3 {
                     s[d] += t[d];
                 }
