@@ -118,6 +118,7 @@ fn params() -> QuasiStaticParams {
         disable_heuristics: false,
         initialize_predictor: false,
         adaptive: None,
+        linear_tolerance: 1.0e-4,
     }
 }
 

@@ -9,7 +9,8 @@ mod common;
 use peridigm::exodus::{ExodusFile, read_exodus};
 
 /// A 4×2×2 grid pulled to u_x = 0.6 t⁶ in `steps` load steps of t ∈ [0, 1], at most 2 Newton
-/// iterations per step: the early steps converge, the later ones need halving. `adaptive` is
+/// iterations per step, each Newton direction solved to 10⁻¹² (`Belos Relative Tolerance`; at
+/// Peridigm's 10⁻⁴ other steps fail): the early steps converge, the later ones need halving. `adaptive` is
 /// the body of the `Adaptive Load-Stepping` list.
 fn deck(steps: u32, adaptive: &str) -> String {
     format!(
@@ -57,6 +58,7 @@ fn deck(steps: u32, adaptive: &str) -> String {
       Number of Load Steps: {steps}
       Maximum Solver Iterations: 2
       Relative Tolerance: 1.0e-9
+      Belos Relative Tolerance: 1.0e-12
       Adaptive Load-Stepping:
 {adaptive}
   Output:

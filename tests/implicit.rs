@@ -342,7 +342,8 @@ fn a_load_step_that_does_not_converge_is_an_error_and_keeps_the_output() {
 
 #[test]
 fn adaptive_load_stepping_halves_the_failing_step() {
-    let extra = "      Adaptive Load-Stepping:\n        Maximum load step reductions in one step: 6\n        Maximum total load step reductions: 20";
+    // Two Newton iterations to 1e-9 need directions solved well past Peridigm's 1e-4.
+    let extra = "      Belos Relative Tolerance: 1.0e-12\n      Adaptive Load-Stepping:\n        Maximum load step reductions in one step: 6\n        Maximum total load step reductions: 20";
     let dir = tempfile::tempdir().unwrap();
     let mut sim = prepare(&pull_in_one_step(2, extra), dir.path());
     let warnings = std::rc::Rc::new(std::cell::RefCell::new(Vec::<String>::new()));

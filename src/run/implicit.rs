@@ -207,15 +207,22 @@ pub fn quasi_static(
         "linear solver",
         &["BlockCG", "BlockGMRES"],
     )?;
-    list.positive_f64("Belos Relative Tolerance")?;
+    let linear_tolerance = list
+        .positive_f64("Belos Relative Tolerance")?
+        .unwrap_or(1.0e-4);
     list.i64("Belos Maximum Iterations")?;
     list.bool("Belos Print Status")?;
-    for key in &QUASI_STATIC_KEYS[7..11] {
+    for key in [
+        "Belos Linear Solver",
+        "Belos Maximum Iterations",
+        "Belos Print Status",
+    ] {
         if list.contains(key) {
             notes.push(format!(
                 "{}: \"{key}\" is accepted but has no effect: the linear solves are a sparse \
                  Cholesky factorisation where the factor holds at most {} values, else \
-                 conjugate gradients with a block Gauss-Seidel preconditioner to 1e-12",
+                 conjugate gradients with a block Gauss-Seidel preconditioner to \
+                 \"Belos Relative Tolerance\"",
                 list.span_of(key),
                 systems::solver::sparse_direct::MAX_FACTOR_ENTRIES
             ));
@@ -239,6 +246,7 @@ pub fn quasi_static(
             disable_heuristics: switches.disable_heuristics,
             initialize_predictor: switches.initialize_predictor,
             adaptive,
+            linear_tolerance,
         },
         notes,
     ))

@@ -65,6 +65,10 @@ pub struct QuasiStaticParams {
     pub initialize_predictor: bool,
     /// `Adaptive Load-Stepping`, if asked for.
     pub adaptive: Option<AdaptiveLoadStepping>,
+    /// `Belos Relative Tolerance` (10⁻⁴, Peridigm's): the relative residual at which the
+    /// conjugate-gradient solves of the Newton directions stop (`block_sgs`); the sparse
+    /// Cholesky solves (`sparse_direct`) are exact whatever it is.
+    pub linear_tolerance: f64,
 }
 
 /// One accepted load step.
@@ -240,7 +244,7 @@ impl Stepper<'_> {
                 super::block_sgs::solve(
                     &k,
                     &self.r,
-                    1.0e-12,
+                    self.params.linear_tolerance,
                     (!modes.is_empty()).then_some(&project as &dyn Fn(&mut [f64])),
                 )
             }
