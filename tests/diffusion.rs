@@ -99,15 +99,11 @@ fn node_set(xs: &[f64], lo: f64, hi: f64) -> String {
         .join(" ")
 }
 
-/// Steady conduction through a 20 × 3 × 3 bar, with T = 10 + 50 x t prescribed on a layer of
-/// three lattice planes (≥ δ) at each end. For a T linear in x every free point's sum
-/// Σ k (T_j − T_i) V_j vanishes (its family is symmetric under x-reflection), so the discrete
-/// steady state is the linear profile itself; the solver must find it from T = 0 inside.
-#[test]
-fn steady_conduction_between_two_prescribed_temperatures_is_linear() {
-    let h = 0.1;
-    let (mesh, xs) = lattice(20, 3, 3, h, 0.0);
-    let conditions = format!(
+/// The conditions of the 20 × 3 × 3 bar of spacing `h`: T = 10 + 50 x t prescribed on the
+/// layer of three lattice planes at its left end, `right` (the condition's `Type` and `Value`
+/// lines) on the same layer at its right end.
+fn bar_conditions(xs: &[f64], h: f64, right: &str) -> String {
+    format!(
         r#"  Boundary Conditions:
     Left Node Set: "{}"
     Right Node Set: "{}"
@@ -116,12 +112,25 @@ fn steady_conduction_between_two_prescribed_temperatures_is_linear() {
       Node Set: "Left Node Set"
       Value: "10.0 + 50.0*x*t"
     Right:
-      Type: "Prescribed Temperature"
-      Node Set: "Right Node Set"
-      Value: "10.0 + 50.0*x*t"
+{right}      Node Set: "Right Node Set"
 "#,
-        node_set(&xs, 0.0, 2.0 * h),
-        node_set(&xs, 17.0 * h, 19.0 * h),
+        node_set(xs, 0.0, 2.0 * h),
+        node_set(xs, 17.0 * h, 19.0 * h),
+    )
+}
+
+/// Steady conduction through a 20 × 3 × 3 bar, with T = 10 + 50 x t prescribed on a layer of
+/// three lattice planes (≥ δ) at each end. For a T linear in x every free point's sum
+/// Σ k (T_j − T_i) V_j vanishes (its family is symmetric under x-reflection), so the discrete
+/// steady state is the linear profile itself; the solver must find it from T = 0 inside.
+#[test]
+fn steady_conduction_between_two_prescribed_temperatures_is_linear() {
+    let h = 0.1;
+    let (mesh, xs) = lattice(20, 3, 3, h, 0.0);
+    let conditions = bar_conditions(
+        &xs,
+        h,
+        "      Type: \"Prescribed Temperature\"\n      Value: \"10.0 + 50.0*x*t\"\n",
     );
     let dir = tempfile::tempdir().unwrap();
     let text = deck(2.5, 3.05 * h, &conditions, IMPLICIT_DIFFUSION, "");
@@ -165,22 +174,7 @@ fn steady_conduction_between_two_prescribed_temperatures_is_linear() {
 fn thermal_flux_holds_its_node_set_at_zero_as_peridigms_neumann_bc_does() {
     let h = 0.1;
     let (mesh, xs) = lattice(20, 3, 3, h, 0.0);
-    let conditions = |right: &str| {
-        format!(
-            r#"  Boundary Conditions:
-    Left Node Set: "{}"
-    Right Node Set: "{}"
-    Left:
-      Type: "Prescribed Temperature"
-      Node Set: "Left Node Set"
-      Value: "10.0 + 50.0*x*t"
-    Right:
-{right}      Node Set: "Right Node Set"
-"#,
-            node_set(&xs, 0.0, 2.0 * h),
-            node_set(&xs, 17.0 * h, 19.0 * h),
-        )
-    };
+    let conditions = |right: &str| bar_conditions(&xs, h, right);
     let run = |right: &str| {
         let dir = tempfile::tempdir().unwrap();
         let text = deck(2.5, 3.05 * h, &conditions(right), IMPLICIT_DIFFUSION, "");
