@@ -191,6 +191,140 @@ fn add_scaled(dst: &mut [f64; 9], src: &[f64; 9], s: f64) {
     }
 }
 
+/// ∂θ_o/∂y_k = w_ok = (3/m_o)(1−d_ok) ω_ok ζ_ok V_k M_ok of every bond (o → k) of an `Elastic`
+/// owner, and their sum per owner (∂θ_o/∂y_o = −Σ_k w_ok), computed once per assembly: every
+/// row that couples to o reads them (two hops), so computing them in the bond loop repeated
+/// each about a family's size times.
+struct DilatationGradients {
+    w: Vec<DVec3>,
+    /// Bonds of zero current length (no w; the loop skips them, as their M is undefined).
+    skip: Vec<bool>,
+    sum: Vec<DVec3>,
+}
+
+impl DilatationGradients {
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "a kernel takes its slices explicitly"
+    )]
+    fn new(
+        bonds: &BondFamily,
+        points: &PointData,
+        y: &[DVec3],
+        damage: &[f64],
+        omega: &[f64],
+        lps: &LpsState,
+        mats: &BlockMaterials,
+    ) -> Self {
+        let n_bonds = bonds.neighbors.len();
+        let mut w = vec![DVec3::ZERO; n_bonds];
+        let mut skip = vec![true; n_bonds];
+        par::for_each_family_mut(&bonds.offsets, &mut w, |o, w_o| {
+            let m = lps.weighted_volume.get(o).copied().unwrap_or(0.0);
+            if !matches!(mats.0[points.block[o] as usize], MaterialModel::Elastic(_)) || m == 0.0 {
+                return;
+            }
+            for (i, wb) in w_o.iter_mut().enumerate() {
+                let bk = bonds.offsets[o] + i;
+                let k = bonds.neighbors[bk] as usize;
+                let ek = y[k] - y[o];
+                let lk = ek.length();
+                if lk == 0.0 {
+                    continue;
+                }
+                *wb = 3.0 / m
+                    * (1.0 - damage[bk])
+                    * omega[bk]
+                    * bonds.length[bk]
+                    * points.volume[k]
+                    * (ek / lk);
+            }
+        });
+        par::for_each_family_mut(&bonds.offsets, &mut skip, |o, skip_o| {
+            for (i, sk) in skip_o.iter_mut().enumerate() {
+                let bk = bonds.offsets[o] + i;
+                *sk = (y[bonds.neighbors[bk] as usize] - y[o]).length() == 0.0;
+            }
+        });
+        let mut sum = vec![DVec3::ZERO; points.len()];
+        par::fill_per_point(&mut sum, |o| {
+            let mut total = DVec3::ZERO;
+            for bk in bonds.range(o) {
+                if !skip[bk] {
+                    total += w[bk];
+                }
+            }
+            total
+        });
+        DilatationGradients { w, skip, sum }
+    }
+}
+
+/// M_b = η/|η| of bond b = (o → j) at positions `y`, |η| and P = (I − M⊗M)/|η| (the
+/// derivative of M with respect to y_j); `None` for a bond of zero length.
+fn bond_geometry(
+    b: usize,
+    o: usize,
+    bonds: &BondFamily,
+    y: &[DVec3],
+) -> Option<(DVec3, f64, [f64; 9])> {
+    let eta = y[bonds.neighbors[b] as usize] - y[o];
+    let len = eta.length();
+    if len == 0.0 {
+        return None;
+    }
+    let m_dir = eta / len;
+    let mut proj = outer(m_dir, m_dir, -1.0 / len);
+    for k in 0..3 {
+        proj[4 * k] += 1.0 / len;
+    }
+    Some((m_dir, len, proj))
+}
+
+/// What an LPS bond b = (o → j) contributes besides the dilatation gradients: g_b's
+/// derivative is a M_b ⊗ ∂θ_o/∂y_p for every p of the family, plus `special` = dev M⊗M + t P
+/// for y_j (and minus both for y_o).
+struct LpsTerms {
+    a: f64,
+    special: [f64; 9],
+}
+
+impl LpsTerms {
+    /// `None` where the owner's weighted volume is 0 (no force).
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "a kernel takes its slices explicitly"
+    )]
+    fn new(
+        b: usize,
+        o: usize,
+        (m_dir, len, proj): (DVec3, f64, &[f64; 9]),
+        bonds: &BondFamily,
+        damage: &[f64],
+        omega: &[f64],
+        lps: &LpsState,
+        p: &crate::material::elastic::ElasticParams,
+    ) -> Option<Self> {
+        let m = lps.weighted_volume[o];
+        if m == 0.0 {
+            return None;
+        }
+        let (zeta, d, w) = (bonds.length[b], damage[b], omega[b]);
+        let alpha = 15.0 * p.shear_modulus / m;
+        let c1 = 3.0 * p.bulk_modulus / m - alpha / 3.0;
+        let theta = lps.dilatation[o];
+        let e = len - zeta;
+        let t = (1.0 - d) * (w * theta * c1 * zeta + (1.0 - d) * w * alpha * e);
+        let dev = (1.0 - d) * (1.0 - d) * w * alpha;
+        let mut special = outer(m_dir, m_dir, dev);
+        add_scaled(&mut special, proj, t);
+        Some(LpsTerms {
+            a: (1.0 - d) * w * c1 * zeta,
+            special,
+        })
+    }
+}
+
 /// ∂g_b/∂y_p for bond b = (o → j) of an analytic model, passed to `emit(p, block)` for every p
 /// it depends on (LPS: Silling et al. 2007 with Peridigm's force state of `elastic.cxx`; PMB:
 /// Silling 2000).
@@ -207,63 +341,36 @@ fn bond_jacobian(
     damage: &[f64],
     omega: &[f64],
     lps: &LpsState,
+    grads: &DilatationGradients,
     mats: &BlockMaterials,
     emit: &mut dyn FnMut(usize, &[f64; 9]),
 ) {
     let j = bonds.neighbors[b] as usize;
-    let eta = y[j] - y[o];
-    let len = eta.length();
-    if len == 0.0 {
+    let Some((m_dir, len, proj)) = bond_geometry(b, o, bonds, y) else {
         return;
-    }
-    let m_dir = eta / len;
+    };
     let zeta = bonds.length[b];
     let d = damage[b];
-    // P = (I − M⊗M)/|η|, the derivative of M with respect to y_j.
-    let mut proj = outer(m_dir, m_dir, -1.0 / len);
-    for k in 0..3 {
-        proj[4 * k] += 1.0 / len;
-    }
     match &mats.0[points.block[o] as usize] {
         MaterialModel::Elastic(p) => {
-            let m = lps.weighted_volume[o];
-            if m == 0.0 {
+            let Some(lt) = LpsTerms::new(b, o, (m_dir, len, &proj), bonds, damage, omega, lps, p)
+            else {
                 return;
-            }
-            let w = omega[b];
-            let alpha = 15.0 * p.shear_modulus / m;
-            let c1 = 3.0 * p.bulk_modulus / m - alpha / 3.0;
-            let theta = lps.dilatation[o];
-            let e = len - zeta;
-            let t = (1.0 - d) * (w * theta * c1 * zeta + (1.0 - d) * w * alpha * e);
-            let a = (1.0 - d) * w * c1 * zeta;
-            let dev = (1.0 - d) * (1.0 - d) * w * alpha;
-            // ∂θ_o/∂y_k = (3/m)(1−d_ok) ω_ok ζ_ok V_k M_ok, and −Σ_k of those for y_o.
-            let mut grad_sum = DVec3::ZERO;
+            };
+            // ∂θ_o/∂y_k = w_ok, and −Σ_k of those for y_o (`DilatationGradients`).
             for bk in bonds.range(o) {
                 let k = bonds.neighbors[bk] as usize;
-                let ek = y[k] - y[o];
-                let lk = ek.length();
-                if lk == 0.0 {
+                if grads.skip[bk] {
                     continue;
                 }
-                let wk = 3.0 / m
-                    * (1.0 - damage[bk])
-                    * omega[bk]
-                    * bonds.length[bk]
-                    * points.volume[k]
-                    * (ek / lk);
-                grad_sum += wk;
-                let mut blk = outer(m_dir, wk, a);
+                let mut blk = outer(m_dir, grads.w[bk], lt.a);
                 if k == j {
-                    add_scaled(&mut blk, &outer(m_dir, m_dir, dev), 1.0);
-                    add_scaled(&mut blk, &proj, t);
+                    add_scaled(&mut blk, &lt.special, 1.0);
                 }
                 emit(k, &blk);
             }
-            let mut blk = outer(m_dir, grad_sum, -a);
-            add_scaled(&mut blk, &outer(m_dir, m_dir, dev), -1.0);
-            add_scaled(&mut blk, &proj, -t);
+            let mut blk = outer(m_dir, grads.sum[o], -lt.a);
+            add_scaled(&mut blk, &lt.special, -1.0);
             emit(o, &blk);
         }
         MaterialModel::ElasticBondBased(p) => {
@@ -295,6 +402,7 @@ pub fn assemble_analytic(world: &World, pattern: &Arc<BlockPattern>) -> BlockMat
     let lps = world.resource::<LpsState>();
     let mats = world.resource::<BlockMaterials>();
     let y = &kin.current;
+    let grads = DilatationGradients::new(bonds, points, y, damage, omega, lps, mats);
     let mut k = BlockMatrix::zeros(Arc::clone(pattern));
     let pat = &**pattern;
     par::for_each_family_mut(&pat.offsets, &mut k.values, |r, row| {
@@ -306,20 +414,54 @@ pub fn assemble_analytic(world: &World, pattern: &Arc<BlockPattern>) -> BlockMat
                 add_scaled(&mut row[at], blk, s);
             }
         };
-        for b in bonds.range(r) {
-            let s = vr * points.volume[bonds.neighbors[b] as usize];
-            bond_jacobian(
-                b,
-                r,
-                bonds,
-                points,
-                y,
-                damage,
-                omega,
-                lps,
-                mats,
-                &mut |p, blk| add(p, blk, s),
-            );
+        if let MaterialModel::Elastic(params) = &mats.0[points.block[r] as usize] {
+            // Row r's own bonds: Σ_b s_b a_b M_b ⊗ w_rk gathers into one vector G before the
+            // family loop (K_rk += G ⊗ w_rk), instead of a family loop per bond.
+            let mut g = DVec3::ZERO;
+            let mut diagonal = [0.0; 9];
+            for b in bonds.range(r) {
+                let j = bonds.neighbors[b] as usize;
+                let Some((m_dir, len, proj)) = bond_geometry(b, r, bonds, y) else {
+                    continue;
+                };
+                let Some(lt) =
+                    LpsTerms::new(b, r, (m_dir, len, &proj), bonds, damage, omega, lps, params)
+                else {
+                    continue;
+                };
+                let s = vr * points.volume[j];
+                g += (s * lt.a) * m_dir;
+                add(j, &lt.special, s);
+                add_scaled(&mut diagonal, &lt.special, -s);
+            }
+            for bk in bonds.range(r) {
+                if !grads.skip[bk] {
+                    add(
+                        bonds.neighbors[bk] as usize,
+                        &outer(g, grads.w[bk], 1.0),
+                        1.0,
+                    );
+                }
+            }
+            add(r, &outer(g, grads.sum[r], -1.0), 1.0);
+            add(r, &diagonal, 1.0);
+        } else {
+            for b in bonds.range(r) {
+                let s = vr * points.volume[bonds.neighbors[b] as usize];
+                bond_jacobian(
+                    b,
+                    r,
+                    bonds,
+                    points,
+                    y,
+                    damage,
+                    omega,
+                    lps,
+                    &grads,
+                    mats,
+                    &mut |p, blk| add(p, blk, s),
+                );
+            }
         }
         for (b, o) in incoming_bonds(bonds, r) {
             let s = -vr * points.volume[o];
@@ -332,6 +474,7 @@ pub fn assemble_analytic(world: &World, pattern: &Arc<BlockPattern>) -> BlockMat
                 damage,
                 omega,
                 lps,
+                &grads,
                 mats,
                 &mut |p, blk| add(p, blk, s),
             );
