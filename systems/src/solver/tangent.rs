@@ -203,10 +203,6 @@ struct DilatationGradients {
 }
 
 impl DilatationGradients {
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "a kernel takes its slices explicitly"
-    )]
     fn new(
         bonds: &BondFamily,
         points: &PointData,
