@@ -54,26 +54,26 @@ pub fn set_prescribed_temperatures(
     let mut bad = None;
     for bc in &bcs.0 {
         match bc.kind {
-            BcKind::PrescribedTemperature => {}
             BcKind::ThermalFlux => {
                 for &i in &bc.points {
                     temps.temperature[i as usize] = 0.0;
                 }
-                continue;
             }
-            _ => continue,
-        }
-        for &i in &bc.points {
-            let i = i as usize;
-            let x = points.reference[i];
-            let now = value_at(bc, x, t);
-            check_value(&mut bad, bc, i, t, now);
-            temps.temperature[i] = now;
-            if t != t_prev {
-                let start = value_at(bc, x, 0.0);
-                check_value(&mut bad, bc, i, 0.0, start);
-                temps.change[i] = now - start;
+            BcKind::PrescribedTemperature => {
+                for &i in &bc.points {
+                    let i = i as usize;
+                    let x = points.reference[i];
+                    let now = value_at(bc, x, t);
+                    check_value(&mut bad, bc, i, t, now);
+                    temps.temperature[i] = now;
+                    if t != t_prev {
+                        let start = value_at(bc, x, 0.0);
+                        check_value(&mut bad, bc, i, 0.0, start);
+                        temps.change[i] = now - start;
+                    }
+                }
             }
+            _ => {}
         }
     }
     bad

@@ -388,57 +388,21 @@ impl Matrix4 {
                         }
                     }
                 }
-                invert4(&block).unwrap_or(IDENTITY4)
+                invert4(&block).unwrap_or(glam::DMat4::IDENTITY.to_cols_array_2d())
             })
             .collect()
     }
 }
 
-const IDENTITY4: Block4 = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-    [0.0, 0.0, 0.0, 1.0],
-];
-
-/// The inverse of a 4×4 block by Gauss–Jordan elimination with partial pivoting, `None` if it
-/// is singular. Each row is scaled by its largest entry first (a point's force rows ~K, its
-/// flux row ~k/μ).
+/// The inverse of a 4×4 block (glam's `DMat4`), `None` if it is singular or not finite.
 pub fn invert4(m: &Block4) -> Option<Block4> {
-    let mut a = *m;
-    let mut inv = IDENTITY4;
-    for r in 0..4 {
-        let max = a[r].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        if max == 0.0 || !max.is_finite() {
-            return None;
-        }
-        for c in 0..4 {
-            a[r][c] /= max;
-            inv[r][c] /= max;
-        }
+    // Rows read as columns give Mᵀ, whose inverse's columns are M⁻¹'s rows.
+    let transposed = glam::DMat4::from_cols_array_2d(m);
+    let det = transposed.determinant();
+    if det == 0.0 || !det.is_finite() {
+        return None;
     }
-    for col in 0..4 {
-        let pivot = (col..4).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
-        if a[pivot][col] == 0.0 {
-            return None;
-        }
-        a.swap(col, pivot);
-        inv.swap(col, pivot);
-        let d = 1.0 / a[col][col];
-        for c in 0..4 {
-            a[col][c] *= d;
-            inv[col][c] *= d;
-        }
-        for r in 0..4 {
-            if r != col && a[r][col] != 0.0 {
-                let f = a[r][col];
-                for c in 0..4 {
-                    a[r][c] -= f * a[col][c];
-                    inv[r][c] -= f * inv[col][c];
-                }
-            }
-        }
-    }
+    let inv = transposed.inverse().to_cols_array_2d();
     inv.iter().flatten().all(|v| v.is_finite()).then_some(inv)
 }
 
@@ -471,5 +435,33 @@ impl NegatedFactors {
         } else {
             Err(LinearSolveError::Singular("a zero pivot".into()))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row-major block with force rows ~10² and a flux row ~10⁻³ (a point's scales) times its
+    /// inverse is the identity to 1e-12; a singular block has none.
+    #[test]
+    fn invert4_inverts_a_row_major_block_and_refuses_a_singular_one() {
+        let m: Block4 = [
+            [200.0, 10.0, 0.0, 1.5],
+            [10.0, 150.0, 5.0, 0.0],
+            [0.0, 5.0, 180.0, -1.5],
+            [0.0, 0.0, 0.0, 2.0e-3],
+        ];
+        let inv = invert4(&m).expect("regular");
+        for r in 0..4 {
+            for c in 0..4 {
+                let v: f64 = (0..4).map(|k| m[r][k] * inv[k][c]).sum();
+                let expected = if r == c { 1.0 } else { 0.0 };
+                assert!((v - expected).abs() <= 1e-12, "({r},{c}): {v}");
+            }
+        }
+        let mut singular = m;
+        singular[3] = singular[0];
+        assert!(invert4(&singular).is_none());
     }
 }

@@ -191,30 +191,41 @@ fn add_scaled(dst: &mut [f64; 9], src: &[f64; 9], s: f64) {
     }
 }
 
-/// ∂θ_o/∂y_k = w_ok = (3/m_o)(1−d_ok) ω_ok ζ_ok V_k M_ok of every bond (o → k) of an `Elastic`
-/// owner, and their sum per owner (∂θ_o/∂y_o = −Σ_k w_ok), computed once per assembly: every
-/// row that couples to o reads them (two hops), so computing them in the bond loop repeated
-/// each about a family's size times.
-struct DilatationGradients {
+/// What the analytic tangent reads of the evaluated state, and ∂θ_o/∂y_k = w_ok =
+/// (3/m_o)(1−d_ok) ω_ok ζ_ok V_k M_ok of every bond (o → k) of an `Elastic` owner with their
+/// sum per owner (∂θ_o/∂y_o = −Σ_k w_ok), computed once per assembly: every row that couples to
+/// o reads them (two hops), so computing them in the bond loop repeated each about a family's
+/// size times. A bond of zero current length has w = 0 (its M is undefined).
+struct Analytic<'a> {
+    points: &'a PointData,
+    bonds: &'a BondFamily,
+    y: &'a [DVec3],
+    damage: &'a [f64],
+    omega: &'a [f64],
+    lps: &'a LpsState,
+    mats: &'a BlockMaterials,
     w: Vec<DVec3>,
-    /// Bonds of zero current length (no w; the loop skips them, as their M is undefined).
-    skip: Vec<bool>,
-    sum: Vec<DVec3>,
+    w_sum: Vec<DVec3>,
 }
 
-impl DilatationGradients {
-    fn new(
-        bonds: &BondFamily,
-        points: &PointData,
-        y: &[DVec3],
-        damage: &[f64],
-        omega: &[f64],
-        lps: &LpsState,
-        mats: &BlockMaterials,
-    ) -> Self {
-        let n_bonds = bonds.neighbors.len();
-        let mut w = vec![DVec3::ZERO; n_bonds];
-        let mut skip = vec![true; n_bonds];
+/// What an LPS bond b = (o → j) contributes besides the dilatation gradients: g_b's
+/// derivative is a M_b ⊗ ∂θ_o/∂y_p for every p of the family, plus `special` = dev M⊗M + t P
+/// for y_j (and minus both for y_o).
+struct LpsTerms {
+    a: f64,
+    special: [f64; 9],
+}
+
+impl<'a> Analytic<'a> {
+    fn new(world: &'a World) -> Self {
+        let points = world.resource::<PointData>();
+        let bonds = world.resource::<BondFamily>();
+        let y = &world.resource::<Kinematics>().current;
+        let damage = &world.resource::<BondDamage>().np1;
+        let omega = &world.resource::<BondInfluence>().0;
+        let lps = world.resource::<LpsState>();
+        let mats = world.resource::<BlockMaterials>();
+        let mut w = vec![DVec3::ZERO; bonds.neighbors.len()];
         par::for_each_family_mut(&bonds.offsets, &mut w, |o, w_o| {
             let m = lps.weighted_volume.get(o).copied().unwrap_or(0.0);
             if !matches!(mats.0[points.block[o] as usize], MaterialModel::Elastic(_)) || m == 0.0 {
@@ -236,79 +247,54 @@ impl DilatationGradients {
                     * (ek / lk);
             }
         });
-        par::for_each_family_mut(&bonds.offsets, &mut skip, |o, skip_o| {
-            for (i, sk) in skip_o.iter_mut().enumerate() {
-                let bk = bonds.offsets[o] + i;
-                *sk = (y[bonds.neighbors[bk] as usize] - y[o]).length() == 0.0;
-            }
-        });
-        let mut sum = vec![DVec3::ZERO; points.len()];
-        par::fill_per_point(&mut sum, |o| {
-            let mut total = DVec3::ZERO;
-            for bk in bonds.range(o) {
-                if !skip[bk] {
-                    total += w[bk];
-                }
-            }
-            total
-        });
-        DilatationGradients { w, skip, sum }
+        let mut w_sum = vec![DVec3::ZERO; points.len()];
+        par::fill_per_point(&mut w_sum, |o| bonds.range(o).map(|bk| w[bk]).sum());
+        Analytic {
+            points,
+            bonds,
+            y,
+            damage,
+            omega,
+            lps,
+            mats,
+            w,
+            w_sum,
+        }
     }
-}
 
-/// M_b = η/|η| of bond b = (o → j) at positions `y`, |η| and P = (I − M⊗M)/|η| (the
-/// derivative of M with respect to y_j); `None` for a bond of zero length.
-fn bond_geometry(
-    b: usize,
-    o: usize,
-    bonds: &BondFamily,
-    y: &[DVec3],
-) -> Option<(DVec3, f64, [f64; 9])> {
-    let eta = y[bonds.neighbors[b] as usize] - y[o];
-    let len = eta.length();
-    if len == 0.0 {
-        return None;
+    /// M_b = η/|η| of bond b = (o → j), |η| and P = (I − M⊗M)/|η| (the derivative of M with
+    /// respect to y_j); `None` for a bond of zero length.
+    fn geometry(&self, b: usize, o: usize) -> Option<(DVec3, f64, [f64; 9])> {
+        let eta = self.y[self.bonds.neighbors[b] as usize] - self.y[o];
+        let len = eta.length();
+        if len == 0.0 {
+            return None;
+        }
+        let m_dir = eta / len;
+        let mut proj = outer(m_dir, m_dir, -1.0 / len);
+        for k in 0..3 {
+            proj[4 * k] += 1.0 / len;
+        }
+        Some((m_dir, len, proj))
     }
-    let m_dir = eta / len;
-    let mut proj = outer(m_dir, m_dir, -1.0 / len);
-    for k in 0..3 {
-        proj[4 * k] += 1.0 / len;
-    }
-    Some((m_dir, len, proj))
-}
 
-/// What an LPS bond b = (o → j) contributes besides the dilatation gradients: g_b's
-/// derivative is a M_b ⊗ ∂θ_o/∂y_p for every p of the family, plus `special` = dev M⊗M + t P
-/// for y_j (and minus both for y_o).
-struct LpsTerms {
-    a: f64,
-    special: [f64; 9],
-}
-
-impl LpsTerms {
-    /// `None` where the owner's weighted volume is 0 (no force).
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "a kernel takes its slices explicitly"
-    )]
-    fn new(
+    /// [`LpsTerms`] of bond b = (o → j) with its geometry; `None` where the owner's weighted
+    /// volume is 0 (no force).
+    fn lps_terms(
+        &self,
         b: usize,
         o: usize,
         (m_dir, len, proj): (DVec3, f64, &[f64; 9]),
-        bonds: &BondFamily,
-        damage: &[f64],
-        omega: &[f64],
-        lps: &LpsState,
         p: &crate::material::elastic::ElasticParams,
-    ) -> Option<Self> {
-        let m = lps.weighted_volume[o];
+    ) -> Option<LpsTerms> {
+        let m = self.lps.weighted_volume[o];
         if m == 0.0 {
             return None;
         }
-        let (zeta, d, w) = (bonds.length[b], damage[b], omega[b]);
+        let (zeta, d, w) = (self.bonds.length[b], self.damage[b], self.omega[b]);
         let alpha = 15.0 * p.shear_modulus / m;
         let c1 = 3.0 * p.bulk_modulus / m - alpha / 3.0;
-        let theta = lps.dilatation[o];
+        let theta = self.lps.dilatation[o];
         let e = len - zeta;
         let t = (1.0 - d) * (w * theta * c1 * zeta + (1.0 - d) * w * alpha * e);
         let dev = (1.0 - d) * (1.0 - d) * w * alpha;
@@ -319,86 +305,96 @@ impl LpsTerms {
             special,
         })
     }
-}
 
-/// ∂g_b/∂y_p for bond b = (o → j) of an analytic model, passed to `emit(p, block)` for every p
-/// it depends on (LPS: Silling et al. 2007 with Peridigm's force state of `elastic.cxx`; PMB:
-/// Silling 2000).
-#[expect(
-    clippy::too_many_arguments,
-    reason = "a kernel takes its slices explicitly"
-)]
-fn bond_jacobian(
-    b: usize,
-    o: usize,
-    bonds: &BondFamily,
-    points: &PointData,
-    y: &[DVec3],
-    damage: &[f64],
-    omega: &[f64],
-    lps: &LpsState,
-    grads: &DilatationGradients,
-    mats: &BlockMaterials,
-    emit: &mut dyn FnMut(usize, &[f64; 9]),
-) {
-    let j = bonds.neighbors[b] as usize;
-    let Some((m_dir, len, proj)) = bond_geometry(b, o, bonds, y) else {
-        return;
-    };
-    let zeta = bonds.length[b];
-    let d = damage[b];
-    match &mats.0[points.block[o] as usize] {
-        MaterialModel::Elastic(p) => {
-            let Some(lt) = LpsTerms::new(b, o, (m_dir, len, &proj), bonds, damage, omega, lps, p)
-            else {
-                return;
-            };
-            // ∂θ_o/∂y_k = w_ok, and −Σ_k of those for y_o (`DilatationGradients`).
-            for bk in bonds.range(o) {
-                let k = bonds.neighbors[bk] as usize;
-                if grads.skip[bk] {
-                    continue;
+    /// ∂g_b/∂y_p for bond b = (o → j) of an analytic model, passed to `emit(p, block)` for
+    /// every p it depends on (LPS: Silling et al. 2007 with Peridigm's force state of
+    /// `elastic.cxx`; PMB: Silling 2000).
+    fn bond_jacobian(&self, b: usize, o: usize, emit: &mut dyn FnMut(usize, &[f64; 9])) {
+        let bonds = self.bonds;
+        let j = bonds.neighbors[b] as usize;
+        let Some((m_dir, len, proj)) = self.geometry(b, o) else {
+            return;
+        };
+        match &self.mats.0[self.points.block[o] as usize] {
+            MaterialModel::Elastic(p) => {
+                let Some(lt) = self.lps_terms(b, o, (m_dir, len, &proj), p) else {
+                    return;
+                };
+                // ∂θ_o/∂y_k = w_ok, and −Σ_k of those for y_o.
+                for bk in bonds.range(o) {
+                    let k = bonds.neighbors[bk] as usize;
+                    let mut blk = outer(m_dir, self.w[bk], lt.a);
+                    if k == j {
+                        add_scaled(&mut blk, &lt.special, 1.0);
+                    }
+                    emit(k, &blk);
                 }
-                let mut blk = outer(m_dir, grads.w[bk], lt.a);
-                if k == j {
-                    add_scaled(&mut blk, &lt.special, 1.0);
-                }
-                emit(k, &blk);
+                let mut blk = outer(m_dir, self.w_sum[o], -lt.a);
+                add_scaled(&mut blk, &lt.special, -1.0);
+                emit(o, &blk);
             }
-            let mut blk = outer(m_dir, grads.sum[o], -lt.a);
-            add_scaled(&mut blk, &lt.special, -1.0);
-            emit(o, &blk);
+            MaterialModel::ElasticBondBased(p) => {
+                let (zeta, d) = (bonds.length[b], self.damage[b]);
+                let c = p.micromodulus(self.points.horizon[o]);
+                let s = (len - zeta) / zeta;
+                let t = 0.5 * (1.0 - d) * c * s;
+                let mut blk = outer(m_dir, m_dir, 0.5 * (1.0 - d) * c / zeta);
+                add_scaled(&mut blk, &proj, t);
+                emit(j, &blk);
+                let neg = blk.map(|v| -v);
+                emit(o, &neg);
+            }
+            #[allow(
+                unreachable_patterns,
+                reason = "models added later have no analytic tangent; they use the FD tangent"
+            )]
+            _ => {}
         }
-        MaterialModel::ElasticBondBased(p) => {
-            let c = p.micromodulus(points.horizon[o]);
-            let s = (len - zeta) / zeta;
-            let t = 0.5 * (1.0 - d) * c * s;
-            let mut blk = outer(m_dir, m_dir, 0.5 * (1.0 - d) * c / zeta);
-            add_scaled(&mut blk, &proj, t);
-            emit(j, &blk);
-            let neg = blk.map(|v| -v);
-            emit(o, &neg);
+    }
+
+    /// Row r's own bonds of an `Elastic` owner, `add(p, block, s)` adding s·block to K_rp:
+    /// Σ_b s_b a_b M_b ⊗ w_rk gathers into one vector G before the family loop
+    /// (K_rk += G ⊗ w_rk), instead of a family loop per bond.
+    fn own_lps_bonds(
+        &self,
+        r: usize,
+        p: &crate::material::elastic::ElasticParams,
+        add: &mut dyn FnMut(usize, &[f64; 9], f64),
+    ) {
+        let bonds = self.bonds;
+        let vr = self.points.volume[r];
+        let mut g = DVec3::ZERO;
+        let mut diagonal = [0.0; 9];
+        for b in bonds.range(r) {
+            let j = bonds.neighbors[b] as usize;
+            let Some((m_dir, len, proj)) = self.geometry(b, r) else {
+                continue;
+            };
+            let Some(lt) = self.lps_terms(b, r, (m_dir, len, &proj), p) else {
+                continue;
+            };
+            let s = vr * self.points.volume[j];
+            g += (s * lt.a) * m_dir;
+            add(j, &lt.special, s);
+            add_scaled(&mut diagonal, &lt.special, -s);
         }
-        #[allow(
-            unreachable_patterns,
-            reason = "models added later have no analytic tangent; they use the FD tangent"
-        )]
-        _ => {}
+        for bk in bonds.range(r) {
+            add(
+                bonds.neighbors[bk] as usize,
+                &outer(g, self.w[bk], 1.0),
+                1.0,
+            );
+        }
+        add(r, &outer(g, self.w_sum[r], -1.0), 1.0);
+        add(r, &diagonal, 1.0);
     }
 }
 
 /// The analytic tangent at the world's current state (the last model evaluation's dilatation
 /// and damage), for worlds where [`analytic_available`] holds.
 pub fn assemble_analytic(world: &World, pattern: &Arc<BlockPattern>) -> BlockMatrix {
-    let points = world.resource::<PointData>();
-    let bonds = world.resource::<BondFamily>();
-    let kin = world.resource::<Kinematics>();
-    let damage = &world.resource::<BondDamage>().np1;
-    let omega = &world.resource::<BondInfluence>().0;
-    let lps = world.resource::<LpsState>();
-    let mats = world.resource::<BlockMaterials>();
-    let y = &kin.current;
-    let grads = DilatationGradients::new(bonds, points, y, damage, omega, lps, mats);
+    let state = Analytic::new(world);
+    let (points, bonds) = (state.points, state.bonds);
     let mut k = BlockMatrix::zeros(Arc::clone(pattern));
     let pat = &**pattern;
     par::for_each_family_mut(&pat.offsets, &mut k.values, |r, row| {
@@ -410,70 +406,17 @@ pub fn assemble_analytic(world: &World, pattern: &Arc<BlockPattern>) -> BlockMat
                 add_scaled(&mut row[at], blk, s);
             }
         };
-        if let MaterialModel::Elastic(params) = &mats.0[points.block[r] as usize] {
-            // Row r's own bonds: Σ_b s_b a_b M_b ⊗ w_rk gathers into one vector G before the
-            // family loop (K_rk += G ⊗ w_rk), instead of a family loop per bond.
-            let mut g = DVec3::ZERO;
-            let mut diagonal = [0.0; 9];
-            for b in bonds.range(r) {
-                let j = bonds.neighbors[b] as usize;
-                let Some((m_dir, len, proj)) = bond_geometry(b, r, bonds, y) else {
-                    continue;
-                };
-                let Some(lt) =
-                    LpsTerms::new(b, r, (m_dir, len, &proj), bonds, damage, omega, lps, params)
-                else {
-                    continue;
-                };
-                let s = vr * points.volume[j];
-                g += (s * lt.a) * m_dir;
-                add(j, &lt.special, s);
-                add_scaled(&mut diagonal, &lt.special, -s);
-            }
-            for bk in bonds.range(r) {
-                if !grads.skip[bk] {
-                    add(
-                        bonds.neighbors[bk] as usize,
-                        &outer(g, grads.w[bk], 1.0),
-                        1.0,
-                    );
-                }
-            }
-            add(r, &outer(g, grads.sum[r], -1.0), 1.0);
-            add(r, &diagonal, 1.0);
+        if let MaterialModel::Elastic(params) = &state.mats.0[points.block[r] as usize] {
+            state.own_lps_bonds(r, params, &mut add);
         } else {
             for b in bonds.range(r) {
                 let s = vr * points.volume[bonds.neighbors[b] as usize];
-                bond_jacobian(
-                    b,
-                    r,
-                    bonds,
-                    points,
-                    y,
-                    damage,
-                    omega,
-                    lps,
-                    &grads,
-                    mats,
-                    &mut |p, blk| add(p, blk, s),
-                );
+                state.bond_jacobian(b, r, &mut |p, blk| add(p, blk, s));
             }
         }
         for (b, o) in incoming_bonds(bonds, r) {
             let s = -vr * points.volume[o];
-            bond_jacobian(
-                b,
-                o,
-                bonds,
-                points,
-                y,
-                damage,
-                omega,
-                lps,
-                &grads,
-                mats,
-                &mut |p, blk| add(p, blk, s),
-            );
+            state.bond_jacobian(b, o, &mut |p, blk| add(p, blk, s));
         }
     });
     k
