@@ -34,7 +34,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    factorize_symbolic_cholesky, simplicial,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -127,7 +127,8 @@ struct Symbolic {
     ordering: PointOrdering,
     pattern: Arc<BlockPattern>,
     /// Upper triangle of the scalar matrix in compressed columns: column 3i + d holds the
-    /// rows 3p + e ≤ 3i + d of the blocks (i, p), p ≤ i, in ascending order.
+    /// rows 3p + e ≤ 3i + d of the blocks (i, p), p ≤ i, in ascending order (empty where the
+    /// point graph showed the factor too large).
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     /// For each block (i, p) with p ≤ i, in row order, the index of block (p, i); row point
@@ -136,6 +137,8 @@ struct Symbolic {
     transposed_start: Vec<usize>,
     /// `None` where the factor is too large (then only its size is kept).
     cholesky: Option<SymbolicCholesky<usize>>,
+    /// Values of L: what the supernodal factorisation stores, or where the point graph
+    /// declined it, the exact fill of the better ordering (no more than that).
     factor_entries: usize,
 }
 
@@ -333,41 +336,41 @@ impl Symbolic {
             }
         }
         transposed_start.push(transposed.len());
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for i in 0..np {
-            let row = pattern.offsets[i]..pattern.offsets[i + 1];
-            for d in 0..3 {
-                for k in row.clone() {
-                    let p = pattern.cols[k] as usize;
-                    if p > i {
-                        break;
-                    }
-                    let top = if p == i { d + 1 } else { 3 };
-                    row_idx.extend((0..top).map(|e| 3 * p + e));
-                }
-                col_ptr.push(row_idx.len());
-            }
-        }
-        let upper = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         // Both orderings are factored symbolically (cheap next to one numeric factorisation)
         // and the one with the smaller factor is kept: dissection wins on bodies that are thick
         // in every direction, minimum degree on thin ones.
         let amd = point_ordering(pattern).ok_or(Choice::KrylovUnsymmetricPattern)?;
-        let mut best = (
-            PointOrdering::MinimumDegree,
-            symbolic_cholesky(upper, &amd)?,
-        );
-        if let Some(nd) = points.and_then(|x| super::nested_dissection::order(pattern, x)) {
-            let dissected = symbolic_cholesky(upper, &nd)?;
-            if dissected.len_val() < best.1.len_val() {
-                best = (PointOrdering::NestedDissection, dissected);
+        let nd = points.and_then(|x| super::nested_dissection::order(pattern, x));
+        // The exact fill of either ordering from the point graph first: where even the smaller
+        // is over the limit, the scalar analysis (which stores at least that many values, its
+        // supernodes padded) cannot choose the direct solver, and it and the scalar pattern
+        // took seconds and hundreds of MB at 51,200 points (`block_fill`).
+        let fewest = std::iter::once(&amd)
+            .chain(&nd)
+            .map(|order| block_fill(pattern, order))
+            .min()
+            .unwrap_or(0);
+        let (mut col_ptr, mut row_idx) = (Vec::new(), Vec::new());
+        let (ordering, cholesky, factor_entries) = if choose(false, fewest) == Choice::Direct {
+            (col_ptr, row_idx) = scalar_upper_pattern(pattern);
+            let upper = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+            let mut best = (
+                PointOrdering::MinimumDegree,
+                symbolic_cholesky(upper, &amd, CholeskySymbolicParams::default())?,
+            );
+            if let Some(nd) = nd {
+                let dissected = symbolic_cholesky(upper, &nd, CholeskySymbolicParams::default())?;
+                if dissected.len_val() < best.1.len_val() {
+                    best = (PointOrdering::NestedDissection, dissected);
+                }
             }
-        }
-        let (ordering, cholesky) = best;
-        let factor_entries = cholesky.len_val();
-        let cholesky = (choose(false, factor_entries) == Choice::Direct).then_some(cholesky);
+            let (ordering, cholesky) = best;
+            let factor_entries = cholesky.len_val();
+            let cholesky = (choose(false, factor_entries) == Choice::Direct).then_some(cholesky);
+            (ordering, cholesky, factor_entries)
+        } else {
+            (PointOrdering::MinimumDegree, None, fewest)
+        };
         Ok(Symbolic {
             ordering,
             pattern: Arc::clone(pattern),
@@ -453,11 +456,36 @@ fn refine(
     Ok((x, iterations))
 }
 
+/// The upper triangle of the scalar pattern of a block pattern, by columns (column ptr, rows):
+/// every point's three unknowns consecutive.
+fn scalar_upper_pattern(pattern: &BlockPattern) -> (Vec<usize>, Vec<usize>) {
+    let np = pattern.n_points();
+    let mut col_ptr = Vec::with_capacity(3 * np + 1);
+    let mut row_idx = Vec::new();
+    col_ptr.push(0);
+    for i in 0..np {
+        let row = pattern.offsets[i]..pattern.offsets[i + 1];
+        for d in 0..3 {
+            for k in row.clone() {
+                let p = pattern.cols[k] as usize;
+                if p > i {
+                    break;
+                }
+                let top = if p == i { d + 1 } else { 3 };
+                row_idx.extend((0..top).map(|e| 3 * p + e));
+            }
+            col_ptr.push(row_idx.len());
+        }
+    }
+    (col_ptr, row_idx)
+}
+
 /// The symbolic Cholesky factorisation of the scalar upper pattern with the points eliminated
 /// in `point_order` (each point's three unknowns together).
 fn symbolic_cholesky(
     upper: SymbolicSparseColMatRef<'_, usize>,
     point_order: &[usize],
+    params: CholeskySymbolicParams,
 ) -> Result<SymbolicCholesky<usize>, Choice> {
     let n = 3 * point_order.len();
     let mut perm_fwd = Vec::with_capacity(n);
@@ -469,13 +497,54 @@ fn symbolic_cholesky(
         perm_inv[p] = k;
     }
     let perm = faer::perm::PermRef::new_checked(&perm_fwd, &perm_inv, n);
-    factorize_symbolic_cholesky(
+    factorize_symbolic_cholesky(upper, Side::Upper, SymmetricOrdering::Custom(perm), params)
+        .map_err(|_| Choice::KrylovFactorTooLarge(usize::MAX))
+}
+
+/// The number of values in the exact Cholesky factor L of the scalar matrix with the points
+/// eliminated in `point_order`, from the point graph alone: the elimination tree and column
+/// counts of the permuted point pattern (faer's `prefactorize_symbolic_cholesky`, about nnz(L)
+/// operations on a ninth of the scalar matrix's entries). Each point's three unknowns are
+/// eliminated together and every block is dense, so the scalar pattern's fill is the point
+/// pattern's with every entry a 3×3 block: a diagonal block holds 6 values of L, an
+/// off-diagonal one 9.
+fn block_fill(pattern: &BlockPattern, point_order: &[usize]) -> usize {
+    let np = pattern.n_points();
+    let mut position = vec![0usize; np];
+    for (k, &p) in point_order.iter().enumerate() {
+        position[p] = k;
+    }
+    // The upper part of P A Pᵀ by columns: column k holds the new indices ≤ k of its point's
+    // neighbours in the pattern (symmetric where this is reached), itself included.
+    let mut col_ptr = Vec::with_capacity(np + 1);
+    let mut row_idx = Vec::with_capacity(pattern.cols.len() / 2 + np);
+    col_ptr.push(0);
+    for (k, &p) in point_order.iter().enumerate() {
+        let start = row_idx.len();
+        row_idx.extend(
+            pattern.cols[pattern.offsets[p]..pattern.offsets[p + 1]]
+                .iter()
+                .map(|&q| position[q as usize])
+                .filter(|&r| r <= k),
+        );
+        row_idx[start..].sort_unstable();
+        col_ptr.push(row_idx.len());
+    }
+    let upper = SymbolicSparseColMatRef::new_checked(np, np, &col_ptr, None, &row_idx);
+    let mut etree = vec![0isize; np];
+    let mut counts = vec![0usize; np];
+    let mut mem = MemBuffer::new(simplicial::prefactorize_symbolic_cholesky_scratch::<usize>(
+        np,
+        row_idx.len(),
+    ));
+    simplicial::prefactorize_symbolic_cholesky(
+        &mut etree,
+        &mut counts,
         upper,
-        Side::Upper,
-        SymmetricOrdering::Custom(perm),
-        CholeskySymbolicParams::default(),
-    )
-    .map_err(|_| Choice::KrylovFactorTooLarge(usize::MAX))
+        MemStack::new(&mut mem),
+    );
+    let blocks: usize = counts.iter().sum();
+    9 * (blocks - np) + 6 * np
 }
 
 /// An approximate-minimum-degree ordering of the points (faer's AMD on the block pattern).
@@ -647,6 +716,32 @@ mod tests {
             }
         }
         (a, points)
+    }
+
+    /// The fill counted on the point graph is the exact scalar factor's (a simplicial
+    /// symbolic factorisation of the scalar pattern), for both orderings, and no more than
+    /// what the supernodal factorisation stores.
+    #[test]
+    fn the_point_graph_gives_the_exact_scalar_fill() {
+        use faer::sparse::linalg::SupernodalThreshold;
+        let (a, points) = cube(7);
+        let pattern = &*a.pattern;
+        let (col_ptr, row_idx) = scalar_upper_pattern(pattern);
+        let n = a.dim();
+        let upper = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let amd = point_ordering(pattern).unwrap();
+        let nd = crate::solver::nested_dissection::order(pattern, &points).unwrap();
+        assert_ne!(amd, nd);
+        for order in [amd, nd] {
+            let simplicial = CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+                ..Default::default()
+            };
+            let exact = symbolic_cholesky(upper, &order, simplicial).unwrap();
+            let stored = symbolic_cholesky(upper, &order, Default::default()).unwrap();
+            assert_eq!(block_fill(pattern, &order), exact.len_val());
+            assert!(exact.len_val() <= stored.len_val());
+        }
     }
 
     #[test]
