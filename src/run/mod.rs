@@ -15,6 +15,7 @@ use components::point::{BlockIndex, Kinematics, PointId, ReferencePosition, Volu
 use components::time::SimTime;
 use systems::bc::body_force::set_body_force;
 use systems::bc::initial_conditions::apply_initial_conditions;
+use systems::bc::values::ConditionValues;
 use systems::damage::PointDamage;
 use systems::material::elastic::LpsState;
 pub use systems::material::pair_force::compact::{self, Layout};
@@ -1274,7 +1275,13 @@ impl Simulation {
             .resource_scope(|world, mut kin: Mut<Kinematics>| {
                 let points = world.resource::<components::point::PointData>();
                 let bcs = world.resource::<systems::bc::BoundaryConditions>();
-                let bad = set_body_force(bcs, points, t0, &mut kin.external_force_density);
+                let bad = set_body_force(
+                    bcs,
+                    points,
+                    t0,
+                    &mut kin.external_force_density,
+                    &mut ConditionValues::default(),
+                );
                 let mut status = world.resource_mut::<RunStatus>();
                 if status.bad_condition.is_none() {
                     status.bad_condition = bad;
@@ -1492,9 +1499,9 @@ fn world_with(model: &Model, bonds: BondArrays, plan: &SolverPlan) -> World {
     let bad_prescribed = systems::bc::temperature::set_prescribed_temperatures(
         &model.conditions,
         p,
-        plan.initial_time,
-        plan.initial_time,
+        (plan.initial_time, plan.initial_time),
         &mut temperatures,
+        &mut ConditionValues::default(),
     );
     bad_condition = bad_condition.or(bad_prescribed);
     let (fluid, bad_fluid) =

@@ -6,7 +6,8 @@ use components::DVec3;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
-use super::{BcKind, BoundaryConditions, check_value, value_at};
+use super::values::ConditionValues;
+use super::{BcKind, BoundaryConditions, check_value};
 use crate::status::{BadConditionValue, RunStatus};
 
 /// Sets b = b(t) (Verlet step 5); a value that is NaN or infinite is recorded in
@@ -17,27 +18,38 @@ pub fn apply_body_force(
     bcs: Res<BoundaryConditions>,
     mut kin: ResMut<Kinematics>,
     mut status: ResMut<RunStatus>,
+    mut values: Local<ConditionValues>,
 ) {
-    let bad = set_body_force(&bcs, &points, time.t, &mut kin.external_force_density);
+    let bad = set_body_force(
+        &bcs,
+        &points,
+        time.t,
+        &mut kin.external_force_density,
+        &mut values,
+    );
     if status.bad_condition.is_none() {
         status.bad_condition = bad;
     }
 }
 
-/// Clears `b` and evaluates every body force at time `t`. Returns the first value that is
-/// NaN or infinite, if any.
+/// Clears `b` and evaluates every body force at time `t` (in parallel, `values`; then set and
+/// checked in point order). Returns the first value that is NaN or infinite, if any.
 pub fn set_body_force(
     bcs: &BoundaryConditions,
     points: &PointData,
     t: f64,
     b: &mut [DVec3],
+    values: &mut ConditionValues,
 ) -> Option<BadConditionValue> {
     let mut bad = None;
     b.fill(DVec3::ZERO);
-    for bc in bcs.of_kind(BcKind::BodyForce) {
-        for &i in &bc.points {
+    for (index, bc) in bcs.0.iter().enumerate() {
+        if bc.kind != BcKind::BodyForce {
+            continue;
+        }
+        let now = values.now(index, bc, &points.reference, t);
+        for (&i, &v) in bc.points.iter().zip(now) {
             let i = i as usize;
-            let v = value_at(bc, points.reference[i], t);
             check_value(&mut bad, bc, i, t, v);
             b[i][bc.coordinate] = v;
         }

@@ -14,6 +14,7 @@ pub mod fluid_pressure;
 pub mod initial_conditions;
 pub mod prescribed_displacement;
 pub mod temperature;
+pub mod values;
 
 /// The condition types this build implements, by their deck spelling.
 pub const SUPPORTED_TYPES: &[&str] = &[

@@ -10,7 +10,8 @@ use bevy_ecs::prelude::*;
 use components::point::{Kinematics, PointData};
 use components::time::SimTime;
 
-use super::{BcKind, BoundaryConditions, check_value, value_at};
+use super::values::ConditionValues;
+use super::{BcKind, BoundaryConditions, check_value};
 use crate::status::RunStatus;
 
 /// The increment Δu_k of one point (see module docs).
@@ -21,13 +22,16 @@ pub fn increment(g_now: f64, g_prev: f64, u_now: f64) -> f64 {
 }
 
 /// Verlet step 4: sets the velocity of every prescribed degree of freedom. A value that is
-/// NaN or infinite is recorded in [`RunStatus::bad_condition`].
+/// NaN or infinite is recorded in [`RunStatus::bad_condition`]. g(X, t) and g(X, t_prev) are
+/// evaluated in parallel, the latter read back from the last step where it can be
+/// ([`ConditionValues`]); the velocities and the checks follow in point order.
 pub fn apply_prescribed_displacement_velocity(
     time: Res<SimTime>,
     points: Res<PointData>,
     bcs: Res<BoundaryConditions>,
     mut kin: ResMut<Kinematics>,
     mut status: ResMut<RunStatus>,
+    mut values: Local<ConditionValues>,
 ) {
     if time.t == time.t_prev {
         return;
@@ -36,12 +40,14 @@ pub fn apply_prescribed_displacement_velocity(
     // DeformationGradient golds, where Δu/Δt differs from Δu·(1/Δt) in the last place).
     let inverse_span = 1.0 / (time.t - time.t_prev);
     let bad = &mut status.bad_condition;
-    for bc in bcs.of_kind(BcKind::PrescribedDisplacement) {
+    for (index, bc) in bcs.0.iter().enumerate() {
+        if bc.kind != BcKind::PrescribedDisplacement {
+            continue;
+        }
         let c = bc.coordinate;
-        for &i in &bc.points {
+        let (prev, now) = values.at(index, bc, &points.reference, time.t, time.t_prev);
+        for ((&i, &prev), &now) in bc.points.iter().zip(prev).zip(now) {
             let i = i as usize;
-            let x = points.reference[i];
-            let (now, prev) = (value_at(bc, x, time.t), value_at(bc, x, time.t_prev));
             check_value(bad, bc, i, time.t_prev, prev);
             check_value(bad, bc, i, time.t, now);
             let du = increment(now, prev, kin.displacement[i][c]);

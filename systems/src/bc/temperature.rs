@@ -20,6 +20,7 @@ use components::point::PointData;
 use components::thermal::Temperatures;
 use components::time::SimTime;
 
+use super::values::ConditionValues;
 use super::{BcKind, BoundaryConditions, check_value, value_at};
 use crate::status::{BadConditionValue, RunStatus};
 
@@ -47,30 +48,35 @@ pub fn apply_initial_temperatures(
 pub fn set_prescribed_temperatures(
     bcs: &BoundaryConditions,
     points: &PointData,
-    t: f64,
-    t_prev: f64,
+    (t, t_prev): (f64, f64),
     temps: &mut Temperatures,
+    values: &mut ConditionValues,
 ) -> Option<BadConditionValue> {
     let mut bad = None;
-    for bc in &bcs.0 {
+    for (index, bc) in bcs.0.iter().enumerate() {
         match bc.kind {
             BcKind::ThermalFlux => {
                 for &i in &bc.points {
                     temps.temperature[i as usize] = 0.0;
                 }
             }
-            BcKind::PrescribedTemperature => {
-                for &i in &bc.points {
+            // g(X, t) and g(X, 0) in parallel (`values`), then set and checked in point order.
+            BcKind::PrescribedTemperature if t != t_prev => {
+                let (start, now) = values.at(index, bc, &points.reference, t, 0.0);
+                for ((&i, &start), &now) in bc.points.iter().zip(start).zip(now) {
                     let i = i as usize;
-                    let x = points.reference[i];
-                    let now = value_at(bc, x, t);
                     check_value(&mut bad, bc, i, t, now);
                     temps.temperature[i] = now;
-                    if t != t_prev {
-                        let start = value_at(bc, x, 0.0);
-                        check_value(&mut bad, bc, i, 0.0, start);
-                        temps.change[i] = now - start;
-                    }
+                    check_value(&mut bad, bc, i, 0.0, start);
+                    temps.change[i] = now - start;
+                }
+            }
+            BcKind::PrescribedTemperature => {
+                let now = values.now(index, bc, &points.reference, t);
+                for (&i, &now) in bc.points.iter().zip(now) {
+                    let i = i as usize;
+                    check_value(&mut bad, bc, i, t, now);
+                    temps.temperature[i] = now;
                 }
             }
             _ => {}
@@ -86,8 +92,10 @@ pub fn apply_prescribed_temperature(
     bcs: Res<BoundaryConditions>,
     mut temps: ResMut<Temperatures>,
     mut status: ResMut<RunStatus>,
+    mut values: Local<ConditionValues>,
 ) {
-    let bad = set_prescribed_temperatures(&bcs, &points, time.t, time.t_prev, &mut temps);
+    let times = (time.t, time.t_prev);
+    let bad = set_prescribed_temperatures(&bcs, &points, times, &mut temps, &mut values);
     if status.bad_condition.is_none() {
         status.bad_condition = bad;
     }
@@ -126,7 +134,16 @@ mod tests {
             condition("Hot", BcKind::PrescribedTemperature, &[0, 1], "1.0 + t"),
             condition("Flux last", BcKind::ThermalFlux, &[1, 2], "99.0"),
         ]);
-        assert!(set_prescribed_temperatures(&bcs, &points, 2.0, 1.0, &mut temps).is_none());
+        assert!(
+            set_prescribed_temperatures(
+                &bcs,
+                &points,
+                (2.0, 1.0),
+                &mut temps,
+                &mut ConditionValues::default()
+            )
+            .is_none()
+        );
         assert_eq!(temps.temperature, vec![3.0, 0.0, 0.0]);
         // ΔT = g(t) − g(0) = 2 on the prescribed points; the flux's point 2 keeps its 7.
         assert_eq!(temps.change, vec![2.0, 2.0, 7.0]);

@@ -12,6 +12,7 @@ use super::sparse::{BlockMatrix, BlockPattern};
 use super::tangent;
 use crate::bc::body_force::set_body_force;
 use crate::bc::prescribed_displacement::increment;
+use crate::bc::values::ConditionValues;
 use crate::bc::{BcKind, BoundaryConditions, check_value, value_at};
 use crate::status::RunStatus;
 
@@ -177,6 +178,7 @@ pub fn apply_body_force(world: &mut World, t: f64) {
             world.resource::<PointData>(),
             t,
             &mut kin.external_force_density,
+            &mut ConditionValues::default(),
         );
         let mut status = world.resource_mut::<RunStatus>();
         if status.bad_condition.is_none() {
@@ -203,9 +205,9 @@ pub fn apply_prescribed_temperature(world: &mut World, t: f64, t_prev: f64) {
         let bad = crate::bc::temperature::set_prescribed_temperatures(
             world.resource::<BoundaryConditions>(),
             world.resource::<PointData>(),
-            t,
-            t_prev,
+            (t, t_prev),
             &mut temps,
+            &mut ConditionValues::default(),
         );
         let mut status = world.resource_mut::<RunStatus>();
         if status.bad_condition.is_none() {
