@@ -1,8 +1,9 @@
 //! `Elastic` (LPS) on the pair-force path: two passes over each family.
 //!
 //! θ_i needs every bond of i before any force, so pass 1 tests the critical stretch and sums
-//! θ_i = 3/m_i Σ (1−d) ω ζ e V_j in family order (the expression and order of
-//! `material::elastic::dilatation`, so θ is bit-identical to Peridigm's order); then every point
+//! θ_i = 3/m_i Σ (1−d) ω ζ e V_j with the expression of `material::elastic::dilatation` (in
+//! family order with the scalar kernels, so θ is bit-identical to Peridigm's order; in the
+//! lanes' order with the default lane kernels, `simd`, so it differs by rounding); then every point
 //! forms α_i = 15G/m_i and c_i = θ_i(3K/m_i − α_i/3) once; pass 2 adds the pair force
 //! (t_ij + t_ji) M_ij V_j with t_ij = (1−d)(ω c_i ζ + (1−d) ω α_i e) (spec §3.1) and t_ji the
 //! same with α_j, c_j gathered from the neighbour (LAMMPS gathers θ_j and m_j and divides per
@@ -76,6 +77,9 @@ fn dilatation(
 ) -> f64 {
     if input.m[i] == 0.0 {
         return 0.0;
+    }
+    if let Some(isa) = input.lanes {
+        return simd::lps_dilatation(isa, input, i, damage_of);
     }
     let LpsInput {
         bonds, y, volume, ..

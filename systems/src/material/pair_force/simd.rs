@@ -1,20 +1,24 @@
-//! The pair-force kernels four bonds at a time (issue 25): `Elastic Bond Based` and the force
-//! pass of `Elastic`, across the bonds of one point.
+//! The pair-force kernels four bonds at a time (issue 25): `Elastic Bond Based` and both passes
+//! of `Elastic`, across the bonds of one point.
 //!
 //! A point's bonds are taken in chunks of [`LANES`] = 4 in family order: the neighbours'
 //! positions and per-point constants are gathered with scalar loads into the lanes (y_j is a
 //! 24-byte `DVec3`; no gather instruction is used), then |η|, the stretch, the force magnitude and the
 //! contribution of each bond are computed lane by lane with the scalar kernels' expressions and
-//! operation order (`bond_based::point_force`, `lps::point_force`): vector
+//! operation order (`bond_based::point_force`, `lps::dilatation`, `lps::point_force`): vector
 //! square roots and divisions are correctly rounded per lane and nothing is fused, so every
 //! bond's stretch, damage decision and contribution has the scalar kernel's bits. The damage
 //! test of each lane calls the scalar path's own closure (`d = if s > s_c { broken } else
 //! { d }`, stored as a byte or an `f64`), in bond order, so the same bonds break. A bond
 //! without force adds an exact zero (a branch-free select) where the scalar loop skips it.
 //!
-//! `Elastic`'s first pass (damage and θ, `lps::dilatation`) stays scalar: in lanes it measured
-//! within 4 % of the scalar pass (one square root and one division per bond; what bounds it
-//! was not taken apart further), and scalar θ keeps the bits of Peridigm's order.
+//! The whole chunks of a family are read as `[_; 4]` arrays (`slice::as_chunks`), and only the
+//! last, partial one goes through the padded path: a loop that tested every lane for the
+//! family's end and bounds-checked every bond array spent about a third of its instructions
+//! on that. Done for all three kernels on 25 Dec 2026, it took disk_impact's shortened run on
+//! one thread from 10.1 s to 5.7 s (`docs/PERFORMANCE.md`, "Whole chunks"). `Elastic`'s first
+//! pass had stayed scalar (in the padded form its lanes measured within 4 % of the scalar
+//! loop); in whole chunks it is faster, and θ now sums in the lanes' order too.
 //!
 //! **What changes is the order of each point's sum:** lane l accumulates bonds l, l + 4,
 //! l + 8, …; the last partial chunk fills lanes 0, 1, … (its empty lanes add zero), and after
@@ -270,23 +274,115 @@ fn pmb_lanes<V: Lanes4, F: FnMut(usize, f64) -> f64>(
     let family = bonds.range(i);
     let (neighbors, lengths) = (&bonds.neighbors[family.clone()], &bonds.length[family]);
     let n = neighbors.len();
-    let (half, one) = (V::splat(0.5), V::splat(1.0));
     let mut acc = [V::splat(0.0); 3];
-    for k0 in (0..n).step_by(LANES) {
-        let (js, zeta) = chunk(neighbors, lengths, i, k0);
-        let (eta, len) = bond_vectors::<V>(y, yi, &js);
-        let zeta = V::from_array(zeta);
-        let s = len.sub(zeta).div(zeta);
+    // Whole chunks as `[_; 4]` arrays, then the padded last one (as `lps_force_lanes`).
+    let full = n / LANES * LANES;
+    let (n4, _) = neighbors[..full].as_chunks::<LANES>();
+    let (z4, _) = lengths[..full].as_chunks::<LANES>();
+    for (c, (js, zeta)) in n4.iter().zip(z4).enumerate() {
+        let js = js.map(|j| j as usize);
+        let (eta, len, s) = stretch::<V>(y, yi, &js, V::from_array(*zeta));
         let s_l = s.to_array();
-        let d: V = per_lane(n, k0, 1.0, |k, l| damage_of(k, s_l[l]));
-        let cj = V::from_array(js.map(|j| micromodulus[j]));
-        let t = half.mul(one.sub(d)).mul(ci.add(cj)).mul(s);
-        accumulate(&mut acc, t, &eta, len, V::from_array(js.map(|j| volume[j])));
+        let d = V::from_array(std::array::from_fn(|l| damage_of(LANES * c + l, s_l[l])));
+        let lanes = (eta, len, s, d);
+        pmb_chunk(&mut acc, ci, (volume, micromodulus), &js, lanes);
+    }
+    if full < n {
+        let (js, zeta) = chunk(neighbors, lengths, i, full);
+        let (eta, len, s) = stretch::<V>(y, yi, &js, V::from_array(zeta));
+        let s_l = s.to_array();
+        let d: V = per_lane(n, full, 1.0, |k, l| damage_of(k, s_l[l]));
+        pmb_chunk(&mut acc, ci, (volume, micromodulus), &js, (eta, len, s, d));
     }
     horizontal3(&acc)
 }
 
+/// η, |η| and the stretch s = (|η| − ζ)/ζ of a chunk's bonds.
+#[inline(always)]
+fn stretch<V: Lanes4>(y: &[DVec3], yi: DVec3, js: &[usize; LANES], zeta: V) -> ([V; 3], V, V) {
+    let (eta, len) = bond_vectors::<V>(y, yi, js);
+    (eta, len, len.sub(zeta).div(zeta))
+}
+
+/// One chunk's PMB pair forces ½(1 − d)(c_i + c_j) s into `acc`.
+#[inline(always)]
+fn pmb_chunk<V: Lanes4>(
+    acc: &mut [V; 3],
+    ci: V,
+    (volume, micromodulus): (&[f64], &[f64]),
+    js: &[usize; LANES],
+    (eta, len, s, d): ([V; 3], V, V, V),
+) {
+    let cj = V::from_array(js.map(|j| micromodulus[j]));
+    let t = V::splat(0.5)
+        .mul(V::splat(1.0).sub(d))
+        .mul(ci.add(cj))
+        .mul(s);
+    accumulate(acc, t, &eta, len, V::from_array(js.map(|j| volume[j])));
+}
+
+/// LPS θ_i (`lps::dilatation`, same arguments; the caller has taken the points with
+/// m_i = 0) in lanes: every bond's extension and damage decision are the scalar pass's bits
+/// (`damage_of` is called lane by lane, in bond order), the sum is in the lanes' order.
+#[inline(always)]
+fn lps_dilatation_lanes<V: Lanes4, F: FnMut(usize, f64, f64) -> f64>(
+    input: &LpsInput,
+    i: usize,
+    mut damage_of: F,
+) -> f64 {
+    let LpsInput {
+        bonds, y, volume, ..
+    } = *input;
+    let yi = y[i];
+    let family = bonds.range(i);
+    let omega = input.omega_of(family.clone());
+    let (neighbors, lengths) = (&bonds.neighbors[family.clone()], &bonds.length[family]);
+    let n = neighbors.len();
+    let mut acc = V::splat(0.0);
+    let full = n / LANES * LANES;
+    let (n4, _) = neighbors[..full].as_chunks::<LANES>();
+    let (z4, _) = lengths[..full].as_chunks::<LANES>();
+    let (w4, _) = omega[..full].as_chunks::<LANES>();
+    for (c, ((js, zeta), w)) in n4.iter().zip(z4).zip(w4).enumerate() {
+        let js = js.map(|j| j as usize);
+        let e = bond_vectors::<V>(y, yi, &js).1.sub(V::from_array(*zeta));
+        let e_l = e.to_array();
+        let d = V::from_array(std::array::from_fn(|l| {
+            damage_of(LANES * c + l, e_l[l], zeta[l])
+        }));
+        let vj = V::from_array(js.map(|j| volume[j]));
+        acc = acc.add(theta_term(
+            d,
+            V::from_array(*w),
+            V::from_array(*zeta),
+            e,
+            vj,
+        ));
+    }
+    if full < n {
+        let (js, zeta) = chunk(neighbors, lengths, i, full);
+        let e = bond_vectors::<V>(y, yi, &js).1.sub(V::from_array(zeta));
+        let e_l = e.to_array();
+        // A padded lane has d = 1, so it adds (1 − 1)·… = ±0.
+        let d: V = per_lane(n, full, 1.0, |k, l| damage_of(k, e_l[l], zeta[l]));
+        let w: V = per_lane(n, full, 1.0, |k, _| omega[k]);
+        let vj = V::from_array(js.map(|j| volume[j]));
+        acc = acc.add(theta_term(d, w, V::from_array(zeta), e, vj));
+    }
+    3.0 * horizontal(acc) / input.m[i]
+}
+
+/// (1 − d) ω ζ e V_j, in the scalar pass's order.
+#[inline(always)]
+fn theta_term<V: Lanes4>(d: V, w: V, zeta: V, e: V, vj: V) -> V {
+    V::splat(1.0).sub(d).mul(w).mul(zeta).mul(e).mul(vj)
+}
+
 /// LPS f_i (`lps::point_force`, same arguments) in lanes.
+///
+/// The family's whole chunks of four bonds first, read as `[_; 4]` arrays (no per-lane end
+/// test, no bounds check on the bond arrays: a third of the loop's instructions were those),
+/// then the padded last chunk; the same lanes and order as one padded loop, so the same bits.
 #[inline(always)]
 fn lps_force_lanes<V: Lanes4, D: DamageValue>(
     input: &LpsInput,
@@ -297,29 +393,53 @@ fn lps_force_lanes<V: Lanes4, D: DamageValue>(
     let LpsInput {
         bonds, y, volume, ..
     } = *input;
-    let (yi, [alpha_i, c_i]) = (y[i], constants[i]);
-    let (alpha_i, c_i) = (V::splat(alpha_i), V::splat(c_i));
+    let [alpha_i, c_i] = constants[i];
+    let at_i = (y[i], V::splat(alpha_i), V::splat(c_i));
     let family = bonds.range(i);
     let omega = input.omega_of(family.clone());
     let (neighbors, lengths) = (&bonds.neighbors[family.clone()], &bonds.length[family]);
     let n = neighbors.len();
-    let one = V::splat(1.0);
     let mut acc = [V::splat(0.0); 3];
-    for k0 in (0..n).step_by(LANES) {
-        let (js, zeta) = chunk(neighbors, lengths, i, k0);
-        let (eta, len) = bond_vectors::<V>(y, yi, &js);
-        let zeta = V::from_array(zeta);
-        let d: V = per_lane(n, k0, 1.0, |k, _| d_i[k].value());
-        let w: V = per_lane(n, k0, 1.0, |k, _| omega[k]);
-        let alpha_j = V::from_array(js.map(|j| constants[j][0]));
-        let c_j = V::from_array(js.map(|j| constants[j][1]));
-        let broken = one.sub(d);
-        let dilatational = w.mul(c_i.add(c_j)).mul(zeta);
-        let deviatoric = broken.mul(w).mul(alpha_i.add(alpha_j)).mul(len.sub(zeta));
-        let t = broken.mul(dilatational.add(deviatoric));
-        accumulate(&mut acc, t, &eta, len, V::from_array(js.map(|j| volume[j])));
+    let full = n / LANES * LANES;
+    let (n4, _) = neighbors[..full].as_chunks::<LANES>();
+    let (z4, _) = lengths[..full].as_chunks::<LANES>();
+    let (d4, _) = d_i[..full].as_chunks::<LANES>();
+    let (w4, _) = omega[..full].as_chunks::<LANES>();
+    for (((js, zeta), d), w) in n4.iter().zip(z4).zip(d4).zip(w4) {
+        let d = V::from_array(d.map(|d| d.value()));
+        let js = js.map(|j| j as usize);
+        let lanes = (V::from_array(*zeta), d, V::from_array(*w));
+        lps_force_chunk(&mut acc, &at_i, (y, volume, constants), js, lanes);
+    }
+    if full < n {
+        let (js, zeta) = chunk(neighbors, lengths, i, full);
+        let d: V = per_lane(n, full, 1.0, |k, _| d_i[k].value());
+        let w: V = per_lane(n, full, 1.0, |k, _| omega[k]);
+        let lanes = (V::from_array(zeta), d, w);
+        lps_force_chunk(&mut acc, &at_i, (y, volume, constants), js, lanes);
     }
     horizontal3(&acc)
+}
+
+/// One chunk of [`lps_force_lanes`]: the bonds to `js` with (ζ, d, ω) in lanes, from the
+/// point at `yi` with (α_i, c_i), reading (y, V, [α, c]) of the neighbours. A function, not a
+/// closure, so that it is inlined into the AVX2 build.
+#[inline(always)]
+fn lps_force_chunk<V: Lanes4>(
+    acc: &mut [V; 3],
+    &(yi, alpha_i, c_i): &(DVec3, V, V),
+    (y, volume, constants): (&[DVec3], &[f64], &[[f64; 2]]),
+    js: [usize; LANES],
+    (zeta, d, w): (V, V, V),
+) {
+    let (eta, len) = bond_vectors::<V>(y, yi, &js);
+    let alpha_j = V::from_array(js.map(|j| constants[j][0]));
+    let c_j = V::from_array(js.map(|j| constants[j][1]));
+    let broken = V::splat(1.0).sub(d);
+    let dilatational = w.mul(c_i.add(c_j)).mul(zeta);
+    let deviatoric = broken.mul(w).mul(alpha_i.add(alpha_j)).mul(len.sub(zeta));
+    let t = broken.mul(dilatational.add(deviatoric));
+    accumulate(acc, t, &eta, len, V::from_array(js.map(|j| volume[j])));
 }
 
 /// One kernel compiled twice: `$avx2` with AVX2 enabled (its body inlined, so LLVM vectorises
@@ -353,6 +473,12 @@ dispatched!(
         bonds: &BondFamily, y: &[DVec3], volume: &[f64], micromodulus: &[f64], i: usize,
         damage_of: F
     ) -> DVec3
+);
+
+dispatched!(
+    /// `lps::dilatation` four bonds at a time on `isa`.
+    lps_dilatation, lps_dilatation_avx2, lps_dilatation_lanes,
+    <F: FnMut(usize, f64, f64) -> f64>(input: &LpsInput, i: usize, damage_of: F) -> f64
 );
 
 dispatched!(
@@ -503,7 +629,13 @@ mod tests {
             assert!(newly_broken > 50, "{newly_broken} bonds break");
             assert_eq!(lanes.1, scalar.1, "the same bonds break");
             close(&lanes.0, &scalar.0);
-            assert_eq!(lanes.2, scalar.2, "θ bit for bit (the scalar pass)");
+            let theta_scale = scalar.2.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+            for (a, b) in lanes.2.iter().zip(&scalar.2) {
+                assert!(
+                    (a - b).abs() <= 1e-14 * theta_scale,
+                    "θ {a:e} against {b:e}"
+                );
+            }
         }
     }
 
