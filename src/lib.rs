@@ -12,6 +12,7 @@ pub mod deck;
 pub mod error;
 pub mod exodus;
 pub mod fuzzing;
+pub mod huge_pages;
 pub mod output;
 pub mod parallel;
 pub mod plot;

@@ -9,6 +9,10 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+/// Huge pages for the large arrays (`peridigm::huge_pages`).
+#[global_allocator]
+static ALLOCATOR: peridigm::huge_pages::HugePageAllocator = peridigm::huge_pages::HugePageAllocator;
+
 /// Runs Peridigm input decks (YAML, XML or free format) and writes Exodus II results that
 /// ParaView opens.
 #[derive(Parser, Debug)]
