@@ -1501,7 +1501,7 @@ fn world_with(model: &Model, bonds: BondArrays, plan: &SolverPlan) -> World {
         p,
         (plan.initial_time, plan.initial_time),
         &mut temperatures,
-        &mut ConditionValues::default(),
+        &mut systems::bc::temperature::TemperatureValues::default(),
     );
     bad_condition = bad_condition.or(bad_prescribed);
     let (fluid, bad_fluid) =

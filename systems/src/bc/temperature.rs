@@ -43,6 +43,13 @@ pub fn apply_initial_temperatures(
     bad
 }
 
+/// The values of the prescribed temperatures: g(X, t), and g(X, 0) kept for the whole run.
+#[derive(Debug, Default)]
+pub struct TemperatureValues {
+    now: ConditionValues,
+    start: ConditionValues,
+}
+
 /// Sets T and ΔT of every `Prescribed Temperature`, and T = 0 of every `Thermal Flux`, at
 /// (t, t_prev), in deck order. Returns the first value that is NaN or infinite, if any.
 pub fn set_prescribed_temperatures(
@@ -50,7 +57,7 @@ pub fn set_prescribed_temperatures(
     points: &PointData,
     (t, t_prev): (f64, f64),
     temps: &mut Temperatures,
-    values: &mut ConditionValues,
+    values: &mut TemperatureValues,
 ) -> Option<BadConditionValue> {
     let mut bad = None;
     for (index, bc) in bcs.0.iter().enumerate() {
@@ -60,9 +67,11 @@ pub fn set_prescribed_temperatures(
                     temps.temperature[i as usize] = 0.0;
                 }
             }
-            // g(X, t) and g(X, 0) in parallel (`values`), then set and checked in point order.
+            // g(X, t) and g(X, 0) in parallel (`values`: g(X, 0) evaluated once, kept apart
+            // from g(X, t)), then set and checked in point order.
             BcKind::PrescribedTemperature if t != t_prev => {
-                let (start, now) = values.at(index, bc, &points.reference, t, 0.0);
+                let now = values.now.now(index, bc, &points.reference, t);
+                let start = values.start.now(index, bc, &points.reference, 0.0);
                 for ((&i, &start), &now) in bc.points.iter().zip(start).zip(now) {
                     let i = i as usize;
                     check_value(&mut bad, bc, i, t, now);
@@ -72,7 +81,7 @@ pub fn set_prescribed_temperatures(
                 }
             }
             BcKind::PrescribedTemperature => {
-                let now = values.now(index, bc, &points.reference, t);
+                let now = values.now.now(index, bc, &points.reference, t);
                 for (&i, &now) in bc.points.iter().zip(now) {
                     let i = i as usize;
                     check_value(&mut bad, bc, i, t, now);
@@ -92,7 +101,7 @@ pub fn apply_prescribed_temperature(
     bcs: Res<BoundaryConditions>,
     mut temps: ResMut<Temperatures>,
     mut status: ResMut<RunStatus>,
-    mut values: Local<ConditionValues>,
+    mut values: Local<TemperatureValues>,
 ) {
     let times = (time.t, time.t_prev);
     let bad = set_prescribed_temperatures(&bcs, &points, times, &mut temps, &mut values);
@@ -140,7 +149,7 @@ mod tests {
                 &points,
                 (2.0, 1.0),
                 &mut temps,
-                &mut ConditionValues::default()
+                &mut TemperatureValues::default()
             )
             .is_none()
         );

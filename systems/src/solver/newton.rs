@@ -207,7 +207,7 @@ pub fn apply_prescribed_temperature(world: &mut World, t: f64, t_prev: f64) {
             world.resource::<PointData>(),
             (t, t_prev),
             &mut temps,
-            &mut ConditionValues::default(),
+            &mut crate::bc::temperature::TemperatureValues::default(),
         );
         let mut status = world.resource_mut::<RunStatus>();
         if status.bad_condition.is_none() {
